@@ -1,0 +1,247 @@
+"""The agent protocol and the agent registry.
+
+An agent is anything with an SB3-shaped ``predict``::
+
+    action, state = agent.predict(obs, state=None, episode_start=None, deterministic=True)
+
+so a trained Stable-Baselines3 model is an agent as it is. Agents are registered by
+name, for the env IDs they support (an ``fnmatch`` pattern such as
+``"nearaccident/*"``): the same name, e.g. ``ppo``, can mean different recipes on
+different suites. Third-party packages add agents through the entry-point group
+``drivebench.agents``; each entry point names a module or a zero-argument callable,
+which calls :func:`register` when loaded.
+
+This module knows no simulator: the built-in suites are imported only when an agent
+of theirs is looked up.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import importlib
+import inspect
+from collections.abc import Callable
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from benchmarks.errors import UnknownAgentError
+
+ENTRY_POINT_GROUP = "drivebench.agents"
+# Modules that register the built-in agents, imported lazily (see load_plugins).
+BUILTIN_PROVIDERS: tuple[str, ...] = ("benchmarks.scripted", "nearaccident.agents", "racing.agents")
+
+
+@runtime_checkable
+class Agent(Protocol):
+    """What the evaluation loop needs of an agent: SB3's ``predict`` signature."""
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[Any, Any]:
+        """Return ``(action, next_state)`` for one observation."""
+        ...
+
+
+Trainer = Callable[..., Any]
+"""``train(env_id, seed, budget, out_dir) -> None``: writes a model into ``out_dir``."""
+
+
+@dataclass(frozen=True)
+class AgentSpec:
+    """One registered agent.
+
+    Attributes:
+        name: the name users type, e.g. ``"expert-timid"``.
+        factory: builds the agent. It is called with whichever of ``env_id``,
+            ``model_dir``, ``seed`` and ``action_space`` it accepts as keywords.
+        envs: ``fnmatch`` pattern of the env IDs this spec serves.
+        train: optional trainer, ``train(env_id, seed, budget, out_dir)``. An agent
+            with a trainer needs a ``model_dir`` to be built.
+        description: one line shown by ``drivebench list``.
+    """
+
+    name: str
+    factory: Callable[..., Any]
+    envs: str = "*"
+    train: Trainer | None = None
+    description: str = ""
+
+    @property
+    def trainable(self) -> bool:
+        """Whether this agent must be trained before it can be evaluated."""
+        return self.train is not None
+
+    def supports(self, env_id: str) -> bool:
+        """Whether this spec serves ``env_id``."""
+        return fnmatch.fnmatchcase(env_id, self.envs)
+
+
+_REGISTRY: dict[str, list[AgentSpec]] = {}
+_loaded_plugins = False
+
+
+def register(
+    name: str,
+    factory: Callable[..., Any],
+    *,
+    envs: str = "*",
+    train: Trainer | None = None,
+    description: str = "",
+    overwrite: bool = False,
+) -> AgentSpec:
+    """Register an agent under ``name`` for the env IDs matching ``envs``.
+
+    If ``factory`` is a class with a ``train`` attribute and ``train`` is not given,
+    that attribute is the trainer. Registering the same spec twice is a no-op, so
+    registration can live in a package ``__init__``.
+
+    Args:
+        name: agent name, unique per env pattern.
+        factory: a class or callable that builds the agent (see :class:`AgentSpec`).
+        envs: ``fnmatch`` pattern of supported env IDs, e.g. ``"racing/*"``.
+        train: ``train(env_id, seed, budget, out_dir)``, for learned agents.
+        description: one line for ``drivebench list``.
+        overwrite: replace an existing, different spec of the same name and pattern.
+
+    Returns:
+        The registered spec.
+
+    Raises:
+        ValueError: a different agent is already registered under that name and
+            pattern, and ``overwrite`` is false.
+    """
+    if train is None and inspect.isclass(factory) and callable(getattr(factory, "train", None)):
+        train = factory.train
+    if not description:
+        doc = inspect.getdoc(factory) or ""
+        description = doc.splitlines()[0] if doc else ""
+    spec = AgentSpec(name=name, factory=factory, envs=envs, train=train, description=description)
+    specs = _REGISTRY.setdefault(name, [])
+    for i, old in enumerate(specs):
+        if old.envs != envs:
+            continue
+        if old.factory is factory and old.train is train:
+            return old
+        if not overwrite:
+            raise ValueError(
+                f"agent {name!r} is already registered for envs {envs!r} "
+                f"(factory {old.factory!r}); pass overwrite=True to replace it, or pick another name"
+            )
+        specs[i] = spec
+        return spec
+    specs.append(spec)
+    return spec
+
+
+def load_plugins() -> None:
+    """Import the built-in agent providers and the ``drivebench.agents`` entry points, once."""
+    global _loaded_plugins
+    if _loaded_plugins:
+        return
+    _loaded_plugins = True
+    for module in BUILTIN_PROVIDERS:
+        importlib.import_module(module)
+    for entry_point in metadata.entry_points(group=ENTRY_POINT_GROUP):
+        loaded = entry_point.load()
+        if callable(loaded) and not inspect.ismodule(loaded):
+            loaded()
+
+
+def _load_for(env_id: str | None) -> None:
+    """Import only what is needed to resolve agents for ``env_id``."""
+    if env_id is None:
+        load_plugins()
+        return
+    importlib.import_module("benchmarks.scripted")
+    namespace = env_id.split("/", 1)[0]
+    provider = f"{namespace}.agents"
+    if provider in BUILTIN_PROVIDERS:
+        importlib.import_module(provider)
+    if not _loaded_plugins:
+        for entry_point in metadata.entry_points(group=ENTRY_POINT_GROUP):
+            loaded = entry_point.load()
+            if callable(loaded) and not inspect.ismodule(loaded):
+                loaded()
+
+
+def available(env_id: str | None = None) -> list[str]:
+    """Names of the registered agents, optionally only those serving ``env_id``."""
+    _load_for(env_id)
+    if env_id is None:
+        return sorted(_REGISTRY)
+    return sorted(n for n, specs in _REGISTRY.items() if any(s.supports(env_id) for s in specs))
+
+
+def specs() -> list[AgentSpec]:
+    """Every registered spec, for listings."""
+    load_plugins()
+    return [s for name in sorted(_REGISTRY) for s in _REGISTRY[name]]
+
+
+def get(name: str, env_id: str) -> AgentSpec:
+    """The spec of agent ``name`` on ``env_id``.
+
+    Raises:
+        UnknownAgentError: no agent of that name serves that env; the message lists
+            the agents that do.
+    """
+    _load_for(env_id)
+    for spec in _REGISTRY.get(name, []):
+        if spec.supports(env_id):
+            return spec
+    known = ", ".join(available(env_id)) or "(none)"
+    raise UnknownAgentError(
+        f"no agent {name!r} is registered for env {env_id!r}. Agents for this env: {known}. "
+        "Run `drivebench list` to see all agents, or register yours with benchmarks.agents.register()."
+    )
+
+
+def make(
+    name: str,
+    env_id: str,
+    *,
+    model_dir: str | Path | None = None,
+    seed: int = 0,
+    action_space: Any = None,
+) -> Agent:
+    """Build agent ``name`` for ``env_id``.
+
+    Args:
+        name: registered agent name.
+        env_id: the env it will act in.
+        model_dir: directory written by the agent's trainer; required for learned agents.
+        seed: seed for any randomness inside the agent.
+        action_space: the env's action space, for agents that need it (``random``).
+    """
+    spec = get(name, env_id)
+    if spec.trainable and model_dir is None:
+        raise ValueError(
+            f"agent {name!r} is learned and needs a trained model: pass model_dir "
+            f"(CLI: --model DIR), made by `drivebench train {env_id} --agent {name} --out DIR`"
+        )
+    offered: dict[str, Any] = {
+        "env_id": env_id,
+        "model_dir": Path(model_dir) if model_dir is not None else None,
+        "seed": seed,
+        "action_space": action_space,
+    }
+    return spec.factory(**_accepted_kwargs(spec.factory, offered))
+
+
+def _accepted_kwargs(fn: Callable[..., Any], offered: dict[str, Any]) -> dict[str, Any]:
+    """The subset of ``offered`` that ``fn`` accepts as keyword arguments."""
+    try:
+        params = inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return {}
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        return offered
+    return {k: v for k, v in offered.items() if k in params}

@@ -1,0 +1,140 @@
+"""The ``drivebench`` command line (also ``python -m benchmarks``).
+
+Each subcommand imports what it needs when it runs, so ``drivebench --help`` starts fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from benchmarks.errors import DrivebenchError
+
+BUDGETS = ("smoke", "quick", "standard", "paper")
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    from benchmarks import agents, envs
+
+    print("Environments:")
+    for env_id in envs.env_ids():
+        print(f"  {env_id}")
+    print("\nAgents:")
+    for spec in agents.specs():
+        kind = "learned " if spec.trainable else "scripted"
+        print(f"  {spec.name:<22} {kind}  {spec.envs:<16} {spec.description}")
+    return 0
+
+
+def _parse_config(text: str | None) -> dict:
+    if not text:
+        return {}
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SystemExit(f"--config must be a JSON object, e.g. '{{\"max_steps\": 100}}'; got {text!r}: {exc}") from exc
+    if not isinstance(value, dict):
+        raise SystemExit(f"--config must be a JSON object; got {text!r}")
+    return value
+
+
+def _cmd_eval(args: argparse.Namespace) -> int:
+    from benchmarks import agents, envs
+    from benchmarks.evaluation import evaluate, summarize
+    from benchmarks.io import write_csv
+    from benchmarks.report import format_summary
+
+    config = _parse_config(args.config)
+    env_kwargs = {"config": config} if config else {}
+    probe = envs.make(args.env_id, **env_kwargs)
+    action_space = probe.action_space
+    outcomes = getattr(probe.unwrapped, "OUTCOMES", None)
+    probe.close()
+    agent = agents.make(args.agent, args.env_id, model_dir=args.model, seed=args.seed, action_space=action_space)
+    records = evaluate(args.env_id, agent, args.episodes, args.seed, env_kwargs=env_kwargs)
+    summary = summarize(records, outcomes=outcomes)
+    records = [{"env": args.env_id, "agent": args.agent, "seed": args.seed, **r} for r in records]
+    print(format_summary(args.env_id, args.agent, args.seed, summary))
+    if args.out:
+        path = write_csv(Path(args.out) / "episodes.csv", records)
+        print(f"\nwrote {path}")
+    return 0
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from benchmarks import agents
+
+    spec = agents.get(args.agent, args.env_id)
+    if not spec.trainable:
+        print(f"agent {args.agent!r} is scripted: there is nothing to train", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    spec.train(env_id=args.env_id, seed=args.seed, budget=args.budget, out_dir=out)
+    print(f"trained {args.agent} on {args.env_id} (seed {args.seed}, budget {args.budget}) -> {out}")
+    print(f"evaluate it with: drivebench eval {args.env_id} --agent {args.agent} --model {out}")
+    return 0
+
+
+def _cmd_perf(args: argparse.Namespace) -> int:
+    module = importlib.import_module(f"benchmarks.perf.{args.suite}")
+    return int(module.run(args))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand."""
+    from benchmarks.perf import SUITES
+
+    parser = argparse.ArgumentParser(prog="drivebench", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("list", help="list env IDs and agent names")
+    p.set_defaults(func=_cmd_list)
+
+    p = sub.add_parser("eval", help="evaluate an agent and print a summary")
+    p.add_argument("env_id")
+    p.add_argument("--agent", required=True)
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--model", type=Path, default=None, help="model directory written by `drivebench train`")
+    p.add_argument("--config", default=None, help="env config overrides as a JSON object")
+    p.add_argument("--out", type=Path, default=None, help="directory for episodes.csv")
+    p.set_defaults(func=_cmd_eval)
+
+    p = sub.add_parser("train", help="train a learned agent into a model directory")
+    p.add_argument("env_id")
+    p.add_argument("--agent", required=True)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--budget", choices=BUDGETS, default="standard")
+    p.add_argument("--out", type=Path, required=True)
+    p.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("perf", help="time a suite's env against a baseline in the same process")
+    perf_sub = p.add_subparsers(dest="suite", required=True)
+    for suite in SUITES:
+        try:
+            module = importlib.import_module(f"benchmarks.perf.{suite}")
+        except ImportError:
+            continue
+        sp = perf_sub.add_parser(suite, help=(module.__doc__ or "").splitlines()[0])
+        module.add_arguments(sp)
+        sp.set_defaults(func=_cmd_perf)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``drivebench`` console script."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except DrivebenchError as exc:
+        print(f"drivebench: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""The racing suite: five cars on a top-down pymunk track (built in a later issue)."""

@@ -1,0 +1,1 @@
+"""Registers the racing agents with :mod:`benchmarks.agents` (none yet)."""

@@ -1,0 +1,85 @@
+"""benchmarks.evaluate and the eval/list/perf CLI, end to end."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from benchmarks import agents, evaluate
+from benchmarks.cli import main
+from benchmarks.evaluation import episode_seed, summarize
+
+ENV_ID = "nearaccident/Intersection-v0"
+
+
+def test_evaluate_is_reproducible_and_episode_seeds_differ():
+    space = __import__("gymnasium").spaces.Box(-1, 1, (1,), np.float32)
+    a = evaluate(ENV_ID, agents.make("random", ENV_ID, seed=3, action_space=space), 5, seed=11)
+    b = evaluate(ENV_ID, agents.make("random", ENV_ID, seed=3, action_space=space), 5, seed=11)
+    assert a == b
+    assert len({r["episode_seed"] for r in a}) == 5
+    assert {"outcome", "steps", "return", "time_s"} <= set(a[0])
+    assert episode_seed(11, 2) == a[2]["episode_seed"]
+
+
+def test_episode_can_be_replayed_alone():
+    full = evaluate(ENV_ID, agents.make("coast", ENV_ID), 4, seed=2)
+    import gymnasium as gym
+
+    env = gym.make(ENV_ID)
+    env.reset(seed=full[3]["episode_seed"])
+    steps = 0
+    while True:
+        _, _, te, tr, info = env.step(np.array([0.0]))
+        steps += 1
+        if te or tr:
+            break
+    assert (info["outcome"], steps) == (full[3]["outcome"], full[3]["steps"])
+
+
+def test_summarize_reports_every_outcome():
+    records = [{"episode": 0, "outcome": "success", "steps": 10, "return": 1.0}]
+    summary = summarize(records, outcomes=("success", "collision", "timeout"))
+    assert summary["collision_rate"] == 0.0 and summary["success_rate"] == 1.0
+    assert summary["mean_steps"] == 10.0
+
+
+def test_cli_eval_writes_episodes_csv(tmp_path, capsys):
+    assert main(["eval", ENV_ID, "--agent", "full-throttle", "--episodes", "6", "--seed", "1", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "success_rate" in out and "collision_rate" in out and "timeout_rate" in out
+    rows = list(csv.DictReader(open(tmp_path / "episodes.csv")))
+    assert len(rows) == 6
+    assert rows[0]["agent"] == "full-throttle" and rows[0]["env"] == ENV_ID
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_cli_unknown_agent_exits_with_error(capsys):
+    assert main(["eval", ENV_ID, "--agent", "nope", "--episodes", "1"]) == 2
+    assert "no agent 'nope'" in capsys.readouterr().err
+
+
+def test_cli_list(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert ENV_ID in out and "full-throttle" in out
+
+
+def test_console_script_is_python_m_benchmarks():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "benchmarks", "list"], capture_output=True, text=True)
+    assert out.returncode == 0 and ENV_ID in out.stdout
+
+
+def test_perf_nearaccident_prints_a_ratio(capsys):
+    assert main(["perf", "nearaccident", "--steps", "100", "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "ratio" in out and "x" in out
+
+
+@pytest.mark.parametrize("episodes", [0, -1])
+def test_evaluate_rejects_bad_episode_counts(episodes):
+    with pytest.raises(ValueError, match="episodes"):
+        evaluate(ENV_ID, agents.make("coast", ENV_ID), episodes, seed=0)
