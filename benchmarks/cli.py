@@ -72,9 +72,14 @@ def _cmd_train(args: argparse.Namespace) -> int:
     if not spec.trainable:
         print(f"agent {args.agent!r} is scripted: there is nothing to train", file=sys.stderr)
         return 2
+    from benchmarks.agents import _accepted_kwargs
+    from benchmarks.progress import TqdmProgress
+
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    spec.train(env_id=args.env_id, seed=args.seed, budget=args.budget, out_dir=out)
+    with TqdmProgress() as progress:
+        offered = {"env_id": args.env_id, "seed": args.seed, "budget": args.budget, "out_dir": out, "progress": progress}
+        spec.train(**_accepted_kwargs(spec.train, offered))
     print(f"trained {args.agent} on {args.env_id} (seed {args.seed}, budget {args.budget}) -> {out}")
     print(f"evaluate it with: drivebench eval {args.env_id} --agent {args.agent} --model {out}")
     return 0

@@ -33,6 +33,9 @@ def evaluate(
 ) -> list[dict[str, Any]]:
     """Run ``agent`` for ``episodes`` episodes of ``env_id`` and return one record each.
 
+    If the env has a ``bind_agent(agent)`` method (e.g. a race whose opponents are
+    copies of the agent under test), it is called once before the first episode.
+
     Episode ``i`` is reset with :func:`episode_seed(seed, i) <episode_seed>`, so the
     same call gives the same records.
 
@@ -53,6 +56,9 @@ def evaluate(
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes!r}")
     env = envs.make(env_id, **dict(env_kwargs or {}))
+    if hasattr(env.unwrapped, "bind_agent"):
+        # Multi-car envs whose other cars are driven by the agent under test (self-play).
+        env.unwrapped.bind_agent(agent)
     records: list[dict[str, Any]] = []
     try:
         for i in range(episodes):
