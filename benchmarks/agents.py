@@ -233,11 +233,19 @@ def make(
         "seed": seed,
         "action_space": action_space,
     }
-    return spec.factory(**_accepted_kwargs(spec.factory, offered))
+    return spec.factory(**accepted_kwargs(spec.factory, offered))
 
 
-def _accepted_kwargs(fn: Callable[..., Any], offered: dict[str, Any]) -> dict[str, Any]:
-    """The subset of ``offered`` that ``fn`` accepts as keyword arguments."""
+def accepted_kwargs(fn: Callable[..., Any], offered: dict[str, Any]) -> dict[str, Any]:
+    """The subset of ``offered`` that ``fn`` accepts as keyword arguments.
+
+    Args:
+        fn: a callable (factory or trainer).
+        offered: every keyword the caller can provide.
+
+    Returns:
+        ``offered`` restricted to ``fn``'s parameters (all of it if ``fn`` takes ``**kwargs``).
+    """
     try:
         params = inspect.signature(fn).parameters
     except (TypeError, ValueError):
@@ -245,3 +253,6 @@ def _accepted_kwargs(fn: Callable[..., Any], offered: dict[str, Any]) -> dict[st
     if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
         return offered
     return {k: v for k, v in offered.items() if k in params}
+
+
+_accepted_kwargs = accepted_kwargs  # the earlier private name

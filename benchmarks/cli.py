@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -62,6 +63,53 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     if args.out:
         path = write_csv(Path(args.out) / "episodes.csv", records)
         print(f"\nwrote {path}")
+    if args.video:
+        from benchmarks.runner.video import record
+
+        # A fresh agent replays the first episodes of the evaluation above (same seeds).
+        agent = agents.make(args.agent, args.env_id, model_dir=args.model, seed=args.seed, action_space=action_space)
+        video = record(args.env_id, agent, args.video, episodes=args.video_episodes, seed=args.seed, env_kwargs=env_kwargs)
+        print(f"\nwrote {video['path']} ({video['frames']} frames, {args.video_episodes} episode(s))")
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from benchmarks.runner.cells import limit_threads
+
+    limit_threads()  # before anything imports torch
+    from benchmarks.runner import load_suite, run_sweep
+
+    suite = load_suite(args.suite)
+    cells = suite.cells(envs=args.envs, agents=args.agents, seeds=args.seeds, episodes=args.episodes)
+    result = run_sweep(
+        cells,
+        args.out,
+        workers=args.workers,
+        backend=args.backend,
+        suite=suite.name,
+        command=["drivebench", *sys.argv[1:]] if args.argv is None else ["drivebench", *args.argv],
+        display=not args.quiet,
+        plots=not args.no_plots,
+    )
+    text = (Path(args.out) / "leaderboard.md").read_text(encoding="utf-8")
+    print(text)
+    print(f"{len(result.ok)} cells run, {len(result.skipped)} already done, {len(result.failed)} failed")
+    print(f"wrote {args.out}/episodes.csv, runs.csv, leaderboard.csv, leaderboard.md, timing.csv, manifest.json, plots/")
+    for cell_id, error in result.failed:
+        print(f"FAILED {cell_id}: {error}  (see {args.out}/cells/{cell_id}/error.json)", file=sys.stderr)
+    if result.exit_code:
+        print("some cells failed; rerun the same command to retry them", file=sys.stderr)
+    return result.exit_code
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from benchmarks.io import write_csv
+    from benchmarks.runner.compare import COMPARE_COLUMNS, compare, format_table
+
+    rows = compare(args.dir_a, args.dir_b)
+    print(format_table(rows, str(args.dir_a), str(args.dir_b)))
+    if args.csv:
+        print(f"\nwrote {write_csv(args.csv, rows, COMPARE_COLUMNS)}")
     return 0
 
 
@@ -72,14 +120,14 @@ def _cmd_train(args: argparse.Namespace) -> int:
     if not spec.trainable:
         print(f"agent {args.agent!r} is scripted: there is nothing to train", file=sys.stderr)
         return 2
-    from benchmarks.agents import _accepted_kwargs
+    from benchmarks.agents import accepted_kwargs
     from benchmarks.progress import TqdmProgress
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with TqdmProgress() as progress:
         offered = {"env_id": args.env_id, "seed": args.seed, "budget": args.budget, "out_dir": out, "progress": progress}
-        spec.train(**_accepted_kwargs(spec.train, offered))
+        spec.train(**accepted_kwargs(spec.train, offered))
     print(f"trained {args.agent} on {args.env_id} (seed {args.seed}, budget {args.budget}) -> {out}")
     print(f"evaluate it with: drivebench eval {args.env_id} --agent {args.agent} --model {out}")
     return 0
@@ -108,7 +156,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", type=Path, default=None, help="model directory written by `drivebench train`")
     p.add_argument("--config", default=None, help="env config overrides as a JSON object")
     p.add_argument("--out", type=Path, default=None, help="directory for episodes.csv")
+    p.add_argument("--video", type=Path, default=None, metavar="PATH", help="record episodes to a .gif or .mp4")
+    p.add_argument("--video-episodes", type=int, default=1, help="episodes to record with --video (default 1)")
     p.set_defaults(func=_cmd_eval)
+
+    p = sub.add_parser("run", help="run a benchmark suite: train, evaluate, leaderboard")
+    p.add_argument("--suite", default="quick", help="smoke|quick|standard|paper, or a suite .yaml path (default quick)")
+    p.add_argument("--envs", nargs="+", default=None, metavar="ID", help="only these env IDs")
+    p.add_argument("--agents", nargs="+", default=None, metavar="NAME", help="only (or also: any registered) these agents")
+    p.add_argument("--seeds", type=int, default=None, metavar="N", help="seeds 0..N-1 instead of the suite's")
+    p.add_argument("--episodes", type=int, default=None, metavar="N", help="evaluation episodes per cell")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N", help="parallel cells (default: CPU count)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local", help="local process pool, or Ray (honours RAY_ADDRESS)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="sweep directory; rerun to resume")
+    p.add_argument("--no-plots", action="store_true", help="skip plots/")
+    p.add_argument("--quiet", action="store_true", help="no progress display")
+    p.set_defaults(func=_cmd_run, argv=None)
+
+    p = sub.add_parser("compare", help="compare two sweeps: IQMs and probability of improvement")
+    p.add_argument("dir_a", type=Path, help="baseline sweep directory")
+    p.add_argument("dir_b", type=Path, help="candidate sweep directory")
+    p.add_argument("--csv", type=Path, default=None, help="also write the comparison as CSV")
+    p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("train", help="train a learned agent into a model directory")
     p.add_argument("env_id")
@@ -134,6 +203,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``drivebench`` console script."""
     args = build_parser().parse_args(argv)
+    if argv is not None and hasattr(args, "argv"):
+        args.argv = list(argv)
     try:
         return int(args.func(args))
     except DrivebenchError as exc:

@@ -1,0 +1,243 @@
+"""Cells: one (env, agent, seed), trained if needed, then evaluated, written atomically.
+
+A cell's directory ``DIR/cells/<env>__<agent>__<seed>/`` holds:
+
+- ``cell.json``: what the cell is (env, agent, seed, budget, episodes, eval seed);
+- ``model/``: the trainer's output directory (learned agents only), including
+  ``training_curve.csv`` if the trainer writes one (see docs/csv-schemas.md);
+- ``episodes.csv``: one row per evaluation episode;
+- ``metrics.json``: the run-level metrics (:mod:`benchmarks.runner.metrics`);
+- ``timing.json``: wall-clock seconds of training and evaluation (never compared);
+- ``error.json``: type, message and traceback, if the cell failed;
+- ``done``: written last, only if the cell succeeded.
+
+All of it is built in ``DIR/cells/.partial/<id>.<random>/`` and renamed into place
+when complete, so a cell killed halfway leaves nothing that looks finished: only a
+directory with a ``done`` file counts.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import time
+import traceback
+import uuid
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+EVAL_SEED_OFFSET = 10_000
+"""Evaluation episodes of seed ``s`` use run seed ``s + EVAL_SEED_OFFSET``, so they are
+never the episodes a trainer seeded ``s`` would draw with the same derivation."""
+
+CELLS_DIR = "cells"
+PARTIAL_DIR = ".partial"
+DONE = "done"
+
+CellEvent = Callable[[str, str, Mapping[str, Any]], None]
+"""``event(kind, cell_id, data)``: ``kind`` is ``"start"`` or ``"progress"``."""
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One (env, agent, seed) of a sweep, with its training budget and episodes."""
+
+    env_id: str
+    agent: str
+    seed: int
+    budget: str = "quick"
+    episodes: int = 10
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def id(self) -> str:
+        """Directory name: ``<env with / as ->__<agent>__<seed>``."""
+        return f"{self.env_id.replace('/', '-')}__{self.agent}__{self.seed}"
+
+    @property
+    def eval_seed(self) -> int:
+        """Run seed passed to :func:`benchmarks.evaluation.evaluate`."""
+        return self.seed + EVAL_SEED_OFFSET
+
+    def to_json(self) -> dict[str, Any]:
+        """The cell as a JSON-ready dict (written to ``cell.json``)."""
+        data = asdict(self)
+        data["env_kwargs"] = dict(self.env_kwargs)
+        data["eval_seed"] = self.eval_seed
+        data["id"] = self.id
+        return data
+
+
+@dataclass(frozen=True)
+class CellResult:
+    """What running a cell returned to the sweep."""
+
+    cell_id: str
+    status: str  # "ok", "failed" or "skipped" (already done)
+    error: str = ""
+    train_s: float = 0.0
+    eval_s: float = 0.0
+
+
+def cell_dir(out: str | Path, cell: Cell) -> Path:
+    """Final directory of ``cell`` under sweep directory ``out``."""
+    return Path(out) / CELLS_DIR / cell.id
+
+
+def is_done(out: str | Path, cell: Cell) -> bool:
+    """Whether ``cell`` finished successfully in a previous run."""
+    return (cell_dir(out, cell) / DONE).is_file()
+
+
+def limit_threads() -> None:
+    """One torch/BLAS thread in this process: env vars for libraries not yet imported."""
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMEXPR_NUM_THREADS"):
+        os.environ[var] = "1"
+    import sys
+
+    if "torch" in sys.modules:
+        sys.modules["torch"].set_num_threads(1)
+
+
+def _train(cell: Cell, spec: Any, model_dir: Path, event: CellEvent | None) -> None:
+    from benchmarks.agents import accepted_kwargs
+
+    limit_threads()
+    import torch
+
+    torch.set_num_threads(1)
+    model_dir.mkdir(parents=True, exist_ok=True)
+    last = [0.0]
+
+    def progress(done: int, total: int, phase: str) -> None:
+        now = time.monotonic()
+        if event is not None and (now - last[0] > 0.25 or done >= total):
+            last[0] = now
+            event("progress", cell.id, {"done": int(done), "total": int(total), "phase": str(phase)})
+
+    offered = {
+        "env_id": cell.env_id,
+        "seed": cell.seed,
+        "budget": cell.budget,
+        "out_dir": model_dir,
+        "progress": progress,
+    }
+    spec.train(**accepted_kwargs(spec.train, offered))
+
+
+def _evaluate(cell: Cell, spec: Any, model_dir: Path | None) -> list[dict[str, Any]]:
+    from benchmarks import agents, envs
+    from benchmarks.evaluation import evaluate
+
+    probe = envs.make(cell.env_id, **dict(cell.env_kwargs))
+    action_space = probe.action_space
+    probe.close()
+    agent = agents.make(
+        cell.agent, cell.env_id, model_dir=model_dir, seed=cell.seed, action_space=action_space
+    )
+    records = evaluate(cell.env_id, agent, cell.episodes, cell.eval_seed, env_kwargs=cell.env_kwargs)
+    return [{"env": cell.env_id, "agent": cell.agent, "seed": cell.seed, **r} for r in records]
+
+
+def run_cell(cell: Cell, out: str | Path, event: CellEvent | None = None) -> CellResult:
+    """Train (if the agent is learned) and evaluate ``cell``, writing its directory atomically.
+
+    A cell already done is skipped. Any exception inside the cell is caught and
+    recorded in ``error.json``; the cell is then not done, so a rerun retries it.
+
+    Args:
+        cell: the cell.
+        out: the sweep directory.
+        event: optional ``event(kind, cell_id, data)`` callback for the display.
+
+    Returns:
+        The cell's status, error (``"Type: message"``) and timings.
+    """
+    from benchmarks import agents
+    from benchmarks.io import atomic_write_json, atomic_write_text, write_csv
+    from benchmarks.runner.metrics import run_metrics
+
+    final = cell_dir(out, cell)
+    if (final / DONE).is_file():
+        return CellResult(cell.id, "skipped")
+    partial = Path(out) / CELLS_DIR / PARTIAL_DIR / f"{cell.id}.{uuid.uuid4().hex[:8]}"
+    partial.mkdir(parents=True)
+    if event is not None:
+        event("start", cell.id, {})
+    atomic_write_json(partial / "cell.json", cell.to_json())
+    train_s = eval_s = 0.0
+    status, error = "ok", ""
+    try:
+        spec = agents.get(cell.agent, cell.env_id)
+        model_dir = None
+        if spec.trainable:
+            model_dir = partial / "model"
+            t0 = time.perf_counter()
+            _train(cell, spec, model_dir, event)
+            train_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        records = _evaluate(cell, spec, model_dir)
+        eval_s = time.perf_counter() - t0
+        write_csv(partial / "episodes.csv", records)
+        # Not key-sorted: the metric spec's display order is the column order of runs.csv.
+        metrics = json.dumps(run_metrics(cell.env_id, records), indent=2)
+        atomic_write_text(partial / "metrics.json", metrics + "\n")
+    except Exception as exc:  # noqa: BLE001 - a failing cell must never stop the sweep
+        status, error = "failed", f"{type(exc).__name__}: {exc}"
+        atomic_write_json(
+            partial / "error.json",
+            {"type": type(exc).__name__, "message": str(exc), "traceback": traceback.format_exc()},
+        )
+    atomic_write_json(partial / "timing.json", {"train_s": train_s, "eval_s": eval_s, "pid": os.getpid()})
+    if status == "ok":
+        atomic_write_text(partial / DONE, "ok\n")
+    install(partial, final)
+    return CellResult(cell.id, status, error, train_s, eval_s)
+
+
+def install(partial: str | Path, final: str | Path) -> None:
+    """Move a complete cell directory into place, replacing a failed earlier attempt."""
+    final = Path(final)
+    if final.exists():
+        shutil.rmtree(final)  # a failed attempt (never a done one: those are skipped)
+    os.replace(partial, final)
+    _fsync_dir(final.parent)
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def read_cell(out: str | Path, cell: Cell) -> dict[str, Any] | None:
+    """The recorded state of ``cell``: ``None`` if never run, else status, metrics, error, timing."""
+    from benchmarks.io import read_csv
+
+    d = cell_dir(out, cell)
+    if not d.is_dir():
+        return None
+    timing = json.loads((d / "timing.json").read_text()) if (d / "timing.json").is_file() else {}
+    if (d / DONE).is_file():
+        return {
+            "status": "ok",
+            "metrics": json.loads((d / "metrics.json").read_text()),
+            "episodes": read_csv(d / "episodes.csv"),
+            "timing": timing,
+            "error": "",
+        }
+    if (d / "error.json").is_file():
+        err = json.loads((d / "error.json").read_text())
+        return {"status": "failed", "metrics": {}, "episodes": [], "timing": timing,
+                "error": f"{err['type']}: {err['message']}"}
+    return None

@@ -1,0 +1,165 @@
+"""Tidy CSVs and the leaderboard, rebuilt from the per-cell files of a sweep.
+
+Aggregates are always rebuilt from ``DIR/cells/*`` (never appended to), in the
+sweep's fixed cell order, so a resumed sweep neither duplicates nor loses rows and
+two runs of the same command write byte-identical files. Timing lives only in
+``timing.csv``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from benchmarks.runner.cells import Cell, read_cell
+from benchmarks.runner.stats import iqm, stratified_bootstrap_ci
+
+RUN_COLUMNS = ("env", "agent", "seed", "budget", "episodes", "eval_seed", "status", "error")
+LEADERBOARD_COLUMNS = ("env", "agent", "metric", "value", "ci_low", "ci_high", "n_runs")
+TIMING_COLUMNS = ("env", "agent", "seed", "train_s", "eval_s")
+BOOTSTRAP_SEED = 0
+
+
+def collect(out: str | Path, cells: Sequence[Cell]) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]]]:
+    """Read every cell's files: ``(episode rows, run rows, timing rows)`` in cell order.
+
+    Cells never run (e.g. the sweep was interrupted) are left out; failed cells get a
+    run row with ``status=failed`` and their error, and no episode rows.
+    """
+    episodes: list[dict[str, Any]] = []
+    runs: list[dict[str, Any]] = []
+    timing: list[dict[str, Any]] = []
+    for cell in cells:
+        state = read_cell(out, cell)
+        if state is None:
+            continue
+        episodes.extend(state["episodes"])
+        runs.append(
+            {
+                "env": cell.env_id,
+                "agent": cell.agent,
+                "seed": cell.seed,
+                "budget": cell.budget,
+                "episodes": cell.episodes,
+                "eval_seed": cell.eval_seed,
+                "status": state["status"],
+                "error": state["error"],
+                **state["metrics"],
+            }
+        )
+        timing.append(
+            {
+                "env": cell.env_id,
+                "agent": cell.agent,
+                "seed": cell.seed,
+                "train_s": state["timing"].get("train_s", ""),
+                "eval_s": state["timing"].get("eval_s", ""),
+            }
+        )
+    return episodes, runs, timing
+
+
+def _float(value: Any) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def leaderboard(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """One row per (env, agent, metric): IQM over successful runs and its bootstrap 95 % CI.
+
+    Runs whose value of a metric is NaN (e.g. no lap finished) are left out of that
+    metric; ``n_runs`` counts the runs used.
+    """
+    groups: dict[tuple[str, str], list[Mapping[str, Any]]] = {}
+    for row in runs:
+        if row.get("status") == "ok":
+            groups.setdefault((str(row["env"]), str(row["agent"])), []).append(row)
+    rows: list[dict[str, Any]] = []
+    for (env, agent), members in groups.items():
+        metrics: dict[str, None] = {}
+        for m in members:
+            metrics.update(dict.fromkeys(k for k in m if k not in RUN_COLUMNS))
+        for metric in metrics:
+            values = [_float(m.get(metric)) for m in members]
+            values = [v for v in values if not math.isnan(v)]
+            if not values:
+                rows.append(dict(env=env, agent=agent, metric=metric, value=math.nan,
+                                 ci_low=math.nan, ci_high=math.nan, n_runs=0))
+                continue
+            low, high = stratified_bootstrap_ci(values, iqm, seed=BOOTSTRAP_SEED)
+            rows.append(dict(env=env, agent=agent, metric=metric, value=iqm(values),
+                             ci_low=low, ci_high=high, n_runs=len(values)))
+    return rows
+
+
+def _fmt(value: float, metric: str) -> str:
+    if math.isnan(value):
+        return "n/a"
+    if metric.endswith("_rate") or metric.startswith("mode_share_"):
+        return f"{100 * value:.1f} %"
+    return f"{value:.2f}"
+
+
+def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The leaderboard as Markdown: one table per env, ``value [ci_low, ci_high]`` per cell."""
+    envs: dict[str, dict[str, dict[str, Mapping[str, Any]]]] = {}
+    for r in rows:
+        envs.setdefault(str(r["env"]), {}).setdefault(str(r["agent"]), {})[str(r["metric"])] = r
+    parts: list[str] = []
+    for env, by_agent in envs.items():
+        metrics: dict[str, None] = {}
+        for per in by_agent.values():
+            metrics.update(dict.fromkeys(per))
+        runs = sorted({int(r["n_runs"]) for per in by_agent.values() for r in per.values()})
+        parts.append(f"### {env}\n")
+        parts.append(
+            "IQM over runs (seeds) [stratified-bootstrap 95 % CI]; runs per agent: "
+            + ", ".join(map(str, runs)) + "\n"
+        )
+        parts.append("| agent | " + " | ".join(metrics) + " |")
+        parts.append("|---|" + "---|" * len(metrics))
+        for agent, per in by_agent.items():
+            cells = []
+            for metric in metrics:
+                r = per.get(metric)
+                if r is None:
+                    cells.append("")
+                    continue
+                v, lo, hi = (_float(r["value"]), _float(r["ci_low"]), _float(r["ci_high"]))
+                cells.append(_fmt(v, metric) if math.isnan(lo) else f"{_fmt(v, metric)} [{_fmt(lo, metric)}, {_fmt(hi, metric)}]")
+            parts.append(f"| {agent} | " + " | ".join(cells) + " |")
+        parts.append("")
+    return "\n".join(parts)
+
+
+def write_outputs(out: str | Path, cells: Sequence[Cell]) -> dict[str, Any]:
+    """Rebuild ``episodes.csv``, ``runs.csv``, ``timing.csv``, ``leaderboard.csv`` and ``leaderboard.md``.
+
+    Returns:
+        ``{"runs": run rows, "leaderboard": leaderboard rows}``.
+    """
+    from benchmarks.io import atomic_write_text, write_csv
+
+    out = Path(out)
+    episodes, runs, timing = collect(out, cells)
+    board = leaderboard(runs)
+    if episodes:
+        write_csv(out / "episodes.csv", episodes)
+    else:
+        atomic_write_text(out / "episodes.csv", "")
+    write_csv(out / "runs.csv", runs, _columns(runs, RUN_COLUMNS))
+    write_csv(out / "timing.csv", timing, TIMING_COLUMNS)
+    write_csv(out / "leaderboard.csv", board, LEADERBOARD_COLUMNS)
+    atomic_write_text(out / "leaderboard.md", markdown(board))
+    return {"runs": runs, "leaderboard": board}
+
+
+def _columns(rows: Sequence[Mapping[str, Any]], first: Sequence[str]) -> list[str]:
+    seen: dict[str, None] = dict.fromkeys(first)
+    for row in rows:
+        seen.update(dict.fromkeys(row))
+    return list(seen)

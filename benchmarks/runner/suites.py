@@ -1,0 +1,268 @@
+"""Suites: named YAML files that list envs, agents, seeds, budgets and episodes.
+
+A suite file looks like this (adding an agent is one line under ``agents``)::
+
+    description: what the suite is for
+    budget: quick          # training budget of learned agents: smoke|quick|standard|paper
+    seeds: 3               # a count (seeds 0..N-1) or an explicit list
+    episodes: 50           # evaluation episodes per cell
+    envs:
+      nearaccident/Intersection-v0:
+        seeds: 5           # optional per-env override of seeds, episodes, budget
+        env_kwargs: {}     # optional, passed to gymnasium.make
+        agents:
+          - coast
+          - full-throttle
+          - {name: ppo, budget: smoke}   # optional per-agent budget
+
+The built-in suites live in ``benchmarks/suites/`` and are shipped as package data.
+Any other YAML file can be passed by path. Unknown keys are errors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from benchmarks.errors import ConfigError
+from benchmarks.runner.cells import Cell
+
+BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
+_SUITE_KEYS = {"description", "budget", "seeds", "episodes", "envs"}
+_ENV_KEYS = {"agents", "seeds", "episodes", "budget", "env_kwargs"}
+_AGENT_KEYS = {"name", "budget"}
+
+
+@dataclass(frozen=True)
+class AgentEntry:
+    """One agent of a suite env: its name and optional budget override."""
+
+    name: str
+    budget: str | None = None
+
+
+@dataclass(frozen=True)
+class EnvEntry:
+    """One env of a suite, with its agents and resolved settings."""
+
+    env_id: str
+    agents: tuple[AgentEntry, ...]
+    seeds: tuple[int, ...]
+    episodes: int
+    budget: str
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A parsed suite. Build one with :func:`load_suite` or :func:`parse_suite`."""
+
+    name: str
+    description: str
+    envs: tuple[EnvEntry, ...]
+
+    def env_ids(self) -> list[str]:
+        """The suite's env IDs, in file order."""
+        return [e.env_id for e in self.envs]
+
+    def agent_names(self) -> list[str]:
+        """Every agent name in the suite, in first-seen order."""
+        names: dict[str, None] = {}
+        for e in self.envs:
+            names.update(dict.fromkeys(a.name for a in e.agents))
+        return list(names)
+
+    def cells(
+        self,
+        *,
+        envs: Sequence[str] | None = None,
+        agents: Sequence[str] | None = None,
+        seeds: int | None = None,
+        episodes: int | None = None,
+    ) -> list[Cell]:
+        """The suite's cells, in a fixed order (env, agent, seed), after CLI overrides.
+
+        Args:
+            envs: keep only these env IDs; an ID not in the suite is added with the
+                suite's first env's seeds/episodes/budget (it needs ``agents``).
+            agents: replace each env's agents with these names, keeping only those
+                registered for that env. Names from the suite keep their budget.
+            seeds: use seeds ``0..seeds-1`` everywhere.
+            episodes: use this many evaluation episodes everywhere.
+
+        Raises:
+            ConfigError: a requested env or agent is in no cell.
+        """
+        from benchmarks import agents as registry
+
+        entries = list(self.envs)
+        if envs is not None:
+            by_id = {e.env_id: e for e in entries}
+            template = entries[0]
+            entries = []
+            for env_id in envs:
+                if env_id in by_id:
+                    entries.append(by_id[env_id])
+                elif agents is None:
+                    raise ConfigError(
+                        f"env {env_id!r} is not in suite {self.name!r} (its envs: "
+                        f"{', '.join(by_id)}); name its agents with --agents"
+                    )
+                else:
+                    entries.append(
+                        EnvEntry(env_id, (), template.seeds, template.episodes, template.budget)
+                    )
+        out: list[Cell] = []
+        used_agents: set[str] = set()
+        for e in entries:
+            chosen = e.agents
+            if agents is not None:
+                known = {a.name: a for a in e.agents}
+                served = set(registry.available(e.env_id))
+                chosen = tuple(known.get(n, AgentEntry(n)) for n in agents if n in served)
+            seed_list = tuple(range(seeds)) if seeds is not None else e.seeds
+            for a in chosen:
+                used_agents.add(a.name)
+                for s in seed_list:
+                    out.append(
+                        Cell(
+                            env_id=e.env_id,
+                            agent=a.name,
+                            seed=s,
+                            budget=a.budget or e.budget,
+                            episodes=episodes if episodes is not None else e.episodes,
+                            env_kwargs=dict(e.env_kwargs),
+                        )
+                    )
+        if agents is not None:
+            missing = [n for n in agents if n not in used_agents]
+            if missing:
+                raise ConfigError(
+                    f"agent(s) {', '.join(map(repr, missing))} are registered for none of the envs "
+                    f"{', '.join(e.env_id for e in entries)}; see `drivebench list`"
+                )
+        if not out:
+            raise ConfigError(f"suite {self.name!r} with these filters has no cells")
+        return out
+
+
+def suite_names() -> list[str]:
+    """Names of the built-in suites."""
+    root = resources.files("benchmarks") / "suites"
+    return sorted(p.name[: -len(".yaml")] for p in root.iterdir() if p.name.endswith(".yaml"))
+
+
+def suite_path(name: str) -> Path:
+    """Path of a built-in suite by name, or of a YAML file given by path."""
+    candidate = Path(name)
+    if candidate.suffix in (".yaml", ".yml") and candidate.exists():
+        return candidate
+    path = Path(str(resources.files("benchmarks") / "suites" / f"{name}.yaml"))
+    if not path.exists():
+        raise ConfigError(
+            f"unknown suite {name!r}: built-in suites are {', '.join(suite_names())}, "
+            "or pass the path of a .yaml file"
+        )
+    return path
+
+
+def load_suite(name: str) -> Suite:
+    """Load a built-in suite by name (``smoke``, ``quick``...) or a suite YAML by path."""
+    path = suite_path(name)
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    return parse_suite(data, name=path.stem)
+
+
+def _seeds(value: Any, where: str) -> tuple[int, ...]:
+    if isinstance(value, bool):
+        raise ConfigError(f"{where}: seeds must be a count or a list of ints, got {value!r}")
+    if isinstance(value, int):
+        if value < 1:
+            raise ConfigError(f"{where}: seeds must be >= 1, got {value!r}")
+        return tuple(range(value))
+    if isinstance(value, list) and value and all(isinstance(s, int) and not isinstance(s, bool) for s in value):
+        if len(set(value)) != len(value):
+            raise ConfigError(f"{where}: seeds has duplicates: {value!r}")
+        return tuple(value)
+    raise ConfigError(f"{where}: seeds must be a count or a non-empty list of ints, got {value!r}")
+
+
+def _budget(value: Any, where: str) -> str:
+    if value not in BUDGETS:
+        raise ConfigError(f"{where}: budget must be one of {', '.join(BUDGETS)}, got {value!r}")
+    return str(value)
+
+
+def _episodes(value: Any, where: str) -> int:
+    if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+        raise ConfigError(f"{where}: episodes must be an int >= 1, got {value!r}")
+    return value
+
+
+def _check_keys(data: Mapping[str, Any], allowed: Iterable[str], where: str) -> None:
+    unknown = sorted(set(data) - set(allowed))
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; allowed keys: {', '.join(sorted(allowed))}"
+        )
+
+
+def parse_suite(data: Any, name: str = "custom") -> Suite:
+    """Validate a suite mapping (as loaded from YAML) into a :class:`Suite`.
+
+    Raises:
+        ConfigError: a key is unknown or a value has the wrong type; the message
+            names the key and what is allowed.
+    """
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"suite {name!r} must be a mapping, got {type(data).__name__}")
+    _check_keys(data, _SUITE_KEYS, f"suite {name!r}")
+    for key in ("budget", "seeds", "episodes", "envs"):
+        if key not in data:
+            raise ConfigError(f"suite {name!r} is missing the key {key!r}")
+    budget = _budget(data["budget"], f"suite {name!r}")
+    seeds = _seeds(data["seeds"], f"suite {name!r}")
+    episodes = _episodes(data["episodes"], f"suite {name!r}")
+    if not isinstance(data["envs"], Mapping) or not data["envs"]:
+        raise ConfigError(f"suite {name!r}: envs must be a non-empty mapping of env ID -> settings")
+    entries = []
+    for env_id, env_data in data["envs"].items():
+        where = f"suite {name!r}, env {env_id!r}"
+        if not isinstance(env_data, Mapping):
+            raise ConfigError(f"{where}: settings must be a mapping with at least 'agents'")
+        _check_keys(env_data, _ENV_KEYS, where)
+        raw_agents = env_data.get("agents")
+        if not isinstance(raw_agents, list) or not raw_agents:
+            raise ConfigError(f"{where}: agents must be a non-empty list of names")
+        agent_entries = []
+        for raw in raw_agents:
+            if isinstance(raw, str):
+                agent_entries.append(AgentEntry(raw))
+            elif isinstance(raw, Mapping) and "name" in raw:
+                _check_keys(raw, _AGENT_KEYS, f"{where}, agent {raw.get('name')!r}")
+                agent_budget = _budget(raw["budget"], where) if "budget" in raw else None
+                agent_entries.append(AgentEntry(str(raw["name"]), agent_budget))
+            else:
+                raise ConfigError(f"{where}: an agent must be a name or {{name: ..., budget: ...}}, got {raw!r}")
+        names = [a.name for a in agent_entries]
+        if len(set(names)) != len(names):
+            raise ConfigError(f"{where}: duplicate agents in {names!r}")
+        env_kwargs = env_data.get("env_kwargs", {}) or {}
+        if not isinstance(env_kwargs, Mapping):
+            raise ConfigError(f"{where}: env_kwargs must be a mapping, got {env_kwargs!r}")
+        entries.append(
+            EnvEntry(
+                env_id=str(env_id),
+                agents=tuple(agent_entries),
+                seeds=_seeds(env_data["seeds"], where) if "seeds" in env_data else seeds,
+                episodes=_episodes(env_data["episodes"], where) if "episodes" in env_data else episodes,
+                budget=_budget(env_data["budget"], where) if "budget" in env_data else budget,
+                env_kwargs=dict(env_kwargs),
+            )
+        )
+    return Suite(name=name, description=str(data.get("description", "")), envs=tuple(entries))

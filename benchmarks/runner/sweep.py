@@ -1,0 +1,155 @@
+"""A sweep: run every cell not yet done, then rebuild the CSVs, leaderboard, plots and manifest."""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import shutil
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from benchmarks.errors import DrivebenchError
+from benchmarks.runner.cells import CELLS_DIR, PARTIAL_DIR, Cell, CellResult, is_done
+
+
+class SweepLockedError(DrivebenchError, RuntimeError):
+    """Another sweep is writing to the same directory."""
+
+
+@dataclass
+class SweepResult:
+    """What a sweep did.
+
+    Attributes:
+        out: the sweep directory.
+        ok: cells that succeeded in this run.
+        failed: ``(cell id, error)`` of the cells that failed in this run.
+        skipped: cells already done before this run.
+        leaderboard: the leaderboard rows (as in ``leaderboard.csv``).
+        runs: the run rows (as in ``runs.csv``).
+    """
+
+    out: Path
+    ok: list[str] = field(default_factory=list)
+    failed: list[tuple[str, str]] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    leaderboard: list[dict[str, Any]] = field(default_factory=list)
+    runs: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def exit_code(self) -> int:
+        """0 if every cell of the sweep is done, 1 if any failed."""
+        failed_runs = [r for r in self.runs if r.get("status") == "failed"]
+        return 1 if (self.failed or failed_runs) else 0
+
+
+class _Lock:
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.handle: Any = None
+
+    def __enter__(self) -> _Lock:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.handle = open(self.path, "a")  # noqa: SIM115 - held for the whole sweep
+        try:
+            fcntl.flock(self.handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError as exc:
+            self.handle.close()
+            raise SweepLockedError(
+                f"another drivebench run is writing to {self.path.parent}; wait for it or use another --out"
+            ) from exc
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        fcntl.flock(self.handle, fcntl.LOCK_UN)
+        self.handle.close()
+
+
+def run_sweep(
+    cells: Sequence[Cell],
+    out: str | Path,
+    *,
+    workers: int = 1,
+    backend: str = "local",
+    suite: str | None = None,
+    command: Sequence[str] | None = None,
+    display: bool = True,
+    plots: bool = True,
+) -> SweepResult:
+    """Run ``cells`` into ``out``, skipping those already done, and rebuild every output.
+
+    Args:
+        cells: the cells, in the order rows appear in the CSVs.
+        out: sweep directory (created if needed).
+        workers: parallel cells (processes, or Ray CPUs for a local Ray).
+        backend: ``"local"`` or ``"ray"``.
+        suite: suite name, for the manifest.
+        command: the command line, for the manifest (default ``sys.argv``).
+        display: print progress to stderr.
+        plots: write ``plots/``.
+
+    Returns:
+        A :class:`SweepResult`; its ``exit_code`` is non-zero if any cell failed.
+    """
+    from benchmarks.io import atomic_write_json
+    from benchmarks.runner import manifest as mf
+    from benchmarks.runner.backends import run_backend
+    from benchmarks.runner.display import SweepDisplay
+    from benchmarks.runner.leaderboard import write_outputs
+
+    out = Path(out)
+    ids = [c.id for c in cells]
+    if len(set(ids)) != len(ids):
+        raise ValueError("duplicate cells in the sweep")
+    result = SweepResult(out=out)
+    with _Lock(out / ".lock"):
+        shutil.rmtree(out / CELLS_DIR / PARTIAL_DIR, ignore_errors=True)  # debris of killed cells
+        manifest_path = out / "manifest.json"
+        manifest = json.loads(manifest_path.read_text()) if manifest_path.is_file() else {}
+        invocation = {
+            **mf.provenance(list(command) if command is not None else list(sys.argv)),
+            "backend": backend,
+            "workers": workers,
+            "start": mf.now(),
+            "end": None,
+        }
+        manifest["suite"] = suite
+        manifest["cells"] = len(cells)
+        manifest.setdefault("invocations", []).append(invocation)
+        atomic_write_json(manifest_path, manifest)
+
+        todo = [c for c in cells if not is_done(out, c)]
+        result.skipped = [c.id for c in cells if c not in todo]
+        screen = SweepDisplay(len(cells), len(result.skipped), enabled=display)
+
+        def on_result(r: CellResult) -> None:
+            screen.finished(r)
+            if r.status == "ok":
+                result.ok.append(r.cell_id)
+            elif r.status == "failed":
+                result.failed.append((r.cell_id, r.error))
+
+        try:
+            if todo:
+                run_backend(backend, todo, out, workers, screen.event, on_result)
+        finally:
+            screen.close()
+            try:
+                (out / CELLS_DIR / PARTIAL_DIR).rmdir()  # empty unless a cell was interrupted
+            except OSError:
+                pass
+            outputs = write_outputs(out, cells)
+            result.runs, result.leaderboard = outputs["runs"], outputs["leaderboard"]
+            if plots and result.runs:
+                from benchmarks.runner.plots import write_plots
+
+                write_plots(out, cells, result.leaderboard)
+            invocation.update(
+                end=mf.now(), ran=len(todo), ok=len(result.ok), failed=len(result.failed),
+                skipped=len(result.skipped),
+            )
+            atomic_write_json(manifest_path, manifest)
+    return result

@@ -1,0 +1,79 @@
+"""`drivebench run --suite smoke`, `drivebench compare` and `drivebench eval --video` end to end."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from benchmarks.cli import main
+from benchmarks.io import read_csv, write_csv
+from benchmarks.runner.compare import compare
+
+ENV = "nearaccident/Intersection-v0"
+
+
+def test_run_smoke_suite_from_the_cli(tmp_path, capsys):
+    out = tmp_path / "smoke"
+    assert main(["run", "--suite", "smoke", "--out", str(out), "--workers", "2", "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "| full-throttle |" in printed and "IQM" in printed
+    runs = read_csv(out / "runs.csv")
+    assert runs and all(r["status"] == "ok" for r in runs)
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["suite"] == "smoke"
+    assert manifest["invocations"][0]["command"][:3] == ["drivebench", "run", "--suite"]
+    # compare a sweep with itself: every probability of improvement is exactly 0.5
+    rows = compare(out, out)
+    assert rows and all(r["p_improvement"] in ("", 0.5) for r in rows)
+
+
+def _runs(path, values):
+    rows = [
+        {"env": ENV, "agent": "x", "seed": i, "status": "ok", "collision_rate": c, "success_rate": 1 - c}
+        for i, c in enumerate(values)
+    ]
+    write_csv(path / "runs.csv", rows)
+
+
+def test_compare_reports_iqms_and_probability_of_improvement(tmp_path, capsys):
+    a, b = tmp_path / "a", tmp_path / "b"
+    _runs(a, [0.2, 0.4])
+    _runs(b, [0.1, 0.3])
+    rows = {r["metric"]: r for r in compare(a, b)}
+    # lower collision is better: B wins 3 of the 4 run pairs (0.1<0.2, 0.1<0.4, 0.3<0.4)
+    assert rows["collision_rate"]["p_improvement"] == pytest.approx(0.75)
+    assert rows["success_rate"]["p_improvement"] == pytest.approx(0.75)
+    assert rows["collision_rate"]["a"] == pytest.approx(0.3) and rows["collision_rate"]["b"] == pytest.approx(0.2)
+    assert main(["compare", str(a), str(b), "--csv", str(tmp_path / "cmp.csv")]) == 0
+    assert "0.75" in capsys.readouterr().out
+    with open(tmp_path / "cmp.csv") as f:
+        assert next(csv.reader(f))[:3] == ["env", "agent", "metric"]
+    assert main(["compare", str(a), str(tmp_path / "missing")]) == 2
+
+
+def test_eval_video_records_real_frames(tmp_path, capsys):
+    import imageio.v3 as iio
+
+    gif = tmp_path / "coast.gif"
+    assert main(["eval", ENV, "--agent", "full-throttle", "--episodes", "2", "--video", str(gif)]) == 0
+    frames = iio.imread(gif, index=None)
+    steps = int(read_csv_from_stdout(capsys.readouterr().out))
+    assert frames.shape[0] == steps and frames.ndim == 4
+    assert float(np.std(frames[0])) > 0  # not a black frame
+    assert not np.array_equal(frames[0], frames[-1])  # the cars move
+
+
+def read_csv_from_stdout(text):
+    line = next(line for line in text.splitlines() if "frames" in line and "wrote" in line)
+    return line.split("(")[1].split()[0]
+
+
+def test_video_needs_gif_or_mp4(tmp_path):
+    with pytest.raises(ValueError, match=".gif or .mp4"):
+        main(["eval", ENV, "--agent", "coast", "--episodes", "1", "--video", str(tmp_path / "x.avi")])
+
+
+def test_run_with_unknown_agent_names_it(tmp_path, capsys):
+    assert main(["run", "--suite", "smoke", "--agents", "nope", "--out", str(tmp_path)]) == 2
+    assert "nope" in capsys.readouterr().err
