@@ -1,0 +1,227 @@
+"""Weights-only model files: safetensors tensors plus JSON metadata.
+
+A model ``NAME`` in a directory is two files:
+
+- ``NAME.safetensors``: the tensors, in the `safetensors` format (a JSON header and
+  raw little-endian buffers). Loading it parses data; it cannot run code.
+- ``NAME.json``: ``{"format": "drivebench-model", "format_version": 1, "kind": ...,
+  "config": {...}, "weights": "NAME.safetensors", "sha256": ..., "code_version": ...}``.
+  ``kind`` names what the tensors are (e.g. ``"coil"``, ``"sb3-policy"``) and
+  ``config`` is the plain-data config needed to rebuild the network around them.
+
+Nothing here calls :mod:`pickle`, ``torch.load`` or SB3's zip loader (whose ``data``
+entries are cloudpickled: ``stable_baselines3/common/save_util.py``, ``json_to_data``),
+so a model file someone sends you can be inspected and evaluated safely. A missing,
+corrupt, tampered or foreign file raises :class:`benchmarks.errors.ModelFileError`
+naming the file and what was expected.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import struct
+import subprocess
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from benchmarks.errors import ModelFileError
+from benchmarks.io import atomic_write_bytes, atomic_write_json
+
+FORMAT = "drivebench-model"
+FORMAT_VERSION = 1
+_MAX_HEADER = 100 * 1024 * 1024  # safetensors' own header limit
+
+
+@dataclass(frozen=True)
+class LoadedModel:
+    """Tensors and metadata of one model file.
+
+    Attributes:
+        tensors: name -> tensor, on CPU.
+        kind: what the tensors are, as saved.
+        config: the plain-data config saved beside them.
+        meta: the whole JSON metadata.
+    """
+
+    tensors: dict[str, torch.Tensor]
+    kind: str
+    config: dict[str, Any]
+    meta: dict[str, Any]
+
+
+@lru_cache(maxsize=1)
+def code_version() -> str:
+    """``drivebench <version>+g<commit>[-dirty]`` of the running code, as far as known."""
+    from importlib import metadata
+
+    try:
+        version = metadata.version("drivebench")
+    except metadata.PackageNotFoundError:
+        version = "unknown"
+    root = Path(__file__).resolve().parents[2]
+    try:
+        commit = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True, text=True, timeout=5, check=True,
+        ).stdout.strip()
+        return f"drivebench {version}+g{commit}{'-dirty' if dirty else ''}"
+    except (OSError, subprocess.SubprocessError):
+        return f"drivebench {version}"
+
+
+def paths(directory: str | Path, name: str) -> tuple[Path, Path]:
+    """``(weights_path, metadata_path)`` of model ``name`` in ``directory``."""
+    directory = Path(directory)
+    return directory / f"{name}.safetensors", directory / f"{name}.json"
+
+
+def save_model(
+    directory: str | Path,
+    name: str,
+    tensors: Mapping[str, torch.Tensor | np.ndarray],
+    *,
+    kind: str,
+    config: Mapping[str, Any] | None = None,
+) -> Path:
+    """Write model ``name`` (tensors + JSON metadata) into ``directory``, atomically.
+
+    Args:
+        directory: model directory (created if needed).
+        name: file stem, e.g. ``"coil"``.
+        tensors: name -> tensor or array; stored contiguous, on CPU.
+        kind: what the tensors are, checked on load.
+        config: plain JSON-serialisable data needed to rebuild the network.
+
+    Returns:
+        The metadata path.
+    """
+    from safetensors.torch import save
+
+    weights_path, meta_path = paths(directory, name)
+    flat: dict[str, torch.Tensor] = {}
+    aliases: dict[str, str] = {}  # name -> stored name, for tensors sharing memory (e.g. a shared backbone)
+    seen: dict[tuple[int, tuple[int, ...], tuple[int, ...]], str] = {}
+    for k, v in tensors.items():
+        t = torch.as_tensor(v).detach().cpu()
+        key = (t.data_ptr(), tuple(t.shape), tuple(t.stride()))
+        if t.numel() and key in seen:
+            aliases[k] = seen[key]
+            continue
+        seen[key] = k
+        flat[k] = t.contiguous().clone() if not t.is_contiguous() else t
+    blob = save(flat, metadata={"format": FORMAT, "format_version": str(FORMAT_VERSION), "kind": kind})
+    atomic_write_bytes(weights_path, blob)
+    meta = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "kind": kind,
+        "config": dict(config or {}),
+        "weights": weights_path.name,
+        "aliases": aliases,
+        "sha256": hashlib.sha256(blob).hexdigest(),
+        "code_version": code_version(),
+    }
+    json.dumps(meta)  # fail here, not at load time, on non-plain config
+    return atomic_write_json(meta_path, meta)
+
+
+def _sniff(blob: bytes, path: Path) -> None:
+    """Refuse anything that is not a well-formed safetensors buffer, before parsing it.
+
+    A safetensors file starts with an 8-byte little-endian header length followed by a
+    JSON object. Pickles (``\\x80`` protocol byte) and zips (torch.save, SB3) fail
+    that check and get a message saying what they look like.
+    """
+    header_len = struct.unpack("<Q", blob[:8])[0] if len(blob) >= 8 else -1
+    if 0 < header_len <= min(_MAX_HEADER, len(blob) - 8) and blob[8:9] == b"{":
+        return
+    if blob[:4] == b"PK\x03\x04":
+        raise ModelFileError(
+            f"{path} is a zip archive (a torch.save or SB3 .zip file?). Those can carry pickled "
+            "code and are not loaded; re-export the weights with benchmarks.learners.modelio.save_model"
+        )
+    if blob[:1] == b"\x80":
+        raise ModelFileError(
+            f"{path} looks like a Python pickle. drivebench model files are weights-only "
+            "(safetensors) and are never unpickled; re-export the model with "
+            "benchmarks.learners.modelio.save_model"
+        )
+    raise ModelFileError(
+        f"{path} is not a safetensors file ({len(blob)} bytes, bad header): corrupt or foreign; "
+        "expected a file written by benchmarks.learners.modelio.save_model"
+    )
+
+
+def load_model(directory: str | Path, name: str, *, kind: str | None = None) -> LoadedModel:
+    """Read model ``name`` from ``directory`` without executing anything in it.
+
+    Args:
+        directory: model directory.
+        name: file stem.
+        kind: if given, the kind the file must hold.
+
+    Raises:
+        ModelFileError: a file is missing, corrupt, tampered with (checksum), of a
+            foreign format or version, of another kind, or a pickle/zip.
+    """
+    from safetensors import SafetensorError
+    from safetensors.torch import load
+
+    weights_path, meta_path = paths(directory, name)
+    if not meta_path.is_file() or not weights_path.is_file():
+        missing = [str(p) for p in (meta_path, weights_path) if not p.is_file()]
+        raise ModelFileError(
+            f"model {name!r} not found in {directory}: missing {missing}. "
+            "Train one with `drivebench train ... --out DIR` and pass that DIR"
+        )
+    raw_meta = meta_path.read_bytes()
+    _refuse_pickle_meta(raw_meta, meta_path)
+    try:
+        meta = json.loads(raw_meta.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ModelFileError(f"{meta_path} is not valid JSON metadata ({exc}); the file is corrupt or foreign") from exc
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        got = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
+        raise ModelFileError(f"{meta_path} has format {got!r}; expected {FORMAT!r} (a drivebench model file)")
+    if meta.get("format_version") != FORMAT_VERSION:
+        raise ModelFileError(
+            f"{meta_path} has format_version {meta.get('format_version')!r}; this drivebench reads "
+            f"version {FORMAT_VERSION}. Re-train or convert the model"
+        )
+    if kind is not None and meta.get("kind") != kind:
+        raise ModelFileError(f"{meta_path} holds a {meta.get('kind')!r} model; expected a {kind!r} model")
+    blob = weights_path.read_bytes()
+    _sniff(blob, weights_path)
+    if hashlib.sha256(blob).hexdigest() != meta.get("sha256"):
+        raise ModelFileError(
+            f"{weights_path} does not match the checksum in {meta_path.name}: the file is corrupt or was modified"
+        )
+    try:
+        tensors = load(blob)
+    except (SafetensorError, ValueError, RuntimeError) as exc:
+        raise ModelFileError(f"{weights_path} could not be parsed as safetensors: {exc}") from exc
+    tensors = dict(tensors)
+    aliases = meta.get("aliases", {})
+    if not isinstance(aliases, dict) or any(v not in tensors for v in aliases.values()):
+        raise ModelFileError(f"{meta_path}: 'aliases' must map tensor names to stored tensors")
+    for alias, stored in aliases.items():
+        tensors[alias] = tensors[stored]
+    config = meta.get("config", {})
+    if not isinstance(config, dict):
+        raise ModelFileError(f"{meta_path}: 'config' must be a JSON object, got {type(config).__name__}")
+    return LoadedModel(tensors=tensors, kind=str(meta["kind"]), config=config, meta=meta)
+
+
+def _refuse_pickle_meta(raw: bytes, path: Path) -> None:
+    if raw[:1] == b"\x80" or raw[:4] == b"PK\x03\x04":
+        raise ModelFileError(f"{path} is a pickle or zip, not JSON metadata; refusing to load it")

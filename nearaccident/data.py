@@ -1,0 +1,265 @@
+"""Expert demonstrations: collection, a versioned dataset file, and the split by episode.
+
+A dataset is two files side by side:
+
+- ``NAME.npz`` (``numpy.savez_compressed``, read with ``allow_pickle=False``), per sample:
+
+  | array | shape | dtype | meaning |
+  |---|---|---|---|
+  | obs | (N, 4) | float32 | seed observation before the action |
+  | mode | (N,) | int8 | index in :data:`nearaccident.experts.MODES` of the episode's expert |
+  | action | (N,) | float32 | that expert's throttle (the label) |
+  | actions_all | (N, 3) | float32 | every mode's expert throttle at this state |
+  | executed | (N,) | float32 | throttle actually applied (label + exploration noise) |
+  | episode | (N,) | int32 | episode index |
+  | step | (N,) | int16 | step within the episode |
+
+  and per episode ``episode_mode`` (int8), ``episode_outcome`` (int8, index in
+  ``OUTCOMES``) and ``episode_seed`` (uint64).
+- ``NAME.json``: format name and version, env ID and full scenario config, seed,
+  rule, noise, code version, counts, outcome counts, and the train/validation
+  episode lists.
+
+Episodes are balanced across modes (episode ``i`` is driven in mode ``i % 3``). The
+executed throttle carries Gaussian noise (DART-style: labels stay the clean expert's),
+so the data covers the states a learner drifts into; the clean experts' own success
+rate is measured separately by :func:`expert_success`.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from benchmarks import envs
+from benchmarks.errors import ModelFileError
+from benchmarks.io import atomic_write_bytes, atomic_write_json
+from benchmarks.learners.modelio import code_version
+from benchmarks.progress import Progress, null_progress
+from nearaccident.env import OUTCOMES
+from nearaccident.experts import MODES, expert_throttle
+
+FORMAT = "drivebench-nearaccident-expert-data"
+FORMAT_VERSION = 1
+DATA_STREAM = 0xDA7A
+"""Seed tag of data-collection episodes: reset seeds come from SeedSequence((seed, DATA_STREAM, i)),
+never equal to evaluation's SeedSequence((seed, i))."""
+
+_SPLIT_STREAM = 1
+_NOISE_STREAM = 2
+_SAMPLE_ARRAYS = ("obs", "mode", "action", "actions_all", "executed", "episode", "step")
+
+
+@dataclass(frozen=True)
+class DataConfig:
+    """How the demonstrations are collected.
+
+    Attributes:
+        episodes: total episodes, balanced across modes (the seed: 600).
+        action_noise: std of Gaussian noise added to the executed throttle (labels stay clean).
+        val_fraction: share of episodes held out for validation (the seed: 0.2).
+        rule: expert rule (see :mod:`nearaccident.experts`).
+    """
+
+    episodes: int = 600
+    action_noise: float = 0.2
+    val_fraction: float = 0.2
+    rule: str = "ttc"
+
+
+@dataclass
+class Dataset:
+    """Demonstrations in memory (see the module docstring for the arrays)."""
+
+    arrays: dict[str, np.ndarray]
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return int(self.arrays["obs"].shape[0])
+
+    def split(self) -> tuple[np.ndarray, np.ndarray]:
+        """Boolean masks ``(train, val)`` over samples, from the stored episode split."""
+        ep = self.arrays["episode"]
+        val = np.isin(ep, np.asarray(self.meta["split"]["val_episodes"], dtype=ep.dtype))
+        return ~val, val
+
+
+def _episode_seed(seed: int, i: int) -> int:
+    return int(np.random.SeedSequence((seed, DATA_STREAM, i)).generate_state(1)[0])
+
+
+def split_episodes(episodes: int, val_fraction: float, seed: int) -> tuple[list[int], list[int]]:
+    """A seeded split of episode indices into train and validation, stratified by mode.
+
+    Each mode's episodes (``i % 3``) are shuffled and ``val_fraction`` of them held out.
+    """
+    rng = np.random.default_rng(np.random.SeedSequence((seed, DATA_STREAM, _SPLIT_STREAM)))
+    train: list[int] = []
+    val: list[int] = []
+    for m in range(len(MODES)):
+        ids = np.arange(m, episodes, len(MODES))
+        rng.shuffle(ids)
+        n_val = int(round(val_fraction * len(ids)))
+        val += ids[:n_val].tolist()
+        train += ids[n_val:].tolist()
+    return sorted(train), sorted(val)
+
+
+def collect(
+    env_id: str,
+    seed: int,
+    config: DataConfig,
+    *,
+    env_config: dict[str, Any] | None = None,
+    progress: Progress | None = None,
+) -> Dataset:
+    """Roll out the experts and record their demonstrations.
+
+    Args:
+        env_id: a near-accident env ID.
+        seed: seeds the episodes, the exploration noise and the split.
+        config: collection settings.
+        env_config: env config overrides.
+        progress: optional ``progress(done, total, phase)``.
+    """
+    progress = progress or null_progress
+    env = envs.make(env_id, **({"config": env_config} if env_config else {}))
+    constants = _constants(env)
+    rng = np.random.default_rng(np.random.SeedSequence((seed, DATA_STREAM, _NOISE_STREAM)))
+    rows: dict[str, list] = {k: [] for k in _SAMPLE_ARRAYS}
+    ep_mode, ep_outcome, ep_seed = [], [], []
+    try:
+        for i in range(config.episodes):
+            mode = i % len(MODES)
+            s = _episode_seed(seed, i)
+            obs, info = env.reset(seed=s)
+            t, done = 0, False
+            while not done:
+                labels = [expert_throttle(obs, m, config.rule, constants) for m in range(len(MODES))]
+                u = labels[mode]
+                executed = float(np.clip(u + config.action_noise * rng.standard_normal(), -1.0, 1.0))
+                for key, value in zip(_SAMPLE_ARRAYS, (obs, mode, u, labels, executed, i, t), strict=True):
+                    rows[key].append(value)
+                obs, _, terminated, truncated, info = env.step(np.array([executed], dtype=np.float32))
+                done = terminated or truncated
+                t += 1
+            ep_mode.append(mode)
+            ep_outcome.append(OUTCOMES.index(info["outcome"]))
+            ep_seed.append(s)
+            progress(i + 1, config.episodes, "expert data")
+        scenario = {k: v for k, v in env.unwrapped.config.items() if k in _scenario_keys()}
+    finally:
+        env.close()
+    arrays = {
+        "obs": np.asarray(rows["obs"], dtype=np.float32),
+        "mode": np.asarray(rows["mode"], dtype=np.int8),
+        "action": np.asarray(rows["action"], dtype=np.float32),
+        "actions_all": np.asarray(rows["actions_all"], dtype=np.float32),
+        "executed": np.asarray(rows["executed"], dtype=np.float32),
+        "episode": np.asarray(rows["episode"], dtype=np.int32),
+        "step": np.asarray(rows["step"], dtype=np.int16),
+        "episode_mode": np.asarray(ep_mode, dtype=np.int8),
+        "episode_outcome": np.asarray(ep_outcome, dtype=np.int8),
+        "episode_seed": np.asarray(ep_seed, dtype=np.uint64),
+    }
+    train, val = split_episodes(config.episodes, config.val_fraction, seed)
+    outcomes = {o: int(np.sum(arrays["episode_outcome"] == k)) for k, o in enumerate(OUTCOMES)}
+    meta = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "env_id": env_id,
+        "env_config": scenario,
+        "seed": seed,
+        "data_config": asdict(config),
+        "modes": list(MODES),
+        "code_version": code_version(),
+        "samples": int(arrays["obs"].shape[0]),
+        "samples_per_mode": {m: int(np.sum(arrays["mode"] == k)) for k, m in enumerate(MODES)},
+        "episodes": config.episodes,
+        "rollout_outcomes": outcomes,
+        "split": {"by": "episode", "train_episodes": train, "val_episodes": val},
+    }
+    return Dataset(arrays, meta)
+
+
+def _scenario_keys() -> set[str]:
+    from nearaccident.env import SCENARIO_DEFAULTS
+
+    return set(SCENARIO_DEFAULTS)
+
+
+def _constants(env: Any) -> Any:
+    from nearaccident.experts import ScenarioConstants
+
+    return ScenarioConstants.from_config(env.unwrapped.config)
+
+
+def expert_success(
+    env_id: str, seed: int, episodes: int, rule: str = "ttc", modes: Sequence[str] = MODES
+) -> dict[str, dict[str, int]]:
+    """Outcome counts of the noise-free experts on the data episodes' start states.
+
+    Episode ``i`` is driven by mode ``modes[i % len(modes)]``, from the same reset seed
+    as data episode ``i``, so these are the demonstrators' own success rates.
+    """
+    env = envs.make(env_id)
+    constants = _constants(env)
+    counts = {m: dict.fromkeys(OUTCOMES, 0) for m in modes}
+    try:
+        for i in range(episodes):
+            mode = modes[i % len(modes)]
+            obs, info = env.reset(seed=_episode_seed(seed, i))
+            done = False
+            while not done:
+                u = expert_throttle(obs, mode, rule, constants)
+                obs, _, terminated, truncated, info = env.step(np.array([u], dtype=np.float32))
+                done = terminated or truncated
+            counts[mode][info["outcome"]] += 1
+    finally:
+        env.close()
+    return counts
+
+
+def save(dataset: Dataset, directory: str | Path, name: str = "expert_data") -> Path:
+    """Write ``NAME.npz`` and ``NAME.json`` into ``directory``; returns the npz path."""
+    import io
+
+    directory = Path(directory)
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **dataset.arrays)
+    path = atomic_write_bytes(directory / f"{name}.npz", buffer.getvalue())
+    atomic_write_json(directory / f"{name}.json", dataset.meta)
+    return path
+
+
+def load(directory: str | Path, name: str = "expert_data") -> Dataset:
+    """Read a dataset written by :func:`save` (never unpickles).
+
+    Raises:
+        ModelFileError: missing, corrupt or foreign files, or a format version this code cannot read.
+    """
+    directory = Path(directory)
+    npz, meta_path = directory / f"{name}.npz", directory / f"{name}.json"
+    try:
+        meta = json.loads(meta_path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ModelFileError(f"cannot read dataset metadata {meta_path}: {exc}") from exc
+    if meta.get("format") != FORMAT or meta.get("format_version") != FORMAT_VERSION:
+        raise ModelFileError(
+            f"{meta_path} is format {meta.get('format')!r} v{meta.get('format_version')!r}; "
+            f"expected {FORMAT!r} v{FORMAT_VERSION}"
+        )
+    try:
+        with np.load(npz, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except (OSError, ValueError) as exc:
+        raise ModelFileError(f"cannot read dataset {npz} (corrupt, or contains pickled objects): {exc}") from exc
+    missing = sorted(set(_SAMPLE_ARRAYS) - set(arrays))
+    if missing:
+        raise ModelFileError(f"dataset {npz} lacks arrays {missing}")
+    return Dataset(arrays, meta)

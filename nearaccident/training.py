@@ -1,0 +1,374 @@
+"""The near-accident training recipes, top to bottom: data -> CoIL -> PPO, per agent and budget.
+
+Every learned agent's trainer is ``train(env_id, seed, budget, out_dir, progress=None)``
+and writes into ``out_dir``:
+
+| file | what |
+|---|---|
+| ``config.yaml`` | the full recipe actually used (agent, env, seed, budget, every hyperparameter) |
+| ``expert_data.npz`` / ``.json`` | the demonstrations (:mod:`nearaccident.data`) |
+| ``coil.safetensors`` / ``.json`` | CoIL (or ``bc``) weights, weights-only |
+| ``coil_loss.csv`` | CoIL train and validation loss per epoch |
+| ``policy.safetensors`` / ``.json`` | the SB3 PPO policy, weights-only (:mod:`benchmarks.learners.sb3`) |
+| ``training_curve.csv`` | one row per PPO training episode: return, length, outcome, mode shares |
+| ``timings.json`` | seconds per phase |
+
+Budgets (``smoke`` takes seconds, for tests; ``standard`` is the seed report's):
+
+| budget | expert episodes | CoIL max epochs | PPO episodes (hrl) | flat ppo episodes |
+|---|---|---|---|---|
+| smoke | 12 | 2 | 8 | 20 |
+| quick | 150 | 8 | 200 | 350 |
+| standard | 600 | 15 | 500 | 1100 |
+| paper | 600 | 15 | 2000 | 2600 |
+
+Flat ``ppo`` gets the hierarchy's whole interaction budget (expert episodes + PPO
+episodes), and ``hrl-scratch`` spends the expert episodes on RL for its low level.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from benchmarks.errors import ConfigError
+from benchmarks.progress import Progress, null_progress
+from nearaccident.coil import CoILConfig
+from nearaccident.data import DataConfig
+
+BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
+PPO_STREAM = 0x9090  # seed tag of PPO's env/torch seeding: SeedSequence((seed, PPO_STREAM, k))
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """SB3 PPO hyperparameters (the seed report's, with GAE really used).
+
+    Attributes:
+        episodes: training episodes; learning stops after this many.
+        learning_rate: Adam step size.
+        gamma: discount.
+        gae_lambda: GAE lambda (SB3 uses it; the seed's code ignored it).
+        clip_range: PPO ratio clip.
+        ent_coef: entropy bonus coefficient.
+        vf_coef: value loss coefficient.
+        max_grad_norm: gradient clipping norm.
+        n_steps: env steps per update ("updates every 200 steps").
+        batch_size: minibatch size.
+        n_epochs: passes over each rollout.
+        backbone: hidden sizes of the actor-critic's *shared* backbone.
+        activation: backbone activation.
+    """
+
+    episodes: int = 500
+    learning_rate: float = 1e-4
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.1
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    n_steps: int = 200
+    batch_size: int = 50
+    n_epochs: int = 10
+    backbone: tuple[int, ...] = (64, 64)
+    activation: str = "tanh"
+
+    def policy_config(self) -> dict[str, Any]:
+        """Plain SB3 policy config: one MLP backbone shared by actor and critic, linear heads."""
+        return {
+            "features_extractor": {"name": "shared_mlp", "kwargs": {"hidden": list(self.backbone), "activation": self.activation}},
+            "share_features_extractor": True,
+            "net_arch": {"pi": [], "vf": []},
+        }
+
+
+@dataclass(frozen=True)
+class Recipe:
+    """Everything one training run uses.
+
+    Attributes:
+        agent: registered agent name.
+        data: expert data collection (unused by ``ppo``; RL episodes for ``hrl-scratch``'s low level).
+        coil: CoIL / BC training.
+        ppo: the high-level (or flat) PPO.
+        interval: env steps per mode decision (hierarchies).
+        low_level_ppo: ``hrl-scratch``: PPO of the RL low level (its ``episodes`` = ``data.episodes``).
+        margin_penalty: ``hrl-scratch``: per-step penalty for breaking the mode's TTC margin.
+    """
+
+    agent: str
+    data: DataConfig = field(default_factory=DataConfig)
+    coil: CoILConfig = field(default_factory=CoILConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    interval: int = 1
+    low_level_ppo: PPOConfig | None = None
+    margin_penalty: float = 0.5
+
+
+_DATA_EPISODES = {"smoke": 12, "quick": 150, "standard": 600, "paper": 600}
+_COIL_EPOCHS = {"smoke": 2, "quick": 8, "standard": 15, "paper": 15}
+_PPO_EPISODES = {"smoke": 8, "quick": 200, "standard": 500, "paper": 2000}
+
+
+def recipe(agent: str, budget: str) -> Recipe:
+    """The recipe of ``agent`` at ``budget`` (see the module table).
+
+    Raises:
+        ConfigError: unknown budget or agent.
+    """
+    if budget not in BUDGETS:
+        raise ConfigError(f"unknown budget {budget!r}; use one of {BUDGETS}")
+    data = DataConfig(episodes=_DATA_EPISODES[budget])
+    coil = CoILConfig(max_epochs=_COIL_EPOCHS[budget])
+    ppo = PPOConfig(episodes=_PPO_EPISODES[budget])
+    if agent in ("hrl", "hrl-5"):
+        return Recipe(agent, data, coil, ppo, interval=5 if agent == "hrl-5" else 1)
+    if agent == "bc" or agent.startswith("coil-"):
+        return Recipe(agent, data, coil, replace(ppo, episodes=0))
+    if agent == "ppo":
+        return Recipe(agent, replace(data, episodes=0), coil, replace(ppo, episodes=data.episodes + ppo.episodes))
+    if agent == "hrl-scratch":
+        return Recipe(agent, data, coil, ppo, interval=1, low_level_ppo=replace(ppo, episodes=data.episodes))
+    raise ConfigError(f"no training recipe for agent {agent!r}")
+
+
+def run_name(env_id: str, agent: str, seed: int) -> str:
+    """Reproducible run name, e.g. ``nearaccident-Intersection-v0__hrl__s0``."""
+    return f"{env_id.replace('/', '-')}__{agent}__s{seed}"
+
+
+# ------------------------------------------------------------------ helpers
+def _write_config(out: Path, env_id: str, seed: int, budget: str, r: Recipe) -> None:
+    import yaml
+
+    from benchmarks.io import atomic_write_text
+    from benchmarks.learners.modelio import code_version
+
+    doc = {"run": run_name(env_id, r.agent, seed), "env_id": env_id, "seed": seed, "budget": budget,
+           "code_version": code_version(), "recipe": _plain(asdict(r))}
+    atomic_write_text(out / "config.yaml", yaml.safe_dump(doc, sort_keys=False))
+
+
+def _plain(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_plain(v) for v in x]
+    return x
+
+
+def _stage_data_and_coil(env_id: str, seed: int, r: Recipe, out: Path, progress: Progress, timings: dict, *, n_modes: int = 3, name: str = "coil") -> Any:
+    from benchmarks.io import write_csv
+    from nearaccident import coil, data
+
+    t0 = time.perf_counter()
+    dataset = data.collect(env_id, seed, r.data, progress=progress)
+    data.save(dataset, out)
+    timings["expert_data_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    net, history = coil.train(dataset, r.coil, seed, n_modes=n_modes, progress=progress)
+    coil.save(out, net, r.coil, name=name)
+    write_csv(out / f"{name}_loss.csv", history)
+    timings[f"{name}_s"] = time.perf_counter() - t0
+    return net
+
+
+class _CurveCallback:
+    """Builds the SB3 callback that logs one row per finished episode and stops at ``episodes``."""
+
+    @staticmethod
+    def make(episodes: int, progress: Progress, phase: str) -> Any:
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        from nearaccident.experts import MODES
+
+        class Curve(BaseCallback):
+            def __init__(self) -> None:
+                super().__init__()
+                self.rows: list[dict[str, Any]] = []
+
+            def _on_step(self) -> bool:
+                for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
+                    if not done or "episode" not in info:
+                        continue
+                    row = {"episode": len(self.rows) + 1, "timesteps": int(self.num_timesteps),
+                           "return": float(info["episode"]["r"]), "length": int(info["episode"]["l"]),
+                           "outcome": info.get("outcome")}
+                    counts = info.get("mode_counts")
+                    if counts is not None:
+                        total = max(int(np.sum(counts)), 1)
+                        row.update({f"mode_share_{m}": float(counts[i]) / total for i, m in enumerate(MODES)})
+                    self.rows.append(row)
+                    progress(len(self.rows), episodes, phase)
+                return len(self.rows) < episodes
+
+        return Curve()
+
+
+def _ppo(env: Any, cfg: PPOConfig, seed: int, k: int, progress: Progress, phase: str) -> tuple[Any, list[dict[str, Any]]]:
+    """Train SB3 PPO on one (Monitor-wrapped) env for ``cfg.episodes`` episodes."""
+    import torch
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from benchmarks.learners.sb3 import make_model
+
+    torch.set_num_threads(1)
+    ppo_seed = int(np.random.SeedSequence((seed, PPO_STREAM, k)).generate_state(1)[0] % (2**31))
+    vec = DummyVecEnv([lambda: Monitor(env)])
+    model = make_model(
+        "PPO", vec, cfg.policy_config(), learning_rate=cfg.learning_rate, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda,
+        clip_range=cfg.clip_range, ent_coef=cfg.ent_coef, vf_coef=cfg.vf_coef, max_grad_norm=cfg.max_grad_norm,
+        n_steps=cfg.n_steps, batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, seed=ppo_seed, device="cpu", verbose=0,
+    )
+    curve = _CurveCallback.make(cfg.episodes, progress, phase)
+    # An upper bound on steps; the callback stops at cfg.episodes episodes.
+    model.learn(total_timesteps=cfg.episodes * 200 + cfg.n_steps, callback=curve)
+    vec.close()
+    return model, curve.rows
+
+
+def _make_env(env_id: str) -> Any:
+    from benchmarks import envs
+
+    return envs.make(env_id)
+
+
+# ----------------------------------------------------------------- trainers
+def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None,
+                *, reuse_low_level: str | Path | None = None) -> dict[str, float]:
+    """Run ``agent``'s whole recipe at ``budget`` into ``out_dir``.
+
+    Args:
+        agent: "hrl", "hrl-5", "hrl-scratch", "ppo", "bc" or "coil-<mode>".
+        env_id: the near-accident env ID.
+        seed: the run seed (data, CoIL and PPO streams are derived from it).
+        budget: smoke | quick | standard | paper.
+        out_dir: model directory.
+        progress: optional ``progress(done, total, phase)``.
+        reuse_low_level: hierarchies only: copy ``expert_data.*``, ``coil.*`` and
+            ``coil_loss.csv`` from this directory instead of re-collecting and re-training
+            (used by the experiment runner so ``hrl`` and ``hrl-5`` share a low level).
+
+    Returns:
+        Seconds per phase (also written to ``timings.json``).
+    """
+    import shutil
+
+    import torch
+
+    from benchmarks.io import atomic_write_json, write_csv
+    from benchmarks.learners.sb3 import save_policy
+    from nearaccident.hierarchy import ModeConditionedEnv, ModeSelectionEnv, rl_low_level
+
+    progress = progress or null_progress
+    r = recipe(agent, budget)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    # --- seeding: every stream below derives from `seed`
+    torch.manual_seed(seed)
+    np.random.default_rng(seed)
+    torch.set_num_threads(1)
+    _write_config(out, env_id, seed, budget, r)
+    timings: dict[str, float] = {}
+    t_start = time.perf_counter()
+
+    if agent == "bc":
+        _stage_data_and_coil(env_id, seed, r, out, progress, timings, n_modes=1, name="bc")
+    elif agent.startswith("coil-"):
+        _stage_data_and_coil(env_id, seed, r, out, progress, timings)
+    elif agent in ("hrl", "hrl-5"):
+        if reuse_low_level is not None:
+            src = Path(reuse_low_level)
+            for f in ("expert_data.npz", "expert_data.json", "coil.safetensors", "coil.json", "coil_loss.csv"):
+                shutil.copy2(src / f, out / f)
+            from nearaccident import coil
+
+            net = coil.load(out)
+            timings["reused_low_level_from"] = str(src)  # type: ignore[assignment]
+        else:
+            net = _stage_data_and_coil(env_id, seed, r, out, progress, timings)
+        t0 = time.perf_counter()
+        env = ModeSelectionEnv(_make_env(env_id), net.numpy_policy(), r.interval)
+        model, rows = _ppo(env, r.ppo, seed, 0, progress, "ppo (modes)")
+        save_policy(out, model, r.ppo.policy_config(), extra={"interval": r.interval, "low_level": "coil", "agent": agent})
+        write_csv(out / "training_curve.csv", rows)
+        timings["ppo_s"] = time.perf_counter() - t0
+    elif agent == "ppo":
+        t0 = time.perf_counter()
+        model, rows = _ppo(_make_env(env_id), r.ppo, seed, 0, progress, "ppo (throttle)")
+        save_policy(out, model, r.ppo.policy_config(), extra={"agent": agent})
+        write_csv(out / "training_curve.csv", rows)
+        timings["ppo_s"] = time.perf_counter() - t0
+    elif agent == "hrl-scratch":
+        t0 = time.perf_counter()
+        low_env = ModeConditionedEnv(_make_env(env_id), r.margin_penalty)
+        low_model, low_rows = _ppo(low_env, r.low_level_ppo, seed, 1, progress, "ppo (low level, no demos)")
+        save_policy(out, low_model, r.low_level_ppo.policy_config(), name="low_level", extra={"agent": agent})
+        write_csv(out / "low_level_curve.csv", low_rows)
+        timings["low_level_ppo_s"] = time.perf_counter() - t0
+        from benchmarks.learners.sb3 import load_policy
+
+        t0 = time.perf_counter()
+        low = rl_low_level(load_policy(out, "low_level"))
+        env = ModeSelectionEnv(_make_env(env_id), low, r.interval)
+        model, rows = _ppo(env, r.ppo, seed, 0, progress, "ppo (modes)")
+        save_policy(out, model, r.ppo.policy_config(), extra={"interval": r.interval, "low_level": "rl", "agent": agent})
+        write_csv(out / "training_curve.csv", rows)
+        timings["ppo_s"] = time.perf_counter() - t0
+    else:
+        raise ConfigError(f"no training recipe for agent {agent!r}")
+    timings["total_s"] = time.perf_counter() - t_start
+    atomic_write_json(out / "timings.json", timings)
+    return timings
+
+
+def trainer(agent: str) -> Callable[..., dict[str, float]]:
+    """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None)`` of ``agent``."""
+
+    def train(env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None) -> dict[str, float]:
+        return train_agent(agent, env_id, seed, budget, out_dir, progress)
+
+    train.__name__ = f"train_{agent.replace('-', '_')}"
+    train.__doc__ = f"Train ``{agent}`` (see :mod:`nearaccident.training`)."
+    return train
+
+
+# ---------------------------------------------------------------- factories
+def make_bc(model_dir: Path) -> Any:
+    """BC: one MLP cloned on the mixed-mode data, no mode input (H-ReIL's IL baseline)."""
+    from nearaccident.coil import CoILAgent
+
+    return CoILAgent(model_dir, None, name="bc")
+
+
+def coil_factory(mode: str) -> Callable[[Path], Any]:
+    """Factory of ``coil-<mode>``: the CoIL net of ``model_dir`` held in ``mode``."""
+
+    def make(model_dir: Path) -> Any:
+        from nearaccident.coil import CoILAgent
+
+        return CoILAgent(model_dir, mode)
+
+    make.__doc__ = f"CoIL network held in {mode} mode (reads coil.* from a coil-* or hrl model dir)."
+    return make
+
+
+def make_hrl(model_dir: Path) -> Any:
+    """Hierarchy: SB3 PPO picks timid/normal/aggressive, the frozen low level drives."""
+    from nearaccident.hierarchy import load_hrl
+
+    return load_hrl(model_dir)
+
+
+def make_ppo(model_dir: Path) -> Any:
+    """Flat SB3 PPO on the throttle (the report's "without hierarchy" ablation)."""
+    from benchmarks.learners.sb3 import load_policy
+
+    return load_policy(model_dir)

@@ -1,0 +1,123 @@
+"""Weights-only model files: round trips, SB3 policies, and refusal of pickles and corrupt files."""
+
+import json
+import os
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from benchmarks.errors import ModelFileError
+from benchmarks.learners import modelio, sb3
+
+
+def test_round_trip_keeps_tensors_and_config(tmp_path):
+    tensors = {"a": torch.arange(6, dtype=torch.float32).reshape(2, 3), "b": np.ones(4, dtype=np.int64)}
+    modelio.save_model(tmp_path, "m", tensors, kind="test", config={"width": 3})
+    loaded = modelio.load_model(tmp_path, "m", kind="test")
+    assert torch.equal(loaded.tensors["a"], tensors["a"]) and loaded.tensors["b"].tolist() == [1, 1, 1, 1]
+    assert loaded.config == {"width": 3}
+    meta = json.loads((tmp_path / "m.json").read_text())
+    assert meta["format"] == modelio.FORMAT and meta["format_version"] == modelio.FORMAT_VERSION
+    with pytest.raises(ModelFileError, match="expected a 'other' model"):
+        modelio.load_model(tmp_path, "m", kind="other")
+
+
+def test_shared_tensors_are_stored_once_and_restored(tmp_path):
+    shared = torch.randn(3, 3)
+    modelio.save_model(tmp_path, "m", {"x.w": shared, "y.w": shared}, kind="t")
+    loaded = modelio.load_model(tmp_path, "m")
+    assert torch.equal(loaded.tensors["x.w"], loaded.tensors["y.w"])
+    assert json.loads((tmp_path / "m.json").read_text())["aliases"] == {"y.w": "x.w"}
+
+
+class _Payload:
+    """Unpickling this creates a marker file: proof that code ran."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (os.makedirs, (self.marker,))
+
+
+@pytest.mark.parametrize("writer", ["pickle", "torch.save"])
+def test_pickle_payload_is_refused_without_being_executed(tmp_path, writer):
+    modelio.save_model(tmp_path, "m", {"a": torch.zeros(2)}, kind="t")
+    marker = tmp_path / "PWNED"
+    payload = {"a": _Payload(str(marker))}
+    weights = tmp_path / "m.safetensors"
+    if writer == "pickle":
+        weights.write_bytes(pickle.dumps(payload))
+    else:
+        torch.save(payload, weights)
+    meta = json.loads((tmp_path / "m.json").read_text())
+    # Even with a matching checksum (a deliberate attacker), nothing is unpickled.
+    import hashlib
+
+    meta["sha256"] = hashlib.sha256(weights.read_bytes()).hexdigest()
+    (tmp_path / "m.json").write_text(json.dumps(meta))
+    # Sanity: the payload really would run if unpickled.
+    pickle.loads(pickle.dumps(_Payload(str(tmp_path / "control"))))
+    assert (tmp_path / "control").exists()
+    with pytest.raises(ModelFileError, match="pickle|zip"):
+        modelio.load_model(tmp_path, "m")
+    assert not marker.exists()
+
+
+def test_corrupt_and_foreign_files_give_clear_errors(tmp_path):
+    modelio.save_model(tmp_path, "m", {"a": torch.zeros(8)}, kind="t")
+    weights = tmp_path / "m.safetensors"
+    blob = bytearray(weights.read_bytes())
+    blob[-1] ^= 0xFF
+    weights.write_bytes(bytes(blob))
+    with pytest.raises(ModelFileError, match="checksum"):
+        modelio.load_model(tmp_path, "m")
+    weights.write_bytes(b"\x00\x01")
+    with pytest.raises(ModelFileError, match="not a safetensors file"):
+        modelio.load_model(tmp_path, "m")
+    (tmp_path / "m.json").write_text(json.dumps({"format": "keras"}))
+    with pytest.raises(ModelFileError, match="format 'keras'"):
+        modelio.load_model(tmp_path, "m")
+    (tmp_path / "m.json").write_text("{not json")
+    with pytest.raises(ModelFileError, match="JSON"):
+        modelio.load_model(tmp_path, "m")
+    with pytest.raises(ModelFileError, match="not found"):
+        modelio.load_model(tmp_path, "nothing")
+
+
+@pytest.mark.parametrize("algo", ["PPO", "SAC"])
+def test_sb3_policy_with_vecnormalize_round_trip(tmp_path, algo):
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    torch.set_num_threads(1)
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")]), gamma=0.9)
+    config = {"features_extractor": {"name": "shared_mlp", "kwargs": {"hidden": [16, 16]}},
+              "share_features_extractor": algo == "PPO", "net_arch": {"pi": [8], "vf": [8], "qf": [8]}}
+    if algo == "SAC":
+        config["net_arch"] = {"pi": [8], "qf": [8]}
+    kwargs = {"n_steps": 64, "batch_size": 32, "n_epochs": 1} if algo == "PPO" else {"learning_starts": 32, "batch_size": 32}
+    model = sb3.make_model(algo, venv, config, seed=0, device="cpu", **kwargs)
+    model.learn(128)
+    sb3.save_policy(tmp_path, model, config, vec_normalize=venv, extra={"note": "x"})
+    loaded = sb3.load_policy(tmp_path)
+    assert loaded.algo == algo and loaded.config["extra"] == {"note": "x"}
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        raw = rng.uniform(-1, 1, size=3).astype(np.float32)
+        expected, _ = model.predict(venv.normalize_obs(raw), deterministic=True)
+        got, _ = loaded.predict(raw, deterministic=True)
+        np.testing.assert_allclose(got, expected, atol=1e-6)
+
+
+def test_sb3_zip_is_refused(tmp_path):
+    from stable_baselines3 import PPO
+
+    model = PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=32, device="cpu")
+    model.save(tmp_path / "sb3")
+    modelio.save_model(tmp_path, "policy", {"a": torch.zeros(1)}, kind=sb3.KIND)
+    (tmp_path / "policy.safetensors").write_bytes((tmp_path / "sb3.zip").read_bytes())
+    with pytest.raises(ModelFileError, match="zip"):
+        sb3.load_policy(tmp_path)
