@@ -1,0 +1,395 @@
+"""The pymunk world of a race: static track shapes, car bodies, tyre forces, contacts.
+
+One :class:`World` holds one race. It knows the track and the cars, and nothing
+about rewards or observations: it records what happened (contact begins and
+durations, trigger-zone entries and exits) for the env to score.
+
+Stepping. :meth:`World.step` holds one action for ``substeps`` physics substeps of
+``dt / substeps`` each. The env's defaults are a 20 Hz control rate and 4 substeps,
+i.e. physics at 80 Hz (12.5 ms): at the 39 m/s top speed a car moves 0.49 m per
+substep, less than its 0.95 m half width, so a car cannot cross a wall in one
+substep.
+
+Tyre model (after the classic top-down car of iforce2d, in impulse form). Every
+substep, for each car:
+
+- drive force ``throttle x min(max_drive_force, max_power / |v|)`` along the
+  heading; braking ``throttle x brake_force`` while moving forward and the throttle
+  is negative; reversing ``throttle x reverse_force`` once nearly stopped, up to
+  ``max_reverse_speed``;
+- aerodynamic drag ``-drag x v |v|`` and rolling resistance ``-rolling x m g``;
+- lateral grip: at the rear axle, then at the front axle (turned by the steering
+  angle), the impulse that cancels the wheel's sideways velocity, clipped to the
+  friction limit ``grip x (m g / 2) x h``. Beyond the limit the car slides.
+
+The forces are computed for all cars at once by a numba kernel; pymunk integrates
+the bodies and resolves contacts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import Any
+
+import numpy as np
+import pymunk
+from numba import njit
+from pymunk.autogeometry import convex_decomposition
+
+from racing.track import Track
+
+GRAVITY = 9.81  # [m/s^2]
+
+
+class CollisionType(IntEnum):
+    """Collision type of every pymunk shape in a race."""
+
+    CAR = 1
+    OUTER_BORDER = 2
+    INNER_BORDER = 3
+    BUILDING = 4
+    CHECKPOINT = 5
+    INFIELD = 6
+    PIT = 7
+
+
+CATEGORIES: dict[CollisionType, int] = {t: 1 << (int(t) - 1) for t in CollisionType}
+"""The ``ShapeFilter`` category bit of each collision type (the one table)."""
+
+SENSOR_TYPES: tuple[CollisionType, ...] = (CollisionType.CHECKPOINT, CollisionType.INFIELD, CollisionType.PIT)
+OBSTACLE_TYPES: tuple[CollisionType, ...] = (
+    CollisionType.OUTER_BORDER,
+    CollisionType.INNER_BORDER,
+    CollisionType.BUILDING,
+)
+OBSTACLE_MASK = sum(CATEGORIES[t] for t in OBSTACLE_TYPES)
+"""Mask of what the obstacle sensor sees: walls and buildings (not cars, not zones)."""
+CAR_MASK = CATEGORIES[CollisionType.CAR]
+"""Mask of what the car sensor sees: cars only."""
+
+CONTACT_COLUMNS: tuple[str, ...] = ("car", "outer_border", "inner_border", "building")
+"""Columns of :attr:`World.contact_begins`, :attr:`World.contact_active`, :attr:`World.contact_time`."""
+_COLUMN_OF = {
+    CollisionType.CAR: 0,
+    CollisionType.OUTER_BORDER: 1,
+    CollisionType.INNER_BORDER: 2,
+    CollisionType.BUILDING: 3,
+}
+
+
+@dataclass(frozen=True)
+class CarParams:
+    """A car's size, mass and tyre/engine parameters (SI units). Defaults: a small saloon."""
+
+    length: float = 4.5  # [m]
+    width: float = 1.9  # [m]
+    mass: float = 1200.0  # [kg]
+    axle_offset: float = 1.35  # [m] from the centre of mass to each axle (wheelbase 2.7 m)
+    max_steer: float = 0.45  # [rad] steering angle at |steer| = 1 (26 deg)
+    max_drive_force: float = 7000.0  # [N] at low speed
+    max_power: float = 120_000.0  # [W]
+    brake_force: float = 14_000.0  # [N]
+    reverse_force: float = 3500.0  # [N]
+    max_reverse_speed: float = 8.0  # [m/s]
+    drag: float = 2.0  # [kg/m]: drag force = drag x v^2
+    rolling: float = 0.015  # rolling-resistance coefficient
+    grip: float = 1.2  # tyre friction coefficient (lateral)
+    angular_damping: float = 0.5  # [1/s]
+    friction: float = 0.4  # pymunk contact friction of the body
+    elasticity: float = 0.2  # pymunk contact elasticity
+
+    @property
+    def moment(self) -> float:
+        """Moment of inertia of the box [kg m^2]."""
+        return float(pymunk.moment_for_box(self.mass, (self.length, self.width)))
+
+
+@njit(cache=True)
+def tyre_kernel(angle, vel, omega, steer, throttle, active, p, h):  # noqa: ANN001, ANN201
+    """Advance the velocities of all cars by one substep of tyre and engine forces.
+
+    Args:
+        angle, omega: shape (N,) [rad], [rad/s]. ``vel``: shape (N, 2) [m/s].
+        steer, throttle: shape (N,), in [-1, 1].
+        active: shape (N,) bool; inactive (parked) cars are left unchanged.
+        p: packed :class:`CarParams` (see :func:`pack_params`).
+        h: substep [s].
+
+    Returns:
+        New ``(vel, omega)``.
+    """
+    mass, inertia, axle, max_steer = p[0], p[1], p[2], p[3]
+    f_max, power, f_brake, f_rev, v_rev = p[4], p[5], p[6], p[7], p[8]
+    drag, rolling, grip, ang_damp = p[9], p[10], p[11], p[12]
+    out_v = vel.copy()
+    out_w = omega.copy()
+    j_max = grip * mass * GRAVITY * 0.5 * h
+    for i in range(angle.shape[0]):
+        if not active[i]:
+            continue
+        c, s = math.cos(angle[i]), math.sin(angle[i])
+        vx, vy, w = vel[i, 0], vel[i, 1], omega[i]
+        vf = vx * c + vy * s
+        t = throttle[i]
+        if t >= 0.0:
+            force = t * min(f_max, power / max(abs(vf), 1.0))
+        elif vf > 0.5:
+            force = t * f_brake
+        elif vf > -v_rev:
+            force = t * f_rev
+        else:
+            force = 0.0
+        force -= drag * vf * abs(vf)
+        force -= rolling * mass * GRAVITY * min(max(vf / 0.5, -1.0), 1.0)
+        vx += c * force / mass * h
+        vy += s * force / mass * h
+        delta = steer[i] * max_steer
+        for axle_sign in (-1.0, 1.0):  # rear, then front
+            rx, ry = axle_sign * axle * c, axle_sign * axle * s
+            if axle_sign > 0:
+                nx, ny = -math.sin(angle[i] + delta), math.cos(angle[i] + delta)
+            else:
+                nx, ny = -s, c
+            px, py = vx - w * ry, vy + w * rx
+            u = px * nx + py * ny
+            rn = rx * ny - ry * nx
+            k = 1.0 / mass + rn * rn / inertia
+            j = min(max(-u / k, -j_max), j_max)
+            vx += j * nx / mass
+            vy += j * ny / mass
+            w += rn * j / inertia
+        w *= 1.0 - ang_damp * h
+        out_v[i, 0], out_v[i, 1], out_w[i] = vx, vy, w
+    return out_v, out_w
+
+
+def pack_params(p: CarParams) -> np.ndarray:
+    """The parameters :func:`tyre_kernel` reads, as one float array."""
+    return np.array(
+        [p.mass, p.moment, p.axle_offset, p.max_steer, p.max_drive_force, p.max_power, p.brake_force,
+         p.reverse_force, p.max_reverse_speed, p.drag, p.rolling, p.grip, p.angular_damping],
+        dtype=np.float64,
+    )
+
+
+def _filter(kind: CollisionType, group: int = 0) -> pymunk.ShapeFilter:
+    return pymunk.ShapeFilter(group=group, categories=CATEGORIES[kind])
+
+
+class World:
+    """One race's pymunk space: the track's static shapes and ``n_cars`` car bodies.
+
+    Contact bookkeeping (arrays of shape (N, 4), columns :data:`CONTACT_COLUMNS`):
+
+    - ``contact_begins``: number of contact begins since the world was built;
+    - ``contact_active``: shapes currently touched (a car touching two wall
+      segments counts 2);
+    - ``contact_time``: seconds spent touching at least one shape of that kind.
+
+    Trigger zones append events to :attr:`events` (cleared by the env every step):
+    ``("cp_enter", car, checkpoint, time, v_along, v_forward, cos_angle, lead)`` and
+    ``("cp_exit", car, checkpoint, time, side)`` where ``lead`` is how far the car's
+    front is past the zone's entry face [m] and ``side`` is the signed distance of the
+    car's centre from the checkpoint's line along its forward axis [m].
+    :attr:`infield_count` and :attr:`pit_count` count overlapped zone pieces per car.
+
+    Args:
+        track: the track.
+        n_cars: number of cars.
+        car: car parameters.
+        dt: control step [s].
+        substeps: physics substeps per control step.
+    """
+
+    def __init__(self, track: Track, n_cars: int, car: CarParams | None = None, dt: float = 0.05, substeps: int = 4) -> None:
+        self.track = track
+        self.n_cars = n_cars
+        self.car = car or CarParams()
+        self.dt = float(dt)
+        self.substeps = int(substeps)
+        self.h = self.dt / self.substeps
+        self._params = pack_params(self.car)
+        self.time = 0.0
+        self.space = pymunk.Space()
+        self.space.gravity = (0.0, 0.0)
+        self.space.iterations = 10
+        self.contact_begins = np.zeros((n_cars, 4), dtype=np.int64)
+        self.contact_active = np.zeros((n_cars, 4), dtype=np.int64)
+        self.contact_time = np.zeros((n_cars, 4), dtype=np.float64)
+        self.infield_count = np.zeros(n_cars, dtype=np.int64)
+        self.pit_count = np.zeros(n_cars, dtype=np.int64)
+        self.events: list[tuple[Any, ...]] = []
+        self.active = np.ones(n_cars, dtype=bool)
+        self._car_index: dict[pymunk.Shape, int] = {}
+        self._zone_index: dict[pymunk.Shape, int] = {}
+        self._build_static()
+        self.bodies: list[pymunk.Body] = []
+        self.shapes: list[pymunk.Poly] = []
+        for i in range(n_cars):
+            body = pymunk.Body(self.car.mass, self.car.moment)
+            body.position = (1e4 + 20.0 * i, 1e4)  # off the map until placed
+            shape = pymunk.Poly.create_box(body, (self.car.length, self.car.width))
+            shape.collision_type = CollisionType.CAR
+            shape.filter = _filter(CollisionType.CAR, group=i + 1)
+            shape.friction = self.car.friction
+            shape.elasticity = self.car.elasticity
+            self.space.add(body, shape)
+            self.bodies.append(body)
+            self.shapes.append(shape)
+            self._car_index[shape] = i
+        self._register_handlers()
+
+    # ------------------------------------------------------------------ building
+    def _build_static(self) -> None:
+        track, static = self.track, self.space.static_body
+        segments, kinds = track.static_segments()
+        for (x0, y0, x1, y1), kind in zip(segments, kinds, strict=True):
+            kind = CollisionType(int(kind))
+            if kind is CollisionType.BUILDING:
+                continue
+            seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)
+            seg.collision_type = kind
+            seg.filter = _filter(kind)
+            seg.friction, seg.elasticity = 0.3, 0.3
+            self.space.add(seg)
+        for b in track.buildings:
+            poly = pymunk.Poly(static, [tuple(c) for c in b.corners()])
+            poly.collision_type = CollisionType.BUILDING
+            poly.filter = _filter(CollisionType.BUILDING)
+            poly.friction, poly.elasticity = 0.5, 0.2
+            self.space.add(poly)
+        for cp in track.checkpoints:
+            self._add_zone([tuple(c) for c in cp.corners()], CollisionType.CHECKPOINT, cp.index)
+        for hull in convex_decomposition([tuple(p) for p in track.infield] + [tuple(track.infield[0])], 0.1):
+            self._add_zone([tuple(v) for v in hull], CollisionType.INFIELD, 0)
+        for quad in track.pit_zone:
+            self._add_zone([tuple(c) for c in quad], CollisionType.PIT, 0)
+
+    def _add_zone(self, vertices: list[tuple[float, float]], kind: CollisionType, index: int) -> None:
+        zone = pymunk.Poly(self.space.static_body, vertices)
+        zone.sensor = True
+        zone.collision_type = kind
+        zone.filter = _filter(kind)
+        self.space.add(zone)
+        self._zone_index[zone] = index
+
+    def _register_handlers(self) -> None:
+        on = self.space.on_collision
+        for kind, column in _COLUMN_OF.items():
+            on(CollisionType.CAR, kind, begin=self._contact_begin, separate=self._contact_end, data={"column": column})
+        on(CollisionType.CAR, CollisionType.CHECKPOINT, begin=self._checkpoint_enter, separate=self._checkpoint_exit)
+        on(CollisionType.CAR, CollisionType.INFIELD, begin=self._zone_enter, separate=self._zone_exit, data={"count": self.infield_count})
+        on(CollisionType.CAR, CollisionType.PIT, begin=self._zone_enter, separate=self._zone_exit, data={"count": self.pit_count})
+
+    # ------------------------------------------------------------------ handlers
+    def _contact_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
+        column = data["column"]
+        for shape in arbiter.shapes:
+            i = self._car_index.get(shape)
+            if i is not None:
+                self.contact_begins[i, column] += 1
+                self.contact_active[i, column] += 1
+
+    def _contact_end(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
+        column = data["column"]
+        for shape in arbiter.shapes:
+            i = self._car_index.get(shape)
+            if i is not None:
+                self.contact_active[i, column] = max(0, self.contact_active[i, column] - 1)
+
+    def _split(self, arbiter: pymunk.Arbiter) -> tuple[pymunk.Shape, pymunk.Shape]:
+        """(car shape, other shape) of an arbiter, whatever its order."""
+        a, b = arbiter.shapes
+        return (a, b) if a in self._car_index else (b, a)
+
+    def _checkpoint_enter(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        car_shape, zone = self._split(arbiter)
+        i, k = self._car_index[car_shape], self._zone_index[zone]
+        if not self.active[i]:
+            return
+        body = car_shape.body
+        cp = self.track.checkpoints[k]
+        vx, vy = body.velocity
+        c, s = math.cos(body.angle), math.sin(body.angle)
+        fx, fy = cp.forward
+        v_along = vx * fx + vy * fy
+        v_forward = vx * c + vy * s
+        cos_angle = c * fx + s * fy
+        px, py = body.position
+        # How far the car's extreme point along the checkpoint's axis is past the entry face.
+        extent = 0.5 * (self.car.length * abs(cos_angle) + self.car.width * abs(c * fy - s * fx))
+        along = (px - cp.centre[0]) * fx + (py - cp.centre[1]) * fy
+        lead = (along + extent) + cp.depth / 2 if v_along >= 0 else (cp.depth / 2 - (along - extent))
+        self.events.append(("cp_enter", i, k, self.time, v_along, v_forward, cos_angle, lead))
+
+    def _checkpoint_exit(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        car_shape, zone = self._split(arbiter)
+        i, k = self._car_index[car_shape], self._zone_index[zone]
+        if not self.active[i]:
+            return
+        cp = self.track.checkpoints[k]
+        if car_shape.body is None:  # the space is being freed
+            return
+        px, py = car_shape.body.position
+        side = (px - cp.centre[0]) * cp.forward[0] + (py - cp.centre[1]) * cp.forward[1]
+        self.events.append(("cp_exit", i, k, self.time, side))
+
+    def _zone_enter(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
+        data["count"][self._car_index[self._split(arbiter)[0]]] += 1
+
+    def _zone_exit(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
+        i = self._car_index[self._split(arbiter)[0]]
+        data["count"][i] = max(0, data["count"][i] - 1)
+
+    # ------------------------------------------------------------------ control
+    def place(self, i: int, pose: np.ndarray) -> None:
+        """Put car ``i`` at ``pose`` (x, y, heading) at rest."""
+        body = self.bodies[i]
+        body.position = (float(pose[0]), float(pose[1]))
+        body.angle = float(pose[2])
+        body.velocity = (0.0, 0.0)
+        body.angular_velocity = 0.0
+        self.space.reindex_shapes_for_body(body)
+
+    def park(self, i: int) -> None:
+        """Disable car ``i``: it leaves the space (no contacts, invisible to rays)."""
+        if self.active[i]:
+            self.active[i] = False
+            self.space.remove(self.bodies[i], self.shapes[i])
+            self.contact_active[i] = 0
+            self.infield_count[i] = 0
+            self.pit_count[i] = 0
+
+    def step(self, steer: np.ndarray, throttle: np.ndarray) -> None:
+        """Hold ``steer`` and ``throttle`` (shape (N,), in [-1, 1]) for one control step."""
+        bodies, active, h = self.bodies, self.active, self.h
+        n = self.n_cars
+        angle = np.empty(n)
+        omega = np.empty(n)
+        vel = np.empty((n, 2))
+        for _ in range(self.substeps):
+            for i in range(n):
+                b = bodies[i]
+                angle[i] = b.angle
+                vel[i] = b.velocity
+                omega[i] = b.angular_velocity
+            new_v, new_w = tyre_kernel(angle, vel, omega, steer, throttle, active, self._params, h)
+            for i in range(n):
+                if active[i]:
+                    b = bodies[i]
+                    b.velocity = (new_v[i, 0], new_v[i, 1])
+                    b.angular_velocity = new_w[i]
+            self.space.step(h)
+            self.time += h
+            self.contact_time += (self.contact_active > 0) * h
+
+    def state(self) -> np.ndarray:
+        """Shape (N, 6): x, y, heading [m, m, rad], vx, vy [m/s], yaw rate [rad/s] (world frame)."""
+        out = np.empty((self.n_cars, 6))
+        for i, b in enumerate(self.bodies):
+            x, y = b.position
+            vx, vy = b.velocity
+            out[i] = (x, y, b.angle, vx, vy, b.angular_velocity)
+        return out

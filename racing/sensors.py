@@ -1,0 +1,205 @@
+"""Lidar: the obstacle sensor and the car sensor, as pure functions of geometry.
+
+Both sensors cast rays from a car's centre and return, per ray, the hit distance
+divided by the sensor's range, clipped to [0, 1] (1 means nothing in range). Rays
+are cast for all cars at once by one numba-compiled loop (f1tenth_gym compiles its
+lidar the same way) against segments:
+
+- the **obstacle sensor** sees the track's walls and building edges
+  (:meth:`racing.track.Track.static_segments`) and nothing else: it looks through
+  cars;
+- the **car sensor** sees only the other cars, as the four edges of their boxes
+  (:func:`car_segments`): it looks through walls and buildings.
+
+Trigger zones (checkpoints, infield, pit lane) are never among the segments, so the
+rays ignore them by construction. :func:`pymunk_lidar` gives the same readings by
+one pymunk ``segment_query_first`` per ray, with the categories of
+:data:`racing.physics.CATEGORIES` masking the zones out; it is the baseline of
+``drivebench perf racing`` and a cross-check in the tests.
+
+Why numba: for 5 cars x 34 rays x ~170 segments, a per-ray pymunk query costs about
+2.6 us a ray, and a brute-force numpy pass over all ray x segment pairs about
+320 us a step (shared/notes/anchors.md, section 4). The compiled loop first culls,
+per car, the segments farther than the range (one point-to-segment distance each),
+then tests each ray only against the survivors.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pymunk
+from numba import njit
+
+OBSTACLE_RAY_ANGLES = np.radians(np.concatenate([[0.0], np.repeat(np.arange(1, 9) * 360.0 / 17.0, 2) * np.tile([1.0, -1.0], 8)]))
+"""The obstacle sensor's 17 ray directions relative to the heading [rad]: 0, then
++-21.18 deg, +-42.35 deg, ... +-169.4 deg (360/17 apart, covering the full circle)."""
+
+CAR_RAY_ANGLES = np.radians(np.concatenate([[0.0], np.repeat(np.arange(1, 9) * 17.5, 2) * np.tile([1.0, -1.0], 8)]))
+"""The car sensor's 17 ray directions [rad]: 0, +-17.5 deg, ... +-140 deg (ML-Agents'
+2 x 8 + 1 rays at 140 deg per side)."""
+
+
+@njit(cache=True)
+def cast_rays(origins, headings, angles, segments, owners, max_range, skip):  # noqa: ANN001, ANN201
+    """Distances from each car's rays to the nearest segment.
+
+    Args:
+        origins: shape (N, 2) [m].
+        headings: shape (N,) [rad].
+        angles: shape (R,), ray directions relative to the heading [rad].
+        segments: shape (S, 4), ``x0, y0, x1, y1`` [m].
+        owners: shape (S,) int: the car owning each segment, or -1 for static ones.
+            A car's rays ignore its own segments.
+        max_range: ray length [m].
+        skip: shape (N,) bool; rows of skipped cars are left at ``max_range``.
+
+    Returns:
+        Shape (N, R) hit distances [m], ``max_range`` where nothing is hit.
+    """
+    n, r, m = origins.shape[0], angles.shape[0], segments.shape[0]
+    out = np.full((n, r), max_range)
+    near = np.empty(m, dtype=np.int64)
+    r2 = max_range * max_range
+    for c in range(n):
+        if skip[c]:
+            continue
+        ox, oy = origins[c, 0], origins[c, 1]
+        k = 0
+        for s in range(m):
+            if owners[s] == c:
+                continue
+            ax, ay = segments[s, 0] - ox, segments[s, 1] - oy
+            ex, ey = segments[s, 2] - segments[s, 0], segments[s, 3] - segments[s, 1]
+            ll = ex * ex + ey * ey
+            t = -(ax * ex + ay * ey) / ll if ll > 0.0 else 0.0
+            t = min(max(t, 0.0), 1.0)
+            qx, qy = ax + t * ex, ay + t * ey
+            if qx * qx + qy * qy <= r2:
+                near[k] = s
+                k += 1
+        for j in range(r):
+            a = headings[c] + angles[j]
+            dx, dy = math.cos(a), math.sin(a)
+            best = max_range
+            for q in range(k):
+                s = near[q]
+                ax, ay = segments[s, 0] - ox, segments[s, 1] - oy
+                ex, ey = segments[s, 2] - segments[s, 0], segments[s, 3] - segments[s, 1]
+                denom = dx * ey - dy * ex
+                if denom == 0.0:
+                    continue
+                t = (ax * ey - ay * ex) / denom  # along the ray
+                u = (ax * dy - ay * dx) / denom  # along the segment
+                if 0.0 <= u <= 1.0 and 0.0 <= t < best:
+                    best = t
+            out[c, j] = best
+    return out
+
+
+def car_segments(poses: np.ndarray, length: float, width: float, visible: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The four edges of every visible car's box.
+
+    Args:
+        poses: shape (N, 3): x, y, heading [m, m, rad].
+        length, width: car size [m].
+        visible: shape (N,) bool (parked cars are invisible).
+
+    Returns:
+        ``(segments, owners)``: shape (4V, 4) and (4V,), for :func:`cast_rays`.
+    """
+    idx = np.nonzero(visible)[0]
+    c, s = np.cos(poses[idx, 2]), np.sin(poses[idx, 2])
+    hx, hy = length / 2.0, width / 2.0
+    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
+    # corners[v, k] = centre + R(heading) @ local[k]
+    cx = poses[idx, 0][:, None] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
+    cy = poses[idx, 1][:, None] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
+    segs = np.stack([cx, cy, np.roll(cx, -1, axis=1), np.roll(cy, -1, axis=1)], axis=2).reshape(-1, 4)
+    return np.ascontiguousarray(segs), np.repeat(idx, 4).astype(np.int64)
+
+
+def lidar(
+    poses: np.ndarray,
+    static_segments: np.ndarray,
+    car_length: float,
+    car_width: float,
+    active: np.ndarray,
+    obstacle_range: float,
+    car_range: float,
+    rng: np.random.Generator | None = None,
+    noise_std: float = 0.0,
+) -> np.ndarray:
+    """Both sensors of every car, normalised.
+
+    Args:
+        poses: shape (N, 3): x, y, heading [m, m, rad].
+        static_segments: shape (S, 4) walls and building edges [m].
+        car_length, car_width: car size [m].
+        active: shape (N,) bool: parked cars neither see nor are seen (their rows are 1).
+        obstacle_range, car_range: ray lengths [m].
+        rng: source of the optional Gaussian noise.
+        noise_std: noise on the normalised readings (0 = none); readings stay in [0, 1].
+
+    Returns:
+        Shape (N, 34) float32: the 17 obstacle rays then the 17 car rays, each
+        hit distance / range in [0, 1], ray order as in :data:`OBSTACLE_RAY_ANGLES`
+        and :data:`CAR_RAY_ANGLES`.
+    """
+    origins = np.ascontiguousarray(poses[:, :2], dtype=np.float64)
+    headings = np.ascontiguousarray(poses[:, 2], dtype=np.float64)
+    skip = ~active
+    static_owners = np.full(len(static_segments), -1, dtype=np.int64)
+    obstacle = cast_rays(origins, headings, OBSTACLE_RAY_ANGLES, static_segments, static_owners, obstacle_range, skip)
+    segs, owners = car_segments(poses, car_length, car_width, active)
+    if len(segs):
+        cars = cast_rays(origins, headings, CAR_RAY_ANGLES, segs, owners, car_range, skip)
+    else:
+        cars = np.full((len(poses), len(CAR_RAY_ANGLES)), car_range)
+    out = np.concatenate([obstacle / obstacle_range, cars / car_range], axis=1)
+    if noise_std > 0.0 and rng is not None:
+        out = np.clip(out + rng.normal(0.0, noise_std, size=out.shape), 0.0, 1.0)
+    return out.astype(np.float32)
+
+
+def pymunk_lidar(
+    space: pymunk.Space,
+    poses: np.ndarray,
+    active: np.ndarray,
+    obstacle_range: float,
+    car_range: float,
+    obstacle_filter: pymunk.ShapeFilter,
+    car_filters: list[pymunk.ShapeFilter],
+) -> np.ndarray:
+    """The same readings as :func:`lidar`, by one ``segment_query_first`` per ray.
+
+    Args:
+        space: the world's pymunk space.
+        poses: shape (N, 3).
+        active: shape (N,) bool.
+        obstacle_range, car_range: ray lengths [m].
+        obstacle_filter: a filter whose mask is the walls and buildings.
+        car_filters: per car, a filter whose mask is cars and whose group is the car's
+            own (so a ray starting inside the car does not hit it).
+
+    Returns:
+        Shape (N, 34) float32, as :func:`lidar`.
+    """
+    n = len(poses)
+    out = np.ones((n, 34), dtype=np.float32)
+    for c in range(n):
+        if not active[c]:
+            continue
+        x, y, h = poses[c]
+        for j, a in enumerate(OBSTACLE_RAY_ANGLES):
+            end = (x + obstacle_range * math.cos(h + a), y + obstacle_range * math.sin(h + a))
+            hit = space.segment_query_first((x, y), end, 0.0, obstacle_filter)
+            if hit is not None:
+                out[c, j] = hit.alpha
+        for j, a in enumerate(CAR_RAY_ANGLES):
+            end = (x + car_range * math.cos(h + a), y + car_range * math.sin(h + a))
+            hit = space.segment_query_first((x, y), end, 0.0, car_filters[c])
+            if hit is not None:
+                out[c, 17 + j] = hit.alpha
+    return out

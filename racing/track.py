@@ -1,0 +1,403 @@
+"""Track geometry: a closed centreline plus widths, and everything derived from it.
+
+A track is data (``racing/tracks/<name>.json``): the centreline points, the half
+width of the asphalt, wall margins, the pit lane, the inner walls, the buildings and
+the number of checkpoints. :func:`load_track` derives the rest in SI units (m, rad):
+the outer border, the inner border, the infield polygon, the checkpoints (the start
+line is checkpoint 0), the pit slots and the starting grid.
+
+Frames. The track runs counter-clockwise. ``s`` is the arc length along the
+centreline from the start line [m]; the lateral offset is positive to the left of
+the driving direction, i.e. towards the infield. The infield is the region inside
+the asphalt's inner edge.
+
+:func:`turtle_centreline` is the recipe the shipped centrelines were made with.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from benchmarks.errors import ConfigError
+
+TRACKS: tuple[str, ...] = ("oval", "circuit")
+"""Tracks shipped in ``racing/tracks``."""
+
+_TRACK_KEYS = {
+    "name", "description", "recipe", "centreline", "half_width", "outer_margin", "inner_margin",
+    "inner_border", "pit", "buildings", "checkpoints", "grid", "lap_time_ref", "speed_ref",
+}
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """A trigger zone across the track: a thin box with a forward direction.
+
+    Attributes:
+        index: 0 is the start/finish line; the others follow in driving order.
+        s: arc length of its centre along the centreline [m].
+        centre: centre of the box, shape (2,) [m].
+        forward: unit driving direction through it, shape (2,).
+        half_span: half its extent across the track [m].
+        depth: its extent along ``forward`` [m].
+    """
+
+    index: int
+    s: float
+    centre: np.ndarray
+    forward: np.ndarray
+    half_span: float
+    depth: float
+
+    def corners(self) -> np.ndarray:
+        """The box's four corners, shape (4, 2), counter-clockwise."""
+        f = self.forward
+        n = np.array([-f[1], f[0]])
+        d, w = self.depth / 2.0, self.half_span
+        return np.array([self.centre + sx * d * f + sy * w * n for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+
+
+@dataclass(frozen=True)
+class Building:
+    """A static box in the infield: centre [m], size (length, width) [m], angle [rad]."""
+
+    centre: np.ndarray
+    size: np.ndarray
+    angle: float
+
+    def corners(self) -> np.ndarray:
+        """The four corners, shape (4, 2), counter-clockwise."""
+        c, s = math.cos(self.angle), math.sin(self.angle)
+        hx, hy = self.size / 2.0
+        local = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+        return self.centre + local @ np.array([[c, s], [-s, c]])
+
+
+@dataclass(frozen=True)
+class Track:
+    """A loaded track. All lengths in metres, angles in radians.
+
+    Attributes:
+        name: e.g. ``"oval"``.
+        centreline: closed loop of points, shape (M, 2); the last point connects to
+            the first. Point 0 is on the start line.
+        half_width: half width of the asphalt at each point, shape (M,).
+        s: arc length at each point, shape (M,); ``s[0] == 0``.
+        length: lap length [m].
+        headings: unwrapped tangent direction of each centreline segment, shape (M,).
+        outer_border: closed polyline of the outer wall, shape (M, 2).
+        inner_borders: open polylines of the inner walls, each shape (K, 2).
+        infield: closed polygon of the asphalt's inner edge, shape (M, 2).
+        buildings: static boxes in the infield.
+        checkpoints: trigger zones in driving order; ``checkpoints[0]`` is the start line.
+        pit_zone: quadrilaterals covering the pit lane, each shape (4, 2).
+        pit_slots: one reset pose (x, y, heading) per car, shape (P, 3).
+        grid_slots: starting poses (x, y, heading), shape (G, 3), nearest the line first.
+        lap_time_ref: reference lap time of the lap reward [s].
+        speed_ref: reference speed of the checkpoint reward [m/s].
+    """
+
+    name: str
+    centreline: np.ndarray
+    half_width: np.ndarray
+    s: np.ndarray
+    length: float
+    headings: np.ndarray
+    outer_border: np.ndarray
+    inner_borders: tuple[np.ndarray, ...]
+    infield: np.ndarray
+    buildings: tuple[Building, ...]
+    checkpoints: tuple[Checkpoint, ...]
+    pit_zone: tuple[np.ndarray, ...]
+    pit_slots: np.ndarray
+    grid_slots: np.ndarray
+    lap_time_ref: float
+    speed_ref: float
+    description: str = ""
+    _cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    # ------------------------------------------------------------------ lookups
+    def pose_at(self, s: float, lateral: float = 0.0) -> np.ndarray:
+        """(x, y, heading) at arc length ``s`` and ``lateral`` offset (left positive)."""
+        s = float(s) % self.length
+        i = int(np.searchsorted(self.s, s, side="right") - 1)
+        j = (i + 1) % len(self.centreline)
+        seg_len = (self.s[j] if j else self.length) - self.s[i]
+        t = (s - self.s[i]) / seg_len
+        a, b = self.centreline[i], self.centreline[j]
+        tangent = (b - a) / np.linalg.norm(b - a)
+        normal = np.array([-tangent[1], tangent[0]])
+        p = a + t * (b - a) + lateral * normal
+        return np.array([p[0], p[1], math.atan2(tangent[1], tangent[0])])
+
+    def static_segments(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every wall and building edge as segments, for the lidar.
+
+        Returns:
+            ``(segments, kinds)``: shape (S, 4) rows ``x0, y0, x1, y1`` [m], and the
+            :class:`racing.physics.CollisionType` value of each (outer border, inner
+            border or building). Sensor zones are never included.
+        """
+        if "segments" not in self._cache:
+            from racing.physics import CollisionType
+
+            rows, kinds = [], []
+            outer = self.outer_border
+            for k in range(len(outer)):
+                rows.append((*outer[k], *outer[(k + 1) % len(outer)]))
+                kinds.append(CollisionType.OUTER_BORDER)
+            for line in self.inner_borders:
+                for k in range(len(line) - 1):
+                    rows.append((*line[k], *line[k + 1]))
+                    kinds.append(CollisionType.INNER_BORDER)
+            for b in self.buildings:
+                c = b.corners()
+                for k in range(4):
+                    rows.append((*c[k], *c[(k + 1) % 4]))
+                    kinds.append(CollisionType.BUILDING)
+            self._cache["segments"] = (np.asarray(rows, dtype=np.float64), np.asarray(kinds, dtype=np.int64))
+        return self._cache["segments"]
+
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """Project points onto the centreline.
+
+        Args:
+            points: shape (N, 2) [m].
+
+        Returns:
+            Shape (N, 4): ``s`` [m], lateral offset [m] (left positive), tangent
+            heading [rad] and half width [m] at the projection.
+        """
+        return _project(np.ascontiguousarray(points, dtype=np.float64), self.centreline, self.s, self.length, self.headings, self.half_width)
+
+    def heading_change(self, s: np.ndarray, ahead: float) -> np.ndarray:
+        """Signed change of the centreline heading from ``s`` to ``s + ahead`` [rad] (left positive)."""
+        return _heading_at(self.s, self.headings, self.length, np.asarray(s, dtype=np.float64) + ahead) - _heading_at(
+            self.s, self.headings, self.length, np.asarray(s, dtype=np.float64)
+        )
+
+
+@njit(cache=True)
+def _project(points, centreline, s_at, length, headings, half_width):  # noqa: ANN001, ANN202
+    m = centreline.shape[0]
+    out = np.empty((points.shape[0], 4))
+    for n in range(points.shape[0]):
+        px, py = points[n, 0], points[n, 1]
+        best = 1e300
+        for i in range(m):
+            j = i + 1 if i + 1 < m else 0
+            ax, ay = centreline[i, 0], centreline[i, 1]
+            ex, ey = centreline[j, 0] - ax, centreline[j, 1] - ay
+            ll = ex * ex + ey * ey
+            t = ((px - ax) * ex + (py - ay) * ey) / ll
+            t = min(max(t, 0.0), 1.0)
+            qx, qy = ax + t * ex - px, ay + t * ey - py
+            d2 = qx * qx + qy * qy
+            if d2 < best:
+                best = d2
+                seg_len = math.sqrt(ll)
+                lat = (ex * (py - ay) - ey * (px - ax)) / seg_len
+                s = s_at[i] + t * seg_len
+                out[n, 0] = s - length if s >= length else s
+                out[n, 1] = lat
+                out[n, 2] = headings[i]
+                out[n, 3] = half_width[i] + t * (half_width[j] - half_width[i])
+    return out
+
+
+@njit(cache=True)
+def _heading_at(s_at, headings, length, s):  # noqa: ANN001, ANN202
+    """Centreline heading at arc lengths ``s`` (unwrapped, continued past the line)."""
+    m = s_at.shape[0]
+    turn = headings[m - 1] - headings[0]
+    # One lap turns by 2 pi (counter-clockwise); the last segment closes the loop.
+    total = turn + ((headings[0] + 2 * math.pi - headings[m - 1] + math.pi) % (2 * math.pi) - math.pi)
+    out = np.empty(s.shape[0])
+    for n in range(s.shape[0]):
+        laps = math.floor(s[n] / length)
+        r = s[n] - laps * length
+        lo, hi = 0, m - 1
+        while lo < hi:  # last index with s_at <= r
+            mid = (lo + hi + 1) // 2
+            if s_at[mid] <= r:
+                lo = mid
+            else:
+                hi = mid - 1
+        out[n] = headings[lo] + laps * total
+    return out
+
+
+# --------------------------------------------------------------------- building
+def _offset(points: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Offset a closed polyline to the left by ``offsets`` (mitred at the vertices)."""
+    prev_pts = np.roll(points, 1, axis=0)
+    next_pts = np.roll(points, -1, axis=0)
+    t_in = points - prev_pts
+    t_out = next_pts - points
+    t_in /= np.linalg.norm(t_in, axis=1, keepdims=True)
+    t_out /= np.linalg.norm(t_out, axis=1, keepdims=True)
+    n_in = np.stack([-t_in[:, 1], t_in[:, 0]], axis=1)
+    n_out = np.stack([-t_out[:, 1], t_out[:, 0]], axis=1)
+    bis = n_in + n_out
+    bis /= np.linalg.norm(bis, axis=1, keepdims=True)
+    cos_half = np.sum(bis * n_out, axis=1)
+    return points + bis * (offsets / cos_half)[:, None]
+
+
+def _ramp(s: np.ndarray, length: float, start: float, end: float, ramp: float) -> np.ndarray:
+    """1 inside [start, end] (arc lengths, may be negative = before the line), ramping over ``ramp``."""
+    s = np.where(s > length / 2, s - length, s)  # signed: negative is before the line
+    up = np.clip((s - (start - ramp)) / ramp, 0.0, 1.0)
+    down = np.clip(((end + ramp) - s) / ramp, 0.0, 1.0)
+    return np.minimum(up, down)
+
+
+def _in_ranges(s: np.ndarray, ranges: list[list[float]]) -> np.ndarray:
+    inside = np.zeros(len(s), dtype=bool)
+    for lo, hi in ranges:
+        inside |= (s >= lo) & (s <= hi)
+    return inside
+
+
+def load_track(name_or_path: str | Path) -> Track:
+    """Load a shipped track by name (``"oval"``, ``"circuit"``) or a JSON file by path.
+
+    Raises:
+        ConfigError: unknown track name, or a track file with unknown keys.
+    """
+    text: str
+    if isinstance(name_or_path, Path) or str(name_or_path).endswith(".json"):
+        text = Path(name_or_path).read_text()
+    elif name_or_path in TRACKS:
+        text = resources.files("racing").joinpath("tracks", f"{name_or_path}.json").read_text()
+    else:
+        raise ConfigError(f"unknown track {name_or_path!r}; shipped tracks: {list(TRACKS)}, or pass a path to a .json file")
+    data = json.loads(text)
+    unknown = sorted(set(data) - _TRACK_KEYS)
+    if unknown:
+        raise ConfigError(f"unknown track key(s) {unknown}; allowed keys: {sorted(_TRACK_KEYS)}")
+    return build_track(data)
+
+
+def build_track(data: dict[str, Any]) -> Track:
+    """Derive a :class:`Track` from its data (the parsed JSON)."""
+    pts = np.asarray(data["centreline"], dtype=np.float64)
+    m = len(pts)
+    seg = np.roll(pts, -1, axis=0) - pts
+    seg_len = np.linalg.norm(seg, axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
+    length = float(seg_len.sum())
+    headings = np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))
+    hw = np.broadcast_to(np.asarray(data["half_width"], dtype=np.float64), (m,)).copy()
+
+    pit = data["pit"]
+    pit_w = float(pit["width"])
+    in_pit = _ramp(s, length, pit["from_s"], pit["to_s"], pit.get("ramp", 15.0))
+    outer_margin = float(data["outer_margin"]) + pit_w * in_pit
+    outer = _offset(pts, -(hw + outer_margin))
+    infield = _offset(pts, hw)
+
+    inner_margin = float(data["inner_margin"])
+    inner_line = _offset(pts, hw + inner_margin)
+    inner_borders = []
+    for lo, hi in data["inner_border"]:
+        idx = np.nonzero((s >= lo) & (s <= hi))[0]
+        if len(idx) >= 2:
+            inner_borders.append(inner_line[idx])
+
+    track_stub = Track(
+        name=data["name"], centreline=pts, half_width=hw, s=s, length=length, headings=headings,
+        outer_border=outer, inner_borders=tuple(inner_borders), infield=infield, buildings=(),
+        checkpoints=(), pit_zone=(), pit_slots=np.zeros((0, 3)), grid_slots=np.zeros((0, 3)),
+        lap_time_ref=float(data["lap_time_ref"]), speed_ref=float(data["speed_ref"]),
+    )
+    n_cp = int(data["checkpoints"])
+    depth = 1.0
+    checkpoints = []
+    for k in range(n_cp):
+        sk = length * k / n_cp
+        x, y, h = track_stub.pose_at(sk)
+        i = int(np.searchsorted(s, sk, side="right") - 1)
+        span_out = hw[i] + float(data["outer_margin"]) + pit_w * float(_ramp(np.array([sk]), length, pit["from_s"], pit["to_s"], pit.get("ramp", 15.0))[0])
+        span_in = hw[i]
+        half_span = (span_out + span_in) / 2.0
+        f = np.array([math.cos(h), math.sin(h)])
+        n = np.array([-f[1], f[0]])
+        centre = np.array([x, y]) + n * (span_in - span_out) / 2.0
+        checkpoints.append(Checkpoint(k, sk, centre, f, half_span, depth))
+
+    pit_slots, pit_zone = [], []
+    lat_pit = -(float(hw[0]) + pit_w / 2.0)
+    for k in range(int(pit["slots"])):
+        sk = pit["first_slot_s"] + k * pit["slot_spacing"]
+        pit_slots.append(track_stub.pose_at(sk, lat_pit))
+    zs = np.arange(pit["from_s"], pit["to_s"], 10.0).tolist() + [pit["to_s"]]
+    for a, b in zip(zs[:-1], zs[1:], strict=True):
+        quad = []
+        for sk, lat in ((a, -hw[0]), (b, -hw[0]), (b, -hw[0] - pit_w), (a, -hw[0] - pit_w)):
+            quad.append(track_stub.pose_at(sk, lat)[:2])
+        pit_zone.append(np.array(quad))
+
+    grid = data["grid"]
+    grid_slots = []
+    for k in range(int(grid["slots"])):
+        sk = -grid["first_s"] - k * grid["spacing"]
+        lat = grid["lateral"] * (1 if k % 2 == 0 else -1)
+        grid_slots.append(track_stub.pose_at(sk, lat))
+
+    buildings = tuple(
+        Building(np.asarray(b["centre"], float), np.asarray(b["size"], float), math.radians(b.get("angle", 0.0)))
+        for b in data["buildings"]
+    )
+    return Track(
+        name=data["name"], centreline=pts, half_width=hw, s=s, length=length, headings=headings,
+        outer_border=outer, inner_borders=tuple(inner_borders), infield=infield, buildings=buildings,
+        checkpoints=tuple(checkpoints), pit_zone=tuple(pit_zone), pit_slots=np.array(pit_slots),
+        grid_slots=np.array(grid_slots), lap_time_ref=float(data["lap_time_ref"]),
+        speed_ref=float(data["speed_ref"]), description=data.get("description", ""),
+    )
+
+
+def turtle_centreline(commands: list[list[Any]], arc_step_deg: float = 6.0) -> np.ndarray:
+    """Build a centreline from turtle commands, starting at (0, 0) heading +x.
+
+    Args:
+        commands: ``["S", length]`` or ``["S", length, max_piece]`` for a straight
+            (split into pieces of at most ``max_piece`` m), ``["A", radius, degrees]``
+            for an arc (positive turns left).
+        arc_step_deg: angular resolution of arcs.
+
+    Returns:
+        The points, shape (M, 2); the closing point (back at the start) is dropped.
+    """
+    pts = [np.zeros(2)]
+    h = 0.0
+    p = np.zeros(2)
+    for c in commands:
+        if c[0] == "S":
+            a = p.copy()
+            p = p + c[1] * np.array([math.cos(h), math.sin(h)])
+            n = int(math.ceil(c[1] / c[2])) if len(c) > 2 else 1
+            pts.extend(a + (p - a) * k / n for k in range(1, n + 1))
+        else:
+            r, ang = float(c[1]), math.radians(c[2])
+            sgn = 1.0 if ang > 0 else -1.0
+            n = max(2, int(math.ceil(abs(c[2]) / arc_step_deg)))
+            centre = p + sgn * r * np.array([-math.sin(h), math.cos(h)])
+            for k in range(1, n + 1):
+                hh = h + ang * k / n
+                pts.append(centre - sgn * r * np.array([-math.sin(hh), math.cos(hh)]))
+            p = pts[-1]
+            h += ang
+    out = np.array(pts)
+    if np.linalg.norm(out[-1] - out[0]) < 1e-6:
+        out = out[:-1]
+    return out

@@ -1,0 +1,269 @@
+import math
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from pettingzoo.test import parallel_api_test, parallel_seed_test
+
+import racing
+from benchmarks.errors import ConfigError, InvalidActionError
+from tests.racing.helpers import coast, launch, single_car
+
+
+def test_pettingzoo_parallel_api():
+    parallel_api_test(racing.parallel_env(laps=1, max_steps=300), num_cycles=300)
+
+
+def test_pettingzoo_parallel_seed():
+    parallel_seed_test(lambda: racing.parallel_env(laps=1, max_steps=200), num_cycles=200)
+
+
+@pytest.mark.parametrize("env_id", ["racing/Oval-v0", "racing/Circuit-v0"])
+def test_gymnasium_and_sb3_check_env(env_id):
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checkers warn about real problems
+        check_env(gym.make(env_id, max_steps=100).unwrapped, skip_render_check=False)
+    sb3_check_env(gym.make(env_id, max_steps=100).unwrapped, warn=True)
+
+
+def test_same_seed_same_race_whole_rollout():
+    def rollout(seed):
+        env = racing.parallel_env(max_steps=150)
+        obs, _ = env.reset(seed=seed)
+        rng = np.random.default_rng(3)
+        trace = []
+        while env.agents:
+            obs, rew, *_ = env.step({a: rng.uniform(-1, 1, 2) for a in env.agents})
+            trace.append(np.concatenate([obs[a] for a in sorted(obs)] + [[rew[a] for a in sorted(rew)]]))
+        return np.array(trace)
+
+    a, b, c = rollout(7), rollout(7), rollout(8)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a[:1], c[:1])  # another seed deals another grid
+
+
+def test_observation_is_44_values_in_the_documented_ranges():
+    env = racing.parallel_env()
+    obs, _ = env.reset(seed=0)
+    o = obs["car_0"]
+    assert o.shape == (44,) and o.dtype == np.float32
+    assert env.observation_space("car_0").contains(o)
+    assert o[34] == pytest.approx(0.0, abs=1e-6)  # at rest
+    assert o[38] == pytest.approx(1.0, abs=1e-6)  # heading along the start line
+    assert o[39] < 0  # behind the line
+    assert abs(o[41]) < 1e-6  # aligned with the centreline
+    assert env.observation_space("car_0") is env.observation_space("car_0")
+
+
+def test_unknown_config_key_names_it_and_lists_allowed():
+    with pytest.raises(ConfigError, match="lapz") as err:
+        racing.parallel_env(lapz=3)
+    assert "laps" in str(err.value) and "max_steps" in str(err.value)
+    with pytest.raises(ConfigError, match="car_crash"):
+        racing.parallel_env(rewards={"car_crash": -1.0})
+    with pytest.raises(ConfigError, match="tyre"):
+        racing.parallel_env(car={"tyre": 1.0})
+    with pytest.raises(ConfigError, match="opponents"):
+        gym.make("racing/Oval-v0", opponents=42)
+    with pytest.raises(ConfigError, match="laps"):
+        racing.parallel_env(laps=0)
+
+
+@pytest.mark.parametrize(
+    ("actions", "match"),
+    [
+        ({"car_0": [float("nan"), 0.0]}, "car_0.*finite"),
+        ({"car_0": [0.0, float("inf")]}, "car_0.*finite"),
+        ({"car_0": [0.0, 0.0, 1.0]}, "car_0.*shape"),
+        ({"car_0": [0.0, 0.0], "car_9": [0.0, 0.0]}, "car_9"),
+        ({"car_0": "fast"}, "car_0.*fast"),
+    ],
+)
+def test_bad_actions_raise_typed_errors_naming_agent_and_value(actions, match):
+    env = single_car()
+    with pytest.raises(InvalidActionError, match=match):
+        env.step(actions)
+
+
+def test_gym_view_rejects_bad_actions_too():
+    env = gym.make("racing/Oval-v0")
+    env.reset(seed=0)
+    with pytest.raises(InvalidActionError, match="car_0"):
+        env.step(np.array([np.nan, 0.0], dtype=np.float32))
+
+
+def _cp_state(env):
+    return int(env.passed[0]), int(env.laps[0])
+
+
+def test_checkpoint_reverse_exploit_is_closed():
+    env = single_car()
+    cp1 = env.track.checkpoints[1].s
+    launch(env, 0, -3.0, speed=12.0)  # cross the start line: the race starts
+    coast(env, 8)
+    assert env.started[0]
+    honest = None
+    total = 0.0
+    for _ in range(4):  # nose into checkpoint 1, then back out the way we came
+        launch(env, 0, cp1 - 4.0, speed=8.0)
+        terms, _ = coast(env, 4)
+        total += terms.get("checkpoint", 0.0)
+        assert env.passed[0] == 1
+        honest = honest or terms["checkpoint"]
+        terms, _ = coast(env, 60, action=(0.0, -1.0))  # brake, then reverse out (3 s)
+        total += terms.get("checkpoint", 0.0)
+        assert env.passed[0] == 0  # un-passed: the entry was taken back
+    assert honest > 0.0
+    assert total == pytest.approx(0.0, abs=1e-9)  # four dips earned nothing
+    # Reversing right through a checkpoint costs.
+    launch(env, 0, cp1 + 3.0, speed=0.0)
+    terms, _ = coast(env, 30, action=(0.0, -1.0))
+    assert terms["checkpoint"] < 0.0
+
+
+def test_lap_counts_only_with_checkpoints_in_order():
+    env = single_car()
+    cps = env.track.checkpoints
+    launch(env, 0, -4.0)
+    coast(env, 3)
+    assert env.started[0] and env.laps[0] == 0
+    # Skip every checkpoint: back to the line and across it.
+    launch(env, 0, 10.0)
+    coast(env, 1)
+    launch(env, 0, -4.0)
+    terms, _ = coast(env, 3)
+    assert env.laps[0] == 0 and terms["lap"] == 0.0
+    # Out of order: the last one first, then the rest.
+    for k in [len(cps) - 1, *range(1, len(cps) - 1)]:
+        launch(env, 0, cps[k].s - 4.0)
+        coast(env, 3)
+    launch(env, 0, -4.0)
+    coast(env, 3)
+    assert env.laps[0] == 0
+    # In order: one lap, with a positive lap reward.
+    for k in range(1, len(cps)):
+        launch(env, 0, cps[k].s - 4.0)
+        coast(env, 3)
+    assert env.passed[0] == len(cps) - 1
+    launch(env, 0, -4.0)
+    terms, info = coast(env, 3)
+    assert env.laps[0] == 1 and terms["lap"] > 0.0
+    assert info["laps"] == 1 and len(info["lap_times"]) == 1
+
+
+def test_lap_time_is_interpolated_at_the_line():
+    env = single_car()
+    launch(env, 0, -4.0, speed=20.0)
+    coast(env, 3)
+    t0 = float(env.lap_start[0])
+    # front at the zone's entry face when the centre is 2.25 + 0.5 m before the line, at 20 m/s
+    assert t0 == pytest.approx((4.0 - 2.75) / 20.0, abs=0.02)
+
+
+def test_finished_car_is_parked_and_terminated():
+    env = racing.parallel_env(num_agents=2, laps=1)
+    env.reset(seed=0)
+    cps = env.track.checkpoints
+    launch(env, 0, -4.0)
+    coast(env, 3)
+    for k in range(1, len(cps)):
+        launch(env, 0, cps[k].s - 4.0)
+        coast(env, 3)
+    launch(env, 0, -4.0)
+    finished = False
+    for _ in range(3):
+        _, _, terms, truncs, infos = env.step({a: np.zeros(2) for a in env.agents})
+        if terms.get("car_0"):
+            finished = True
+            assert infos["car_0"]["race_time"] > 0
+            break
+    assert finished and "car_0" not in env.agents and env.agents == ["car_1"]
+    assert not env.world.active[0]
+
+
+def test_spin_out_resets_to_the_pit_with_a_penalty():
+    env = single_car()
+    launch(env, 0, 20.0)
+    total = {}
+    for _ in range(12):  # 0.6 s spinning at 12 rad/s
+        env.world.bodies[0].angular_velocity = 12.0
+        terms, info = coast(env, 1)
+        for k, v in terms.items():
+            total[k] = total.get(k, 0.0) + v
+    assert info["resets"] == 1
+    assert total["reset"] == pytest.approx(-5.0)
+    x, y = env.world.bodies[0].position
+    assert math.hypot(x - env.track.pit_slots[0][0], y - env.track.pit_slots[0][1]) < 3.0
+    assert not env.started[0]  # the lap restarts from the pit
+
+
+def test_stuck_against_a_wall_resets_to_the_pit():
+    env = single_car()
+    launch(env, 0, 10.0, lateral=-6.0, speed=2.0, turn=-math.pi / 2)
+    _, info = coast(env, 80, action=(0.0, 0.05))  # barely pushing into the outer wall
+    assert info["resets"] >= 1
+
+
+@pytest.mark.parametrize(
+    ("key", "lateral", "turn", "s"),
+    [
+        ("border_collisions", -4.0, -math.pi / 2, 10.0),
+        ("inner_border_collisions", 6.0, math.pi / 2, 110.0),
+    ],
+)
+def test_env_counts_collisions_and_penalises_them(key, lateral, turn, s):
+    env = single_car()
+    launch(env, 0, s, lateral=lateral, speed=10.0, turn=turn)
+    terms, info = coast(env, 20, action=(0.0, 0.3))
+    assert info[key] >= 1
+    assert terms["collision"] < 0.0 and terms["contact"] < 0.0
+
+
+def test_building_and_car_collisions_are_counted_in_info():
+    env = racing.parallel_env(num_agents=2)
+    env.reset(seed=0)
+    env.world.place(0, np.array([-90.0, 45.0, 0.0]))
+    env.world.bodies[0].velocity = (10.0, 0.0)
+    env.world.place(1, np.array([-20.0, 20.0, math.pi]))
+    env.world.place(1, np.array([-20.0, 20.0, math.pi]))
+    _, info0 = coast(env, 20, action=(0.0, 0.3))
+    assert info0["building_collisions"] >= 1 and info0["car_collisions"] == 0
+    env.world.place(0, np.array([-30.0, 20.0, 0.0]))
+    env.world.bodies[0].velocity = (6.0, 0.0)
+    _, info0 = coast(env, 20, action=(0.0, 0.3))
+    assert info0["car_collisions"] >= 1
+
+
+def test_infield_penalty_is_paid_back_on_leaving():
+    env = single_car()
+    launch(env, 0, 60.0, lateral=5.0, speed=6.0, turn=math.pi / 3)  # into the infield on the first bend
+    terms_in, info = coast(env, 8)
+    assert info["infield_time"] > 0.0
+    assert terms_in["infield"] < -0.9
+    launch(env, 0, 20.0, speed=6.0)  # back onto the asphalt
+    terms_out, _ = coast(env, 2)
+    assert terms_out["infield"] == pytest.approx(1.0, abs=1e-9)
+
+
+def test_reward_terms_sum_to_the_reward():
+    env = racing.parallel_env(max_steps=200)
+    env.reset(seed=1)
+    rng = np.random.default_rng(0)
+    while env.agents:
+        _, rew, _, _, infos = env.step({a: rng.uniform(-1, 1, 2) for a in env.agents})
+        for a, r in rew.items():
+            assert r == pytest.approx(sum(infos[a]["rewards"].values()))
+
+
+def test_truncation_at_max_steps():
+    env = racing.parallel_env(max_steps=5)
+    env.reset(seed=0)
+    for _ in range(4):
+        _, _, terms, truncs, _ = env.step({a: np.zeros(2) for a in env.agents})
+        assert not any(truncs.values())
+    _, _, terms, truncs, _ = env.step({a: np.zeros(2) for a in env.agents})
+    assert all(truncs.values()) and not any(terms.values()) and env.agents == []

@@ -1,0 +1,25 @@
+import gymnasium as gym
+import numpy as np
+
+import racing
+
+
+def test_rgb_array_frames_are_real_images_headless():
+    env = racing.parallel_env(render_mode="rgb_array", render_rays=True)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.std() > 10.0  # not a black frame (highway-env issue #384)
+    env.step({a: np.array([0.0, 1.0]) for a in env.agents})
+    assert not np.array_equal(env.render(), frame)  # cars moved, rays drawn
+    env.close()
+
+
+def test_gym_view_renders_and_human_mode_runs_headless():
+    env = gym.make("racing/Circuit-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    assert env.render().std() > 10.0
+    human = racing.parallel_env(render_mode="human")
+    human.reset(seed=0)
+    assert human.render() is None
+    human.close()

@@ -1,0 +1,112 @@
+import numpy as np
+import pytest
+
+import racing
+from benchmarks.errors import ConfigError, InvalidActionError
+from racing.heuristic import HeuristicDriver
+from tests.racing.helpers import launch
+
+
+def test_one_slot_per_car_over_independent_races():
+    venv = racing.vec_env(num_races=2, max_steps=50)
+    assert venv.num_envs == 10
+    obs = venv.reset()
+    assert obs.shape == (10, 44) and obs.dtype == np.float32
+    assert venv.observation_space.shape == (44,) and venv.action_space.shape == (2,)
+    obs, rew, done, infos = venv.step(np.zeros((10, 2), dtype=np.float32))
+    assert rew.shape == (10,) and done.shape == (10,)
+    assert [i["race"] for i in infos] == [0] * 5 + [1] * 5 and [i["car"] for i in infos] == list(range(5)) * 2
+
+
+def test_time_limit_is_a_truncation_for_sb3():
+    venv = racing.vec_env(num_races=1, max_steps=3)
+    venv.reset()
+    for _ in range(2):
+        _, _, done, _ = venv.step(np.zeros((5, 2)))
+        assert not done.any()
+    obs, _, done, infos = venv.step(np.zeros((5, 2)))
+    assert done.all()
+    assert all(i["TimeLimit.truncated"] for i in infos)
+    assert all(i["terminal_observation"].shape == (44,) for i in infos)
+    assert not np.array_equal(obs, np.stack([i["terminal_observation"] for i in infos]))  # auto-reset
+
+
+def _finish_car0(venv):
+    race = venv.races[0]
+    cps = race.track.checkpoints
+    launch(race, 0, -4.0)
+    for _ in range(3):
+        venv.step(np.zeros((venv.num_envs, 2)))
+    for k in range(1, len(cps)):
+        launch(race, 0, cps[k].s - 4.0)
+        for _ in range(3):
+            venv.step(np.zeros((venv.num_envs, 2)))
+    launch(race, 0, -4.0)
+    for _ in range(3):
+        out = venv.step(np.zeros((venv.num_envs, 2)))
+        if out[2][0]:
+            return out
+    raise AssertionError("car 0 did not finish")
+
+
+def test_reset_race_ends_the_race_when_one_car_finishes():
+    venv = racing.vec_env(num_races=1, laps=1)
+    venv.reset()
+    obs, rew, done, infos = _finish_car0(venv)
+    assert done.all()
+    assert infos[0]["TimeLimit.truncated"] is False  # the finisher: a true termination
+    assert all(i["TimeLimit.truncated"] for i in infos[1:])  # the others: cut, bootstrapped
+    assert not any(i["parked"] for i in infos)
+    assert venv.races[0].agents == venv.races[0].possible_agents  # a new race is on
+
+
+def test_park_mode_flags_parked_slots_with_zero_reward():
+    venv = racing.vec_env(num_races=1, laps=1, on_finish="park", max_steps=400)
+    venv.reset()
+    obs, rew, done, infos = _finish_car0(venv)
+    assert done[0] and not done[1:].any()
+    frozen = obs[0].copy()
+    obs, rew, done, infos = venv.step(np.ones((5, 2)))
+    assert infos[0]["parked"] and rew[0] == 0.0 and not done[0]
+    assert np.array_equal(obs[0], frozen)
+    assert not any(i["parked"] for i in infos[1:])
+
+
+def test_bad_vec_actions_and_config():
+    venv = racing.vec_env(num_races=1)
+    venv.reset()
+    bad = np.zeros((5, 2))
+    bad[3, 1] = np.nan
+    with pytest.raises(InvalidActionError, match="slot 3"):
+        venv.step(bad)
+    with pytest.raises(InvalidActionError, match="shape"):
+        venv.step(np.zeros((4, 2)))
+    with pytest.raises(ConfigError, match="on_finish"):
+        racing.vec_env(num_races=1, on_finish="respawn")
+
+
+def test_seeded_vec_env_is_reproducible_and_heuristic_scores():
+    def run():
+        venv = racing.vec_env(num_races=2, max_steps=400)
+        venv.seed(5)
+        obs = venv.reset()
+        driver = HeuristicDriver()
+        total = np.zeros(10)
+        for _ in range(300):
+            obs, rew, _, _ = venv.step(driver.predict(obs)[0])
+            total += rew
+        return obs, total
+
+    (o1, t1), (o2, t2) = run(), run()
+    assert np.array_equal(o1, o2) and np.array_equal(t1, t2)
+    assert (t1 > 2.0).all()  # 15 s in, every car has collected checkpoint rewards
+
+
+def test_sb3_ppo_trains_on_it():
+    from stable_baselines3 import PPO
+
+    venv = racing.vec_env(num_races=1, max_steps=100)
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=80, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=320)
+    action, _ = model.predict(venv.reset(), deterministic=True)
+    assert action.shape == (5, 2)
