@@ -5,7 +5,8 @@ Architecture (the seed report's): input 4 -> shared Linear 128 -> ReLU -> Linear
 the throttle is in [-1, 1]. A sample trains the branch of its mode (Codevilla et al.
 2018); with ``relabel_all_modes`` every visited state also trains the other
 branches on their own experts' labels (the experts are functions of the state, so
-the labels are free), which keeps each branch right on the states the other modes
+the labels are free; one trunk pass per state feeds all branches, and a batch is
+256 states), which keeps each branch right on the states the other modes
 lead to -- the states a mode-switching high level visits.
 
 ``bc`` (H-ReIL's IL baseline) is the same network with a single branch, trained on
@@ -112,11 +113,8 @@ def _tensors(dataset: Dataset, mask: np.ndarray, n_modes: int, relabel: bool) ->
     obs = a["obs"][mask]
     if n_modes == 1:
         return torch.as_tensor(obs), torch.zeros(len(obs), dtype=torch.long), torch.as_tensor(a["action"][mask])
-    if relabel:
-        k = a["actions_all"].shape[1]
-        obs_r = np.repeat(obs, k, axis=0)
-        modes = np.tile(np.arange(k), len(obs))
-        return torch.as_tensor(obs_r), torch.as_tensor(modes, dtype=torch.long), torch.as_tensor(a["actions_all"][mask].reshape(-1))
+    if relabel:  # every branch's label at every state: targets (N, n_modes), modes unused
+        return torch.as_tensor(obs), torch.full((len(obs),), -1, dtype=torch.long), torch.as_tensor(a["actions_all"][mask])
     return torch.as_tensor(obs), torch.as_tensor(a["mode"][mask], dtype=torch.long), torch.as_tensor(a["action"][mask])
 
 
@@ -145,7 +143,7 @@ def train(
     train_mask, val_mask = dataset.split()
     x_tr, m_tr, y_tr = _tensors(dataset, train_mask, n_modes, config.relabel_all_modes)
     x_va, m_va, y_va = _tensors(dataset, val_mask, n_modes, relabel=False)
-    const_val = float(torch.mean((y_va - y_tr.mean()) ** 2))
+    const_val = float(torch.mean((y_va - y_tr.mean()) ** 2))  # best constant: the training-label mean
     net = CoILNet(n_modes, config.hidden, config.branch_hidden, obs_dim=x_tr.shape[1])
     opt = torch.optim.Adam(net.parameters(), lr=config.lr)
     best, best_state, stale, history = float("inf"), None, 0, []
@@ -156,7 +154,10 @@ def train(
         total = 0.0
         for i in range(0, len(order), config.batch_size):
             idx = order[i : i + config.batch_size]
-            loss = torch.mean((net(x_tr[idx], m_tr[idx]) - y_tr[idx]) ** 2)
+            if y_tr.dim() == 2:  # relabelled: one trunk pass trains all branches on their own labels
+                loss = torch.mean((net.all_modes(x_tr[idx]) - y_tr[idx]) ** 2)
+            else:
+                loss = torch.mean((net(x_tr[idx], m_tr[idx]) - y_tr[idx]) ** 2)
             opt.zero_grad()
             loss.backward()
             opt.step()
