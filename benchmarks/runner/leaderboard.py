@@ -114,14 +114,10 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
         metrics: dict[str, None] = {}
         for per in by_agent.values():
             metrics.update(dict.fromkeys(per))
-        runs = sorted({int(r["n_runs"]) for per in by_agent.values() for r in per.values()})
         parts.append(f"### {env}\n")
-        parts.append(
-            "IQM over runs (seeds) [stratified-bootstrap 95 % CI]; runs per agent: "
-            + ", ".join(map(str, runs)) + "\n"
-        )
-        parts.append("| agent | " + " | ".join(metrics) + " |")
-        parts.append("|---|" + "---|" * len(metrics))
+        parts.append("IQM over runs (seeds) [stratified-bootstrap 95 % CI]; `runs`: successful runs of the agent\n")
+        parts.append("| agent | runs | " + " | ".join(metrics) + " |")
+        parts.append("|---|---|" + "---|" * len(metrics))
         for agent, per in by_agent.items():
             cells = []
             for metric in metrics:
@@ -131,7 +127,8 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
                     continue
                 v, lo, hi = (_float(r["value"]), _float(r["ci_low"]), _float(r["ci_high"]))
                 cells.append(_fmt(v, metric) if math.isnan(lo) else f"{_fmt(v, metric)} [{_fmt(lo, metric)}, {_fmt(hi, metric)}]")
-            parts.append(f"| {agent} | " + " | ".join(cells) + " |")
+            runs = max(int(r["n_runs"]) for r in per.values())
+            parts.append(f"| {agent} | {runs} | " + " | ".join(cells) + " |")
         parts.append("")
     return "\n".join(parts)
 

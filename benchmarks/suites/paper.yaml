@@ -1,13 +1,35 @@
-# paper: the seed documents' full training budgets. Hours to days; use --backend ray.
+# paper: the seed documents' full training budgets. Hours; use --backend ray.
 # Add an agent: one line under its env's `agents`.
 description: Full training budgets of the seed report and paper; hours, use Ray.
 budget: paper
 seeds: 5
-episodes: 500
+episodes: 20
 envs:
   nearaccident/Intersection-v0:
     seeds: 10
+    episodes: 500
     agents:
       - random
       - coast
       - full-throttle
+      - expert-timid
+      - expert-normal
+      - expert-aggressive
+      - expert-switch
+      - oracle
+      - bc
+      - coil-timid
+      - coil-normal
+      - coil-aggressive
+      - hrl
+      - hrl-5
+      - hrl-scratch
+      - ppo
+  racing/Oval-v0:
+    agents:
+      - heuristic
+      - random
+  racing/Circuit-v0:
+    agents:
+      - heuristic
+      - random

@@ -1,14 +1,36 @@
-# quick: the default suite and what `make run` runs; about 10 minutes on 2 cores
-# once the learned agents are in. Scripted agents and quickly trained ones.
+# quick: the default suite and what `make run` runs; about 10 minutes on 2 cores.
+# Scripted agents and quickly trained ones (budget quick), full 5-lap races.
 # Add an agent: one line under its env's `agents`.
 description: Scripted and quickly trained agents on every env; about 10 minutes on 2 cores.
 budget: quick
 seeds: 3
-episodes: 100
+episodes: 10
 envs:
   nearaccident/Intersection-v0:
     seeds: 5
+    episodes: 100
     agents:
       - random
       - coast
       - full-throttle
+      - expert-timid
+      - expert-normal
+      - expert-aggressive
+      - expert-switch
+      - oracle
+      - bc
+      - coil-timid
+      - coil-normal
+      - coil-aggressive
+      - hrl
+      - hrl-5
+      - hrl-scratch
+      - ppo
+  racing/Oval-v0:
+    agents:
+      - heuristic
+      - random
+  racing/Circuit-v0:
+    agents:
+      - heuristic
+      - random

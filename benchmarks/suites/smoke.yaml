@@ -1,5 +1,5 @@
 # smoke: seconds to a minute on 2 cores; CI runs it (tests/benchmarks/test_cli_run.py).
-# It should cover every env and one agent of each kind (scripted, learned) on tiny budgets.
+# It covers every env and one agent of each kind (scripted, learned) on tiny budgets.
 # Add an agent: one line under its env's `agents`.
 description: Every env and one agent of each kind, tiny budgets. CI runs it.
 budget: smoke
@@ -8,6 +8,19 @@ episodes: 5
 envs:
   nearaccident/Intersection-v0:
     agents:
-      - random
       - coast
-      - full-throttle
+      - expert-normal
+      - oracle
+      - coil-timid
+      - hrl
+  racing/Oval-v0:
+    episodes: 2
+    env_kwargs: {laps: 1, max_steps: 1200}
+    agents:
+      - heuristic
+      - random
+  racing/Circuit-v0:
+    episodes: 2
+    env_kwargs: {laps: 1, max_steps: 1200}
+    agents:
+      - heuristic

@@ -17,7 +17,7 @@ def test_run_smoke_suite_from_the_cli(tmp_path, capsys):
     out = tmp_path / "smoke"
     assert main(["run", "--suite", "smoke", "--out", str(out), "--workers", "2", "--quiet"]) == 0
     printed = capsys.readouterr().out
-    assert "| full-throttle |" in printed and "IQM" in printed
+    assert "| expert-normal |" in printed and "| heuristic |" in printed and "IQM" in printed
     runs = read_csv(out / "runs.csv")
     assert runs and all(r["status"] == "ok" for r in runs)
     manifest = json.loads((out / "manifest.json").read_text())

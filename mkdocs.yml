@@ -1,0 +1,26 @@
+site_name: drivebench
+site_description: A physics-simulation benchmark for driving agents, with leaderboards you can trust.
+docs_dir: docs
+strict: true
+hooks:
+  - docs/hooks/envspec.py
+exclude_docs: |
+  hooks/
+markdown_extensions:
+  - tables
+  - toc:
+      permalink: true
+  - admonition
+nav:
+  - Getting started: index.md
+  - Environments:
+      - nearaccident/Intersection-v0: envs/nearaccident-intersection-v0.md
+      - racing/Oval-v0: envs/racing-oval-v0.md
+      - racing/Circuit-v0: envs/racing-circuit-v0.md
+  - Running benchmarks: running.md
+  - Adding an agent: adding-an-agent.md
+  - CSV schemas: csv-schemas.md
+  - Statistics: statistics.md
+  - Running on Ray: ray.md
+  - Results:
+      - Standard leaderboard: results/standard.md

@@ -1,0 +1,85 @@
+"""The docs site builds with --strict, its example agent runs, and every env has a spec page."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+from benchmarks import envs
+
+ROOT = Path(__file__).resolve().parents[2]
+DOCS = ROOT / "docs"
+
+
+def python_blocks(page: Path) -> list[str]:
+    return re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.S)
+
+
+def test_adding_an_agent_example_runs(tmp_path, monkeypatch, capsys):
+    blocks = python_blocks(DOCS / "adding-an-agent.md")
+    assert len(blocks) >= 2
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {"__name__": "docs_example"}
+    try:
+        for block in blocks:
+            exec(compile(block, "adding-an-agent.md", "exec"), namespace)
+    finally:
+        from benchmarks.agents import _REGISTRY
+
+        _REGISTRY.pop("throttle-search", None)
+    printed = capsys.readouterr().out
+    assert "throttle-search" in printed and "coast" in printed
+    run = tmp_path / "runs" / "my-agent"
+    assert (run / "plots" / "nearaccident-Intersection-v0__learning_curves.png").is_file()
+    assert (run / "cells" / "nearaccident-Intersection-v0__throttle-search__0" / "model" / "params.json").is_file()
+
+
+def test_every_registered_env_has_a_generated_spec_page():
+    nav = (ROOT / "mkdocs.yml").read_text()
+    for env_id in envs.env_ids():
+        page = DOCS / "envs" / f"{env_id.replace('/', '-').lower()}.md"
+        assert page.is_file(), f"add {page.relative_to(ROOT)} with the line <!-- envspec: {env_id} --> and a nav entry"
+        assert f"<!-- envspec: {env_id} -->" in page.read_text()
+        assert str(page.relative_to(DOCS)) in nav
+
+
+def test_env_spec_page_is_the_docstring():
+    sys.path.insert(0, str(DOCS / "hooks"))
+    try:
+        import envspec
+    finally:
+        sys.path.pop(0)
+    text = envspec.env_docstring("nearaccident/Intersection-v0")
+    for section in ("## Description", "## Action Space", "## Observation Space", "## Episode End"):
+        assert section in text
+
+
+def test_mkdocs_build_strict(tmp_path):
+    mkdocs = str(Path(sys.executable).parent / "mkdocs")
+    proc = subprocess.run(
+        [mkdocs, "build", "--strict", "--site-dir", str(tmp_path / "site")],
+        cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    page = (tmp_path / "site" / "envs" / "nearaccident-intersection-v0" / "index.html").read_text()
+    assert "Observation Space" in page and "envspec" not in page
+
+
+def test_readme_adding_an_agent_snippet_runs(tmp_path):
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Adding an agent", 1)[1]
+    (block,) = python_blocks_in(section.split("\n## ", 1)[0])
+    namespace: dict = {"__name__": "readme_example"}
+    from benchmarks.agents import _REGISTRY
+    from benchmarks.runner import load_suite, run_sweep
+
+    try:
+        exec(compile(block, "README.md", "exec"), namespace)
+        result = run_sweep(load_suite("smoke").cells(agents=["cautious"]), tmp_path, display=False, plots=False)
+    finally:
+        _REGISTRY.pop("cautious", None)
+    assert result.exit_code == 0 and result.leaderboard
+
+
+def python_blocks_in(text: str) -> list[str]:
+    return re.findall(r"```python\n(.*?)```", text, flags=re.S)
