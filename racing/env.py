@@ -8,15 +8,17 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import pymunk
 from gymnasium import spaces
 from gymnasium.utils import seeding
+from numba import njit
 from pettingzoo import ParallelEnv
 
 from benchmarks.errors import ConfigError, InvalidActionError
-from racing.physics import CONTACT_COLUMNS, CarParams, World
+from racing.physics import CAR_MASK, CONTACT_COLUMNS, OBSTACLE_MASK, CarParams, World
 from racing.rewards import REWARD_TERMS, RewardConfig
-from racing.sensors import lidar
-from racing.track import Track, load_track
+from racing.sensors import lidar, pymunk_lidar
+from racing.track import Track, _heading_at, load_track
 
 OBS_SIZE = 44
 N_RAYS = 34
@@ -44,6 +46,8 @@ class RaceConfig:
         obstacle_range: obstacle-sensor ray length [m].
         car_range: car-sensor ray length [m].
         ray_noise_std: Gaussian noise on the normalised rays (0 = none).
+        lidar_backend: ``"numba"`` (batched, the default) or ``"pymunk"`` (one
+            ``segment_query_first`` per ray: the slow reference, same readings).
         spin_yaw_rate: yaw rate above which a car counts as spinning [rad/s].
         spin_time: spinning this long resets the car to its pit slot [s].
         stuck_speed: below this speed [m/s] ...
@@ -60,10 +64,11 @@ class RaceConfig:
     laps: int = 5
     max_steps: int = 10_000
     control_hz: float = 20.0
-    substeps: int = 4
+    substeps: int = 3
     obstacle_range: float = 60.0
     car_range: float = 40.0
     ray_noise_std: float = 0.0
+    lidar_backend: str = "numba"
     spin_yaw_rate: float = 3.0
     spin_time: float = 0.5
     stuck_speed: float = 0.5
@@ -93,6 +98,8 @@ class RaceConfig:
             value = getattr(cfg, name)
             if not isinstance(value, int | float) or not value > 0 or not math.isfinite(value):
                 raise ConfigError(f"{name} must be a positive number, got {value!r}")
+        if cfg.lidar_backend not in ("numba", "pymunk"):
+            raise ConfigError(f"lidar_backend must be 'numba' or 'pymunk', got {cfg.lidar_backend!r}")
         if cfg.render_mode not in (None, "human", "rgb_array"):
             raise ConfigError(f"render_mode {cfg.render_mode!r} is not supported; use None, 'human' or 'rgb_array'")
         RewardConfig.from_dict(cfg.rewards)
@@ -103,16 +110,100 @@ class RaceConfig:
         return cfg
 
 
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return (a + np.pi) % (2 * np.pi) - np.pi
+@njit(cache=True)
+def _timers(state, active, infield_count, in_infield, contact_active, spin, stuck, infield_time, infield_reward, dt, spin_rate, spin_time, stuck_speed, stuck_time, infield_w, infield_rate):  # noqa: ANN001, ANN202
+    """Infield reward and time, spin and stuck timers (updated in place); returns (in_infield, to_reset)."""
+    n = state.shape[0]
+    inside_now = np.zeros(n, dtype=np.bool_)
+    to_reset = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        inside = infield_count[i] > 0
+        if inside and not in_infield[i]:
+            infield_reward[i] += infield_w
+        elif in_infield[i] and not inside:
+            infield_reward[i] -= infield_w
+        if inside:
+            infield_reward[i] += infield_rate * dt
+            infield_time[i] += dt
+        inside_now[i] = inside
+        spin[i] = spin[i] + dt if abs(state[i, 5]) > spin_rate else 0.0
+        touching = contact_active[i, 1] > 0 or contact_active[i, 2] > 0 or contact_active[i, 3] > 0
+        slow = math.hypot(state[i, 3], state[i, 4]) < stuck_speed
+        stuck[i] = stuck[i] + dt if (slow and touching) else 0.0
+        to_reset[i] = active[i] and (spin[i] >= spin_time or stuck[i] >= stuck_time)
+    return inside_now, to_reset
 
 
-def check_action(agent: str, action: Any) -> np.ndarray:
+@njit(cache=True)
+def _race_order(s, laps, started, passed, finished, finish_rank, length, n_laps, ahead, active, was_reset, overtakes):  # noqa: ANN001, ANN202
+    """Race distance [m] and position of every car; counts overtakes in place.
+
+    A car's race distance is laps x length plus its arc length (negative before the
+    line until the lap's first checkpoint). Car i overtakes j when its distance gets
+    2 m ahead of j's (the hysteresis keeps side-by-side cars from counting every
+    step). Positions lost by a car reset to the pit, finished or parked are not
+    overtakes for the others.
+    """
+    n = s.shape[0]
+    dist = np.empty(n)
+    for i in range(n):
+        if finished[i]:
+            dist[i] = (n_laps + 1) * length - finish_rank[i]
+        else:
+            pos = s[i] if (started[i] and passed[i] > 0) else (s[i] - length if s[i] > length / 2 else s[i])
+            dist[i] = laps[i] * length + pos
+    ranks = np.ones(n, dtype=np.int64)
+    for i in range(n):
+        for j in range(n):
+            if i == j:
+                continue
+            if dist[j] > dist[i]:
+                ranks[i] += 1
+            gap = dist[i] - dist[j]
+            now = True if gap > 2.0 else (False if gap < -2.0 else ahead[i, j])
+            if now and not ahead[i, j] and active[i] and active[j] and not finished[j] and not was_reset[j]:
+                overtakes[i] += 1
+            ahead[i, j] = now
+    return dist, ranks
+
+
+@njit(cache=True)
+def _vector_obs(state, proj, s_at, headings, length, lookahead, start_xy, start_heading, pos_scale, bound):  # noqa: ANN001, ANN202
+    """Observation values 34-43 of every car (see :class:`RacingEnv`), clipped to +-bound."""
+    n = state.shape[0]
+    turn = _heading_at(s_at, headings, length, proj[:, 0] + lookahead) - _heading_at(s_at, headings, length, proj[:, 0].copy())
+    out = np.empty((n, 10), dtype=np.float32)
+    cs, ss = math.cos(start_heading), math.sin(start_heading)
+    for i in range(n):
+        h = state[i, 2]
+        c, s = math.cos(h), math.sin(h)
+        vx, vy = state[i, 3], state[i, 4]
+        dx, dy = state[i, 0] - start_xy[0], state[i, 1] - start_xy[1]
+        err = (h - proj[i, 2] + math.pi) % (2 * math.pi) - math.pi
+        values = (
+            (vx * c + vy * s) / SPEED_SCALE, (-vx * s + vy * c) / SPEED_SCALE, state[i, 5] / YAW_SCALE,
+            math.sin(h - start_heading), math.cos(h - start_heading),
+            (dx * cs + dy * ss) / pos_scale, (-dx * ss + dy * cs) / pos_scale,
+            err / math.pi, proj[i, 1] / proj[i, 3], turn[i] / (math.pi / 2),
+        )
+        for k in range(10):
+            out[i, k] = min(max(values[k], -bound[k]), bound[k])
+    return out
+
+
+def check_action(agent: str, action: Any) -> tuple[float, float]:
     """Validate one car's action and clip it to [-1, 1].
+
+    Returns:
+        ``(steer, throttle)``.
 
     Raises:
         InvalidActionError: not a finite array of shape (2,); the message names the agent.
     """
+    if isinstance(action, np.ndarray) and action.shape == (2,) and action.dtype.kind == "f":
+        a0, a1 = float(action[0]), float(action[1])  # fast path: the usual case
+        if math.isfinite(a0) and math.isfinite(a1):
+            return min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
     try:
         a = np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -123,7 +214,7 @@ def check_action(agent: str, action: Any) -> np.ndarray:
         )
     if not np.all(np.isfinite(a)):
         raise InvalidActionError(f"action for {agent!r} must be finite, got {action!r}; check the policy for NaN/inf")
-    return np.clip(a, -1.0, 1.0)
+    return float(np.clip(a[0], -1.0, 1.0)), float(np.clip(a[1], -1.0, 1.0))
 
 
 class RacingEnv(ParallelEnv):
@@ -209,9 +300,10 @@ class RacingEnv(ParallelEnv):
     | num_agents | 5 | cars |
     | laps | 5 | laps to finish |
     | max_steps | 10000 | control steps before truncation (500 s at 20 Hz) |
-    | control_hz, substeps | 20, 4 | control rate [Hz], physics substeps per action (80 Hz physics) |
+    | control_hz, substeps | 20, 3 | control rate [Hz], physics substeps per action (60 Hz physics) |
     | obstacle_range, car_range | 60, 40 | ray lengths [m] |
     | ray_noise_std | 0.0 | Gaussian noise on the normalised rays |
+    | lidar_backend | "numba" | "numba" (batched) or "pymunk" (one query per ray, the slow reference) |
     | spin_yaw_rate, spin_time | 3.0, 0.5 | spin-out rule [rad/s], [s] |
     | stuck_speed, stuck_time | 0.5, 3.0 | stuck rule [m/s], [s] |
     | rewards | {} | overrides of RewardConfig |
@@ -262,6 +354,8 @@ class RacingEnv(ParallelEnv):
         self.world: World | None = None
         self._renderer: Any = None
         self._obs_space = spaces.Box(*self._obs_bounds(), dtype=np.float32)
+        self._obstacle_filter = pymunk.ShapeFilter(mask=OBSTACLE_MASK)
+        self._car_filters = [pymunk.ShapeFilter(group=i + 1, mask=CAR_MASK) for i in range(n)]
         self._act_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
 
     # ------------------------------------------------------------------ spaces
@@ -324,8 +418,13 @@ class RacingEnv(ParallelEnv):
         self._prev_contact_time = np.zeros((n, 4))
         state = self.world.state()
         self._proj = self.track.project(state[:, :2])
-        self._dist = self._race_distance()
-        self._ahead = self._dist[:, None] > self._dist[None, :]
+        self._ahead = np.zeros((n, n), dtype=np.bool_)
+        self._update_order(np.zeros(n, dtype=np.bool_))
+        self._ahead = self._dist[:, None] > self._dist[None, :]  # the grid order
+        self.overtakes[:] = 0  # taking the grid order is not overtaking
+        rw = self.reward_config
+        self._begin_weights = np.array([rw.car_collision, rw.border_collision, rw.inner_border_collision, rw.building_collision])
+        self._contact_weights = np.array([rw.car_contact_per_s, rw.contact_per_s, rw.contact_per_s, rw.contact_per_s])
         obs = self._observe(state)
         zero = dict.fromkeys(REWARD_TERMS, 0.0)
         infos = {a: self._info(i, zero) for i, a in enumerate(self.agents)}
@@ -356,56 +455,53 @@ class RacingEnv(ParallelEnv):
         world.step(steer, throttle)
         self.steps += 1
         rw = self.reward_config
-        terms = {t: np.zeros(n) for t in REWARD_TERMS}
-        self._process_events(terms)
+        table = np.zeros((len(REWARD_TERMS), n))  # one row per reward term
+        terms = dict(zip(REWARD_TERMS, table, strict=True))  # row views, by name
+        if world.events:
+            self._process_events(terms)
         # Collisions: per contact begin and per second of contact.
-        begins = world.contact_begins - self._prev_begins
-        self._prev_begins = world.contact_begins.copy()
-        contact = world.contact_time - self._prev_contact_time
-        self._prev_contact_time = world.contact_time.copy()
-        terms["collision"] += (
-            begins[:, 0] * rw.car_collision + begins[:, 1] * rw.border_collision
-            + begins[:, 2] * rw.inner_border_collision + begins[:, 3] * rw.building_collision
-        )
-        terms["contact"] += contact[:, 0] * rw.car_contact_per_s + contact[:, 1:].sum(axis=1) * rw.contact_per_s
-        # Infield: a penalty on entry, paid back on exit, and a rate inside.
-        in_infield = world.infield_count > 0
-        terms["infield"] += np.where(in_infield & ~self._in_infield, rw.infield, 0.0)
-        terms["infield"] -= np.where(~in_infield & self._in_infield, rw.infield, 0.0)
-        terms["infield"] += in_infield * rw.infield_per_s * self.dt
-        self.infield_time += in_infield * self.dt
-        self._in_infield = in_infield
+        if (world.contact_begins != self._prev_begins).any() or world.contact_active.any():
+            begins = world.contact_begins - self._prev_begins
+            self._prev_begins = world.contact_begins.copy()
+            contact = world.contact_time - self._prev_contact_time
+            self._prev_contact_time = world.contact_time.copy()
+            terms["collision"] += begins @ self._begin_weights
+            terms["contact"] += contact @ self._contact_weights
         state = world.state()
         proj = self.track.project(state[:, :2])
         if rw.progress_per_m:
             ds = (proj[:, 0] - self._proj[:, 0] + self.track.length / 2) % self.track.length - self.track.length / 2
             terms["progress"] += np.where(world.active, ds * rw.progress_per_m, 0.0)
         self._proj = proj
-        # Spin-outs and being stuck reset the car to its pit slot.
-        speed = np.hypot(state[:, 3], state[:, 4])
-        self._spin = np.where(np.abs(state[:, 5]) > self.config.spin_yaw_rate, self._spin + self.dt, 0.0)
-        touching = (world.contact_active[:, 1:] > 0).any(axis=1)
-        self._stuck = np.where((speed < self.config.stuck_speed) & touching, self._stuck + self.dt, 0.0)
-        to_reset = world.active & ((self._spin >= self.config.spin_time) | (self._stuck >= self.config.stuck_time))
-        for i in np.nonzero(to_reset)[0]:
-            self._reset_to_pit(int(i))
-            terms["reset"][i] += rw.reset
-        if to_reset.any():
+        # Infield (a penalty on entry, paid back on exit, a rate inside); spin-out and stuck timers.
+        cfg = self.config
+        self._in_infield, to_reset = _timers(
+            state, world.active, world.infield_count, self._in_infield, world.contact_active, self._spin,
+            self._stuck, self.infield_time, terms["infield"], self.dt, cfg.spin_yaw_rate, cfg.spin_time,
+            cfg.stuck_speed, cfg.stuck_time, rw.infield, rw.infield_per_s,
+        )
+        if to_reset.any():  # spin-outs and stuck cars go back to their pit slot
+            for i in np.nonzero(to_reset)[0]:
+                self._reset_to_pit(int(i))
+                terms["reset"][i] += rw.reset
             state = world.state()
             self._proj = self.track.project(state[:, :2])
         self._update_order(to_reset)
         obs = self._observe(state)
-        reward = sum(terms.values())
+        reward = table.sum(axis=0)
         self.returns += reward
         out_obs, out_rew, out_term, out_trunc, out_info = {}, {}, {}, {}, {}
         truncate = self.steps >= self.config.max_steps
+        lists = self._info_lists()
+        rows = table.T.tolist()
+        rewards = reward.tolist()
         for agent in self.agents:
             i = self._index[agent]
             out_obs[agent] = obs[i]
-            out_rew[agent] = float(reward[i])
+            out_rew[agent] = rewards[i]
             out_term[agent] = bool(self.finished[i])
             out_trunc[agent] = bool(truncate and not self.finished[i])
-            out_info[agent] = self._info(i, {t: float(v[i]) for t, v in terms.items()})
+            out_info[agent] = self._info(i, dict(zip(REWARD_TERMS, rows[i], strict=True)), lists)
         for agent in list(self.agents):
             i = self._index[agent]
             if out_term[agent] or out_trunc[agent]:
@@ -479,76 +575,66 @@ class RacingEnv(ParallelEnv):
         self._inside[i].clear()
         self._spin[i] = self._stuck[i] = 0.0
 
-    def _race_distance(self) -> np.ndarray:
-        length = self.track.length
-        s = self._proj[:, 0]
-        signed = np.where(s > length / 2, s - length, s)
-        lap_pos = np.where(self.started & (self.passed > 0), s, signed)
-        dist = self.laps * length + lap_pos
-        return np.where(self.finished, (self.config.laps + 1) * length - self.finish_rank, dist)
-
     def _update_order(self, was_reset: np.ndarray) -> None:
-        """Count overtakes: i passes j when its race distance gets 2 m ahead of j's.
-
-        Positions lost by a car reset to the pit, or by a car that finished or was
-        parked, are not overtakes for the others.
-        """
-        dist = self._race_distance()
-        self._dist = dist
-        gap = dist[:, None] - dist[None, :]
-        ahead = np.where(gap > 2.0, True, np.where(gap < -2.0, False, self._ahead))
-        valid = (self.world.active & ~self.finished)[None, :] & ~was_reset[None, :] & self.world.active[:, None]
-        gained = ahead & ~self._ahead & valid
-        self.overtakes += gained.sum(axis=1)
-        self._ahead = ahead
+        """Race distances, positions and overtakes (see :func:`_race_order`)."""
+        self._dist, self._ranks = _race_order(
+            self._proj[:, 0], self.laps, self.started, self.passed, self.finished, self.finish_rank,
+            self.track.length, self.config.laps, self._ahead, self.world.active, was_reset, self.overtakes,
+        )
 
     # ------------------------------------------------------------------ observation
     def _observe(self, state: np.ndarray) -> np.ndarray:
         cfg, world = self.config, self.world
-        rays = lidar(
-            state[:, :3], self._static_segments, self.car.length, self.car.width, world.active,
-            cfg.obstacle_range, cfg.car_range, self.np_random, cfg.ray_noise_std,
+        if cfg.lidar_backend == "numba":
+            rays = lidar(
+                state[:, :3], self._static_segments, self.car.length, self.car.width, world.active,
+                cfg.obstacle_range, cfg.car_range, self.np_random, cfg.ray_noise_std,
+            )
+        else:
+            rays = pymunk_lidar(
+                world.space, state[:, :3], world.active, cfg.obstacle_range, cfg.car_range,
+                self._obstacle_filter, self._car_filters,
+            )
+            if cfg.ray_noise_std > 0.0:
+                rays = np.clip(rays + self.np_random.normal(0.0, cfg.ray_noise_std, rays.shape), 0.0, 1.0).astype(np.float32)
+        t = self.track
+        vec = _vector_obs(
+            state, self._proj, t.s, t.headings, t.length, LOOKAHEAD, self._start_xy, self._start_heading,
+            self._pos_scale, self._obs_space.high[N_RAYS:],
         )
-        heading = state[:, 2]
-        c, s = np.cos(heading), np.sin(heading)
-        vf = state[:, 3] * c + state[:, 4] * s
-        vl = -state[:, 3] * s + state[:, 4] * c
-        rel_h = heading - self._start_heading
-        d = state[:, :2] - self._start_xy
-        cs, ss = math.cos(self._start_heading), math.sin(self._start_heading)
-        proj = self._proj
-        turn = self.track.heading_change(proj[:, 0], LOOKAHEAD)
-        vec = np.stack([
-            vf / SPEED_SCALE, vl / SPEED_SCALE, state[:, 5] / YAW_SCALE, np.sin(rel_h), np.cos(rel_h),
-            (d[:, 0] * cs + d[:, 1] * ss) / self._pos_scale, (-d[:, 0] * ss + d[:, 1] * cs) / self._pos_scale,
-            _wrap(heading - proj[:, 2]) / np.pi, proj[:, 1] / proj[:, 3], turn / (np.pi / 2),
-        ], axis=1)
-        low, high = self._obs_space.low[N_RAYS:], self._obs_space.high[N_RAYS:]
-        vec = np.clip(vec, low, high)
-        return np.concatenate([rays, vec.astype(np.float32)], axis=1)
+        return np.concatenate([rays, vec], axis=1)
 
-    def _info(self, i: int, terms: dict[str, float]) -> dict[str, Any]:
-        w = self.world
-        b = w.contact_begins[i]
+    def _info(self, i: int, terms: dict[str, float], lists: dict[str, list[Any]] | None = None) -> dict[str, Any]:
+        lists = lists or self._info_lists()
+        b = lists["begins"][i]
         info: dict[str, Any] = {
-            "laps": int(self.laps[i]),
+            "laps": lists["laps"][i],
             "lap_times": list(self.lap_times[i]),
-            "progress": float(min(max(self._dist[i] / (self.config.laps * self.track.length), 0.0), 1.0)),
-            "border_collisions": int(b[1] + b[2]),
-            "outer_border_collisions": int(b[1]),
-            "inner_border_collisions": int(b[2]),
-            "car_collisions": int(b[0]),
-            "building_collisions": int(b[3]),
-            "contact_time": {name: float(w.contact_time[i, k]) for k, name in enumerate(CONTACT_COLUMNS)},
-            "infield_time": float(self.infield_time[i]),
-            "resets": int(self.resets[i]),
-            "overtakes": int(self.overtakes[i]),
-            "position": int(1 + np.sum(self._dist > self._dist[i])),
+            "progress": min(max(lists["dist"][i] / (self.config.laps * self.track.length), 0.0), 1.0),
+            "border_collisions": b[1] + b[2],
+            "outer_border_collisions": b[1],
+            "inner_border_collisions": b[2],
+            "car_collisions": b[0],
+            "building_collisions": b[3],
+            "contact_time": dict(zip(CONTACT_COLUMNS, lists["contact_time"][i], strict=True)),
+            "infield_time": lists["infield_time"][i],
+            "resets": lists["resets"][i],
+            "overtakes": lists["overtakes"][i],
+            "position": lists["ranks"][i],
             "rewards": terms,
         }
         if self.finished[i]:
             info["race_time"] = float(self.race_time[i])
         return info
+
+    def _info_lists(self) -> dict[str, list[Any]]:
+        """The per-car arrays behind ``info``, as Python lists (converted once per step)."""
+        w = self.world
+        return {
+            "begins": w.contact_begins.tolist(), "laps": self.laps.tolist(), "dist": self._dist.tolist(),
+            "contact_time": w.contact_time.tolist(), "infield_time": self.infield_time.tolist(),
+            "resets": self.resets.tolist(), "overtakes": self.overtakes.tolist(), "ranks": self._ranks.tolist(),
+        }
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:

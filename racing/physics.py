@@ -5,10 +5,11 @@ about rewards or observations: it records what happened (contact begins and
 durations, trigger-zone entries and exits) for the env to score.
 
 Stepping. :meth:`World.step` holds one action for ``substeps`` physics substeps of
-``dt / substeps`` each. The env's defaults are a 20 Hz control rate and 4 substeps,
-i.e. physics at 80 Hz (12.5 ms): at the 39 m/s top speed a car moves 0.49 m per
-substep, less than its 0.95 m half width, so a car cannot cross a wall in one
-substep.
+``dt / substeps`` each. The env's defaults are a 20 Hz control rate (as the paper's
+~500 steps a lap) and 3 substeps, i.e. physics at 60 Hz (16.7 ms; Unity's default
+fixed step is 20 ms): at the 39 m/s top speed a car moves 0.65 m per substep, less
+than its 0.95 m half width, so a car cannot cross a wall in one substep (the
+hypothesis test in ``tests/racing`` drives extreme actions to check it).
 
 Tyre model (after the classic top-down car of iforce2d, in impulse form). Every
 substep, for each car:
@@ -36,6 +37,7 @@ from typing import Any
 import numpy as np
 import pymunk
 from numba import njit
+from pymunk._chipmunk import lib as _lib
 from pymunk.autogeometry import convex_decomposition
 
 from racing.track import Track
@@ -107,30 +109,29 @@ class CarParams:
 
 
 @njit(cache=True)
-def tyre_kernel(angle, vel, omega, steer, throttle, active, p, h):  # noqa: ANN001, ANN201
-    """Advance the velocities of all cars by one substep of tyre and engine forces.
+def tyre_kernel(state, steer, throttle, p, h):  # noqa: ANN001, ANN201
+    """Advance the velocities of cars by one substep of tyre and engine forces.
 
     Args:
-        angle, omega: shape (N,) [rad], [rad/s]. ``vel``: shape (N, 2) [m/s].
-        steer, throttle: shape (N,), in [-1, 1].
-        active: shape (N,) bool; inactive (parked) cars are left unchanged.
+        state: flat array of ``angle [rad], vx, vy [m/s], yaw rate [rad/s]`` per car,
+            shape (4 M,).
+        steer, throttle: shape (M,), in [-1, 1].
         p: packed :class:`CarParams` (see :func:`pack_params`).
         h: substep [s].
 
     Returns:
-        New ``(vel, omega)``.
+        Flat array of the new ``vx, vy, yaw rate`` per car, shape (3 M,).
     """
     mass, inertia, axle, max_steer = p[0], p[1], p[2], p[3]
     f_max, power, f_brake, f_rev, v_rev = p[4], p[5], p[6], p[7], p[8]
     drag, rolling, grip, ang_damp = p[9], p[10], p[11], p[12]
-    out_v = vel.copy()
-    out_w = omega.copy()
+    m = steer.shape[0]
+    out = np.empty(3 * m)
     j_max = grip * mass * GRAVITY * 0.5 * h
-    for i in range(angle.shape[0]):
-        if not active[i]:
-            continue
-        c, s = math.cos(angle[i]), math.sin(angle[i])
-        vx, vy, w = vel[i, 0], vel[i, 1], omega[i]
+    for i in range(m):
+        angle = state[4 * i]
+        vx, vy, w = state[4 * i + 1], state[4 * i + 2], state[4 * i + 3]
+        c, s = math.cos(angle), math.sin(angle)
         vf = vx * c + vy * s
         t = throttle[i]
         if t >= 0.0:
@@ -149,7 +150,7 @@ def tyre_kernel(angle, vel, omega, steer, throttle, active, p, h):  # noqa: ANN0
         for axle_sign in (-1.0, 1.0):  # rear, then front
             rx, ry = axle_sign * axle * c, axle_sign * axle * s
             if axle_sign > 0:
-                nx, ny = -math.sin(angle[i] + delta), math.cos(angle[i] + delta)
+                nx, ny = -math.sin(angle + delta), math.cos(angle + delta)
             else:
                 nx, ny = -s, c
             px, py = vx - w * ry, vy + w * rx
@@ -161,8 +162,8 @@ def tyre_kernel(angle, vel, omega, steer, throttle, active, p, h):  # noqa: ANN0
             vy += j * ny / mass
             w += rn * j / inertia
         w *= 1.0 - ang_damp * h
-        out_v[i, 0], out_v[i, 1], out_w[i] = vx, vy, w
-    return out_v, out_w
+        out[3 * i], out[3 * i + 1], out[3 * i + 2] = vx, vy, w
+    return out
 
 
 def pack_params(p: CarParams) -> np.ndarray:
@@ -203,7 +204,7 @@ class World:
         substeps: physics substeps per control step.
     """
 
-    def __init__(self, track: Track, n_cars: int, car: CarParams | None = None, dt: float = 0.05, substeps: int = 4) -> None:
+    def __init__(self, track: Track, n_cars: int, car: CarParams | None = None, dt: float = 0.05, substeps: int = 3) -> None:
         self.track = track
         self.n_cars = n_cars
         self.car = car or CarParams()
@@ -239,6 +240,7 @@ class World:
             self.bodies.append(body)
             self.shapes.append(shape)
             self._car_index[shape] = i
+        self._ptrs = [b._body for b in self.bodies]  # chipmunk body pointers, for step()
         self._register_handlers()
 
     # ------------------------------------------------------------------ building
@@ -363,33 +365,39 @@ class World:
             self.pit_count[i] = 0
 
     def step(self, steer: np.ndarray, throttle: np.ndarray) -> None:
-        """Hold ``steer`` and ``throttle`` (shape (N,), in [-1, 1]) for one control step."""
-        bodies, active, h = self.bodies, self.active, self.h
-        n = self.n_cars
-        angle = np.empty(n)
-        omega = np.empty(n)
-        vel = np.empty((n, 2))
+        """Hold ``steer`` and ``throttle`` (shape (N,), in [-1, 1]) for one control step.
+
+        Body state is read and written through chipmunk's C functions directly
+        (``pymunk._chipmunk.lib``) and passed to the kernel as one flat array:
+        pymunk's property setters and numpy element access cost more than the
+        physics itself (profiled).
+        """
+        lib, h, space = _lib, self.h, self.space
+        live = np.nonzero(self.active)[0]
+        ptrs = [self._ptrs[i] for i in live]
+        steer = np.ascontiguousarray(np.asarray(steer, dtype=np.float64)[live])
+        throttle = np.ascontiguousarray(np.asarray(throttle, dtype=np.float64)[live])
+        params = self._params
         for _ in range(self.substeps):
-            for i in range(n):
-                b = bodies[i]
-                angle[i] = b.angle
-                vel[i] = b.velocity
-                omega[i] = b.angular_velocity
-            new_v, new_w = tyre_kernel(angle, vel, omega, steer, throttle, active, self._params, h)
-            for i in range(n):
-                if active[i]:
-                    b = bodies[i]
-                    b.velocity = (new_v[i, 0], new_v[i, 1])
-                    b.angular_velocity = new_w[i]
-            self.space.step(h)
+            buf: list[float] = []
+            for p in ptrs:
+                v = lib.cpBodyGetVelocity(p)
+                buf += (lib.cpBodyGetAngle(p), v.x, v.y, lib.cpBodyGetAngularVelocity(p))
+            out = tyre_kernel(np.array(buf), steer, throttle, params, h).tolist()
+            for k, p in enumerate(ptrs):
+                lib.cpBodySetVelocity(p, (out[3 * k], out[3 * k + 1]))
+                lib.cpBodySetAngularVelocity(p, out[3 * k + 2])
+            space.step(h)
             self.time += h
-            self.contact_time += (self.contact_active > 0) * h
+            if self.contact_active.any():
+                self.contact_time += (self.contact_active > 0) * h
 
     def state(self) -> np.ndarray:
         """Shape (N, 6): x, y, heading [m, m, rad], vx, vy [m/s], yaw rate [rad/s] (world frame)."""
         out = np.empty((self.n_cars, 6))
-        for i, b in enumerate(self.bodies):
-            x, y = b.position
-            vx, vy = b.velocity
-            out[i] = (x, y, b.angle, vx, vy, b.angular_velocity)
+        lib = _lib
+        for i, p in enumerate(self._ptrs):
+            pos = lib.cpBodyGetPosition(p)
+            v = lib.cpBodyGetVelocity(p)
+            out[i] = (pos.x, pos.y, lib.cpBodyGetAngle(p), v.x, v.y, lib.cpBodyGetAngularVelocity(p))
         return out

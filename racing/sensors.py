@@ -98,6 +98,47 @@ def cast_rays(origins, headings, angles, segments, owners, max_range, skip):  # 
     return out
 
 
+@njit(cache=True)
+def _box_segments(poses, length, width, visible):  # noqa: ANN001, ANN202
+    n = poses.shape[0]
+    segs = np.empty((4 * n, 4))
+    owners = np.empty(4 * n, dtype=np.int64)
+    hx, hy = length / 2.0, width / 2.0
+    k = 0
+    for i in range(n):
+        if not visible[i]:
+            continue
+        c, s = math.cos(poses[i, 2]), math.sin(poses[i, 2])
+        x, y = poses[i, 0], poses[i, 1]
+        cx = (x + c * hx - s * hy, x - c * hx - s * hy, x - c * hx + s * hy, x + c * hx + s * hy)
+        cy = (y + s * hx + c * hy, y - s * hx + c * hy, y - s * hx - c * hy, y + s * hx - c * hy)
+        for e in range(4):
+            f = (e + 1) % 4
+            segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3] = cx[e], cy[e], cx[f], cy[f]
+            owners[k] = i
+            k += 1
+    return segs[:k], owners[:k]
+
+
+@njit(cache=True)
+def _sense(poses, static_segments, static_owners, length, width, active, obstacle_range, car_range, obstacle_angles, car_angles):  # noqa: ANN001, ANN202
+    n = poses.shape[0]
+    origins = np.ascontiguousarray(poses[:, :2])
+    headings = np.ascontiguousarray(poses[:, 2])
+    skip = ~active
+    out = np.empty((n, obstacle_angles.shape[0] + car_angles.shape[0]), dtype=np.float32)
+    obstacle = cast_rays(origins, headings, obstacle_angles, static_segments, static_owners, obstacle_range, skip)
+    segs, owners = _box_segments(poses, length, width, active)
+    cars = cast_rays(origins, headings, car_angles, segs, owners, car_range, skip)
+    r = obstacle_angles.shape[0]
+    for i in range(n):
+        for j in range(r):
+            out[i, j] = obstacle[i, j] / obstacle_range
+        for j in range(car_angles.shape[0]):
+            out[i, r + j] = cars[i, j] / car_range
+    return out
+
+
 def car_segments(poses: np.ndarray, length: float, width: float, visible: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The four edges of every visible car's box.
 
@@ -109,15 +150,7 @@ def car_segments(poses: np.ndarray, length: float, width: float, visible: np.nda
     Returns:
         ``(segments, owners)``: shape (4V, 4) and (4V,), for :func:`cast_rays`.
     """
-    idx = np.nonzero(visible)[0]
-    c, s = np.cos(poses[idx, 2]), np.sin(poses[idx, 2])
-    hx, hy = length / 2.0, width / 2.0
-    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
-    # corners[v, k] = centre + R(heading) @ local[k]
-    cx = poses[idx, 0][:, None] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
-    cy = poses[idx, 1][:, None] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
-    segs = np.stack([cx, cy, np.roll(cx, -1, axis=1), np.roll(cy, -1, axis=1)], axis=2).reshape(-1, 4)
-    return np.ascontiguousarray(segs), np.repeat(idx, 4).astype(np.int64)
+    return _box_segments(np.ascontiguousarray(poses, dtype=np.float64), float(length), float(width), np.asarray(visible, dtype=bool))
 
 
 def lidar(
@@ -131,7 +164,7 @@ def lidar(
     rng: np.random.Generator | None = None,
     noise_std: float = 0.0,
 ) -> np.ndarray:
-    """Both sensors of every car, normalised.
+    """Both sensors of every car, normalised, in one compiled call.
 
     Args:
         poses: shape (N, 3): x, y, heading [m, m, rad].
@@ -147,20 +180,26 @@ def lidar(
         hit distance / range in [0, 1], ray order as in :data:`OBSTACLE_RAY_ANGLES`
         and :data:`CAR_RAY_ANGLES`.
     """
-    origins = np.ascontiguousarray(poses[:, :2], dtype=np.float64)
-    headings = np.ascontiguousarray(poses[:, 2], dtype=np.float64)
-    skip = ~active
-    static_owners = np.full(len(static_segments), -1, dtype=np.int64)
-    obstacle = cast_rays(origins, headings, OBSTACLE_RAY_ANGLES, static_segments, static_owners, obstacle_range, skip)
-    segs, owners = car_segments(poses, car_length, car_width, active)
-    if len(segs):
-        cars = cast_rays(origins, headings, CAR_RAY_ANGLES, segs, owners, car_range, skip)
-    else:
-        cars = np.full((len(poses), len(CAR_RAY_ANGLES)), car_range)
-    out = np.concatenate([obstacle / obstacle_range, cars / car_range], axis=1)
+    static_segments = np.ascontiguousarray(static_segments, dtype=np.float64).reshape(-1, 4)
+    owners = _static_owners(len(static_segments))
+    out = _sense(
+        np.ascontiguousarray(poses[:, :3], dtype=np.float64), static_segments, owners, float(car_length),
+        float(car_width), np.asarray(active, dtype=bool), float(obstacle_range), float(car_range),
+        OBSTACLE_RAY_ANGLES, CAR_RAY_ANGLES,
+    )
     if noise_std > 0.0 and rng is not None:
-        out = np.clip(out + rng.normal(0.0, noise_std, size=out.shape), 0.0, 1.0)
-    return out.astype(np.float32)
+        out = np.clip(out + rng.normal(0.0, noise_std, size=out.shape), 0.0, 1.0).astype(np.float32)
+    return out
+
+
+_OWNERS: dict[int, np.ndarray] = {}
+
+
+def _static_owners(n: int) -> np.ndarray:
+    """``-1`` for each of ``n`` static segments (cached: the same track every step)."""
+    if n not in _OWNERS:
+        _OWNERS[n] = np.full(n, -1, dtype=np.int64)
+    return _OWNERS[n]
 
 
 def pymunk_lidar(

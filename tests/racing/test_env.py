@@ -267,3 +267,19 @@ def test_truncation_at_max_steps():
         assert not any(truncs.values())
     _, _, terms, truncs, _ = env.step({a: np.zeros(2) for a in env.agents})
     assert all(truncs.values()) and not any(terms.values()) and env.agents == []
+
+
+def test_overtakes_count_position_gains_once():
+    env = racing.parallel_env(num_agents=2)
+    env.reset(seed=0)
+    launch(env, 0, 30.0, lateral=-3.0, speed=5.0)
+    launch(env, 1, 20.0, lateral=3.0, speed=15.0)
+    env.started[:] = True
+    env.passed[:] = 1
+    _, info = coast(env, 1, action=(0.0, 0.0))
+    assert env._ranks.tolist() == [1, 2]
+    infos = None
+    for _ in range(30):
+        _, _, _, _, infos = env.step({a: np.array([0.0, 0.2 if a == "car_1" else 0.0]) for a in env.agents})
+    assert infos["car_1"]["overtakes"] == 1 and infos["car_0"]["overtakes"] == 0
+    assert infos["car_1"]["position"] == 1 and infos["car_0"]["position"] == 2

@@ -110,3 +110,19 @@ def test_noise_is_seeded_and_bounded():
     a = lidar(poses, segs, L, W, np.ones(1, bool), 60.0, 40.0, np.random.default_rng(1), 0.05)
     b = lidar(poses, segs, L, W, np.ones(1, bool), 60.0, 40.0, np.random.default_rng(1), 0.05)
     assert np.array_equal(a, b) and a.min() >= 0.0 and a.max() <= 1.0
+
+
+def test_numba_and_per_ray_pymunk_backends_give_the_same_race():
+    import racing
+
+    def rollout(backend):
+        env = racing.parallel_env(max_steps=120, lidar_backend=backend)
+        obs, _ = env.reset(seed=2)
+        rng = np.random.default_rng(0)
+        trace = []
+        while env.agents:
+            obs, *_ = env.step({a: rng.uniform(-1, 1, 2) for a in env.agents})
+            trace.append(np.stack([obs[a] for a in sorted(obs)]))
+        return np.array(trace)
+
+    assert rollout("numba") == pytest.approx(rollout("pymunk"), abs=1e-5)
