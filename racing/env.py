@@ -415,6 +415,7 @@ class RacingEnv(ParallelEnv):
         self._inside: list[dict[int, tuple[float, int, tuple[Any, ...]]]] = [{} for _ in range(n)]
         self._in_infield = np.zeros(n, dtype=bool)
         self._prev_begins = np.zeros((n, 4), dtype=np.int64)
+        self._prev_n_begins, self._was_touching = 0, False
         self._prev_contact_time = np.zeros((n, 4))
         state = self.world.state()
         self._proj = self.track.project(state[:, :2])
@@ -460,7 +461,8 @@ class RacingEnv(ParallelEnv):
         if world.events:
             self._process_events(terms)
         # Collisions: per contact begin and per second of contact.
-        if (world.contact_begins != self._prev_begins).any() or world.contact_active.any():
+        if world.n_begins != self._prev_n_begins or world.n_touching or self._was_touching:
+            self._prev_n_begins, self._was_touching = world.n_begins, world.n_touching > 0
             begins = world.contact_begins - self._prev_begins
             self._prev_begins = world.contact_begins.copy()
             contact = world.contact_time - self._prev_contact_time

@@ -219,6 +219,8 @@ class World:
         self.contact_begins = np.zeros((n_cars, 4), dtype=np.int64)
         self.contact_active = np.zeros((n_cars, 4), dtype=np.int64)
         self.contact_time = np.zeros((n_cars, 4), dtype=np.float64)
+        self.n_begins = 0  # total contact begins (cheap change test for the env)
+        self.n_touching = 0  # sum of contact_active
         self.infield_count = np.zeros(n_cars, dtype=np.int64)
         self.pit_count = np.zeros(n_cars, dtype=np.int64)
         self.events: list[tuple[Any, ...]] = []
@@ -293,13 +295,16 @@ class World:
             if i is not None:
                 self.contact_begins[i, column] += 1
                 self.contact_active[i, column] += 1
+                self.n_begins += 1
+                self.n_touching += 1
 
     def _contact_end(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
         column = data["column"]
         for shape in arbiter.shapes:
             i = self._car_index.get(shape)
-            if i is not None:
-                self.contact_active[i, column] = max(0, self.contact_active[i, column] - 1)
+            if i is not None and self.contact_active[i, column] > 0:
+                self.contact_active[i, column] -= 1
+                self.n_touching -= 1
 
     def _split(self, arbiter: pymunk.Arbiter) -> tuple[pymunk.Shape, pymunk.Shape]:
         """(car shape, other shape) of an arbiter, whatever its order."""
@@ -360,6 +365,7 @@ class World:
         if self.active[i]:
             self.active[i] = False
             self.space.remove(self.bodies[i], self.shapes[i])
+            self.n_touching -= int(self.contact_active[i].sum())
             self.contact_active[i] = 0
             self.infield_count[i] = 0
             self.pit_count[i] = 0
@@ -389,7 +395,7 @@ class World:
                 lib.cpBodySetAngularVelocity(p, out[3 * k + 2])
             space.step(h)
             self.time += h
-            if self.contact_active.any():
+            if self.n_touching:
                 self.contact_time += (self.contact_active > 0) * h
 
     def state(self) -> np.ndarray:

@@ -11,6 +11,7 @@ also times the sensors alone on the same poses, and the physics alone.
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 
 import numpy as np
@@ -51,8 +52,15 @@ def measure(steps: int, repeats: int, track: str = "oval") -> dict[str, float]:
     per_ray = racing.parallel_env(track=track, max_steps=10**9, lidar_backend="pymunk")
     _race_stepper(ours, 50, 0), _race_stepper(per_ray, 50, 0)  # warm-up (numba compiles)
     out: dict[str, float] = {}
-    out["env_numba"], _ = median_rate(lambda: _race_stepper(ours, steps, 1), repeats)
-    out["env_pymunk"], _ = median_rate(lambda: _race_stepper(per_ray, max(steps // 4, 100), 1), repeats)
+    # Interleaved: each repeat times ours then the per-ray race, so a load change on
+    # the shared machine hits both; the ratio is the median of the per-repeat ratios.
+    ours_rates, ray_rates = [], []
+    for _ in range(repeats):
+        ours_rates.append(median_rate(lambda: _race_stepper(ours, steps, 1), 1)[0])
+        ray_rates.append(median_rate(lambda: _race_stepper(per_ray, max(steps // 4, 100), 1), 1)[0])
+    out["env_numba"] = statistics.median(ours_rates)
+    out["env_pymunk"] = statistics.median(ray_rates)
+    out["ratio_env"] = statistics.median([a / b for a, b in zip(ours_rates, ray_rates, strict=True)])
 
     # Sensors alone, on the poses of a race in progress.
     _race_stepper(ours, 200, 2)
@@ -87,7 +95,6 @@ def measure(steps: int, repeats: int, track: str = "oval") -> dict[str, float]:
         return steps * n
 
     out["physics"], _ = median_rate(physics, repeats)
-    out["ratio_env"] = out["env_numba"] / out["env_pymunk"]
     out["ratio_rays"] = out["rays_numba"] / out["rays_pymunk"]
     return out
 
@@ -97,10 +104,10 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     r = measure(args.steps, args.repeats, args.track)
     print(f"racing speed on {args.track!r}: 5 cars x (17 + 17) rays, 20 Hz control, 3 substeps (60 Hz physics), random actions")
-    print(f"(median of {args.repeats} timings, agent-steps/s = env-steps/s x live cars, one process)")
+    print(f"(median of {args.repeats} interleaved timings, agent-steps/s = env-steps/s x live cars, one process)")
     print(f"  race, numba lidar (ours)               {r['env_numba']:10.0f}")
     print(f"  race, one pymunk query per ray         {r['env_pymunk']:10.0f}")
-    print(f"  ratio                                  {r['ratio_env']:10.1f}x")
+    print(f"  ratio (median of the per-repeat ratios) {r['ratio_env']:9.1f}x")
     print(f"  sensors alone, numba                   {r['rays_numba']:10.0f}")
     print(f"  sensors alone, one query per ray       {r['rays_pymunk']:10.0f}")
     print(f"  ratio                                  {r['ratio_rays']:10.1f}x")

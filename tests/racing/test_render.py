@@ -23,3 +23,9 @@ def test_gym_view_renders_and_human_mode_runs_headless():
     human.reset(seed=0)
     assert human.render() is None
     human.close()
+
+
+def test_play_mode_runs_headless():
+    from racing.play import main
+
+    assert main(["--laps", "1", "--max-steps", "5", "--num-agents", "2"]) == 0
