@@ -944,7 +944,8 @@ class RacingVecEnv(VecEnv):
                     continue
                 self._obs[k] = obs[agent]
                 rewards[k] = rew[agent]
-                info = {**inf[agent], "parked": False, "race": r, "car": i}
+                info = inf[agent]  # a fresh dict every step: extend it in place
+                info["parked"], info["race"], info["car"] = False, r, i
                 ended = terms[agent] or truncs[agent] or race_over
                 if ended:
                     dones[k] = True

@@ -109,7 +109,7 @@ class CarParams:
 
 
 @njit(cache=True)
-def tyre_kernel(state, steer, throttle, p, h):  # noqa: ANN001, ANN201
+def tyre_kernel(state: np.ndarray, steer: np.ndarray, throttle: np.ndarray, p: np.ndarray, h: float) -> np.ndarray:
     """Advance the velocities of cars by one substep of tyre and engine forces.
 
     Args:

@@ -42,7 +42,15 @@ CAR_RAY_ANGLES = np.radians(np.concatenate([[0.0], np.repeat(np.arange(1, 9) * 1
 
 
 @njit(cache=True)
-def cast_rays(origins, headings, angles, segments, owners, max_range, skip):  # noqa: ANN001, ANN201
+def cast_rays(
+    origins: np.ndarray,
+    headings: np.ndarray,
+    angles: np.ndarray,
+    segments: np.ndarray,
+    owners: np.ndarray,
+    max_range: float,
+    skip: np.ndarray,
+) -> np.ndarray:
     """Distances from each car's rays to the nearest segment.
 
     Args:
