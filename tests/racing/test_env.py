@@ -283,3 +283,23 @@ def test_overtakes_count_position_gains_once():
         _, _, _, _, infos = env.step({a: np.array([0.0, 0.2 if a == "car_1" else 0.0]) for a in env.agents})
     assert infos["car_1"]["overtakes"] == 1 and infos["car_0"]["overtakes"] == 0
     assert infos["car_1"]["position"] == 1 and infos["car_0"]["position"] == 2
+
+
+def test_backing_out_of_the_line_undoes_the_lap():
+    env = single_car()
+    cps = env.track.checkpoints
+    launch(env, 0, -4.0)
+    coast(env, 3)
+    for k in range(1, len(cps)):
+        launch(env, 0, cps[k].s - 4.0)
+        coast(env, 3)
+    launch(env, 0, -4.0, speed=8.0)
+    first, _ = coast(env, 4)
+    assert env.laps[0] == 1 and first["lap"] > 0.0
+    back, _ = coast(env, 60, action=(0.0, -1.0))  # brake and reverse out behind the line
+    assert env.laps[0] == 0 and env.lap_times[0] == []
+    assert back["lap"] == pytest.approx(-first["lap"])
+    launch(env, 0, -4.0, speed=8.0)
+    again, info = coast(env, 4)
+    assert env.laps[0] == 1 and info["laps"] == 1
+    assert 0.0 < again["lap"] <= first["lap"]  # the same lap, later: never more (here both hit the 2x cap)
