@@ -10,8 +10,9 @@ A dataset is two files side by side:
   | mode | (N,) | int8 | index in :data:`nearaccident.experts.MODES` of the episode's expert |
   | action | (N,) | float32 | that expert's throttle (the label) |
   | actions_all | (N, 3) | float32 | every mode's expert throttle at this state |
-  | executed | (N,) | float32 | throttle actually applied (label + exploration noise) |
-  | episode | (N,) | int32 | episode index |
+  | executed | (N,) | float32 | throttle actually applied (driving mode's label + noise) |
+  | behaviour_mode | (N,) | int8 | mode whose expert drove this step |
+  | episode | (N,) | int32 | episode index (-1: a synthetic state, see ``DataConfig``) |
   | step | (N,) | int16 | step within the episode |
 
   and per episode ``episode_mode`` (int8), ``episode_outcome`` (int8, index in
@@ -20,9 +21,10 @@ A dataset is two files side by side:
   rule, noise, code version, counts, outcome counts, and the train/validation
   episode lists.
 
-Episodes are balanced across modes (episode ``i`` is driven in mode ``i % 3``). The
-executed throttle carries Gaussian noise (DART-style: labels stay the clean expert's),
-so the data covers the states a learner drifts into; the clean experts' own success
+Episodes are balanced across modes (episode ``i`` is labelled with mode ``i % 3``).
+The executed throttle carries Gaussian noise, and with probability ``switch_prob`` per
+step the driving mode is redrawn (DART-style: labels stay the clean experts'), so the
+data covers the states a learner or a switching high level drifts into; the clean experts' own success
 rate is measured separately by :func:`expert_success`.
 """
 
@@ -52,7 +54,7 @@ never equal to evaluation's SeedSequence((seed, i))."""
 
 _SPLIT_STREAM = 1
 _NOISE_STREAM = 2
-_SAMPLE_ARRAYS = ("obs", "mode", "action", "actions_all", "executed", "episode", "step")
+_SAMPLE_ARRAYS = ("obs", "mode", "action", "actions_all", "executed", "behaviour_mode", "episode", "step")
 
 
 @dataclass(frozen=True)
@@ -62,12 +64,21 @@ class DataConfig:
     Attributes:
         episodes: total episodes, balanced across modes (the seed: 600).
         action_noise: std of Gaussian noise added to the executed throttle (labels stay clean).
+        switch_prob: per-step probability that the *driving* mode is redrawn uniformly
+            (labels stay those of the episode's mode, and of every mode in ``actions_all``),
+            so the data covers the states a mode-switching high level leads to.
+        synthetic_states: extra states drawn uniformly over the scenario's state box and
+            labelled by every mode's expert (episode -1, always in the training split). The
+            expert is a function of the state, so these labels are exact; they teach the
+            net states no expert visits, e.g. committed inside the zone with the ado coming.
         val_fraction: share of episodes held out for validation (the seed: 0.2).
         rule: expert rule (see :mod:`nearaccident.experts`).
     """
 
     episodes: int = 600
     action_noise: float = 0.2
+    switch_prob: float = 0.1
+    synthetic_states: int = 20000
     val_fraction: float = 0.2
     rule: str = "ttc"
 
@@ -138,12 +149,15 @@ def collect(
             mode = i % len(MODES)
             s = _episode_seed(seed, i)
             obs, info = env.reset(seed=s)
-            t, done = 0, False
+            t, done, driver = 0, False, mode
             while not done:
                 labels = [expert_throttle(obs, m, config.rule, constants) for m in range(len(MODES))]
                 u = labels[mode]
-                executed = float(np.clip(u + config.action_noise * rng.standard_normal(), -1.0, 1.0))
-                for key, value in zip(_SAMPLE_ARRAYS, (obs, mode, u, labels, executed, i, t), strict=True):
+                if rng.random() < config.switch_prob:
+                    driver = int(rng.integers(len(MODES)))
+                executed = float(np.clip(labels[driver] + config.action_noise * rng.standard_normal(), -1.0, 1.0))
+                values = (obs, mode, u, labels, executed, driver, i, t)
+                for key, value in zip(_SAMPLE_ARRAYS, values, strict=True):
                     rows[key].append(value)
                 obs, _, terminated, truncated, info = env.step(np.array([executed], dtype=np.float32))
                 done = terminated or truncated
@@ -155,12 +169,14 @@ def collect(
         scenario = {k: v for k, v in env.unwrapped.config.items() if k in _scenario_keys()}
     finally:
         env.close()
+    _add_synthetic(rows, config, constants, rng)
     arrays = {
         "obs": np.asarray(rows["obs"], dtype=np.float32),
         "mode": np.asarray(rows["mode"], dtype=np.int8),
         "action": np.asarray(rows["action"], dtype=np.float32),
         "actions_all": np.asarray(rows["actions_all"], dtype=np.float32),
         "executed": np.asarray(rows["executed"], dtype=np.float32),
+        "behaviour_mode": np.asarray(rows["behaviour_mode"], dtype=np.int8),
         "episode": np.asarray(rows["episode"], dtype=np.int32),
         "step": np.asarray(rows["step"], dtype=np.int16),
         "episode_mode": np.asarray(ep_mode, dtype=np.int8),
@@ -179,12 +195,37 @@ def collect(
         "modes": list(MODES),
         "code_version": code_version(),
         "samples": int(arrays["obs"].shape[0]),
+        "episode_samples": int(np.sum(arrays["episode"] >= 0)),
+        "synthetic_samples": int(np.sum(arrays["episode"] < 0)),
         "samples_per_mode": {m: int(np.sum(arrays["mode"] == k)) for k, m in enumerate(MODES)},
         "episodes": config.episodes,
         "rollout_outcomes": outcomes,
         "split": {"by": "episode", "train_episodes": train, "val_episodes": val},
     }
     return Dataset(arrays, meta)
+
+
+def _add_synthetic(rows: dict[str, list], config: DataConfig, constants: Any, rng: np.random.Generator) -> None:
+    """Append ``config.synthetic_states`` uniformly drawn, expert-labelled states (episode -1)."""
+    from nearaccident.env import POS_SCALE, SCENARIO_DEFAULTS, VEL_SCALE
+
+    n = config.synthetic_states
+    if n <= 0:
+        return
+    lo_v, hi_v = SCENARIO_DEFAULTS["ego_speed_range"]
+    s_lo, s_hi = SCENARIO_DEFAULTS["ado_speed_range"]
+    crossing, success = SCENARIO_DEFAULTS["crossing_pos"], SCENARIO_DEFAULTS["success_pos"]
+    states = np.column_stack([
+        rng.uniform(SCENARIO_DEFAULTS["ego_start_pos"], success, n) / POS_SCALE,
+        rng.uniform(lo_v, hi_v, n) / VEL_SCALE,
+        rng.uniform(crossing - 30.0, SCENARIO_DEFAULTS["ado_pos_range"][1], n) / POS_SCALE,
+        rng.uniform(s_lo, s_hi, n) / VEL_SCALE,
+    ]).astype(np.float32)
+    for j, obs in enumerate(states):
+        mode = j % len(MODES)
+        labels = [expert_throttle(obs, m, config.rule, constants) for m in range(len(MODES))]
+        for key, value in zip(_SAMPLE_ARRAYS, (obs, mode, labels[mode], labels, labels[mode], -1, -1, -1), strict=True):
+            rows[key].append(value)
 
 
 def _scenario_keys() -> set[str]:

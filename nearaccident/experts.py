@@ -28,19 +28,24 @@ cars. Times are TTCs to the *edges* of that zone:
 With the mode's safe margin ``m`` [s], each step the expert:
 
 1. goes if the ado has cleared the zone (``ado past +R``): ado gone;
-2. goes if it is committed: past the zone entry, or unable to stop before it at
-   full braking (``v^2 / (2 a_max) >= distance to -R``);
-3. goes if it can cross first with margin: ``t_out + m <= ado_in``;
-4. goes if, even going now, it enters after the ado has left with margin:
-   ``t_in >= ado_out + m``;
+2. applies full throttle if it is committed: past the zone entry, or unable to stop
+   before it at full braking (``v^2 / (2 a_max) >= distance to -R``);
+3. at the *decision point* -- one more step of full throttle and it could no longer
+   stop ``STOP_BUFFER`` (8 m) before the zone -- applies full throttle if it can cross first or after with
+   the common ``COMMIT_MARGIN`` (0.25 s) along the full-throttle profile, and brakes
+   otherwise. Every mode decides alike there;
+4. elsewhere, goes if it can cross first with its margin (``t_out + m <= ado_in``) or,
+   going now, enters after the ado has left with its margin (``t_in >= ado_out + m``);
 5. otherwise brakes at full throttle ``-1``.
 
 Going means tracking the cruise speed, ``throttle = clip((v_cruise - v) / (a_max dt), -1, 1)``.
 Brake-then-go is the time-optimal shape for yielding (arrive at the zone edge when the
 ado leaves, at the highest speed), and condition 4, once true, stays true along the go
-profile, so the law never oscillates. Started at the scenario's initial state
-(0 m, 10 m/s, 46 m before the zone), any mode can stop before the zone, so rules 3-5
-keep the margin and the expert never collides.
+profile, so the law never oscillates. No step can carry the ego from the free region
+(4-5) past the decision point without stopping being possible, so whatever sequence
+of modes drives it -- a random or learned high level included -- the ego either stops
+before the zone or enters it with at least ``COMMIT_MARGIN`` to spare; a mode alone
+keeps its own margin.
 """
 
 from __future__ import annotations
@@ -58,6 +63,13 @@ MODES: tuple[str, ...] = ("timid", "normal", "aggressive")
 """Driving modes, in the index order used by CoIL and the hierarchy (0, 1, 2)."""
 
 RULES: tuple[str, ...] = ("ttc", "seed-ttc", "distance")
+
+COMMIT_MARGIN = 0.25
+"""Margin [s] every mode uses at the decision point (see the module docstring); below all mode margins."""
+
+STOP_BUFFER = 8.0
+"""[m] The experts plan to stop at least this far before the zone entry, so that a learner
+imitating them with softer braking than their -1 still stops before the zone."""
 
 CONFLICT_HALF_WIDTH = 4.0
 """R [m]: half-width of the conflict zone around the crossing centre (3.5 m of car
@@ -215,10 +227,19 @@ def expert_throttle(
     if ado_out <= 0.0:  # 1. the ado has left the conflict zone
         return go
     to_entry = (c.crossing_pos - r) - ego_pos
-    if to_entry <= 0.0 or v * v / (2.0 * c.throttle_accel) >= to_entry:  # 2. committed
-        return go
-    t_in, t_out = ego_window(ego_pos, v, cruise, c.throttle_accel, c.crossing_pos, r)
-    if t_out + p.margin <= ado_in or t_in >= ado_out + p.margin:  # 3. first / 4. after
+    a_max = c.throttle_accel
+    if to_entry <= 0.0 or v * v / (2.0 * a_max) >= to_entry:  # 2. committed: clear the zone fast
+        return 1.0
+    v_next = min(v + a_max * c.dt, c.max_speed)
+    if to_entry - STOP_BUFFER <= 0.5 * (v + v_next) * c.dt + v_next * v_next / (2.0 * a_max):
+        # 3. decision point: one more step of going and it could no longer stop. Every mode
+        # decides alike here (full-throttle profile, COMMIT_MARGIN), so no mode switching
+        # can bring the ego past this point without a margin.
+        t_in, t_out = ego_window(ego_pos, v, c.max_speed, a_max, c.crossing_pos, r)
+        safe = t_out + COMMIT_MARGIN <= ado_in or t_in >= ado_out + COMMIT_MARGIN
+        return 1.0 if safe else -1.0
+    t_in, t_out = ego_window(ego_pos, v, cruise, a_max, c.crossing_pos, r)
+    if t_out + p.margin <= ado_in or t_in >= ado_out + p.margin:  # 4. first / after, with margin
         return go
     return p.brake  # 5. yield
 

@@ -26,6 +26,8 @@ def test_dataset_is_balanced_versioned_and_split_by_episode(small_dataset, tmp_p
     assert np.bincount(ds.arrays["episode_mode"], minlength=3).tolist() == [10, 10, 10]
     train, val = ds.split()
     train_eps, val_eps = set(ds.arrays["episode"][train]), set(ds.arrays["episode"][val])
+    assert -1 in train_eps and -1 not in val_eps  # synthetic states only ever train
+    train_eps.discard(-1)
     assert train_eps.isdisjoint(val_eps) and len(train_eps | val_eps) == 30
     assert len(val_eps) == 6  # 20 % of the episodes, 2 per mode
     assert sorted(ds.arrays["episode_mode"][sorted(val_eps)].tolist()) == [0, 0, 1, 1, 2, 2]
@@ -35,6 +37,7 @@ def test_dataset_is_balanced_versioned_and_split_by_episode(small_dataset, tmp_p
     data.save(ds, tmp_path)
     meta = json.loads((tmp_path / "expert_data.json").read_text())
     assert meta["format"] == data.FORMAT and meta["format_version"] == data.FORMAT_VERSION
+    assert meta["synthetic_samples"] == DataConfig().synthetic_states
     assert meta["seed"] == 2 and meta["samples"] == len(ds) and meta["env_config"]["crossing_pos"] == 50.0
     assert meta["code_version"].startswith("drivebench")
     back = data.load(tmp_path)
