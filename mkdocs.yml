@@ -14,6 +14,7 @@ markdown_extensions:
 nav:
   - Getting started: index.md
   - Environments:
+      - Racing overview: racing.md
       - nearaccident/Intersection-v0: envs/nearaccident-intersection-v0.md
       - racing/Oval-v0: envs/racing-oval-v0.md
       - racing/Circuit-v0: envs/racing-circuit-v0.md

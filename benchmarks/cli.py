@@ -51,6 +51,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
     config = _parse_config(args.config)
     env_kwargs = {"config": config} if config else {}
+    env_kwargs.update(_parse_config(args.env_kwargs))
     probe = envs.make(args.env_id, **env_kwargs)
     action_space = probe.action_space
     outcomes = getattr(probe.unwrapped, "OUTCOMES", None)
@@ -68,7 +69,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
         # A fresh agent replays the first episodes of the evaluation above (same seeds).
         agent = agents.make(args.agent, args.env_id, model_dir=args.model, seed=args.seed, action_space=action_space)
-        video = record(args.env_id, agent, args.video, episodes=args.video_episodes, seed=args.seed, env_kwargs=env_kwargs)
+        video = record(args.env_id, agent, args.video, episodes=args.video_episodes, seed=args.seed, env_kwargs=env_kwargs, stride=args.video_stride)
         print(f"\nwrote {video['path']} ({video['frames']} frames, {args.video_episodes} episode(s))")
     return 0
 
@@ -155,9 +156,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--model", type=Path, default=None, help="model directory written by `drivebench train`")
     p.add_argument("--config", default=None, help="env config overrides as a JSON object")
+    p.add_argument("--env-kwargs", default=None, help='keyword arguments of gymnasium.make as a JSON object, e.g. \'{"laps": 1}\'')
     p.add_argument("--out", type=Path, default=None, help="directory for episodes.csv")
     p.add_argument("--video", type=Path, default=None, metavar="PATH", help="record episodes to a .gif or .mp4")
     p.add_argument("--video-episodes", type=int, default=1, help="episodes to record with --video (default 1)")
+    p.add_argument("--video-stride", type=int, default=1, help="keep every N-th frame (smaller files)")
     p.set_defaults(func=_cmd_eval)
 
     p = sub.add_parser("run", help="run a benchmark suite: train, evaluate, leaderboard")
@@ -210,6 +213,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except DrivebenchError as exc:
         print(f"drivebench: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("\ndrivebench: interrupted; finished cells are kept, rerun the same command to resume",
+              file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ import multiprocessing as mp
 import os
 import queue as _queue
 import shutil
+import signal
 import sys
 import tarfile
 import tempfile
@@ -46,6 +47,7 @@ _EVENTS: Any = None
 def _init_worker(events: Any) -> None:
     global _EVENTS
     _EVENTS = events
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the driver's: it stops the workers
     limit_threads()
 
 
@@ -97,6 +99,13 @@ def run_local(cells: Sequence[Cell], out: str | Path, workers: int, event: CellE
                         else:
                             on_result(CellResult(cell.id, "failed", "BrokenProcessPool: a worker process died (killed or crashed) while this cell was queued or running"))
             _drain(events, event)
+        except BaseException:
+            # Ctrl-C or an error in the driver: stop now. Cells that were running
+            # leave only debris in cells/.partial/, and a rerun redoes them.
+            for process in list(getattr(pool, "_processes", {}).values()):
+                process.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
             events.close()

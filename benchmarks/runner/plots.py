@@ -18,6 +18,8 @@ from benchmarks.runner.cells import Cell, cell_dir
 from benchmarks.runner.metrics import spec_for
 
 CURVE_FILE = "training_curve.csv"
+ROLLING_WINDOW = 20
+"""Rows averaged when a training curve has per-episode ``return`` instead of ``mean_return``."""
 
 
 def _pyplot() -> Any:
@@ -33,18 +35,31 @@ def _slug(env_id: str) -> str:
     return env_id.replace("/", "-")
 
 
-def read_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray] | None:
-    """``(timesteps, mean_return)`` of a training-curve CSV, or ``None`` if absent or empty."""
+def read_curve(path: str | Path, window: int = ROLLING_WINDOW) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(timesteps, mean_return)`` of a training-curve CSV, or ``None`` if absent or unusable.
+
+    The contract is a ``mean_return`` column. A file with only per-episode
+    ``return`` values is accepted too: its running mean over the last ``window``
+    rows is used.
+    """
     from benchmarks.io import read_csv
 
     path = Path(path)
     if not path.is_file():
         return None
     rows = read_csv(path)
-    if not rows or "timesteps" not in rows[0] or "mean_return" not in rows[0]:
+    if not rows or "timesteps" not in rows[0]:
         return None
-    pairs = sorted((float(r["timesteps"]), float(r["mean_return"])) for r in rows)
+    column = "mean_return" if "mean_return" in rows[0] else "return" if "return" in rows[0] else None
+    if column is None:
+        return None
+    pairs = sorted((float(r["timesteps"]), float(r[column])) for r in rows)
     x, y = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+    if column == "return":
+        cumsum = np.cumsum(np.insert(y, 0, 0.0))
+        idx = np.arange(1, len(y) + 1)
+        lo = np.maximum(idx - window, 0)
+        y = (cumsum[idx] - cumsum[lo]) / (idx - lo)
     keep = ~np.isnan(y)
     return (x[keep], y[keep]) if keep.any() else None
 

@@ -20,6 +20,7 @@ def record(
     seed: int = 0,
     env_kwargs: Mapping[str, Any] | None = None,
     fps: int | None = None,
+    stride: int = 1,
 ) -> dict[str, Any]:
     """Run ``episodes`` episodes of ``agent`` (the first ones of :func:`evaluate` with ``seed``) and save a video.
 
@@ -30,7 +31,8 @@ def record(
         episodes: episodes to record, back to back.
         seed: run seed, as in :func:`benchmarks.evaluation.evaluate`.
         env_kwargs: passed to ``gymnasium.make``; ``render_mode`` is forced to ``rgb_array``.
-        fps: frames per second (default: the env's ``render_fps``, else 10).
+        fps: frames per second (default: the env's ``render_fps`` / ``stride``, else 10).
+        stride: keep every ``stride``-th step's frame (smaller files, same playback speed).
 
     Returns:
         ``{"path", "frames", "records"}``.
@@ -48,12 +50,17 @@ def record(
             import imageio_ffmpeg  # noqa: F401
         except ImportError as exc:
             raise missing_extra("imageio-ffmpeg", "video") from exc
+    if stride < 1:
+        raise ValueError(f"stride must be >= 1, got {stride!r}")
     frames: list[np.ndarray] = []
-    meta: dict[str, Any] = {}
+    meta: dict[str, Any] = {"step": -1}
 
     def grab(env: Any) -> None:
-        if not meta:
+        if "fps" not in meta:
             meta["fps"] = env.metadata.get("render_fps", 10)
+        meta["step"] += 1
+        if meta["step"] % stride:
+            return
         frame = env.render()
         if frame is not None:
             frames.append(np.asarray(frame, dtype=np.uint8))
@@ -62,7 +69,7 @@ def record(
     records = evaluate(env_id, agent, episodes, seed, env_kwargs=kwargs, on_step=grab)
     if not frames:
         raise RuntimeError(f"{env_id} returned no rgb_array frames; does it support render_mode='rgb_array'?")
-    rate = fps or int(meta.get("fps") or 10)
+    rate = fps or max(1, round(float(meta.get("fps") or 10) / stride))
     path.parent.mkdir(parents=True, exist_ok=True)
     if suffix == ".gif":
         imageio.mimsave(path, frames, duration=1000.0 / rate, loop=0)

@@ -77,3 +77,16 @@ def test_video_needs_gif_or_mp4(tmp_path):
 def test_run_with_unknown_agent_names_it(tmp_path, capsys):
     assert main(["run", "--suite", "smoke", "--agents", "nope", "--out", str(tmp_path)]) == 2
     assert "nope" in capsys.readouterr().err
+
+
+def test_video_stride_keeps_every_nth_frame(tmp_path):
+    import imageio.v3 as iio
+
+    from benchmarks import agents
+    from benchmarks.runner.video import record
+
+    full = record(ENV, agents.make("coast", ENV), tmp_path / "a.gif", seed=3)
+    half = record(ENV, agents.make("coast", ENV), tmp_path / "b.gif", seed=3, stride=2)
+    steps = full["records"][0]["steps"]
+    assert full["frames"] == steps and half["frames"] == (steps + 1) // 2
+    assert iio.imread(tmp_path / "b.gif", index=None).shape[0] == half["frames"]

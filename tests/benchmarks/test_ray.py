@@ -10,14 +10,16 @@ from benchmarks.runner import load_suite, run_sweep
 
 def test_smoke_suite_on_local_ray_matches_the_local_pool(tmp_path, monkeypatch):
     monkeypatch.delenv("RAY_ADDRESS", raising=False)
-    cells = load_suite("smoke").cells()
+    # Every env and agent of the smoke suite, one seed and one episode each (Ray start-up
+    # and a shared 2-core machine make the full smoke suite slow here; test_cli_run runs it).
+    cells = load_suite("smoke").cells(seeds=1, episodes=1)
     on_ray = run_sweep(cells, tmp_path / "ray", backend="ray", workers=2, display=False, plots=False)
-    assert on_ray.exit_code == 0 and len(on_ray.ok) == len(cells)
+    assert on_ray.exit_code == 0 and len(on_ray.ok) == len(cells), on_ray.failed
     # The same cells on the local backend give the same bytes (one scripted, one learned,
     # one racing cell, to keep the test short).
     picked = [next(c for c in cells if c.agent == name) for name in ("coast", "hrl", "heuristic")]
     local = run_sweep(picked, tmp_path / "local", workers=1, display=False, plots=False)
-    assert local.exit_code == 0
+    assert local.exit_code == 0, local.failed
     for cell in picked:
         for name in ("episodes.csv", "metrics.json"):
             ray_file = tmp_path / "ray" / "cells" / cell.id / name

@@ -84,3 +84,20 @@ def test_racing_metrics_count_dnf_as_a_rate():
     m = run_metrics("racing/Oval-v0", records)
     assert m == {"border_collisions": 3.0, "car_collisions": 0.5, "race_time_s": 80.0,
                  "lap_time_s": 16.0, "dnf_rate": 0.5, "mean_return": 0.5}
+
+
+def test_training_curve_reader_accepts_mean_return_or_per_episode_return(tmp_path):
+    from benchmarks.io import write_csv
+    from benchmarks.runner.plots import curve_band, read_curve
+
+    write_csv(tmp_path / "a.csv", [{"timesteps": t, "mean_return": r} for t, r in [(20, 2.0), (10, 1.0)]])
+    x, y = read_curve(tmp_path / "a.csv")
+    assert list(x) == [10.0, 20.0] and list(y) == [1.0, 2.0]
+    write_csv(tmp_path / "b.csv", [{"timesteps": t, "return": r} for t, r in [(1, 0.0), (2, 2.0), (3, 4.0)]])
+    x, y = read_curve(tmp_path / "b.csv", window=2)
+    assert list(y) == [0.0, 1.0, 3.0]  # running mean over the last 2 rows
+    assert read_curve(tmp_path / "missing.csv") is None
+    grid, mean, low, high = curve_band([(np.array([0.0, 10.0]), np.array([0.0, 10.0])),
+                                        (np.array([0.0, 10.0]), np.array([2.0, 12.0]))], points=3)
+    assert list(grid) == [0.0, 5.0, 10.0] and list(mean) == [1.0, 6.0, 11.0]
+    assert all(low <= mean) and all(mean <= high)
