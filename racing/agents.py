@@ -1,8 +1,20 @@
-"""Registers the racing agents with :mod:`benchmarks.agents`: ``heuristic``."""
+"""Registers the racing agents with :mod:`benchmarks.agents`.
+
+- ``heuristic``: the scripted driver (the reference row).
+- ``ppo``, ``sac``: SB3 with the racing paper's appendix configs (``racing/configs``).
+- ``sac-gail-0.1``, ``sac-gail-0.5``, ``ppo-gail-0.1``, ``ppo-gail-0.5``: + GAIL reward.
+- ``ppo-gail-bc-0.1``, ``ppo-gail-bc-0.5``: + BC for the first third of the budget.
+- ``sac-gail-bc-0.1``, ``sac-gail-bc-0.5``: the same on SAC (the paper could not run it).
+
+Every learned agent trains with :func:`racing.training.trainer` on every budget
+(smoke | quick | standard | paper) and loads weights-only with
+:func:`racing.training.make_policy`. One policy drives every car.
+"""
 
 from __future__ import annotations
 
 from benchmarks.agents import register
+from racing import training
 from racing.heuristic import HeuristicDriver
 
 
@@ -11,4 +23,16 @@ def _heuristic() -> HeuristicDriver:
     return HeuristicDriver()
 
 
+def _describe(agent: str) -> str:
+    cfg = training.load_config(agent, "standard")
+    parts = [f"SB3 {cfg['algo']}, one policy for all cars"]
+    if cfg["gail"]:
+        parts.append(f"+ GAIL {cfg['gail']['strength']}")
+    if cfg["bc"]:
+        parts.append(f"+ BC {cfg['bc']['strength']} (first third)")
+    return " ".join(parts) + f" (racing/configs/{agent}.yaml)"
+
+
 register("heuristic", _heuristic, envs="racing/*")
+for _agent in training.agents():
+    register(_agent, training.make_policy, envs="racing/*", train=training.trainer(_agent), description=_describe(_agent))

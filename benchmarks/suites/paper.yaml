@@ -26,9 +26,22 @@ envs:
       - hrl-scratch
       - ppo
   racing/Oval-v0:
+    # The racing paper's 15 M-step budget; protocol as in standard.
+    seeds: 3
+    env_kwargs: {opponents: self, laps: 5}
     agents:
       - heuristic
       - random
+      - sac
+      - ppo
+      - sac-gail-0.1
+      - sac-gail-0.5
+      - ppo-gail-0.1
+      - ppo-gail-0.5
+      - ppo-gail-bc-0.1
+      - ppo-gail-bc-0.5
+      - sac-gail-bc-0.1
+      - sac-gail-bc-0.5
   racing/Circuit-v0:
     agents:
       - heuristic

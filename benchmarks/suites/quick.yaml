@@ -27,9 +27,13 @@ envs:
       - hrl-scratch
       - ppo
   racing/Oval-v0:
+    # The racing paper's protocol: every car driven by the agent under test, 5-lap races.
+    env_kwargs: {opponents: self, laps: 5}
     agents:
       - heuristic
       - random
+      - sac
+      - ppo
   racing/Circuit-v0:
     agents:
       - heuristic

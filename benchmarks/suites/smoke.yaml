@@ -19,6 +19,8 @@ envs:
     agents:
       - heuristic
       - random
+      - sac               # SAC (racing/configs), smoke budget: seconds
+      - ppo-gail-bc-0.1   # PPO + GAIL + BC: covers PPO, the GAIL wrapper, demos and BC
   racing/Circuit-v0:
     episodes: 2
     env_kwargs: {laps: 1, max_steps: 1200}

@@ -28,9 +28,23 @@ envs:
       - hrl-scratch
       - ppo
   racing/Oval-v0:
+    # The racing paper's Table I (docs/results/racing.md): 3 training seeds, 20 races of
+    # 5 laps per seed, every car driven by the agent under test (opponents: self).
+    seeds: 3
+    env_kwargs: {opponents: self, laps: 5}
     agents:
       - heuristic
       - random
+      - sac
+      - ppo
+      - sac-gail-0.1
+      - sac-gail-0.5
+      - ppo-gail-0.1
+      - ppo-gail-0.5
+      - ppo-gail-bc-0.1
+      - ppo-gail-bc-0.5
+      - sac-gail-bc-0.1
+      - sac-gail-bc-0.5
   racing/Circuit-v0:
     agents:
       - heuristic

@@ -1,0 +1,41 @@
+# PPO, the racing paper's appendix A in spirit (rl-baselines3-zoo style: defaults, then per-budget overrides).
+# The paper (ML-Agents): lr 3e-4 linear, gamma 0.995, lambd 0.95, epsilon 0.2, num_epoch 3,
+# beta 0.005, batch_size 2048, buffer_size 20480, 3 x 512 units, normalize: true.
+# In SB3 terms: n_steps x slots = 20480 (the buffer), batch_size 2048, n_epochs 3.
+algo: PPO
+defaults:
+  total_timesteps: 3000000
+  checkpoint_every: 100000          # weights-only snapshots (checkpoints/<t>/) to evaluate long runs early
+  num_races: 4                      # 20 slots; n_steps 1024 x 20 = 20480 = the paper's buffer
+  env:
+    laps: 5
+    max_steps: 3000
+    rewards: {progress_per_m: 0.01}
+  normalize: {norm_obs: true, norm_reward: false, clip_obs: 10.0}
+  policy:
+    net_arch: [256, 256, 256]
+    activation: tanh
+  hyperparams:
+    learning_rate: 3.0e-4
+    learning_rate_schedule: linear
+    gamma: 0.995
+    gae_lambda: 0.95
+    clip_range: 0.2
+    n_epochs: 3
+    ent_coef: 0.005
+    batch_size: 2048
+    buffer_size: 20480              # n_steps = buffer_size / slots
+budgets:
+  smoke:
+    total_timesteps: 400
+    num_races: 1
+    env: {laps: 1, max_steps: 200}
+    policy: {net_arch: [32, 32, 32]}
+    hyperparams: {batch_size: 50, buffer_size: 200}
+  quick:
+    total_timesteps: 100000
+  standard:
+    total_timesteps: 3000000
+  paper:
+    total_timesteps: 15000000
+    policy: {net_arch: [512, 512, 512]}

@@ -1,0 +1,169 @@
+"""Racing demonstrations for GAIL and BC, recorded automatically as the paper did (section III-E2).
+
+All 5 cars of a race are driven by the expert (a trained ``sac`` model, else the
+``heuristic``), deterministically, and every live car's ``(observation, action)`` is
+recorded. Between races the start slots (the env deals a random grid permutation per
+reset seed) and the pit slots (permuted here) change, the paper's variation. Races
+are short (``laps`` laps, default 2) so that many starts are seen.
+
+A dataset is ``<stem>.npz`` (``observations`` (N, 44) float32 raw, ``actions`` (N, 2)
+float32 in [-1, 1], ``race`` (N,) int32) plus ``<stem>.json`` metadata: format
+version, source (model path or ``heuristic``), env, seed, races, car-steps, driving
+time in car-seconds and in race seconds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from benchmarks.errors import ConfigError
+
+FORMAT = "drivebench-racing-demos"
+VERSION = 1
+MODEL_ENV_VAR = "RACING_DEMO_MODEL"
+"""Environment variable naming a sac model directory to record demonstrations from."""
+
+
+@dataclass
+class Demos:
+    """Demonstrations: raw observations, actions in [-1, 1], the race index of each row, metadata."""
+
+    observations: np.ndarray
+    actions: np.ndarray
+    race: np.ndarray
+    meta: dict[str, Any]
+
+
+def find_sac_model(out_dir: str | Path | None = None, env_id: str = "racing/Oval-v0") -> Path | None:
+    """A trained ``sac`` model to record from: ``$RACING_DEMO_MODEL``, else a finished runner cell.
+
+    The runner keeps models in ``<sweep>/cells/<env>__<agent>__<seed>/model``; this looks
+    for a ``sac`` cell of ``env_id`` in the sweep that contains ``out_dir``.
+    """
+    env = os.environ.get(MODEL_ENV_VAR)
+    if env:
+        return Path(env)
+    if out_dir is None:
+        return None
+    slug = env_id.replace("/", "-")
+    for parent in Path(out_dir).resolve().parents:
+        if parent.name == "cells":
+            hits = sorted(parent.glob(f"{slug}__sac__*/model/policy.json"))
+            return hits[0].parent if hits else None
+    return None
+
+
+def _expert(model_dir: str | Path | None) -> tuple[Any, str]:
+    if model_dir is not None and (Path(model_dir) / "policy.json").exists():
+        from benchmarks.learners.sb3 import load_policy
+
+        return load_policy(model_dir), str(model_dir)
+    from racing.heuristic import HeuristicDriver
+
+    return HeuristicDriver(), "heuristic"
+
+
+def record(env_id: str, steps: int, *, seed: int = 0, model_dir: str | Path | None = None, laps: int = 2, max_steps: int = 2000) -> Demos:
+    """Record at least ``steps`` car-steps of demonstrations on ``env_id``'s track.
+
+    Args:
+        env_id: ``racing/Oval-v0`` or ``racing/Circuit-v0``.
+        steps: car-steps to record (the last race is cut at ``steps``).
+        seed: seeds the race resets and the pit permutations.
+        model_dir: a trained sac model directory; the heuristic when ``None`` or missing.
+        laps, max_steps: race length of each recorded race.
+    """
+    import racing
+    from racing.training import TRACKS
+
+    if env_id not in TRACKS:
+        raise ConfigError(f"demonstrations are recorded on {sorted(TRACKS)}, got {env_id!r}")
+    if steps < 1:
+        raise ConfigError(f"steps must be a positive integer, got {steps!r}")
+    expert, source = _expert(model_dir)
+    env = racing.parallel_env(track=TRACKS[env_id], laps=laps, max_steps=max_steps)
+    base_track = env.track
+    rng = np.random.default_rng(np.random.SeedSequence((seed, 0xDE305)))
+    obs_rows: list[np.ndarray] = []
+    act_rows: list[np.ndarray] = []
+    race_rows: list[np.ndarray] = []
+    n, races, race_time = 0, 0, 0.0
+    while n < steps:
+        pits = base_track.pit_slots[rng.permutation(len(base_track.pit_slots))]
+        env.track = dataclasses.replace(base_track, pit_slots=pits)  # vary pit positions per race
+        obs, _ = env.reset(seed=int(rng.integers(2**31)))
+        while env.agents and n < steps:
+            live = list(env.agents)
+            batch = np.stack([obs[a] for a in live]).astype(np.float32)
+            actions, _ = expert.predict(batch, deterministic=True)
+            actions = np.clip(np.asarray(actions, dtype=np.float32).reshape(len(live), 2), -1.0, 1.0)
+            take = min(len(live), steps - n)
+            obs_rows.append(batch[:take])
+            act_rows.append(actions[:take])
+            race_rows.append(np.full(take, races, dtype=np.int32))
+            n += take
+            obs, _, _, _, _ = env.step(dict(zip(live, actions, strict=True)))
+            race_time += env.dt
+        races += 1
+    env.close()
+    meta = {
+        "format": FORMAT, "version": VERSION, "source": source, "env_id": env_id, "seed": seed,
+        "laps_per_race": laps, "races": races, "car_steps": n, "control_hz": 1.0 / env.dt,
+        "driving_time_car_s": n * env.dt, "race_time_s": race_time,
+        "varied": ["grid slots (per reset seed)", "pit slots (permuted per race)"],
+    }
+    return Demos(np.concatenate(obs_rows), np.concatenate(act_rows), np.concatenate(race_rows), meta)
+
+
+def save(demos: Demos, stem: str | Path) -> Path:
+    """Write ``<stem>.npz`` and ``<stem>.json``; returns the npz path."""
+    from benchmarks.io import atomic_write_bytes, atomic_write_json
+
+    stem = Path(stem)
+    import io
+
+    buf = io.BytesIO()
+    np.savez_compressed(buf, observations=demos.observations, actions=demos.actions, race=demos.race)
+    path = atomic_write_bytes(stem.with_suffix(".npz"), buf.getvalue())
+    atomic_write_json(stem.with_suffix(".json"), demos.meta)
+    return path
+
+
+def load(stem: str | Path) -> Demos:
+    """Read a dataset written by :func:`save`.
+
+    Raises:
+        ConfigError: not a racing demonstration file, or an unsupported version.
+    """
+    stem = Path(stem)
+    meta = json.loads(stem.with_suffix(".json").read_text())
+    if meta.get("format") != FORMAT or meta.get("version") != VERSION:
+        raise ConfigError(f"{stem}.json is not a {FORMAT} v{VERSION} file (got {meta.get('format')!r} v{meta.get('version')!r})")
+    with np.load(stem.with_suffix(".npz"), allow_pickle=False) as z:
+        return Demos(z["observations"], z["actions"], z["race"], meta)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m racing.demos --steps N --out STEM [--model DIR]``: record a dataset."""
+    import argparse
+
+    p = argparse.ArgumentParser(description="Record racing demonstrations (sac model, else heuristic).")
+    p.add_argument("--env", default="racing/Oval-v0")
+    p.add_argument("--steps", type=int, default=100_000)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--model", default=None, help="sac model dir (default: $RACING_DEMO_MODEL, else heuristic)")
+    p.add_argument("--out", required=True)
+    a = p.parse_args(argv)
+    d = record(a.env, a.steps, seed=a.seed, model_dir=a.model or find_sac_model(None, a.env))
+    print(save(d, a.out), json.dumps(d.meta))
+
+
+if __name__ == "__main__":
+    main()

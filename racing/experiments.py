@@ -1,0 +1,243 @@
+"""The racing results: the paper's Table I on our oval, several seeds, plus generalisation to the circuit.
+
+Run (trains what is missing, resumable; ``sac`` of each seed first, since it records
+the demonstrations of that seed's GAIL and BC agents)::
+
+    nice -n 5 .venv/bin/python -m racing.experiments --seeds 0 1 2 --budget standard \\
+        --models runs/racing-standard --out docs/results/racing
+
+Models live in ``<models>/<agent>_s<seed>/`` (weights-only; see :mod:`racing.training`).
+Every model trained on the oval is evaluated with :mod:`racing.protocol` (5 cars with
+that model, 20 races of 5 laps, seeded) on the oval and on the circuit. Writes to
+``--out``: ``per_race.csv`` (one row per track, agent, seed, race), ``per_seed.csv``
+(one row per track, agent, seed), ``summary.csv`` / ``summary.md`` (per track and agent:
+mean and 95 % t-interval over seeds), ``ratios.csv`` (the SAC/PPO race-time ratio per
+seed and its mean, the paper's 65.2 / 72.0 = 0.906) and the paper's Fig. 6 as PNGs
+(``fig6_return.png``, ``fig6_episode_length.png``: one curve per model, mean over seeds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ENV_ID = "racing/Oval-v0"
+TRACKS = ("oval", "circuit")
+METRICS = ("border_collisions", "car_collisions", "race_time_s", "lap_time_s", "dnf", "return", "overtakes", "gap_m",
+           "resets", "border_collisions_per_lap", "races_not_finished")
+PAPER_TABLE_I: dict[str, dict[str, float]] = {
+    # The paper's Table I: average border collisions, car collisions and race time [s] per race.
+    "ppo": {"border_collisions": 1, "car_collisions": 50, "race_time_s": 72.0},
+    "sac": {"border_collisions": 0, "car_collisions": 5, "race_time_s": 65.2},
+    "sac-gail-0.1": {"border_collisions": 0, "car_collisions": 22, "race_time_s": 67.5},
+    "sac-gail-0.5": {"border_collisions": 0, "car_collisions": 5, "race_time_s": 65.3},
+    "ppo-gail-0.1": {"border_collisions": 1, "car_collisions": 48, "race_time_s": 69.9},
+    "ppo-gail-0.5": {"border_collisions": 1, "car_collisions": 20, "race_time_s": 71.4},
+    "ppo-gail-bc-0.1": {"border_collisions": 0, "car_collisions": 28, "race_time_s": 78.3},
+}
+PAPER_SAC_PPO_RATIO = 65.2 / 72.0
+
+
+def model_dir(models: str | Path, agent: str, seed: int) -> Path:
+    """Where ``agent``'s model of ``seed`` lives."""
+    return Path(models) / f"{agent}_s{seed}"
+
+
+def train_missing(agents: Sequence[str], seeds: Sequence[int], budget: str, models: str | Path) -> None:
+    """Train every (agent, seed) without a finished model; sac first, its model records the demos."""
+    from racing.training import train_agent
+
+    order = sorted(agents, key=lambda a: a != "sac")
+    for seed in seeds:
+        for agent in order:
+            out = model_dir(models, agent, seed)
+            if (out / "timings.json").is_file():
+                continue
+            sac = model_dir(models, "sac", seed)
+            demo_model = sac if (sac / "policy.json").is_file() else None
+            print(f"{time.strftime('%H:%M:%S')} train {agent} seed {seed} -> {out}", flush=True)
+            train_agent(agent, ENV_ID, seed, budget, out, demo_model=demo_model)
+
+
+def evaluate_all(agents: Sequence[str], seeds: Sequence[int], models: str | Path, races: int, laps: int) -> list[dict[str, Any]]:
+    """Protocol rows of every (track, agent, seed) with a model; ``heuristic`` needs none."""
+    from benchmarks import agents as registry
+    from racing import protocol
+
+    rows: list[dict[str, Any]] = []
+    for track in TRACKS:
+        env_id = {"oval": "racing/Oval-v0", "circuit": "racing/Circuit-v0"}[track]
+        for agent in agents:
+            for seed in seeds:
+                md = None if agent == "heuristic" else model_dir(models, agent, seed)
+                if md is not None and not (md / "policy.json").is_file():
+                    continue
+                policy = registry.make(agent, env_id, model_dir=md, seed=seed)
+                for r in protocol.evaluate(policy, track, races=races, laps=laps, seed=10_000 + seed):
+                    rows.append({"track": track, "agent": agent, "seed": seed, **r})
+    return rows
+
+
+def per_seed(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per (track, agent, seed): :func:`racing.protocol.summarize` of its races."""
+    from racing.protocol import summarize
+
+    keys = sorted({(r["track"], r["agent"], r["seed"]) for r in rows}, key=lambda k: (TRACKS.index(k[0]), k[1], k[2]))
+    out = []
+    for track, agent, seed in keys:
+        races = [{k: v for k, v in r.items() if k not in ("track", "agent", "seed")} for r in rows
+                 if (r["track"], r["agent"], r["seed"]) == (track, agent, seed)]
+        s = summarize(races)
+        out.append({"track": track, "agent": agent, "seed": seed, "races": s["races"], **{m: s[m] for m in METRICS}})
+    return out
+
+
+def _t_ci(values: Sequence[float]) -> tuple[float, float]:
+    from scipy import stats
+
+    v = np.array([x for x in values if math.isfinite(x)], dtype=float)
+    if len(v) == 0:
+        return float("nan"), float("nan")
+    if len(v) == 1:
+        return float(v[0]), float("nan")
+    return float(v.mean()), float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v)))
+
+
+def summary(seed_rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (track, agent): mean and 95 % t-interval half-width over seeds of every metric."""
+    out = []
+    for track in TRACKS:
+        for agent in dict.fromkeys(r["agent"] for r in seed_rows if r["track"] == track):
+            rs = [r for r in seed_rows if (r["track"], r["agent"]) == (track, agent)]
+            row: dict[str, Any] = {"track": track, "agent": agent, "seeds": len(rs)}
+            for m in METRICS:
+                row[m], row[f"{m}_ci95"] = _t_ci([float(r[m]) for r in rs])
+            out.append(row)
+    return out
+
+
+def ratios(seed_rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """SAC/PPO mean race-time ratio per track and seed, and over seeds (paper: 0.906)."""
+    out = []
+    for track in TRACKS:
+        by = {(r["agent"], r["seed"]): r["race_time_s"] for r in seed_rows if r["track"] == track}
+        seeds = sorted(s for a, s in by if a == "sac" and math.isfinite(by[("sac", s)]) and math.isfinite(by.get(("ppo", s), math.nan)))
+        values = [by[("sac", s)] / by[("ppo", s)] for s in seeds]
+        for s, v in zip(seeds, values, strict=True):
+            out.append({"track": track, "seed": s, "sac_ppo_race_time_ratio": v})
+        if values:
+            mean, ci = _t_ci(values)
+            out.append({"track": track, "seed": "mean", "sac_ppo_race_time_ratio": mean, "ci95": ci, "paper": PAPER_SAC_PPO_RATIO})
+    return out
+
+
+def _fmt(mean: float, ci: float, digits: int = 2) -> str:
+    if not math.isfinite(mean):
+        return "n/a"
+    return f"{mean:.{digits}f}" + (f" ± {ci:.{digits}f}" if math.isfinite(ci) else "")
+
+
+def markdown(rows: Sequence[dict[str, Any]]) -> str:
+    """Table I (ours next to the paper's) per track."""
+    lines = []
+    for track in TRACKS:
+        rs = [r for r in rows if r["track"] == track]
+        if not rs:
+            continue
+        lines += [f"### {track}", "",
+                  "| model | seeds | border coll./race | car coll./race | race time [s] | lap time [s] | DNF cars/race | races not finished | return | overtakes/race | gap [m] | paper: border / car / time |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rs:
+            p = PAPER_TABLE_I.get(r["agent"]) if track == "oval" else None
+            paper = f"{p['border_collisions']} / {p['car_collisions']} / {p['race_time_s']} s" if p else "-"
+            lines.append(
+                f"| {r['agent']} | {r['seeds']} | {_fmt(r['border_collisions'], r['border_collisions_ci95'])} "
+                f"| {_fmt(r['car_collisions'], r['car_collisions_ci95'])} | {_fmt(r['race_time_s'], r['race_time_s_ci95'], 1)} "
+                f"| {_fmt(r['lap_time_s'], r['lap_time_s_ci95'], 1)} | {_fmt(r['dnf'], r['dnf_ci95'])} "
+                f"| {_fmt(r['races_not_finished'], r['races_not_finished_ci95'], 1)} | {_fmt(r['return'], r['return_ci95'], 1)} "
+                f"| {_fmt(r['overtakes'], r['overtakes_ci95'], 1)} | {_fmt(r['gap_m'], r['gap_m_ci95'], 1)} | {paper} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: Path) -> list[Path]:
+    """The paper's Fig. 6: mean return and episode length against training steps, one curve per model."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    for column, name in (("mean_return", "fig6_return.png"), ("mean_episode_length", "fig6_episode_length.png")):
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for agent in agents:
+            curves = []
+            for seed in seeds:
+                f = model_dir(models, agent, seed) / "training_curve.csv"
+                if f.is_file():
+                    with f.open() as fh:
+                        rs = [r for r in csv.DictReader(fh) if r[column] not in ("", "nan")]
+                    curves.append((np.array([float(r["timesteps"]) for r in rs]), np.array([float(r[column]) for r in rs])))
+            if not curves:
+                continue
+            grid = np.linspace(0, min(c[0].max() for c in curves if len(c[0])), 100) if all(len(c[0]) for c in curves) else None
+            if grid is None:
+                continue
+            ys = np.mean([np.interp(grid, t, y) for t, y in curves], axis=0)
+            ax.plot(grid, ys, label=f"{agent} ({len(curves)} seeds)")
+        ax.set_xlabel("training steps (agent transitions)")
+        ax.set_ylabel(column.replace("_", " ") + " per car-episode")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        path = out / name
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Train (resumable), evaluate on both tracks, write tables and plots."""
+    from benchmarks.io import atomic_write_text, write_csv
+    from racing.training import agents as configured
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    p.add_argument("--agents", nargs="+", default=["heuristic", *configured()])
+    p.add_argument("--budget", default="standard")
+    p.add_argument("--models", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--races", type=int, default=20)
+    p.add_argument("--laps", type=int, default=5)
+    p.add_argument("--no-train", action="store_true", help="evaluate the models that exist, train nothing")
+    a = p.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)  # more threads only contend on a shared 2-core machine (10x slower here)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    learned = [x for x in a.agents if x != "heuristic"]
+    if not a.no_train:
+        train_missing(learned, a.seeds, a.budget, a.models)
+    rows = evaluate_all(a.agents, a.seeds, a.models, a.races, a.laps)
+    write_csv(out / "per_race.csv", rows)
+    seed_rows = per_seed(rows)
+    write_csv(out / "per_seed.csv", seed_rows)
+    table = summary(seed_rows)
+    write_csv(out / "summary.csv", table)
+    write_csv(out / "ratios.csv", ratios(seed_rows))
+    atomic_write_text(out / "summary.md", markdown(table))
+    fig6(learned, a.seeds, a.models, out)
+    print(markdown(table))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,158 @@
+"""The racing paper's evaluation protocol (section IV): 5 cars, one model, 20 races of 5 laps.
+
+Every car of a race is driven by the same agent, deterministically; race ``k`` of a
+protocol run with seed ``s`` resets with ``SeedSequence((s, k))``, so a row replays
+alone. Each race runs until every car has finished or ``max_steps`` is reached.
+
+Per race (means over the 5 cars unless said otherwise):
+
+| column | meaning |
+|---|---|
+| ``border_collisions`` | outer + inner border contact begins per car |
+| ``car_collisions`` | car-car contact begins per car (a crash of two cars counts for both) |
+| ``building_collisions`` | building contact begins per car |
+| ``race_time_s`` | time to complete the laps, mean over finishers [s] (NaN if none) |
+| ``lap_time_s`` | mean lap time over all completed laps [s] |
+| ``laps`` | laps completed per car |
+| ``cars_finished`` / ``dnf`` | cars that finished / did not finish (of 5) |
+| ``return`` | undiscounted return per car (the env's reward) |
+| ``overtakes`` | overtakes in the race, summed over cars (the env's hysteresis count) |
+| ``gap_m`` | mean along-track gap to the nearest other car [m], over steps and racing cars (circular, so a lapped car right behind counts as close) |
+| ``resets`` | spin-out or stuck resets to the pit per car |
+
+:func:`summarize` gives the per-model table with 95 % t-intervals over races.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+RACES = 20
+LAPS = 5
+
+
+def _seed(seed: int, race: int) -> int:
+    return int(np.random.SeedSequence((seed, race)).generate_state(1)[0] % (2**31))
+
+
+def _along_track_gap(dist: np.ndarray, racing: np.ndarray, length: float) -> list[float]:
+    """For every racing car, the circular along-track distance to the nearest other racing car."""
+    idx = np.nonzero(racing)[0]
+    if len(idx) < 2:
+        return []
+    d = dist[idx] % length
+    diff = np.abs(d[:, None] - d[None, :])
+    diff = np.minimum(diff, length - diff)
+    np.fill_diagonal(diff, np.inf)
+    return diff.min(axis=1).tolist()
+
+
+def run_race(agent: Any, track: str, seed: int, *, laps: int = LAPS, max_steps: int = 10_000, num_agents: int = 5, **env_kwargs: Any) -> dict[str, float]:
+    """One race with every car driven by ``agent``; returns its row (see the module table)."""
+    import racing
+
+    env = racing.parallel_env(track=track, laps=laps, max_steps=max_steps, num_agents=num_agents, **env_kwargs)
+    obs, infos = env.reset(seed=seed)
+    n = num_agents
+    returns = np.zeros(n)
+    gaps: list[float] = []
+    steps = 0
+    while env.agents:
+        live = list(env.agents)
+        batch = np.stack([obs[a] for a in live]).astype(np.float32)
+        actions, _ = agent.predict(batch, deterministic=True)
+        actions = np.asarray(actions, dtype=np.float32).reshape(len(live), 2)
+        obs, rewards, _, _, infos = env.step(dict(zip(live, actions, strict=True)))
+        steps += 1
+        for a, r in rewards.items():
+            returns[env.possible_agents.index(a)] += r
+        racing_mask = np.array([env.world.active[i] and not env.finished[i] and env.started[i] for i in range(n)], dtype=bool)
+        gaps += _along_track_gap(np.asarray(env._dist, dtype=float), racing_mask, env.track.length)
+    begins = env.world.contact_begins
+    all_laps = [t for times in env.lap_times for t in times]
+    finished = env.finished.copy()
+    row = {
+        "race_seed": seed,
+        "steps": steps,
+        "border_collisions": float(np.mean(begins[:, 1] + begins[:, 2])),
+        "outer_border_collisions": float(np.mean(begins[:, 1])),
+        "inner_border_collisions": float(np.mean(begins[:, 2])),
+        "car_collisions": float(np.mean(begins[:, 0])),
+        "building_collisions": float(np.mean(begins[:, 3])),
+        "race_time_s": float(np.mean(env.race_time[finished])) if finished.any() else float("nan"),
+        "lap_time_s": float(np.mean(all_laps)) if all_laps else float("nan"),
+        "laps": float(np.mean(env.laps)),
+        "cars_finished": float(finished.sum()),
+        "dnf": float(n - finished.sum()),
+        "return": float(returns.mean()),
+        "overtakes": float(np.sum(env.overtakes)),
+        "gap_m": float(np.mean(gaps)) if gaps else float("nan"),
+        "resets": float(np.mean(env.resets)),
+    }
+    env.close()
+    return row
+
+
+def evaluate(agent: Any, track: str = "oval", *, races: int = RACES, laps: int = LAPS, seed: int = 0, **env_kwargs: Any) -> list[dict[str, float]]:
+    """The protocol: ``races`` races of ``laps`` laps, 5 copies of ``agent``; one row per race."""
+    return [{"race": k, **run_race(agent, track, _seed(seed, k), laps=laps, **env_kwargs)} for k in range(races)]
+
+
+def summarize(rows: Sequence[dict[str, float]]) -> dict[str, Any]:
+    """Mean and 95 % t-interval half-width over races of every column, plus totals.
+
+    ``races_not_finished`` counts races in which at least one car did not finish;
+    ``border_collisions_per_lap`` is border contact begins per completed car-lap.
+    """
+    from scipy import stats
+
+    out: dict[str, Any] = {"races": len(rows)}
+    for key in rows[0]:
+        if key in ("race", "race_seed"):
+            continue
+        v = np.array([r[key] for r in rows], dtype=float)
+        v = v[np.isfinite(v)]
+        mean = float(v.mean()) if len(v) else float("nan")
+        half = float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v))) if len(v) > 1 else float("nan")
+        out[key] = mean
+        out[f"{key}_ci95"] = half
+    out["races_not_finished"] = int(sum(r["dnf"] > 0 for r in rows))
+    car_laps = sum(r["laps"] for r in rows)
+    out["border_collisions_per_lap"] = float(sum(r["border_collisions"] for r in rows) / car_laps) if car_laps else float("nan")
+    return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m racing.protocol AGENT [--model DIR] [--track oval] [--races 20] [--laps 5] [--seed 0]``."""
+    import argparse
+    import json
+
+    from benchmarks import agents
+
+    p = argparse.ArgumentParser(description="The racing paper's evaluation protocol.")
+    p.add_argument("agent")
+    p.add_argument("--model", default=None, help="model directory of a trained agent")
+    p.add_argument("--track", default="oval", choices=["oval", "circuit"])
+    p.add_argument("--races", type=int, default=RACES)
+    p.add_argument("--laps", type=int, default=LAPS)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--csv", default=None, help="write the per-race rows here")
+    a = p.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)  # more threads only contend on a shared 2-core machine (10x slower here)
+    env_id = {"oval": "racing/Oval-v0", "circuit": "racing/Circuit-v0"}[a.track]
+    agent = agents.make(a.agent, env_id, model_dir=a.model, seed=a.seed)
+    rows = evaluate(agent, a.track, races=a.races, laps=a.laps, seed=a.seed)
+    if a.csv:
+        from benchmarks.io import write_csv
+
+        write_csv(a.csv, rows)
+    print(json.dumps(summarize(rows), indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,337 @@
+"""The racing training recipe, top to bottom: config -> envs -> (demos, GAIL, BC) -> SB3 -> files.
+
+One shared policy drives all 5 cars: :func:`racing.vec_env` gives one VecEnv slot per
+car, so every car's transitions train the same network (the paper's 5 identical
+agents). Hyperparameters live in one YAML per agent under ``racing/configs/``, with
+per-budget overrides in the style of rl-baselines3-zoo; ``inherit: <agent>`` starts
+from another agent's file. :func:`load_config` resolves them.
+
+Every trainer is ``train(env_id, seed, budget, out_dir, progress=None)`` and writes:
+
+| file | what |
+|---|---|
+| ``config.yaml`` | the exact resolved config used (agent, env, seed, budget, every hyperparameter) |
+| ``policy.safetensors`` / ``.json`` | the SB3 policy + VecNormalize statistics, weights-only (:mod:`benchmarks.learners.sb3`) |
+| ``training_curve.csv`` | one row per ``log_every`` agent steps: ``timesteps``, ``mean_return``, ``mean_episode_length`` (extrinsic reward, per car-episode) ... |
+| ``demos.npz`` / ``.json`` | GAIL/BC agents: the demonstrations used (:mod:`racing.demos`) |
+| ``checkpoints/<t>/`` | if ``checkpoint_every`` > 0: weights-only policy snapshots every that many agent steps |
+| ``timings.json`` | seconds per phase, transitions/s, gradient steps/s |
+
+Wrapper order: ``RacingVecEnv -> VecMonitor -> GailRewardWrapper -> VecNormalize``:
+the monitor (and the curve) sees the extrinsic reward only, the discriminator sees raw
+observations like the demonstrations, the normaliser sees what the policy learns from.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from benchmarks.errors import ConfigError
+from benchmarks.progress import Progress, null_progress
+
+BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
+CONFIG_DIR = Path(__file__).parent / "configs"
+TRACKS: dict[str, str] = {"racing/Oval-v0": "oval", "racing/Circuit-v0": "circuit"}
+_TOP_KEYS = ("algo", "total_timesteps", "num_races", "env", "normalize", "policy", "hyperparams", "gail", "demos", "bc", "log_every", "checkpoint_every")
+
+
+# ------------------------------------------------------------------ config
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(base)
+    for key, value in (over or {}).items():
+        out[key] = _merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else copy.deepcopy(value)
+    return out
+
+
+def agents() -> list[str]:
+    """Agents with a config file, e.g. ``["ppo", "ppo-gail-0.1", ..., "sac"]``."""
+    return sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
+
+
+def load_config(agent: str, budget: str) -> dict[str, Any]:
+    """The resolved config of ``agent`` at ``budget``: inherited file, defaults, then budget overrides.
+
+    Raises:
+        ConfigError: unknown agent, budget or config key.
+    """
+    import yaml
+
+    if budget not in BUDGETS:
+        raise ConfigError(f"unknown budget {budget!r}; use one of {BUDGETS}")
+    path = CONFIG_DIR / f"{agent}.yaml"
+    if not path.exists():
+        raise ConfigError(f"no racing config for agent {agent!r}; configs exist for {agents()}")
+    doc = yaml.safe_load(path.read_text())
+    base = load_config(doc["inherit"], budget) if "inherit" in doc else {"gail": None, "demos": None, "bc": None, "log_every": 5000, "checkpoint_every": 0}
+    cfg = _merge(_merge(base, doc.get("defaults", {})), (doc.get("budgets") or {}).get(budget, {}))
+    if "algo" in doc:
+        cfg["algo"] = doc["algo"]
+    unknown = sorted(set(cfg) - set(_TOP_KEYS))
+    if unknown:
+        raise ConfigError(f"{path}: unknown key(s) {unknown}; allowed: {list(_TOP_KEYS)}")
+    if cfg["algo"] not in ("SAC", "PPO"):
+        raise ConfigError(f"{path}: algo must be SAC or PPO, got {cfg['algo']!r}")
+    return cfg
+
+
+def _linear(start: float) -> Callable[[float], float]:
+    def schedule(progress_remaining: float) -> float:
+        return start * progress_remaining
+
+    return schedule
+
+
+def algo_kwargs(cfg: dict[str, Any], n_slots: int, seed: int) -> dict[str, Any]:
+    """SB3 keyword arguments from the config's ``hyperparams``, scaled to ``n_slots`` cars.
+
+    SAC's ``steps_per_update`` (agent steps per gradient step, the ML-Agents knob) becomes
+    ``train_freq=1`` vector step with ``gradient_steps = n_slots / steps_per_update``
+    (at least 1; fewer slots train every ``steps_per_update / n_slots`` vector steps).
+    PPO's ``buffer_size`` (agent steps per update) becomes ``n_steps = buffer_size / n_slots``.
+    """
+    hp = dict(cfg["hyperparams"])
+    lr = float(hp.pop("learning_rate"))
+    kw: dict[str, Any] = {"learning_rate": _linear(lr) if hp.pop("learning_rate_schedule", "constant") == "linear" else lr,
+                          "seed": seed, "device": "cpu", "verbose": 0}
+    if cfg["algo"] == "SAC":
+        per_update = float(hp.pop("steps_per_update"))
+        if n_slots >= per_update:
+            kw.update(train_freq=(1, "step"), gradient_steps=int(round(n_slots / per_update)))
+        else:
+            kw.update(train_freq=(max(1, int(round(per_update / n_slots))), "step"), gradient_steps=1)
+    else:
+        buffer = int(hp.pop("buffer_size"))
+        kw["n_steps"] = max(1, buffer // n_slots)
+        if kw["n_steps"] * n_slots % int(hp["batch_size"]):
+            raise ConfigError(f"PPO buffer {kw['n_steps'] * n_slots} is not a multiple of batch_size {hp['batch_size']}")
+    kw.update(hp)
+    return kw
+
+
+# ------------------------------------------------------------------ curve
+def _curve_callback(total: int, log_every: int, progress: Progress, checkpoint: Callable[[int], None] | None = None,
+                    checkpoint_every: int = 0) -> Any:
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Curve(BaseCallback):
+        """One row per ``log_every`` agent steps: means over car-episodes finished since the last row."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.rows: list[dict[str, Any]] = []
+            self._returns: list[float] = []
+            self._lengths: list[int] = []
+            self._gail: list[float] = []
+            self._next = log_every
+            self._next_ckpt = checkpoint_every
+            self._t0 = time.perf_counter()
+
+        def _on_step(self) -> bool:
+            for info in self.locals["infos"]:
+                if "episode" in info:
+                    self._returns.append(float(info["episode"]["r"]))
+                    self._lengths.append(int(info["episode"]["l"]))
+                if "gail_reward" in info:
+                    self._gail.append(info["gail_reward"])
+            if self.num_timesteps >= self._next:
+                self.flush()
+                self._next += log_every
+            if checkpoint is not None and checkpoint_every and self.num_timesteps >= self._next_ckpt:
+                checkpoint(int(self.num_timesteps))
+                self._next_ckpt += checkpoint_every
+            progress(min(self.num_timesteps, total), total, "train")
+            return True
+
+        def flush(self) -> None:
+            self.rows.append({
+                "timesteps": int(self.num_timesteps),
+                "mean_return": float(np.mean(self._returns)) if self._returns else float("nan"),
+                "mean_episode_length": float(np.mean(self._lengths)) if self._lengths else float("nan"),
+                "episodes": len(self._returns),
+                "mean_gail_reward": float(np.mean(self._gail)) if self._gail else float("nan"),
+                "wall_time_s": time.perf_counter() - self._t0,
+            })
+            self._returns, self._lengths, self._gail = [], [], []
+
+    return Curve()
+
+
+# ------------------------------------------------------------------ trainer
+
+@dataclass
+class Run:
+    """What :func:`build` assembles: the SB3 model on its wrapped env, and the imitation parts."""
+
+    model: Any
+    norm: Any
+    sb3_kwargs: dict[str, Any]
+    gail: Any = None
+    bc: Any = None
+
+
+def build(cfg: dict[str, Any], env_id: str, seed: int, demos: Any = None) -> Run:
+    """The envs (one slot per car, all sharing the policy), GAIL wrapper, VecNormalize, model and BC callback."""
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    import racing
+    from benchmarks.learners.sb3 import make_model
+
+    venv: Any = racing.vec_env(num_races=int(cfg["num_races"]), track=TRACKS[env_id], **cfg["env"])
+    venv.seed(seed)
+    venv = VecMonitor(venv)
+    gail_wrapper = None
+    if cfg["gail"]:
+        from benchmarks.learners.gail import GailConfig, GailRewardWrapper, GailTrainer
+
+        g = dict(cfg["gail"])
+        g["hidden"] = tuple(g.get("hidden", (128, 128)))
+        gail_wrapper = GailRewardWrapper(venv, GailTrainer(demos.observations, demos.actions, GailConfig(**g), seed=seed))
+        venv = gail_wrapper
+    norm = VecNormalize(venv, gamma=float(cfg["hyperparams"]["gamma"]), **cfg["normalize"])
+    kwargs = algo_kwargs(cfg, norm.num_envs, seed)
+    model = make_model(cfg["algo"], norm, cfg["policy"], **kwargs)
+    bc_cb = None
+    if cfg["bc"]:
+        from benchmarks.learners.bc import BehaviourCloningCallback
+
+        b = dict(cfg["bc"])
+        until = int(int(cfg["total_timesteps"]) * float(b.pop("fraction")))
+        bc_cb = BehaviourCloningCallback(demos.observations, demos.actions, until_timesteps=until, seed=seed, **b)
+    return Run(model, norm, kwargs, gail_wrapper, bc_cb)
+
+
+def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None,
+                *, demo_model: str | Path | None = None) -> dict[str, Any]:
+    """Train ``agent`` on ``env_id`` at ``budget`` into ``out_dir`` (see the module table).
+
+    Args:
+        agent: a config name under ``racing/configs`` (``sac``, ``ppo-gail-bc-0.1``, ...).
+        env_id: ``racing/Oval-v0`` or ``racing/Circuit-v0``.
+        seed: seeds the races, torch, SB3, GAIL and BC.
+        budget: smoke | quick | standard | paper.
+        out_dir: model directory.
+        progress: optional ``progress(done, total, phase)``.
+        demo_model: GAIL/BC: the sac model directory to record demonstrations from
+            (default: :func:`racing.demos.find_sac_model`; the heuristic when none).
+
+    Returns:
+        Timings and throughput (also written to ``timings.json``).
+    """
+    import torch
+    import yaml
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from benchmarks.io import atomic_write_json, atomic_write_text, write_csv
+    from benchmarks.learners.modelio import code_version
+    from benchmarks.learners.sb3 import save_policy
+
+    if env_id not in TRACKS:
+        raise ConfigError(f"racing trainers train on {sorted(TRACKS)}, got {env_id!r}")
+    progress = progress or null_progress
+    cfg = load_config(agent, budget)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(1)
+    torch.manual_seed(seed)
+    timings: dict[str, Any] = {}
+    t_start = time.perf_counter()
+
+    # --- demonstrations (GAIL / BC agents only)
+    demos = None
+    if cfg["gail"] or cfg["bc"]:
+        from racing import demos as demo_lib
+
+        t0 = time.perf_counter()
+        source = cfg["demos"].get("expert", "auto")  # auto: a finished sac cell of this sweep, else the heuristic
+        model_dir = demo_model or (None if source == "heuristic" else demo_lib.find_sac_model(out, env_id) if source == "auto" else source)
+        demos = demo_lib.record(env_id, int(cfg["demos"]["steps"]), seed=seed, model_dir=model_dir)
+        demo_lib.save(demos, out / "demos")
+        timings["demos_s"] = time.perf_counter() - t0
+        cfg["demos"]["source"] = demos.meta["source"]
+
+    run = build(cfg, env_id, seed, demos)
+    model, norm, kwargs, gail_wrapper, bc_cb = run.model, run.norm, run.sb3_kwargs, run.gail, run.bc
+    total = int(cfg["total_timesteps"])
+    def checkpoint(t: int) -> None:  # weights-only snapshots, so a long run can be evaluated before it ends
+        save_policy(out / "checkpoints" / f"{t:09d}", model, cfg["policy"], vec_normalize=norm, extra={"agent": agent, "timesteps": t})
+        write_csv(out / "training_curve.csv", curve.rows)  # the curve so far, readable while the run goes on
+
+    curve = _curve_callback(total, int(cfg["log_every"]), progress, checkpoint, int(cfg["checkpoint_every"]))
+    callbacks = [curve] + ([bc_cb] if bc_cb is not None else [])
+    doc = {"agent": agent, "env_id": env_id, "seed": seed, "budget": budget, "code_version": code_version(),
+           "sb3_kwargs": {k: (v if not callable(v) else "linear") for k, v in kwargs.items()}, "config": cfg}
+    atomic_write_text(out / "config.yaml", yaml.safe_dump(doc, sort_keys=False))
+
+    # --- learn
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=total, callback=CallbackList(callbacks))
+    curve.flush()
+    learn_s = time.perf_counter() - t0
+    norm.training = False
+
+    # --- files
+    save_policy(out, model, cfg["policy"], vec_normalize=norm, extra={"agent": agent, "env_id": env_id, "budget": budget})
+    write_csv(out / "training_curve.csv", curve.rows)
+    grad_steps = int(getattr(model, "_n_updates", 0))
+    if cfg["algo"] == "PPO":
+        grad_steps = grad_steps * (model.n_steps * norm.num_envs // model.batch_size)
+    timings.update({"learn_s": learn_s, "timesteps": int(model.num_timesteps), "transitions_per_s": model.num_timesteps / learn_s,
+                    "gradient_steps": grad_steps, "gradient_steps_per_s": grad_steps / learn_s, "total_s": time.perf_counter() - t_start})
+    if bc_cb is not None:
+        timings["bc_losses"] = bc_cb.losses
+    if gail_wrapper is not None:
+        timings["gail_last_loss"] = gail_wrapper.trainer.last_loss
+    atomic_write_json(out / "timings.json", timings)
+    norm.close()
+    return timings
+
+
+def trainer(agent: str) -> Callable[..., dict[str, Any]]:
+    """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None)`` of ``agent``."""
+
+    def train(env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None) -> dict[str, Any]:
+        return train_agent(agent, env_id, seed, budget, out_dir, progress)
+
+    train.__name__ = f"train_{agent.replace('-', '_').replace('.', '')}"
+    train.__doc__ = f"Train ``{agent}`` on a racing track (see :mod:`racing.training`)."
+    return train
+
+
+def make_policy(model_dir: Path) -> Any:
+    """A trained racing policy (SB3, weights-only, with its VecNormalize statistics)."""
+    from benchmarks.learners.sb3 import load_policy
+
+    return load_policy(model_dir)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m racing.training AGENT --budget B --seed S --out DIR``: one run, progress on stdout."""
+    import argparse
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("agent", choices=agents())
+    p.add_argument("--env", default="racing/Oval-v0")
+    p.add_argument("--budget", default="standard", choices=BUDGETS)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True)
+    a = p.parse_args(argv)
+    last = [0.0]
+
+    def show(done: int, total: int, phase: str) -> None:
+        now = time.perf_counter()
+        if now - last[0] > 30 or done >= total:
+            last[0] = now
+            print(f"{time.strftime('%H:%M:%S')} {phase} {done}/{total}", flush=True)
+
+    print(train_agent(a.agent, a.env, a.seed, a.budget, a.out, show), flush=True)
+
+
+if __name__ == "__main__":
+    main()
