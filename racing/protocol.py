@@ -139,6 +139,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--races", type=int, default=RACES)
     p.add_argument("--laps", type=int, default=LAPS)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--max-steps", type=int, default=10_000, help="steps before every car still racing is cut (10,000 = 500 s)")
     p.add_argument("--csv", default=None, help="write the per-race rows here")
     a = p.parse_args(argv)
     import torch
@@ -146,7 +147,7 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(1)  # more threads only contend on a shared 2-core machine (10x slower here)
     env_id = {"oval": "racing/Oval-v0", "circuit": "racing/Circuit-v0"}[a.track]
     agent = agents.make(a.agent, env_id, model_dir=a.model, seed=a.seed)
-    rows = evaluate(agent, a.track, races=a.races, laps=a.laps, seed=a.seed)
+    rows = evaluate(agent, a.track, races=a.races, laps=a.laps, seed=a.seed, max_steps=a.max_steps)
     if a.csv:
         from benchmarks.io import write_csv
 
