@@ -41,11 +41,12 @@ class Demos:
     meta: dict[str, Any]
 
 
-def find_sac_model(out_dir: str | Path | None = None, env_id: str = "racing/Oval-v0") -> Path | None:
+def find_sac_model(out_dir: str | Path | None = None, env_id: str = "racing/Oval-v0", seed: int | None = None) -> Path | None:
     """A trained ``sac`` model to record from: ``$RACING_DEMO_MODEL``, else a finished runner cell.
 
     The runner keeps models in ``<sweep>/cells/<env>__<agent>__<seed>/model``; this looks
-    for a ``sac`` cell of ``env_id`` in the sweep that contains ``out_dir``.
+    for a ``sac`` cell of ``env_id`` in the sweep that contains ``out_dir``: the one of
+    ``seed`` if it exists, else the lowest seed.
     """
     env = os.environ.get(MODEL_ENV_VAR)
     if env:
@@ -55,6 +56,9 @@ def find_sac_model(out_dir: str | Path | None = None, env_id: str = "racing/Oval
     slug = env_id.replace("/", "-")
     for parent in Path(out_dir).resolve().parents:
         if parent.name == "cells":
+            same = parent / f"{slug}__sac__{seed}" / "model"
+            if seed is not None and (same / "policy.json").is_file():
+                return same
             hits = sorted(parent.glob(f"{slug}__sac__*/model/policy.json"))
             return hits[0].parent if hits else None
     return None

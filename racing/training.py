@@ -250,7 +250,7 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
 
         t0 = time.perf_counter()
         source = cfg["demos"].get("expert", "auto")  # auto: a finished sac cell of this sweep, else the heuristic
-        model_dir = demo_model or (None if source == "heuristic" else demo_lib.find_sac_model(out, env_id) if source == "auto" else source)
+        model_dir = demo_model or (None if source == "heuristic" else demo_lib.find_sac_model(out, env_id, seed) if source == "auto" else source)
         demos = demo_lib.record(env_id, int(cfg["demos"]["steps"]), seed=seed, model_dir=model_dir)
         demo_lib.save(demos, out / "demos")
         timings["demos_s"] = time.perf_counter() - t0

@@ -114,3 +114,15 @@ def test_demonstrations_vary_starts_and_round_trip(tmp_path):
     demos.save(d, tmp_path / "d")
     back = demos.load(tmp_path / "d")
     assert np.array_equal(back.observations, d.observations) and back.meta == d.meta
+
+
+def test_demos_find_the_sweeps_sac_cell_of_the_same_seed(tmp_path, monkeypatch):
+    monkeypatch.delenv(demos.MODEL_ENV_VAR, raising=False)
+    cells = tmp_path / "cells"
+    for seed in (0, 1):
+        (cells / f"racing-Oval-v0__sac__{seed}" / "model").mkdir(parents=True)
+        (cells / f"racing-Oval-v0__sac__{seed}" / "model" / "policy.json").write_text("{}")
+    partial = cells / ".partial" / "racing-Oval-v0__sac-gail-0.1__1.abcd" / "model"
+    assert demos.find_sac_model(partial, ENV, 1) == cells / "racing-Oval-v0__sac__1" / "model"
+    assert demos.find_sac_model(partial, ENV, 7) == cells / "racing-Oval-v0__sac__0" / "model"
+    assert demos.find_sac_model(tmp_path / "elsewhere", ENV, 0) is None
