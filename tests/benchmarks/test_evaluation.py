@@ -83,3 +83,14 @@ def test_perf_nearaccident_prints_a_ratio(capsys):
 def test_evaluate_rejects_bad_episode_counts(episodes):
     with pytest.raises(ValueError, match="episodes"):
         evaluate(ENV_ID, agents.make("coast", ENV_ID), episodes, seed=0)
+
+
+def test_atomic_writes_get_normal_permissions(tmp_path):
+    import os
+
+    from benchmarks.io import atomic_write_text
+
+    path = atomic_write_text(tmp_path / "a.txt", "x")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask
