@@ -2,13 +2,13 @@
 # for near-accident and 3 for racing (tests/benchmarks/test_suites.py checks it).
 # Racing: 20 races of 5 laps per seed, as in the racing paper's evaluation.
 # Add an agent: one line under its env's `agents`.
-description: The published leaderboard; 10 seeds near-accident, 5 racing.
+description: The published leaderboard; 5 seeds x 200 episodes near-accident, 3 seeds racing.
 budget: standard
 seeds: 5
 episodes: 20
 envs:
   nearaccident/Intersection-v0:
-    seeds: 10
+    seeds: 5
     episodes: 200
     agents:
       - random
