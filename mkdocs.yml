@@ -18,6 +18,7 @@ nav:
       - nearaccident/Intersection-v0: envs/nearaccident-intersection-v0.md
       - racing/Oval-v0: envs/racing-oval-v0.md
       - racing/Circuit-v0: envs/racing-circuit-v0.md
+      - Near-accident agents: nearaccident-agents.md
   - Running benchmarks: running.md
   - Adding an agent: adding-an-agent.md
   - CSV schemas: csv-schemas.md
@@ -25,3 +26,5 @@ nav:
   - Running on Ray: ray.md
   - Results:
       - Standard leaderboard: results/standard.md
+      - Near-accident: results/nearaccident.md
+      - Racing: results/racing.md
