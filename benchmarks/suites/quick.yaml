@@ -1,15 +1,14 @@
-# quick: the default suite and what `make run` runs; about 10 minutes on 2 cores.
+# quick: the default suite and what `make run` runs; 343 s (5.7 min) on 2 cores, measured 2026-12-14.
 # Scripted agents and quickly trained ones (budget quick), full 5-lap races.
 # Add an agent: one line under its env's `agents`.
-description: Scripted and quickly trained agents on every env; about 10 minutes on 2 cores.
+description: Every near-accident agent and the racing references on quick budgets; about 6 minutes on 2 cores.
 budget: quick
 seeds: 3
 episodes: 10
 envs:
   nearaccident/Intersection-v0:
-    # Every scripted reference, and one learned agent of each family (quick budget).
-    # The full table of learned agents (coil-*, hrl-5, hrl-scratch, ppo) is `standard`.
-    seeds: 3
+    # Every agent, quick budget (150 expert episodes, 8 CoIL epochs, 200 PPO episodes).
+    seeds: 5
     episodes: 100
     agents:
       - random
@@ -21,13 +20,18 @@ envs:
       - expert-switch
       - oracle
       - bc
+      - coil-timid
       - coil-normal
+      - coil-aggressive
       - hrl
+      - hrl-5
+      - hrl-scratch
+      - ppo
   racing/Oval-v0:
     # The racing paper's protocol: every car driven by the agent under test, 5-lap races,
     # cut at 4,000 steps (200 s; the heuristic needs ~134 s) so non-finishers stay cheap.
-    # ppo trains 100k transitions (~1 min); sac needs far more than a quick budget, see
-    # docs/results/racing.md, so it is in `standard`, not here.
+    # ppo trains 100k transitions, sac 50k (about a minute each); neither learns to
+    # race on so little (docs/results/racing.md): they are here to exercise the pipeline.
     seeds: 2
     episodes: 5
     env_kwargs: {opponents: self, laps: 5, max_steps: 4000}
@@ -35,6 +39,7 @@ envs:
       - heuristic
       - random
       - ppo
+      - sac
   racing/Circuit-v0:
     seeds: 2
     episodes: 5
