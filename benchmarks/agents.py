@@ -20,6 +20,7 @@ from __future__ import annotations
 import fnmatch
 import importlib
 import inspect
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
@@ -52,6 +53,23 @@ class Agent(Protocol):
 
 Trainer = Callable[..., Any]
 """``train(env_id, seed, budget, out_dir) -> None``: writes a model into ``out_dir``."""
+
+
+def bound_trainer(recipe: Callable[..., Any], agent: str, where: str) -> Trainer:
+    """The registry trainer of ``agent`` from a suite recipe ``recipe(agent, env_id, seed, budget, out_dir, progress)``.
+
+    Args:
+        recipe: a suite's ``train_agent`` function.
+        agent: the agent name the trainer is bound to.
+        where: the module documenting the recipe, for the trainer's docstring.
+    """
+
+    def train(env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Any = None) -> Any:
+        return recipe(agent, env_id, seed, budget, out_dir, progress)
+
+    train.__name__ = "train_" + re.sub(r"\W", "_", agent)
+    train.__doc__ = f"Train ``{agent}`` (see :mod:`{where}`)."
+    return train
 
 
 @dataclass(frozen=True)

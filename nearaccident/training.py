@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.agents import bound_trainer
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
 from nearaccident.coil import CoILConfig
@@ -331,13 +332,7 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
 
 def trainer(agent: str) -> Callable[..., dict[str, float]]:
     """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None)`` of ``agent``."""
-
-    def train(env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None) -> dict[str, float]:
-        return train_agent(agent, env_id, seed, budget, out_dir, progress)
-
-    train.__name__ = f"train_{agent.replace('-', '_')}"
-    train.__doc__ = f"Train ``{agent}`` (see :mod:`nearaccident.training`)."
-    return train
+    return bound_trainer(train_agent, agent, "nearaccident.training")
 
 
 # ---------------------------------------------------------------- factories

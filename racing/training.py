@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.agents import bound_trainer
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
 
@@ -295,13 +296,7 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
 
 def trainer(agent: str) -> Callable[..., dict[str, Any]]:
     """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None)`` of ``agent``."""
-
-    def train(env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None) -> dict[str, Any]:
-        return train_agent(agent, env_id, seed, budget, out_dir, progress)
-
-    train.__name__ = f"train_{agent.replace('-', '_').replace('.', '')}"
-    train.__doc__ = f"Train ``{agent}`` on a racing track (see :mod:`racing.training`)."
-    return train
+    return bound_trainer(train_agent, agent, "racing.training")
 
 
 def make_policy(model_dir: Path) -> Any:
