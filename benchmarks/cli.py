@@ -91,6 +91,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         command=["drivebench", *sys.argv[1:]] if args.argv is None else ["drivebench", *args.argv],
         display=not args.quiet,
         plots=not args.no_plots,
+        # report every finished cell of the suite in DIR, not only this invocation's
+        report_cells=suite.cells(seeds=args.seeds, episodes=args.episodes),
     )
     text = (Path(args.out) / "leaderboard.md").read_text(encoding="utf-8")
     print(text)

@@ -3,7 +3,8 @@
 All 5 cars of a race are driven by the expert (a trained ``sac`` model, else the
 ``heuristic``), deterministically, and every live car's ``(observation, action)`` is
 recorded. Between races the start slots (the env deals a random grid permutation per
-reset seed) and the pit slots (permuted here) change, the paper's variation. Races
+reset seed, jittered by ``START_JITTER`` m) and the pit slots (the ``pit_order="random"``
+reset option) change, the paper's variation. Races
 are short (``laps`` laps, default 2) so that many starts are seen.
 
 A dataset is ``<stem>.npz`` (``observations`` (N, 44) float32 raw, ``actions`` (N, 2)
@@ -14,7 +15,6 @@ time in car-seconds and in race seconds.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 from dataclasses import dataclass
@@ -27,6 +27,7 @@ from benchmarks.errors import ConfigError
 
 FORMAT = "drivebench-racing-demos"
 VERSION = 1
+START_JITTER = 0.5  # [m] grid-position jitter of the recorded races (RaceConfig.start_jitter)
 MODEL_ENV_VAR = "RACING_DEMO_MODEL"
 """Environment variable naming a sac model directory to record demonstrations from."""
 
@@ -92,17 +93,15 @@ def record(env_id: str, steps: int, *, seed: int = 0, model_dir: str | Path | No
     if steps < 1:
         raise ConfigError(f"steps must be a positive integer, got {steps!r}")
     expert, source = _expert(model_dir)
-    env = racing.parallel_env(track=TRACKS[env_id], laps=laps, max_steps=max_steps)
-    base_track = env.track
+    env = racing.parallel_env(track=TRACKS[env_id], laps=laps, max_steps=max_steps, start_jitter=START_JITTER)
     rng = np.random.default_rng(np.random.SeedSequence((seed, 0xDE305)))
     obs_rows: list[np.ndarray] = []
     act_rows: list[np.ndarray] = []
     race_rows: list[np.ndarray] = []
     n, races, race_time = 0, 0, 0.0
     while n < steps:
-        pits = base_track.pit_slots[rng.permutation(len(base_track.pit_slots))]
-        env.track = dataclasses.replace(base_track, pit_slots=pits)  # vary pit positions per race
-        obs, _ = env.reset(seed=int(rng.integers(2**31)))
+        # grid slots and jitter vary with the reset seed, pit slots with the option
+        obs, _ = env.reset(seed=int(rng.integers(2**31)), options={"pit_order": "random"})
         while env.agents and n < steps:
             live = list(env.agents)
             batch = np.stack([obs[a] for a in live]).astype(np.float32)
@@ -121,7 +120,7 @@ def record(env_id: str, steps: int, *, seed: int = 0, model_dir: str | Path | No
         "format": FORMAT, "version": VERSION, "source": source, "env_id": env_id, "seed": seed,
         "laps_per_race": laps, "races": races, "car_steps": n, "control_hz": 1.0 / env.dt,
         "driving_time_car_s": n * env.dt, "race_time_s": race_time,
-        "varied": ["grid slots (per reset seed)", "pit slots (permuted per race)"],
+        "varied": ["grid slots (per reset seed)", f"grid positions (start_jitter {START_JITTER} m)", "pit slots (permuted per race)"],
     }
     return Demos(np.concatenate(obs_rows), np.concatenate(act_rows), np.concatenate(race_rows), meta)
 

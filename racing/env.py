@@ -33,6 +33,23 @@ VECTOR_NAMES: tuple[str, ...] = (
 OUTCOMES: tuple[str, ...] = ("finished", "timeout")
 
 
+MAX_START_JITTER = 1.0
+"""Largest ``start_jitter`` [m]: grid slots are 7 m apart and cars 4.5 m long."""
+
+
+def _permutation(name: str, value: Any, n: int, slots: int) -> np.ndarray:
+    """``value`` as ``n`` distinct slot indices in ``range(slots)``, or a :class:`ConfigError` naming it."""
+    try:
+        order = np.asarray(value)
+        ok = order.shape == (n,) and np.issubdtype(order.dtype, np.integer) and len(set(order.tolist())) == n
+        ok = ok and bool(((order >= 0) & (order < slots)).all())
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ConfigError(f"reset option {name}={value!r} must be {n} distinct slot indices in 0..{slots - 1}, one per car")
+    return order.astype(np.int64)
+
+
 @dataclass(frozen=True)
 class RaceConfig:
     """Every setting of a race. Pass them as keyword arguments of :func:`parallel_env`.
@@ -54,6 +71,11 @@ class RaceConfig:
         stuck_speed: below this speed [m/s] ...
         stuck_time: ... while touching a wall or building for this long [s], the car
             is reset to its pit slot.
+        start_jitter: each car's grid position is moved by up to this much along and
+            across the track, uniformly at random (``self.np_random``) [m], at most 1
+            (grid slots are 7 m apart). 0 (the default) starts every race on the exact
+            slots, so identical deterministic drivers race identically up to the slot
+            permutation; the evaluation protocol uses 0.5.
         rewards: overrides of :class:`racing.rewards.RewardConfig`.
         car: overrides of :class:`racing.physics.CarParams`.
         render_mode: ``None``, ``"human"`` or ``"rgb_array"``.
@@ -74,6 +96,7 @@ class RaceConfig:
     spin_time: float = 0.5
     stuck_speed: float = 0.5
     stuck_time: float = 3.0
+    start_jitter: float = 0.0
     rewards: dict[str, float] = field(default_factory=dict)
     car: dict[str, float] = field(default_factory=dict)
     render_mode: str | None = None
@@ -99,6 +122,8 @@ class RaceConfig:
             value = getattr(cfg, name)
             if not isinstance(value, int | float) or not value > 0 or not math.isfinite(value):
                 raise ConfigError(f"{name} must be a positive number, got {value!r}")
+        if not isinstance(cfg.start_jitter, int | float) or isinstance(cfg.start_jitter, bool) or not 0.0 <= cfg.start_jitter <= MAX_START_JITTER:
+            raise ConfigError(f"start_jitter must be a number in [0, {MAX_START_JITTER}] m, got {cfg.start_jitter!r}")
         if cfg.lidar_backend not in ("numba", "pymunk"):
             raise ConfigError(f"lidar_backend must be 'numba' or 'pymunk', got {cfg.lidar_backend!r}")
         if cfg.render_mode not in (None, "human", "rgb_array"):
@@ -286,7 +311,9 @@ class RacingEnv(ParallelEnv):
     ## Starting State
 
     Cars are dealt a random permutation of the 5 grid slots (``self.np_random``),
-    at rest, heading along the track.
+    moved by up to ``start_jitter`` metres along and across the track, at rest,
+    heading along the track. ``reset(options=...)`` can fix the grid order and the
+    pit slots (``{"grid_order": [...], "pit_order": [...] | "random"}``).
 
     ## Episode End
 
@@ -307,6 +334,7 @@ class RacingEnv(ParallelEnv):
     | lidar_backend | "numba" | "numba" (batched) or "pymunk" (one query per ray, the slow reference) |
     | spin_yaw_rate, spin_time | 3.0, 0.5 | spin-out rule [rad/s], [s] |
     | stuck_speed, stuck_time | 0.5, 3.0 | stuck rule [m/s], [s] |
+    | start_jitter | 0.0 | grid positions moved by up to this along and across [m], at most 1 |
     | rewards | {} | overrides of RewardConfig |
     | car | {} | overrides of CarParams |
     | render_mode | None | "human" or "rgb_array" (pygame-ce) |
@@ -388,15 +416,40 @@ class RacingEnv(ParallelEnv):
 
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
-        """Start a new race on a fresh world; cars take a random permutation of the grid slots."""
+        """Start a new race on a fresh world.
+
+        Cars take a random permutation of the grid slots, moved by up to
+        ``start_jitter`` metres. Car ``i`` resets to pit slot ``pit_order[i]``
+        (``i`` unless given).
+
+        Args:
+            seed: seeds ``self.np_random`` (slots and jitter).
+            options: ``{"grid_order": [...], "pit_order": [...]}``, each a sequence of
+                distinct slot indices, one per car; ``"pit_order": "random"`` draws a
+                permutation from ``self.np_random``. Other keys are ignored, as the
+                PettingZoo API test requires.
+        """
         if seed is not None:
             self.np_random, self.np_random_seed = seeding.np_random(seed)
+        options = dict(options or {})
         cfg, n = self.config, self.config.num_agents
         self.world = World(self.track, n, self.car, dt=self.dt, substeps=cfg.substeps)
-        order = self.np_random.permutation(len(self.track.grid_slots))[:n]
+        n_grid, n_pit = len(self.track.grid_slots), len(self.track.pit_slots)
+        order = self.np_random.permutation(n_grid)[:n]
+        if "grid_order" in options:
+            order = _permutation("grid_order", options["grid_order"], n, n_grid)
         self.grid_order = order
+        pits = options.get("pit_order")
+        if isinstance(pits, str) and pits == "random":
+            pits = self.np_random.permutation(n_pit)[:n]
+        self.pit_order = np.arange(n) if pits is None else _permutation("pit_order", pits, n, n_pit)
         for i in range(n):
-            self.world.place(i, self.track.grid_slots[order[i]])
+            pose = self.track.grid_slots[order[i]].copy()
+            if cfg.start_jitter > 0:
+                along, across = self.np_random.uniform(-cfg.start_jitter, cfg.start_jitter, 2)
+                c, s_ = np.cos(pose[2]), np.sin(pose[2])
+                pose[:2] += (along * c - across * s_, along * s_ + across * c)
+            self.world.place(i, pose)
         self.agents = list(self.possible_agents)
         self.steps = 0
         self.laps = np.zeros(n, dtype=np.int64)
@@ -571,12 +624,26 @@ class RacingEnv(ParallelEnv):
                     self._restore(i, snap)
 
     def _reset_to_pit(self, i: int) -> None:
-        self.world.place(i, self.track.pit_slots[i])
+        self.world.place(i, self.track.pit_slots[self.pit_order[i]])
         self.resets[i] += 1
         self.started[i] = False
         self.passed[i] = 0
         self._inside[i].clear()
         self._spin[i] = self._stuck[i] = 0.0
+
+    @property
+    def race_distance(self) -> np.ndarray:
+        """Per car, metres of centreline covered since its race start, laps included (a copy).
+
+        Negative before the start line; kept at the finish distance once parked. This
+        orders the cars (the positions and overtakes in ``info``).
+        """
+        return np.array(self._dist, dtype=float)
+
+    @property
+    def racing(self) -> np.ndarray:
+        """Per car, whether it is on track, past the start line and not finished."""
+        return np.asarray(self.world.active, dtype=bool) & ~self.finished & self.started
 
     def _update_order(self, was_reset: np.ndarray) -> None:
         """Race distances, positions and overtakes (see :func:`_race_order`)."""
@@ -723,7 +790,8 @@ class RacingGymEnv(gym.Env):
 
     ## Starting State
 
-    As :class:`RacingEnv`: a random permutation of the grid slots.
+    As :class:`RacingEnv`: a random permutation of the grid slots; ``options`` are
+    :meth:`RacingEnv.reset`'s.
 
     ## Episode End
 
@@ -794,7 +862,7 @@ class RacingGymEnv(gym.Env):
         if seed is None and not hasattr(self, "_seeded"):
             seed = int(self.np_random.integers(2**31))
         self._seeded = True
-        self._obs, infos = self.race.reset(seed=seed)
+        self._obs, infos = self.race.reset(seed=seed, options=options)
         return self._obs["car_0"], infos["car_0"]
 
     def _opponent_actions(self) -> dict[str, np.ndarray]:

@@ -32,6 +32,9 @@ import numpy as np
 
 RACES = 20
 LAPS = 5
+START_JITTER = 0.5
+"""[m] grid-position jitter (``RaceConfig.start_jitter``): without it, 5 copies of one
+deterministic driver run the same race whatever the seed, up to the slot permutation."""
 
 
 def _seed(seed: int, race: int) -> int:
@@ -50,11 +53,12 @@ def _along_track_gap(dist: np.ndarray, racing: np.ndarray, length: float) -> lis
     return diff.min(axis=1).tolist()
 
 
-def run_race(agent: Any, track: str, seed: int, *, laps: int = LAPS, max_steps: int = 10_000, num_agents: int = 5, **env_kwargs: Any) -> dict[str, float]:
+def run_race(agent: Any, track: str, seed: int, *, laps: int = LAPS, max_steps: int = 10_000, num_agents: int = 5,
+             start_jitter: float = START_JITTER, **env_kwargs: Any) -> dict[str, float]:
     """One race with every car driven by ``agent``; returns its row (see the module table)."""
     import racing
 
-    env = racing.parallel_env(track=track, laps=laps, max_steps=max_steps, num_agents=num_agents, **env_kwargs)
+    env = racing.parallel_env(track=track, laps=laps, max_steps=max_steps, num_agents=num_agents, start_jitter=start_jitter, **env_kwargs)
     obs, infos = env.reset(seed=seed)
     n = num_agents
     returns = np.zeros(n)
@@ -69,8 +73,7 @@ def run_race(agent: Any, track: str, seed: int, *, laps: int = LAPS, max_steps: 
         steps += 1
         for a, r in rewards.items():
             returns[env.possible_agents.index(a)] += r
-        racing_mask = np.array([env.world.active[i] and not env.finished[i] and env.started[i] for i in range(n)], dtype=bool)
-        gaps += _along_track_gap(np.asarray(env._dist, dtype=float), racing_mask, env.track.length)
+        gaps += _along_track_gap(env.race_distance, env.racing, env.track.length)
     begins = env.world.contact_begins
     all_laps = [t for times in env.lap_times for t in times]
     finished = env.finished.copy()

@@ -29,7 +29,8 @@ class SweepResult:
         failed: ``(cell id, error)`` of the cells that failed in this run.
         skipped: cells already done before this run.
         leaderboard: the leaderboard rows (as in ``leaderboard.csv``).
-        runs: the run rows (as in ``runs.csv``).
+        runs: the run rows (as in ``runs.csv``), of every reported cell.
+        cells: ``(env, agent, seed)`` of this invocation's cells.
     """
 
     out: Path
@@ -38,11 +39,13 @@ class SweepResult:
     skipped: list[str] = field(default_factory=list)
     leaderboard: list[dict[str, Any]] = field(default_factory=list)
     runs: list[dict[str, Any]] = field(default_factory=list)
+    cells: list[tuple[str, str, int]] = field(default_factory=list)
 
     @property
     def exit_code(self) -> int:
-        """0 if every cell of the sweep is done, 1 if any failed."""
-        failed_runs = [r for r in self.runs if r.get("status") == "failed"]
+        """0 if every cell of this invocation is done, 1 if any failed."""
+        mine = set(self.cells)
+        failed_runs = [r for r in self.runs if r.get("status") == "failed" and (r["env"], r["agent"], r["seed"]) in mine]
         return 1 if (self.failed or failed_runs) else 0
 
 
@@ -78,6 +81,7 @@ def run_sweep(
     command: Sequence[str] | None = None,
     display: bool = True,
     plots: bool = True,
+    report_cells: Sequence[Cell] | None = None,
 ) -> SweepResult:
     """Run ``cells`` into ``out``, skipping those already done, and rebuild every output.
 
@@ -90,6 +94,10 @@ def run_sweep(
         command: the command line, for the manifest (default ``sys.argv``).
         display: print progress to stderr.
         plots: write ``plots/``.
+        report_cells: the cells the CSVs, leaderboard and plots are rebuilt from
+            (default ``cells``). The CLI passes the whole suite, so a run filtered to
+            some envs or agents still reports every cell already finished in ``out``;
+            cells never run are left out. ``cells`` missing from it are appended.
 
     Returns:
         A :class:`SweepResult`; its ``exit_code`` is non-zero if any cell failed.
@@ -104,7 +112,7 @@ def run_sweep(
     ids = [c.id for c in cells]
     if len(set(ids)) != len(ids):
         raise ValueError("duplicate cells in the sweep")
-    result = SweepResult(out=out)
+    result = SweepResult(out=out, cells=[(c.env_id, c.agent, c.seed) for c in cells])
     with _Lock(out / ".lock"):
         shutil.rmtree(out / CELLS_DIR / PARTIAL_DIR, ignore_errors=True)  # debris of killed cells
         manifest_path = out / "manifest.json"
@@ -141,12 +149,14 @@ def run_sweep(
                 (out / CELLS_DIR / PARTIAL_DIR).rmdir()  # empty unless a cell was interrupted
             except OSError:
                 pass
-            outputs = write_outputs(out, cells)
+            ids_reported = {c.id for c in report_cells or ()}
+            reported = [*(report_cells or ()), *(c for c in cells if c.id not in ids_reported)]
+            outputs = write_outputs(out, reported)
             result.runs, result.leaderboard = outputs["runs"], outputs["leaderboard"]
             if plots and result.runs:
                 from benchmarks.runner.plots import write_plots
 
-                write_plots(out, cells, result.leaderboard)
+                write_plots(out, reported, result.leaderboard)
             invocation.update(
                 end=mf.now(), ran=len(todo), ok=len(result.ok), failed=len(result.failed),
                 skipped=len(result.skipped),

@@ -145,3 +145,15 @@ def test_resume_after_sigkill_mid_cell(tmp_path):
     assert len(keys) == 4 * 3 and len(set(keys)) == len(keys)
     assert not (out / "cells" / ".partial").exists()
     assert len(read_csv(out / "runs.csv")) == 4
+
+
+def test_a_filtered_run_still_reports_every_finished_cell_of_the_suite(tmp_path):
+    whole = suite(["coast", "random"], seeds=1, episodes=2)
+    coast = [c for c in whole.cells() if c.agent == "coast"]
+    random_ = [c for c in whole.cells() if c.agent == "random"]
+    run_sweep(coast, tmp_path, display=False, report_cells=whole.cells())
+    assert {r["agent"] for r in read_csv(tmp_path / "runs.csv")} == {"coast"}
+    second = run_sweep(random_, tmp_path, display=False, report_cells=whole.cells())
+    assert second.ok == [random_[0].id] and second.exit_code == 0
+    assert [r["agent"] for r in read_csv(tmp_path / "runs.csv")] == ["coast", "random"]
+    assert {r["agent"] for r in read_csv(tmp_path / "leaderboard.csv")} == {"coast", "random"}

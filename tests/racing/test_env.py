@@ -303,3 +303,53 @@ def test_backing_out_of_the_line_undoes_the_lap():
     again, info = coast(env, 4)
     assert env.laps[0] == 1 and info["laps"] == 1
     assert 0.0 < again["lap"] <= first["lap"]  # the same lap, later: never more (here both hit the 2x cap)
+
+
+def test_start_jitter_moves_each_car_within_bounds_and_varies_with_the_seed():
+    exact = racing.parallel_env(num_agents=5)
+    exact.reset(seed=3)
+    slots = exact.track.grid_slots[exact.grid_order][:, :2]
+    assert np.allclose(exact.world.state()[:, :2], slots)  # default 0: the exact slots
+    env = racing.parallel_env(num_agents=5, start_jitter=0.8)
+    env.reset(seed=3)
+    moved = env.world.state()[:, :2] - env.track.grid_slots[env.grid_order][:, :2]
+    assert 0 < np.abs(moved).max() <= 0.8 + 1e-9
+    first = env.world.state()[:, :2].copy()
+    env.reset(seed=4)
+    env.reset(seed=3)
+    assert np.allclose(env.world.state()[:, :2], first)  # seeded
+    with pytest.raises(ConfigError, match="start_jitter"):
+        racing.parallel_env(start_jitter=2.0)
+
+
+def test_jitter_makes_identical_deterministic_drivers_race_differently():
+    from racing.heuristic import HeuristicDriver
+    from racing.protocol import run_race
+
+    a, b = (run_race(HeuristicDriver(), "oval", s, laps=1, start_jitter=0.5)["race_time_s"] for s in (1, 2))
+    assert np.isfinite(a) and np.isfinite(b) and a != b
+
+
+def test_reset_options_fix_grid_and_pit_order_and_reject_bad_ones():
+    env = racing.parallel_env(num_agents=3)
+    env.reset(seed=0, options={"grid_order": [4, 0, 2], "pit_order": [2, 1, 0]})
+    assert list(env.grid_order) == [4, 0, 2]
+    assert np.allclose(env.world.state()[0, :2], env.track.grid_slots[4][:2])
+    env._reset_to_pit(0)
+    assert np.allclose(env.world.state()[0, :2], env.track.pit_slots[2][:2])  # car 0 -> pit slot 2
+    env.reset(seed=0, options={"pit_order": "random"})
+    assert sorted(env.pit_order) == sorted(set(env.pit_order.tolist())) and len(env.pit_order) == 3
+    for bad in ({"pit_order": [0, 0, 1]}, {"grid_order": [0, 1]}, {"grid_order": [0, 1, 9]}, {"pit_order": "sorted"}):
+        with pytest.raises(ConfigError, match="order"):
+            env.reset(seed=0, options=bad)
+    env.reset(seed=0, options={"options": 1})  # other keys are ignored (the PettingZoo API test sends one)
+
+
+def test_race_distance_is_public_and_grows_as_cars_drive():
+    env = single_car()
+    launch(env, 0, 20.0)
+    before = env.race_distance
+    coast(env, 10)
+    assert env.race_distance[0] > before[0] + 5.0
+    env.race_distance[0] = -1e9  # a copy
+    assert env.race_distance[0] > -1e9
