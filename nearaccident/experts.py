@@ -266,20 +266,27 @@ class TTCExpert:
         return np.array([u], dtype=np.float32), state
 
 
-class ExpertSwitch:
-    """H-ReIL's Random baseline: a uniformly random mode every ``interval`` steps.
+class ModeSwitchingAgent:
+    """A throttle agent that picks one of the :data:`MODES` every ``interval`` steps.
 
-    Mode shares of each episode are reported by :meth:`episode_metrics`.
+    Subclasses say how a mode is chosen (:meth:`choose_mode`) and driven
+    (:meth:`throttle`); this class keeps the schedule and the per-episode mode counts,
+    reported as ``mode_share_<mode>`` by :meth:`episode_metrics`.
     """
 
-    def __init__(self, seed: int = 0, interval: int = 1, rule: str = "ttc") -> None:
-        if interval < 1:
+    def __init__(self, interval: int = 1) -> None:
+        if isinstance(interval, bool) or not isinstance(interval, int | np.integer) or interval < 1:
             raise ConfigError(f"interval must be a positive number of steps, got {interval!r}")
-        self.rng = np.random.default_rng(seed)
-        self.interval = interval
-        self.rule = rule
-        self.constants = ScenarioConstants()
+        self.interval = int(interval)
         self.reset()
+
+    def choose_mode(self, observation: Any, deterministic: bool) -> int:
+        """The mode index for the next ``interval`` steps."""
+        raise NotImplementedError
+
+    def throttle(self, observation: Any, mode: int) -> float:
+        """The throttle of ``mode`` at ``observation``."""
+        raise NotImplementedError
 
     def reset(self) -> None:
         """Start an episode: forget the step count and mode counts."""
@@ -294,17 +301,34 @@ class ExpertSwitch:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, Any]:
-        """Draw a new mode at each high-level step and return that expert's throttle."""
+        """Re-choose the mode every ``interval`` steps, then return that mode's throttle as ``(1,)`` float32."""
         if self._t % self.interval == 0:
-            self._mode = int(self.rng.integers(len(MODES)))
+            self._mode = self.choose_mode(observation, deterministic)
         self._t += 1
         self._counts[self._mode] += 1
-        u = expert_throttle(observation, self._mode, self.rule, self.constants)
-        return np.array([u], dtype=np.float32), state
+        return np.array([self.throttle(observation, self._mode)], dtype=np.float32), state
 
     def episode_metrics(self) -> dict[str, float]:
-        """Share of steps driven in each mode this episode."""
+        """Share of env steps driven in each mode this episode (``mode_share_<mode>``)."""
         return mode_shares(self._counts)
+
+
+class ExpertSwitch(ModeSwitchingAgent):
+    """H-ReIL's Random baseline: a uniformly random expert mode every ``interval`` steps."""
+
+    def __init__(self, seed: int = 0, interval: int = 1, rule: str = "ttc") -> None:
+        self.rng = np.random.default_rng(seed)
+        self.rule = rule
+        self.constants = ScenarioConstants()
+        super().__init__(interval)
+
+    def choose_mode(self, observation: Any, deterministic: bool) -> int:
+        """A uniformly random mode."""
+        return int(self.rng.integers(len(MODES)))
+
+    def throttle(self, observation: Any, mode: int) -> float:
+        """The TTC expert's throttle in ``mode``."""
+        return expert_throttle(observation, mode, self.rule, self.constants)
 
 
 def mode_shares(counts: np.ndarray) -> dict[str, float]:

@@ -26,8 +26,8 @@ from nearaccident.experts import (
     CONFLICT_HALF_WIDTH,
     MODE_PARAMS,
     MODES,
+    ModeSwitchingAgent,
     ado_window,
-    mode_shares,
     unpack,
 )
 
@@ -100,7 +100,7 @@ class ModeSelectionEnv(gym.Wrapper):
         return obs, total, terminated, truncated, info
 
 
-class HRLAgent:
+class HRLAgent(ModeSwitchingAgent):
     """High-level mode policy over a frozen low level, as one throttle agent.
 
     Args:
@@ -110,35 +110,17 @@ class HRLAgent:
     """
 
     def __init__(self, mode_policy: Any, low_level: LowLevel, interval: int = 1) -> None:
-        if interval < 1:
-            raise ConfigError(f"interval must be >= 1, got {interval!r}")
-        self.mode_policy, self.low_level, self.interval = mode_policy, low_level, interval
-        self.reset()
+        self.mode_policy, self.low_level = mode_policy, low_level
+        super().__init__(interval)
 
-    def reset(self) -> None:
-        """Start an episode."""
-        self._t = 0
-        self._mode = 0
-        self._counts = np.zeros(len(MODES), dtype=np.int64)
+    def choose_mode(self, observation: Any, deterministic: bool) -> int:
+        """The mode policy's choice."""
+        action, _ = self.mode_policy.predict(np.asarray(observation, dtype=np.float32), deterministic=deterministic)
+        return action_to_mode(action)
 
-    def predict(
-        self,
-        observation: Any,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        """Re-choose the mode every ``interval`` steps, then return that mode's throttle."""
-        if self._t % self.interval == 0:
-            action, _ = self.mode_policy.predict(np.asarray(observation, dtype=np.float32), deterministic=deterministic)
-            self._mode = action_to_mode(action)
-        self._t += 1
-        self._counts[self._mode] += 1
-        return np.array([self.low_level(observation, self._mode)], dtype=np.float32), state
-
-    def episode_metrics(self) -> dict[str, float]:
-        """Share of env steps driven in each mode this episode (``mode_share_<mode>``)."""
-        return mode_shares(self._counts)
+    def throttle(self, observation: Any, mode: int) -> float:
+        """The low level's throttle in ``mode``."""
+        return self.low_level(observation, mode)
 
 
 def load_hrl(model_dir: str | Path, policy_name: str = "policy") -> HRLAgent:

@@ -10,7 +10,7 @@ and writes into ``out_dir``:
 | ``coil.safetensors`` / ``.json`` | CoIL (or ``bc``) weights, weights-only |
 | ``coil_loss.csv`` | CoIL train and validation loss per epoch |
 | ``policy.safetensors`` / ``.json`` | the SB3 PPO policy, weights-only (:mod:`benchmarks.learners.sb3`) |
-| ``training_curve.csv`` | one row per PPO training episode: return, length, outcome, mode shares |
+| ``training_curve.csv`` | one row per PPO training episode: return, ``mean_return`` (over the last 20 episodes), length, outcome, mode shares |
 | ``timings.json`` | seconds per phase |
 
 Budgets (``smoke`` takes seconds, for tests; ``standard`` is the seed report's):
@@ -44,6 +44,7 @@ from nearaccident.data import DataConfig
 
 BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
 PPO_STREAM = 0x9090  # seed tag of PPO's env/torch seeding: SeedSequence((seed, PPO_STREAM, k))
+CURVE_WINDOW = 20  # training episodes averaged into the curve's mean_return
 
 
 @dataclass(frozen=True)
@@ -198,9 +199,11 @@ class _CurveCallback:
                 for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
                     if not done or "episode" not in info:
                         continue
+                    ret = float(info["episode"]["r"])
+                    recent = [r["return"] for r in self.rows[-(CURVE_WINDOW - 1):]] + [ret]
                     row = {"episode": len(self.rows) + 1, "timesteps": int(self.num_timesteps),
-                           "return": float(info["episode"]["r"]), "length": int(info["episode"]["l"]),
-                           "outcome": info.get("outcome")}
+                           "return": ret, "mean_return": float(np.mean(recent)),
+                           "length": int(info["episode"]["l"]), "outcome": info.get("outcome")}
                     counts = info.get("mode_counts")
                     if counts is not None:
                         total = max(int(np.sum(counts)), 1)

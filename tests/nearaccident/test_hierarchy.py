@@ -98,7 +98,9 @@ def test_tiny_hrl_train_runs_end_to_end(tmp_path):
     assert cfg["budget"] == "smoke" and cfg["recipe"]["ppo"]["gae_lambda"] == 0.95
     assert cfg["recipe"]["ppo"]["ent_coef"] == 0.1 and cfg["recipe"]["ppo"]["n_steps"] == 200
     curve = read_csv(tmp_path / "training_curve.csv")
-    assert len(curve) == 8 and {"return", "outcome", "mode_share_timid"} <= set(curve[0])
+    assert len(curve) == 8 and {"return", "mean_return", "outcome", "mode_share_timid"} <= set(curve[0])
+    returns = [float(r["return"]) for r in curve]
+    assert float(curve[-1]["mean_return"]) == pytest.approx(np.mean(returns[-20:]))
     assert {"expert data", "coil", "ppo (modes)"} <= set(calls)
     agent = agents.make("hrl", ENV, model_dir=tmp_path)
     records = evaluate(ENV, agent, 3, seed=0)
