@@ -4,7 +4,7 @@ Run (trains what is missing, resumable; ``sac`` of each seed first, since it rec
 the demonstrations of that seed's GAIL and BC agents)::
 
     nice -n 5 .venv/bin/python -m racing.experiments --seeds 0 1 2 --budget standard \\
-        --models runs/racing-standard --out docs/results/racing
+        --models runs/racing-standard --out docs/results/racing --workers 2
 
 Models live in ``<models>/<agent>_s<seed>/`` (weights-only; see :mod:`racing.training`).
 Every model trained on the oval is evaluated with :mod:`racing.protocol` (5 cars with
@@ -49,39 +49,103 @@ def model_dir(models: str | Path, agent: str, seed: int) -> Path:
     return Path(models) / f"{agent}_s{seed}"
 
 
-def train_missing(agents: Sequence[str], seeds: Sequence[int], budget: str, models: str | Path) -> None:
-    """Train every (agent, seed) without a finished model; sac first, its model records the demos."""
+def _train_one(job: tuple[str, int, str, str]) -> str:
+    """Train one (agent, seed) in a worker process; returns what it did, for the log."""
+    import torch
+
     from racing.training import train_agent
 
-    order = sorted(agents, key=lambda a: a != "sac")
-    for seed in seeds:
-        for agent in order:
-            out = model_dir(models, agent, seed)
-            if (out / "timings.json").is_file():
-                continue
-            sac = model_dir(models, "sac", seed)
-            demo_model = sac if (sac / "policy.json").is_file() else None
-            print(f"{time.strftime('%H:%M:%S')} train {agent} seed {seed} -> {out}", flush=True)
-            train_agent(agent, ENV_ID, seed, budget, out, demo_model=demo_model)
+    agent, seed, budget, models = job
+    torch.set_num_threads(1)
+    out = model_dir(models, agent, seed)
+    sac = model_dir(models, "sac", seed)
+    demo_model = sac if (sac / "policy.json").is_file() else None
+    t0 = time.perf_counter()
+    train_agent(agent, ENV_ID, seed, budget, out, demo_model=demo_model)
+    return f"trained {agent} seed {seed} in {time.perf_counter() - t0:.0f} s -> {out}"
 
 
-def evaluate_all(agents: Sequence[str], seeds: Sequence[int], models: str | Path, races: int, laps: int) -> list[dict[str, Any]]:
-    """Protocol rows of every (track, agent, seed) with a model; ``heuristic`` needs none."""
+def _pool_map(fn: Any, jobs: Sequence[Any], workers: int) -> list[Any]:
+    """``fn`` over ``jobs`` in ``workers`` fresh processes (in this process if 1), printing each result."""
+    if workers <= 1 or len(jobs) <= 1:
+        results = []
+        for job in jobs:
+            results.append(fn(job))
+            print(f"{time.strftime('%H:%M:%S')} {results[-1] if isinstance(results[-1], str) else job}", flush=True)
+        return results
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+        futures = {pool.submit(fn, job): k for k, job in enumerate(jobs)}
+        results: list[Any] = [None] * len(jobs)
+        for fut in as_completed(futures):
+            results[futures[fut]] = fut.result()
+            r = results[futures[fut]]
+            print(f"{time.strftime('%H:%M:%S')} {r if isinstance(r, str) else jobs[futures[fut]]}", flush=True)
+    return results
+
+
+def train_missing(agents: Sequence[str], seeds: Sequence[int], budget: str, models: str | Path, workers: int = 1) -> None:
+    """Train every (agent, seed) without a finished model, ``workers`` at a time.
+
+    Two waves: first every agent that needs no demonstrations (``sac``, ``ppo``), then
+    the GAIL/BC agents, whose demonstrations are recorded from the same seed's ``sac``.
+    """
+    from racing.training import load_config
+
+    def todo(agent: str, seed: int) -> bool:
+        return not (model_dir(models, agent, seed) / "timings.json").is_file()
+
+    imitation = {a for a in agents if (cfg := load_config(a, budget))["gail"] or cfg["bc"]}
+    for wave in ([a for a in agents if a not in imitation], [a for a in agents if a in imitation]):
+        jobs = [(a, s, budget, str(models)) for s in seeds for a in wave if todo(a, s)]
+        if jobs:
+            print(f"{time.strftime('%H:%M:%S')} training {len(jobs)} model(s) on {workers} worker(s): "
+                  + ", ".join(f"{a}_s{s}" for a, s, *_ in jobs), flush=True)
+            _pool_map(_train_one, jobs, workers)
+
+
+def _evaluate_one(job: tuple[str, str, int, str, int, int, int]) -> list[dict[str, Any]]:
+    """Protocol rows of one (track, agent, seed), cached beside the model (``protocol_<track>.json``)."""
+    import json
+
+    import torch
+
     from benchmarks import agents as registry
+    from benchmarks.io import atomic_write_json
     from racing import protocol
 
-    rows: list[dict[str, Any]] = []
-    for track in TRACKS:
-        env_id = {"oval": "racing/Oval-v0", "circuit": "racing/Circuit-v0"}[track]
-        for agent in agents:
-            for seed in seeds:
-                md = None if agent == "heuristic" else model_dir(models, agent, seed)
-                if md is not None and not (md / "policy.json").is_file():
-                    continue
-                policy = registry.make(agent, env_id, model_dir=md, seed=seed)
-                for r in protocol.evaluate(policy, track, races=races, laps=laps, seed=10_000 + seed):
-                    rows.append({"track": track, "agent": agent, "seed": seed, **r})
+    track, agent, seed, models, races, laps, max_steps = job
+    torch.set_num_threads(1)
+    md = None if agent == "heuristic" else model_dir(models, agent, seed)
+    key = {"track": track, "races": races, "laps": laps, "max_steps": max_steps, "eval_seed": 10_000 + seed,
+           "start_jitter": protocol.START_JITTER}
+    cache = md / f"protocol_{track}.json" if md is not None else None
+    if cache is not None and cache.is_file():
+        doc = json.loads(cache.read_text())
+        stamp = (md / "policy.safetensors").stat().st_mtime
+        if doc.get("key") == key and doc.get("model_mtime") == stamp:
+            return doc["rows"]
+    env_id = {"oval": "racing/Oval-v0", "circuit": "racing/Circuit-v0"}[track]
+    policy = registry.make(agent, env_id, model_dir=md, seed=seed)
+    rows = [{"track": track, "agent": agent, "seed": seed, **r}
+            for r in protocol.evaluate(policy, track, races=races, laps=laps, seed=10_000 + seed, max_steps=max_steps)]
+    if cache is not None:
+        atomic_write_json(cache, {"key": key, "model_mtime": (md / "policy.safetensors").stat().st_mtime, "rows": rows})
     return rows
+
+
+def evaluate_all(agents: Sequence[str], seeds: Sequence[int], models: str | Path, races: int, laps: int,
+                 workers: int = 1, max_steps: int = 10_000) -> list[dict[str, Any]]:
+    """Protocol rows of every (track, agent, seed) with a model; ``heuristic`` needs none.
+
+    A model's rows are cached in its directory and reused while the model file and the
+    protocol settings are unchanged, so rerunning after training more models is cheap.
+    """
+    jobs = [(track, agent, seed, str(models), races, laps, max_steps) for track in TRACKS for agent in agents for seed in seeds
+            if agent == "heuristic" or (model_dir(models, agent, seed) / "policy.json").is_file()]
+    return [row for rows in _pool_map(_evaluate_one, jobs, workers) for row in rows]
 
 
 def per_seed(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -218,6 +282,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--races", type=int, default=20)
     p.add_argument("--laps", type=int, default=5)
     p.add_argument("--no-train", action="store_true", help="evaluate the models that exist, train nothing")
+    p.add_argument("--workers", type=int, default=1, help="models trained / evaluated at once, one process each")
     a = p.parse_args(argv)
     import torch
 
@@ -226,8 +291,8 @@ def main(argv: list[str] | None = None) -> None:
     out.mkdir(parents=True, exist_ok=True)
     learned = [x for x in a.agents if x != "heuristic"]
     if not a.no_train:
-        train_missing(learned, a.seeds, a.budget, a.models)
-    rows = evaluate_all(a.agents, a.seeds, a.models, a.races, a.laps)
+        train_missing(learned, a.seeds, a.budget, a.models, a.workers)
+    rows = evaluate_all(a.agents, a.seeds, a.models, a.races, a.laps, a.workers)
     write_csv(out / "per_race.csv", rows)
     seed_rows = per_seed(rows)
     write_csv(out / "per_seed.csv", seed_rows)

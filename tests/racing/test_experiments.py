@@ -1,0 +1,43 @@
+"""racing.experiments: parallel resumable training, cached protocol rows, the tables."""
+
+import json
+
+import pytest
+
+from racing import experiments, protocol
+
+
+@pytest.fixture(scope="module")
+def models(tmp_path_factory):
+    root = tmp_path_factory.mktemp("models")
+    experiments.train_missing(["sac", "ppo"], [0], "smoke", root, workers=2)  # two worker processes
+    return root
+
+
+def test_train_missing_trains_each_model_once(models, capsys):
+    for agent in ("sac", "ppo"):
+        assert (experiments.model_dir(models, agent, 0) / "policy.safetensors").is_file()
+    experiments.train_missing(["sac", "ppo"], [0], "smoke", models, workers=2)
+    assert "training" not in capsys.readouterr().out  # nothing left to train
+
+
+def test_protocol_rows_are_cached_beside_the_model_and_reused(models, monkeypatch):
+    first = experiments.evaluate_all(["sac"], [0], models, races=1, laps=1, max_steps=60)
+    assert {r["track"] for r in first} == {"oval", "circuit"} and len(first) == 2
+    assert (experiments.model_dir(models, "sac", 0) / "protocol_oval.json").is_file()
+
+    def fail(*args, **kwargs):
+        raise AssertionError("re-evaluated a cached model")
+
+    monkeypatch.setattr(protocol, "evaluate", fail)
+    again = experiments.evaluate_all(["sac"], [0], models, races=1, laps=1, max_steps=60)
+    assert json.dumps(again, sort_keys=True) == json.dumps(first, sort_keys=True)  # NaN-safe equality
+    with pytest.raises(AssertionError, match="re-evaluated"):  # other settings are not served from the cache
+        experiments.evaluate_all(["sac"], [0], models, races=2, laps=1, max_steps=60)
+
+
+def test_tables_and_ratio_from_seed_rows(models):
+    rows = experiments.evaluate_all(["sac", "ppo"], [0], models, races=1, laps=1, max_steps=60)
+    table = experiments.summary(experiments.per_seed(rows))
+    assert {(r["track"], r["agent"]) for r in table} == {(t, a) for t in ("oval", "circuit") for a in ("sac", "ppo")}
+    assert "### oval" in experiments.markdown(table)
