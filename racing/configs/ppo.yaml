@@ -4,13 +4,14 @@
 # In SB3 terms: n_steps x slots = 20480 (the buffer), batch_size 2048, n_epochs 3.
 algo: PPO
 defaults:
-  total_timesteps: 3000000
+  total_timesteps: 2000000
   checkpoint_every: 100000          # weights-only snapshots (checkpoints/<t>/) to evaluate long runs early
   num_races: 4                      # 20 slots; n_steps 1024 x 20 = 20480 = the paper's buffer
-  env:
+  env:                              # the same training races as sac.yaml
     laps: 5
-    max_steps: 3000
-    rewards: {progress_per_m: 0.01}
+    max_steps: 1000
+    start_jitter: 0.5
+    rewards: {progress_per_m: 0.1, border_collision: -3.0, inner_border_collision: -3.0, contact_per_s: -3.0}
   normalize: {norm_obs: true, norm_reward: false, clip_obs: 10.0}
   policy:
     net_arch: [256, 256, 256]
@@ -33,9 +34,9 @@ budgets:
     policy: {net_arch: [32, 32, 32]}
     hyperparams: {batch_size: 50, buffer_size: 200}
   quick:
-    total_timesteps: 100000
+    total_timesteps: 200000
   standard:
-    total_timesteps: 3000000
+    total_timesteps: 2000000        # ~6 min on one core of this machine
   paper:
     total_timesteps: 15000000
     policy: {net_arch: [512, 512, 512]}

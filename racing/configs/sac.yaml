@@ -2,17 +2,24 @@
 # One policy drives every car: racing.vec_env gives one VecEnv slot per car, num_races x 5 slots.
 # The paper: lr 3e-4 linear, gamma 0.995, batch 128, tau 0.005, init_entcoef 0.5,
 # steps_per_update 20 (one gradient step per 20 agent steps), 3 x 512 units, normalize: true.
-# Here: the same, with 3 x 256 units (3 x 512 runs ~4x fewer gradient steps/s on this
-# machine; see docs/results/racing.md, "Budgets"), and a 1e6 replay buffer.
+# Here, measured on this machine (docs/results/racing.md, "Budgets"):
+# - initial entropy coefficient 0.05, not 0.5: our per-step rewards are ~0.1, and at 0.5 the
+#   entropy bonus drowns them (1 M transitions at 0.5: the cars learned to stand still; the
+#   paper itself notes SAC's sensitivity to reward scale);
+# - one gradient step per 4 agent steps, not 20 (at 1 per 20, 300 k transitions gave no lap);
+# - 3 x 256 units (3 x 512 runs ~4x fewer gradient steps/s here), a 1e6 replay buffer;
+# - training races of 1000 steps (50 s), dense progress shaping 0.1 per metre, and wall
+#   penalties of 3 (per contact begin and per second), which the paper tuned too.
 algo: SAC
 defaults:
-  total_timesteps: 1000000          # agent steps (transitions), summed over cars
-  checkpoint_every: 100000          # weights-only snapshots (checkpoints/<t>/) to evaluate long runs early
-  num_races: 4                      # 4 races x 5 cars = 20 slots, as the paper's 4 envs
+  total_timesteps: 300000           # agent steps (transitions), summed over cars
+  checkpoint_every: 50000           # weights-only snapshots (checkpoints/<t>/) to evaluate long runs early
+  num_races: 1                      # 1 race x 5 cars = 5 slots (4 races learn no faster per gradient step)
   env:                              # racing.vec_env / RaceConfig keywords for training
     laps: 5
-    max_steps: 3000                 # 150 s: a 5-lap race on the oval takes ~75 s
-    rewards: {progress_per_m: 0.01} # small dense shaping on top of the paper's terms
+    max_steps: 1000                 # 50 s races: frequent fresh starts from the grid
+    start_jitter: 0.5
+    rewards: {progress_per_m: 0.1, border_collision: -3.0, inner_border_collision: -3.0, contact_per_s: -3.0}
   normalize: {norm_obs: true, norm_reward: false, clip_obs: 10.0}
   policy:
     net_arch: [256, 256, 256]
@@ -23,10 +30,10 @@ defaults:
     gamma: 0.995
     batch_size: 128
     tau: 0.005
-    ent_coef: auto_0.5              # learned entropy coefficient, initial 0.5
-    steps_per_update: 20            # agent steps per gradient step; scaled to the slots below
+    ent_coef: auto_0.05             # learned entropy coefficient, initial 0.05 (paper: 0.5; see above)
+    steps_per_update: 4             # agent steps per gradient step (paper: 20); scaled to the slots
     buffer_size: 1000000
-    learning_starts: 10000
+    learning_starts: 5000
 budgets:
   smoke:
     total_timesteps: 400
@@ -37,7 +44,7 @@ budgets:
   quick:
     total_timesteps: 50000
   standard:
-    total_timesteps: 1000000
+    total_timesteps: 300000         # ~17 min on one core of this machine
   paper:
     total_timesteps: 15000000
     policy: {net_arch: [512, 512, 512]}

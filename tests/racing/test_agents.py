@@ -29,9 +29,11 @@ def test_configs_resolve_with_budget_overrides_and_inheritance():
     bc = training.load_config("ppo-gail-bc-0.5", "standard")
     assert bc["algo"] == "PPO" and bc["gail"]["strength"] == 0.5 and bc["bc"]["strength"] == 0.5
     assert bc["hyperparams"] == training.load_config("ppo", "standard")["hyperparams"]
-    # The paper's SAC knob: one gradient step per 20 agent steps, whatever the number of cars.
-    assert training.algo_kwargs(training.load_config("sac", "standard"), 20, 0)["gradient_steps"] == 1
-    assert training.algo_kwargs(training.load_config("sac", "standard"), 40, 0)["gradient_steps"] == 2
+    # The ML-Agents knob (agent steps per gradient step; ours 4, the paper's 20), whatever the number of cars.
+    assert training.algo_kwargs(training.load_config("sac", "standard"), 20, 0)["gradient_steps"] == 5
+    assert training.algo_kwargs(training.load_config("sac", "standard"), 40, 0)["gradient_steps"] == 10
+    paper_knob = {**training.load_config("sac", "standard"), "hyperparams": {**training.load_config("sac", "standard")["hyperparams"], "steps_per_update": 20}}
+    assert training.algo_kwargs(paper_knob, 5, 0)["train_freq"] == (4, "step")  # 5 slots: every 4th vector step
     assert training.algo_kwargs(training.load_config("ppo", "standard"), 20, 0)["n_steps"] * 20 == 20480
     with pytest.raises(Exception, match="budget"):
         training.load_config("sac", "huge")
