@@ -107,3 +107,28 @@ def test_tiny_hrl_train_runs_end_to_end(tmp_path):
     assert all(abs(sum(r[f"mode_share_{m}"] for m in MODES) - 1) < 1e-9 for r in records)
     # coil-* read the same directory's CoIL net.
     assert len(evaluate(ENV, agents.make("coil-timid", ENV, model_dir=tmp_path), 2, seed=0)) == 2
+
+
+def test_hrl_evaluates_identically_before_and_after_save(tmp_path, monkeypatch):
+    from benchmarks.learners import sb3
+    from nearaccident import coil, training
+    from nearaccident.hierarchy import HRLAgent
+
+    kept = {}
+    real_save_policy, real_coil_save = sb3.save_policy, coil.save
+
+    def keep_policy(out, model, *args, **kwargs):
+        kept["ppo"] = model
+        return real_save_policy(out, model, *args, **kwargs)
+
+    def keep_coil(out, net, *args, **kwargs):
+        kept["coil"] = net
+        return real_coil_save(out, net, *args, **kwargs)
+
+    monkeypatch.setattr(sb3, "save_policy", keep_policy)
+    monkeypatch.setattr(coil, "save", keep_coil)
+    training.train_agent("hrl", ENV, 0, "smoke", tmp_path)
+    in_memory = HRLAgent(kept["ppo"], kept["coil"].numpy_policy(), training.recipe("hrl", "smoke").interval)
+    before = evaluate(ENV, in_memory, 4, seed=5)
+    after = evaluate(ENV, agents.make("hrl", ENV, model_dir=tmp_path), 4, seed=5)
+    assert before == after
