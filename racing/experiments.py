@@ -13,7 +13,8 @@ that model, 20 races of 5 laps, seeded) on the oval and on the circuit. Writes t
 (one row per track, agent, seed), ``summary.csv`` / ``summary.md`` (per track and agent:
 mean and 95 % t-interval over seeds), ``ratios.csv`` (the SAC/PPO race-time ratio per
 seed and its mean, the paper's 65.2 / 72.0 = 0.906) and the paper's Fig. 6 as PNGs
-(``fig6_return.png``, ``fig6_episode_length.png``: one curve per model, mean over seeds).
+(``fig6_return.png``, ``fig6_episode_length.png``: one curve per model, mean over seeds;
+plus ``fig6_laps.png``, laps per car-episode, since training races have a fixed length).
 """
 
 from __future__ import annotations
@@ -240,7 +241,8 @@ def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: P
     import matplotlib.pyplot as plt
 
     written = []
-    for column, name in (("mean_return", "fig6_return.png"), ("mean_episode_length", "fig6_episode_length.png")):
+    for column, name in (("mean_return", "fig6_return.png"), ("mean_episode_length", "fig6_episode_length.png"),
+                         ("mean_laps", "fig6_laps.png")):
         fig, ax = plt.subplots(figsize=(7, 4))
         for agent in agents:
             curves = []
@@ -248,8 +250,9 @@ def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: P
                 f = model_dir(models, agent, seed) / "training_curve.csv"
                 if f.is_file():
                     with f.open() as fh:
-                        rs = [r for r in csv.DictReader(fh) if r[column] not in ("", "nan")]
+                        rs = [r for r in csv.DictReader(fh) if r.get(column) not in (None, "", "nan")]
                     curves.append((np.array([float(r["timesteps"]) for r in rs]), np.array([float(r[column]) for r in rs])))
+            curves = [c for c in curves if len(c[0])]
             if not curves:
                 continue
             grid = np.linspace(0, min(c[0].max() for c in curves if len(c[0])), 100) if all(len(c[0]) for c in curves) else None

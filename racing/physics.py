@@ -101,6 +101,8 @@ class CarParams:
     angular_damping: float = 0.5  # [1/s]
     friction: float = 0.4  # pymunk contact friction of the body
     elasticity: float = 0.2  # pymunk contact elasticity
+    wall_friction: float = 2.0  # pymunk friction of the border walls: a contact uses the product with ``friction`` (0.8, scraping concrete)
+    wall_elasticity: float = 0.3  # pymunk elasticity of the border walls
 
     @property
     def moment(self) -> float:
@@ -256,7 +258,7 @@ class World:
             seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)
             seg.collision_type = kind
             seg.filter = _filter(kind)
-            seg.friction, seg.elasticity = 0.3, 0.3
+            seg.friction, seg.elasticity = self.car.wall_friction, self.car.wall_elasticity
             self.space.add(seg)
         for b in track.buildings:
             poly = pymunk.Poly(static, [tuple(c) for c in b.corners()])

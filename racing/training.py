@@ -12,7 +12,7 @@ Every trainer is ``train(env_id, seed, budget, out_dir, progress=None)`` and wri
 |---|---|
 | ``config.yaml`` | the exact resolved config used (agent, env, seed, budget, every hyperparameter) |
 | ``policy.safetensors`` / ``.json`` | the SB3 policy + VecNormalize statistics, weights-only (:mod:`benchmarks.learners.sb3`) |
-| ``training_curve.csv`` | one row per ``log_every`` agent steps: ``timesteps``, ``mean_return``, ``mean_episode_length`` (extrinsic reward, per car-episode) ... |
+| ``training_curve.csv`` | one row per ``log_every`` agent steps: ``timesteps``, ``mean_return``, ``mean_episode_length``, ``mean_laps`` (extrinsic reward, steps and laps per car-episode ended since the last row) ... |
 | ``demos.npz`` / ``.json`` | GAIL/BC agents: the demonstrations used (:mod:`racing.demos`) |
 | ``checkpoints/<t>/`` | if ``checkpoint_every`` > 0: weights-only policy snapshots every that many agent steps |
 | ``timings.json`` | seconds per phase, transitions/s, gradient steps/s |
@@ -129,6 +129,7 @@ def _curve_callback(total: int, log_every: int, progress: Progress, checkpoint: 
             self.rows: list[dict[str, Any]] = []
             self._returns: list[float] = []
             self._lengths: list[int] = []
+            self._laps: list[int] = []
             self._gail: list[float] = []
             self._next = log_every
             self._next_ckpt = checkpoint_every
@@ -139,6 +140,7 @@ def _curve_callback(total: int, log_every: int, progress: Progress, checkpoint: 
                 if "episode" in info:
                     self._returns.append(float(info["episode"]["r"]))
                     self._lengths.append(int(info["episode"]["l"]))
+                    self._laps.append(int(info.get("laps", 0)))
                 if "gail_reward" in info:
                     self._gail.append(info["gail_reward"])
             if self.num_timesteps >= self._next:
@@ -155,11 +157,12 @@ def _curve_callback(total: int, log_every: int, progress: Progress, checkpoint: 
                 "timesteps": int(self.num_timesteps),
                 "mean_return": float(np.mean(self._returns)) if self._returns else float("nan"),
                 "mean_episode_length": float(np.mean(self._lengths)) if self._lengths else float("nan"),
+                "mean_laps": float(np.mean(self._laps)) if self._laps else float("nan"),
                 "episodes": len(self._returns),
                 "mean_gail_reward": float(np.mean(self._gail)) if self._gail else float("nan"),
                 "wall_time_s": time.perf_counter() - self._t0,
             })
-            self._returns, self._lengths, self._gail = [], [], []
+            self._returns, self._lengths, self._laps, self._gail = [], [], [], []
 
     return Curve()
 

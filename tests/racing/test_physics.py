@@ -35,7 +35,7 @@ def test_car_accelerates_to_a_bounded_top_speed(oval):
 
 def test_reversing_is_possible_and_capped(oval):
     w = _world(oval)
-    w.place(0, np.array([-100.0, 0.0, 0.0]))
+    w.place(0, np.array([0.0, 0.0, 0.0]))  # 5 s of reversing stays on the straight
     for _ in range(100):
         w.step(np.zeros(1), -np.ones(1))
     vx = w.state()[0, 3]
