@@ -4,7 +4,8 @@ Run (trains what is missing, resumable; ``sac`` of each seed first, since it rec
 the demonstrations of that seed's GAIL and BC agents)::
 
     nice -n 5 .venv/bin/python -m racing.experiments --seeds 0 1 2 --budget standard \\
-        --models runs/racing-standard --out docs/results/racing --workers 2
+        --models runs/racing-standard --out docs/results/racing --workers 2 \\
+        --publish docs/results/racing/models
 
 Models live in ``<models>/<agent>_s<seed>/`` (weights-only; see :mod:`racing.training`).
 Every model trained on the oval is evaluated with :mod:`racing.protocol` (5 cars with
@@ -271,6 +272,39 @@ def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: P
     return written
 
 
+PUBLISH_LIMIT = 1_000_000
+"""Bytes: published model copies must stay under this (the repository's rule for committed models)."""
+
+
+def publish(agents: Sequence[str], seeds: Sequence[int], models: str | Path, dest: str | Path) -> list[Path]:
+    """Copy every trained model, inference-only, with its config, timings and curve, into ``dest``.
+
+    :func:`benchmarks.learners.sb3.export_inference` drops the critics, so a 3 x 256
+    policy is ~0.6 MB; a copy of 1 MB or more is removed and left out. The copies load
+    with ``drivebench eval ... --model <dest>/<agent>_s<seed>``.
+    """
+    import shutil
+
+    from benchmarks.learners.sb3 import export_inference
+
+    written = []
+    for agent in agents:
+        for seed in seeds:
+            src, dst = model_dir(models, agent, seed), model_dir(dest, agent, seed)
+            if not (src / "policy.json").is_file():
+                continue
+            export_inference(src, dst)
+            if (dst / "policy.safetensors").stat().st_size >= PUBLISH_LIMIT:
+                shutil.rmtree(dst)
+                print(f"{dst}: the inference-only copy is over {PUBLISH_LIMIT} bytes; not published", flush=True)
+                continue
+            for f in ("config.yaml", "timings.json", "training_curve.csv", "demos.json"):
+                if (src / f).is_file():
+                    shutil.copy2(src / f, dst / f)
+            written.append(dst)
+    return written
+
+
 def main(argv: list[str] | None = None) -> None:
     """Train (resumable), evaluate on both tracks, write tables and plots."""
     from benchmarks.io import atomic_write_text, write_csv
@@ -286,6 +320,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--laps", type=int, default=5)
     p.add_argument("--no-train", action="store_true", help="evaluate the models that exist, train nothing")
     p.add_argument("--workers", type=int, default=1, help="models trained / evaluated at once, one process each")
+    p.add_argument("--publish", default=None, help="copy the models, inference-only (< 1 MB each), into this directory")
     a = p.parse_args(argv)
     import torch
 
@@ -304,6 +339,8 @@ def main(argv: list[str] | None = None) -> None:
     write_csv(out / "ratios.csv", ratios(seed_rows))
     atomic_write_text(out / "summary.md", markdown(table))
     fig6(learned, a.seeds, a.models, out)
+    if a.publish:
+        publish(learned, a.seeds, a.models, a.publish)
     print(markdown(table))
 
 

@@ -206,6 +206,34 @@ def save_policy(
     return save_model(directory, name, tensors, kind=KIND, config=config)
 
 
+INFERENCE_PREFIXES: dict[str, tuple[str, ...]] = {
+    "PPO": ("features_extractor.", "pi_features_extractor.", "mlp_extractor.policy_net.", "action_net.", "log_std"),
+    "A2C": ("features_extractor.", "pi_features_extractor.", "mlp_extractor.policy_net.", "action_net.", "log_std"),
+    "SAC": ("actor.",),
+    "TD3": ("actor.",),
+}
+"""Per algorithm, the policy parameters that acting needs: no critics or value heads."""
+
+
+def export_inference(src: str | Path, dst: str | Path, name: str = "policy") -> Path:
+    """Copy a saved policy without the parameters acting does not need (critics, value heads).
+
+    The copy acts identically (deterministic or not) and is a third to a half of the size,
+    small enough to publish beside results. It cannot be trained further. Its config
+    says ``"inference_only": true``.
+
+    Returns:
+        The metadata path of the copy.
+    """
+    loaded = load_model(src, name, kind=KIND)
+    algo = loaded.config.get("algo")
+    if algo not in INFERENCE_PREFIXES:
+        raise ModelFileError(f"{src}/{name}.json: unknown algorithm {algo!r}; expected one of {sorted(INFERENCE_PREFIXES)}")
+    keep = tuple(f"policy.{p}" for p in INFERENCE_PREFIXES[algo])
+    tensors = {k: v for k, v in loaded.tensors.items() if k.startswith(keep) or not k.startswith("policy.")}
+    return save_model(dst, name, tensors, kind=KIND, config={**loaded.config, "inference_only": True})
+
+
 class SB3Predictor:
     """A rebuilt SB3 policy with the agent protocol's ``predict``.
 
@@ -264,10 +292,18 @@ def load_policy(directory: str | Path, name: str = "policy") -> SB3Predictor:
     except (KeyError, TypeError) as exc:
         raise ModelFileError(f"{directory}/{name}.json: cannot rebuild the policy from its config: {exc}") from exc
     state = {k[len("policy."):]: v for k, v in loaded.tensors.items() if k.startswith("policy.")}
+    inference_only = bool(cfg.get("inference_only", False))
     try:
-        policy.load_state_dict(state, strict=True)
+        result = policy.load_state_dict(state, strict=not inference_only)
     except RuntimeError as exc:
         raise ModelFileError(f"{directory}/{name}.safetensors does not match its config's policy: {exc}") from exc
+    if inference_only:  # only the parameters acting does not need may be missing
+        needed = [k for k in result.missing_keys if k.startswith(INFERENCE_PREFIXES[algo])]
+        if result.unexpected_keys or needed:
+            raise ModelFileError(
+                f"{directory}/{name}.safetensors does not match its config's policy: missing {needed}, "
+                f"unexpected {list(result.unexpected_keys)}"
+            )
     policy.set_training_mode(False)
     mean = loaded.tensors.get("vecnorm.obs_mean")
     var = loaded.tensors.get("vecnorm.obs_var")

@@ -110,6 +110,21 @@ def test_sb3_policy_with_vecnormalize_round_trip(tmp_path, algo):
         expected, _ = model.predict(venv.normalize_obs(raw), deterministic=True)
         got, _ = loaded.predict(raw, deterministic=True)
         np.testing.assert_allclose(got, expected, atol=1e-6)
+    # The inference-only copy drops critics / value heads and acts identically.
+    sb3.export_inference(tmp_path, tmp_path / "small")
+    small = sb3.load_policy(tmp_path / "small")
+    assert small.config["inference_only"] is True
+    assert (tmp_path / "small" / "policy.safetensors").stat().st_size < 0.8 * (tmp_path / "policy.safetensors").stat().st_size
+    for _ in range(10):
+        raw = rng.uniform(-1, 1, size=3).astype(np.float32)
+        np.testing.assert_array_equal(small.predict(raw)[0], loaded.predict(raw)[0])
+    # ... but a copy missing a parameter acting needs is refused.
+    kept = modelio.load_model(tmp_path / "small", "policy", kind=sb3.KIND)
+    actor_key = next(k for k in kept.tensors if k.startswith(("policy.actor.", "policy.action_net.")))
+    tensors = {k: v for k, v in kept.tensors.items() if k != actor_key}
+    modelio.save_model(tmp_path / "broken", "policy", tensors, kind=sb3.KIND, config=kept.config)
+    with pytest.raises(ModelFileError, match="missing"):
+        sb3.load_policy(tmp_path / "broken")
 
 
 def test_sb3_zip_is_refused(tmp_path):

@@ -41,3 +41,20 @@ def test_tables_and_ratio_from_seed_rows(models):
     table = experiments.summary(experiments.per_seed(rows))
     assert {(r["track"], r["agent"]) for r in table} == {(t, a) for t in ("oval", "circuit") for a in ("sac", "ppo")}
     assert "### oval" in experiments.markdown(table)
+
+
+def test_published_models_are_small_inference_only_copies_that_act_the_same(models, tmp_path):
+    import numpy as np
+
+    from benchmarks import agents
+
+    written = experiments.publish(["sac", "ppo"], [0], models, tmp_path)
+    assert len(written) == 2
+    obs = np.random.default_rng(0).uniform(0, 1, (5, 44)).astype(np.float32)
+    for agent in ("sac", "ppo"):
+        dst = experiments.model_dir(tmp_path, agent, 0)
+        assert (dst / "policy.safetensors").stat().st_size < experiments.PUBLISH_LIMIT
+        assert (dst / "config.yaml").is_file()
+        a = agents.make(agent, "racing/Oval-v0", model_dir=experiments.model_dir(models, agent, 0))
+        b = agents.make(agent, "racing/Oval-v0", model_dir=dst)
+        assert np.array_equal(a.predict(obs)[0], b.predict(obs)[0])
