@@ -4,7 +4,10 @@ A cell's directory ``DIR/cells/<env>__<agent>__<seed>/`` holds:
 
 - ``cell.json``: what the cell is (env, agent, seed, budget, episodes, eval seed);
 - ``model/``: the trainer's output directory (learned agents only), including
-  ``training_curve.csv`` if the trainer writes one (see docs/csv-schemas.md);
+  ``training_curve.csv`` if the trainer writes one (see docs/csv-schemas.md); or,
+  if the cell names a ``models`` directory holding ``<agent>_s<seed>/``, a copy of
+  that model, which is then evaluated instead of trained (``timing.json`` says
+  ``model_source``);
 - ``episodes.csv``: one row per evaluation episode;
 - ``metrics.json``: the run-level metrics (:mod:`benchmarks.runner.metrics`);
 - ``timing.json``: wall-clock seconds of training and evaluation (never compared);
@@ -51,6 +54,7 @@ class Cell:
     budget: str = "quick"
     episodes: int = 10
     env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    models: str | None = None
 
     @property
     def id(self) -> str:
@@ -169,11 +173,17 @@ def run_cell(cell: Cell, out: str | Path, event: CellEvent | None = None) -> Cel
         event("start", cell.id, {})
     atomic_write_json(partial / "cell.json", cell.to_json())
     train_s = eval_s = 0.0
+    model_source: str | None = None
     status, error = "ok", ""
     try:
         spec = agents.get(cell.agent, cell.env_id)
         model_dir = None
-        if spec.trainable:
+        source = Path(cell.models) / f"{cell.agent}_s{cell.seed}" if cell.models else None
+        if spec.trainable and source is not None and source.is_dir():
+            model_dir = partial / "model"
+            shutil.copytree(source, model_dir)  # a published model: evaluated, not retrained
+            model_source = str(source)
+        elif spec.trainable:
             model_dir = partial / "model"
             t0 = time.perf_counter()
             _train(cell, spec, model_dir, event)
@@ -191,7 +201,10 @@ def run_cell(cell: Cell, out: str | Path, event: CellEvent | None = None) -> Cel
             partial / "error.json",
             {"type": type(exc).__name__, "message": str(exc), "traceback": traceback.format_exc()},
         )
-    atomic_write_json(partial / "timing.json", {"train_s": train_s, "eval_s": eval_s, "pid": os.getpid()})
+    timing: dict[str, Any] = {"train_s": train_s, "eval_s": eval_s, "pid": os.getpid()}
+    if model_source is not None:
+        timing["model_source"] = model_source
+    atomic_write_json(partial / "timing.json", timing)
     if status == "ok":
         atomic_write_text(partial / DONE, "ok\n")
     install(partial, final)

@@ -14,6 +14,9 @@ A suite file looks like this (adding an agent is one line under ``agents``)::
           - coast
           - full-throttle
           - {name: ppo, budget: smoke}   # optional per-agent budget
+      racing/Oval-v0:
+        models: docs/results/racing/models   # optional: take <agent>_s<seed>/ from here
+        agents: [sac]                        # instead of training it (see Cell.models)
 
 The built-in suites live in ``benchmarks/suites/`` and are shipped as package data.
 Any other YAML file can be passed by path. Unknown keys are errors.
@@ -34,7 +37,7 @@ from benchmarks.runner.cells import Cell
 
 BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
 _SUITE_KEYS = {"description", "budget", "seeds", "episodes", "envs"}
-_ENV_KEYS = {"agents", "seeds", "episodes", "budget", "env_kwargs"}
+_ENV_KEYS = {"agents", "seeds", "episodes", "budget", "env_kwargs", "models"}
 _AGENT_KEYS = {"name", "budget"}
 
 
@@ -56,6 +59,7 @@ class EnvEntry:
     episodes: int
     budget: str
     env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    models: str | None = None
 
 
 @dataclass(frozen=True)
@@ -137,6 +141,7 @@ class Suite:
                             budget=a.budget or e.budget,
                             episodes=episodes if episodes is not None else e.episodes,
                             env_kwargs=dict(e.env_kwargs),
+                            models=e.models,
                         )
                     )
         if agents is not None:
@@ -255,6 +260,9 @@ def parse_suite(data: Any, name: str = "custom") -> Suite:
         env_kwargs = env_data.get("env_kwargs", {}) or {}
         if not isinstance(env_kwargs, Mapping):
             raise ConfigError(f"{where}: env_kwargs must be a mapping, got {env_kwargs!r}")
+        models = env_data.get("models")
+        if models is not None and not isinstance(models, str):
+            raise ConfigError(f"{where}: models must be a directory path, got {models!r}")
         entries.append(
             EnvEntry(
                 env_id=str(env_id),
@@ -263,6 +271,7 @@ def parse_suite(data: Any, name: str = "custom") -> Suite:
                 episodes=_episodes(env_data["episodes"], where) if "episodes" in env_data else episodes,
                 budget=_budget(env_data["budget"], where) if "budget" in env_data else budget,
                 env_kwargs=dict(env_kwargs),
+                models=models,
             )
         )
     return Suite(name=name, description=str(data.get("description", "")), envs=tuple(entries))

@@ -157,3 +157,20 @@ def test_a_filtered_run_still_reports_every_finished_cell_of_the_suite(tmp_path)
     assert second.ok == [random_[0].id] and second.exit_code == 0
     assert [r["agent"] for r in read_csv(tmp_path / "runs.csv")] == ["coast", "random"]
     assert {r["agent"] for r in read_csv(tmp_path / "leaderboard.csv")} == {"coast", "random"}
+
+
+def test_a_cell_evaluates_a_published_model_instead_of_training(tmp_path):
+    import json as _json
+
+    models = tmp_path / "published"
+    (models / "test-search_s0").mkdir(parents=True)
+    (models / "test-search_s0" / "params.json").write_text(_json.dumps({"throttle": 0.0}))
+    data = {"budget": "smoke", "seeds": 2, "episodes": 2, "envs": {ENV: {"agents": ["test-search"], "models": str(models)}}}
+    cells = parse_suite(data).cells()
+    result = run_sweep(cells, tmp_path / "sweep", display=False)
+    assert result.exit_code == 0
+    published = _json.loads((cell_dir(tmp_path / "sweep", cells[0]) / "timing.json").read_text())
+    assert published["model_source"] == str(models / "test-search_s0") and published["train_s"] == 0.0
+    assert not (cell_dir(tmp_path / "sweep", cells[0]) / "model" / "training_curve.csv").exists()  # copied, not trained
+    trained = _json.loads((cell_dir(tmp_path / "sweep", cells[1]) / "timing.json").read_text())
+    assert "model_source" not in trained and (cell_dir(tmp_path / "sweep", cells[1]) / "model" / "training_curve.csv").is_file()
