@@ -15,7 +15,9 @@ that model, 20 races of 5 laps, seeded) on the oval and on the circuit. Writes t
 mean and 95 % t-interval over seeds), ``ratios.csv`` (the SAC/PPO race-time ratio per
 seed and its mean, the paper's 65.2 / 72.0 = 0.906) and the paper's Fig. 6 as PNGs
 (``fig6_return.png``, ``fig6_episode_length.png``: one curve per model, mean over seeds;
-plus ``fig6_laps.png``, laps per car-episode, since training races have a fixed length).
+plus ``fig6_laps.png``, laps per car-episode, since training races have a fixed length),
+and ``curve_phases.csv`` (training return and laps in the first third and last fifth of
+each run).
 """
 
 from __future__ import annotations
@@ -272,6 +274,35 @@ def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: P
     return written
 
 
+def curve_phases(agents: Sequence[str], seeds: Sequence[int], models: str | Path) -> list[dict[str, Any]]:
+    """Per (agent, seed): training return and laps early (first third) and late (last fifth) of training.
+
+    Means over the car-episodes logged in ``training_curve.csv`` in each phase. They
+    answer "does GAIL help only early?" without reading the plots.
+    """
+    import csv
+
+    out = []
+    for agent in agents:
+        for seed in seeds:
+            f = model_dir(models, agent, seed) / "training_curve.csv"
+            if not f.is_file():
+                continue
+            with f.open() as fh:
+                rows = [r for r in csv.DictReader(fh) if r.get("mean_return") not in (None, "", "nan")]
+            if not rows:
+                continue
+            t = np.array([float(r["timesteps"]) for r in rows])
+            end = t.max()
+            row: dict[str, Any] = {"agent": agent, "seed": seed, "timesteps": int(end)}
+            for phase, mask in (("early", t <= end / 3), ("late", t >= 0.8 * end)):
+                for col, name in (("mean_return", "return"), ("mean_laps", "laps")):
+                    vals = [float(r[col]) for r, m in zip(rows, mask, strict=True) if m and r.get(col) not in (None, "", "nan")]
+                    row[f"{phase}_{name}"] = float(np.mean(vals)) if vals else float("nan")
+            out.append(row)
+    return out
+
+
 PUBLISH_LIMIT = 1_000_000
 """Bytes: published model copies must stay under this (the repository's rule for committed models)."""
 
@@ -339,6 +370,7 @@ def main(argv: list[str] | None = None) -> None:
     write_csv(out / "ratios.csv", ratios(seed_rows))
     atomic_write_text(out / "summary.md", markdown(table))
     fig6(learned, a.seeds, a.models, out)
+    write_csv(out / "curve_phases.csv", curve_phases(learned, a.seeds, a.models))
     if a.publish:
         publish(learned, a.seeds, a.models, a.publish)
     print(markdown(table))

@@ -58,3 +58,15 @@ def test_published_models_are_small_inference_only_copies_that_act_the_same(mode
         a = agents.make(agent, "racing/Oval-v0", model_dir=experiments.model_dir(models, agent, 0))
         b = agents.make(agent, "racing/Oval-v0", model_dir=dst)
         assert np.array_equal(a.predict(obs)[0], b.predict(obs)[0])
+
+
+def test_curve_phases_split_each_training_curve(tmp_path):
+    from benchmarks.io import write_csv
+
+    rows = [{"timesteps": t, "mean_return": float(t), "mean_laps": t / 100} for t in range(10, 101, 10)]
+    rows.insert(3, {"timesteps": 35, "mean_return": float("nan"), "mean_laps": float("nan")})  # no episode ended
+    write_csv(experiments.model_dir(tmp_path, "sac", 0) / "training_curve.csv", rows)
+    (phases,) = experiments.curve_phases(["sac", "ppo"], [0], tmp_path)  # ppo has no curve: left out
+    assert phases["agent"] == "sac" and phases["timesteps"] == 100
+    assert phases["early_return"] == 20.0  # t = 10, 20, 30 (<= 100/3)
+    assert phases["late_return"] == 90.0 and phases["late_laps"] == 0.9  # t = 80, 90, 100
