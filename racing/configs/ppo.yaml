@@ -11,7 +11,7 @@ defaults:
     laps: 5
     max_steps: 1000
     start_jitter: 0.5
-    rewards: {progress_per_m: 0.1, border_collision: -3.0, inner_border_collision: -3.0, contact_per_s: -3.0}
+    rewards: {progress_per_m: 0.1}   # the paper's other terms at their defaults (racing/rewards.py)
   normalize: {norm_obs: true, norm_reward: false, clip_obs: 10.0}
   policy:
     net_arch: [256, 256, 256]

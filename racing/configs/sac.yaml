@@ -8,8 +8,8 @@
 #   paper itself notes SAC's sensitivity to reward scale);
 # - one gradient step per 4 agent steps, not 20 (at 1 per 20, 300 k transitions gave no lap);
 # - 3 x 256 units (3 x 512 runs ~4x fewer gradient steps/s here), a 1e6 replay buffer;
-# - training races of 1000 steps (50 s), dense progress shaping 0.1 per metre, and wall
-#   penalties of 3 (per contact begin and per second), which the paper tuned too.
+# - training races of 1000 steps (50 s) and dense progress shaping 0.1 per metre; wall
+#   penalties at the env's defaults (3x penalties made sac timid: 0 laps after 300 k).
 algo: SAC
 defaults:
   total_timesteps: 300000           # agent steps (transitions), summed over cars
@@ -19,7 +19,7 @@ defaults:
     laps: 5
     max_steps: 1000                 # 50 s races: frequent fresh starts from the grid
     start_jitter: 0.5
-    rewards: {progress_per_m: 0.1, border_collision: -3.0, inner_border_collision: -3.0, contact_per_s: -3.0}
+    rewards: {progress_per_m: 0.1}   # the paper's other terms at their defaults (racing/rewards.py)
   normalize: {norm_obs: true, norm_reward: false, clip_obs: 10.0}
   policy:
     net_arch: [256, 256, 256]
