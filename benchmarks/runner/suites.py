@@ -263,6 +263,8 @@ def parse_suite(data: Any, name: str = "custom") -> Suite:
         models = env_data.get("models")
         if models is not None and not isinstance(models, str):
             raise ConfigError(f"{where}: models must be a directory path, got {models!r}")
+        if models is not None:
+            models = str(Path(models).resolve())  # relative to where the run starts, as --out is
         entries.append(
             EnvEntry(
                 env_id=str(env_id),

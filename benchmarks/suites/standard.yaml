@@ -32,6 +32,9 @@ envs:
     # 5 laps per seed, every car driven by the agent under test (opponents: self).
     seeds: 3
     env_kwargs: {opponents: self, laps: 5}
+    # Published models (racing.experiments --publish) are evaluated instead of retrained;
+    # an agent without one there is trained at the standard budget (~6-20 min per seed).
+    models: docs/results/racing/models
     agents:
       - heuristic
       - random
