@@ -110,8 +110,26 @@ def train_missing(agents: Sequence[str], seeds: Sequence[int], budget: str, mode
             _pool_map(_train_one, jobs, workers)
 
 
+def _sim_version() -> str:
+    """Hash of the racing code and track data a protocol result depends on."""
+    import hashlib
+
+    root = Path(__file__).parent
+    files = sorted([*root.glob("*.py"), *root.glob("tracks/*.json")])
+    digest = hashlib.sha256()
+    for f in files:
+        if f.name not in ("experiments.py", "training.py", "demos.py", "play.py", "render.py"):
+            digest.update(f.name.encode() + f.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def _evaluate_one(job: tuple[str, str, int, str, int, int, int]) -> list[dict[str, Any]]:
-    """Protocol rows of one (track, agent, seed), cached beside the model (``protocol_<track>.json``)."""
+    """Protocol rows of one (track, agent, seed), cached as ``<model>/protocol_<track>.json``.
+
+    The cache is used while the model file, the protocol settings and the racing code
+    (:func:`_sim_version`) are unchanged; ``heuristic`` rows are cached under
+    ``<models>/heuristic_s<seed>/``.
+    """
     import json
 
     import torch
@@ -123,20 +141,20 @@ def _evaluate_one(job: tuple[str, str, int, str, int, int, int]) -> list[dict[st
     track, agent, seed, models, races, laps, max_steps = job
     torch.set_num_threads(1)
     md = None if agent == "heuristic" else model_dir(models, agent, seed)
+    weights = None if md is None else md / "policy.safetensors"
     key = {"track": track, "races": races, "laps": laps, "max_steps": max_steps, "eval_seed": 10_000 + seed,
-           "start_jitter": protocol.START_JITTER}
-    cache = md / f"protocol_{track}.json" if md is not None else None
-    if cache is not None and cache.is_file():
+           "start_jitter": protocol.START_JITTER, "sim": _sim_version(),
+           "model_mtime": None if weights is None else weights.stat().st_mtime}
+    cache = model_dir(models, agent, seed) / f"protocol_{track}.json"
+    if cache.is_file():
         doc = json.loads(cache.read_text())
-        stamp = (md / "policy.safetensors").stat().st_mtime
-        if doc.get("key") == key and doc.get("model_mtime") == stamp:
+        if doc.get("key") == key:
             return doc["rows"]
     env_id = {"oval": "racing/Oval-v0", "circuit": "racing/Circuit-v0"}[track]
     policy = registry.make(agent, env_id, model_dir=md, seed=seed)
     rows = [{"track": track, "agent": agent, "seed": seed, **r}
             for r in protocol.evaluate(policy, track, races=races, laps=laps, seed=10_000 + seed, max_steps=max_steps)]
-    if cache is not None:
-        atomic_write_json(cache, {"key": key, "model_mtime": (md / "policy.safetensors").stat().st_mtime, "rows": rows})
+    atomic_write_json(cache, {"key": key, "rows": rows})
     return rows
 
 
