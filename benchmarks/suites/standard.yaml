@@ -31,7 +31,7 @@ envs:
     # The racing paper's Table I (docs/results/racing.md): 3 training seeds, 20 races of
     # 5 laps per seed, every car driven by the agent under test (opponents: self).
     seeds: 3
-    env_kwargs: {opponents: self, laps: 5}
+    env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5}   # the protocol's jitter
     # Published models (racing.experiments --publish) are evaluated instead of retrained;
     # an agent without one there is trained at the standard budget (~6-20 min per seed).
     models: docs/results/racing/models
@@ -49,6 +49,7 @@ envs:
       - sac-gail-bc-0.1
       - sac-gail-bc-0.5
   racing/Circuit-v0:
+    env_kwargs: {start_jitter: 0.5}
     agents:
       - heuristic
       - random
