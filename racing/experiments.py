@@ -276,9 +276,7 @@ def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: P
             curves = [c for c in curves if len(c[0])]
             if not curves:
                 continue
-            grid = np.linspace(0, min(c[0].max() for c in curves if len(c[0])), 100) if all(len(c[0]) for c in curves) else None
-            if grid is None:
-                continue
+            grid = np.linspace(0, min(c[0].max() for c in curves), 100)  # the steps every seed covers
             ys = np.mean([np.interp(grid, t, y) for t, y in curves], axis=0)
             ax.plot(grid, ys, label=f"{agent} ({len(curves)} seeds)")
         ax.set_xlabel("training steps (agent transitions)")
