@@ -266,8 +266,26 @@ class SB3Predictor:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, Any]:
-        """SB3's ``policy.predict`` on the normalised observation."""
-        return self.policy.predict(self.normalize(observation), state, episode_start, deterministic)
+        """SB3's ``policy.predict`` on the normalised observation.
+
+        The policy stays in eval mode, so SB3's per-call ``set_training_mode(False)``, a
+        walk over every submodule that cost a fifth of a racing evaluation, is skipped;
+        the rest is SB3's ``predict`` step for step (same tensors, same clipping).
+        """
+        policy = self.policy
+        obs = self.normalize(observation)
+        if policy.training:
+            return policy.predict(obs, state, episode_start, deterministic)
+        obs_tensor, vectorized = policy.obs_to_tensor(obs)
+        with torch.no_grad():
+            actions = policy._predict(obs_tensor, deterministic=deterministic)
+        actions = actions.cpu().numpy().reshape((-1, *policy.action_space.shape))
+        if isinstance(policy.action_space, gym.spaces.Box):
+            if policy.squash_output:
+                actions = policy.unscale_action(actions)
+            else:
+                actions = np.clip(actions, policy.action_space.low, policy.action_space.high)
+        return (actions if vectorized else actions.squeeze(axis=0)), state
 
 
 def load_policy(directory: str | Path, name: str = "policy") -> SB3Predictor:

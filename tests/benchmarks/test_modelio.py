@@ -110,6 +110,13 @@ def test_sb3_policy_with_vecnormalize_round_trip(tmp_path, algo):
         expected, _ = model.predict(venv.normalize_obs(raw), deterministic=True)
         got, _ = loaded.predict(raw, deterministic=True)
         np.testing.assert_allclose(got, expected, atol=1e-6)
+        assert got.shape == (1,)
+    # A batch (the racing cars) acts as SB3 does, per row, out-of-range means clipped or squashed into the box.
+    raw = rng.uniform(-3, 3, size=(4, 3)).astype(np.float32)
+    expected, _ = model.predict(venv.normalize_obs(raw), deterministic=True)
+    got, _ = loaded.predict(raw, deterministic=True)
+    assert got.shape == (4, 1) and np.all(np.abs(got) <= 2.0)
+    np.testing.assert_allclose(got, expected, atol=1e-6)
     # The inference-only copy drops critics / value heads and acts identically.
     sb3.export_inference(tmp_path, tmp_path / "small")
     small = sb3.load_policy(tmp_path / "small")
