@@ -30,6 +30,8 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.runner.stats import t_interval
+
 ENV_ID = "nearaccident/Intersection-v0"
 SCRIPTED = ("oracle", "expert-timid", "expert-normal", "expert-aggressive", "expert-switch",
             "full-throttle", "coast", "random")
@@ -106,18 +108,6 @@ def per_seed_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
-def _ci(values: Sequence[float]) -> tuple[float, float]:
-    """Mean and half-width of the 95 % t-interval (half-width 0 for one value, NaN-aware)."""
-    from scipy import stats
-
-    v = np.asarray([x for x in values if not math.isnan(x)], dtype=float)
-    if len(v) == 0:
-        return math.nan, math.nan
-    if len(v) == 1:
-        return float(v[0]), math.nan
-    return float(v.mean()), float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v)))
-
-
 def summary_rows(rows: list[dict[str, Any]], order: Sequence[str]) -> list[dict[str, Any]]:
     """One row per agent: mean and 95 % CI over seeds, pooled counts, collision upper bound."""
     from scipy import stats
@@ -130,7 +120,7 @@ def summary_rows(rows: list[dict[str, Any]], order: Sequence[str]) -> list[dict[
         row: dict[str, Any] = {"agent": agent, "seeds": len(rs), "episodes": sum(r["episodes"] for r in rs)}
         for key in ("success_rate", "collision_rate", "timeout_rate", "mean_time_s", "mean_success_time_s", "time_ratio",
                     "mean_steps", "mean_return", "mode_share_timid", "mode_share_normal", "mode_share_aggressive"):
-            row[key], row[f"{key}_ci95"] = _ci([r[key] for r in rs])
+            row[key], row[f"{key}_ci95"] = t_interval([r[key] for r in rs])
         for o in OUTCOMES:
             row[f"{o}s"] = sum(r[f"{o}s"] for r in rs)
         row["min_seed_success_rate"] = min(r["success_rate"] for r in rs)

@@ -31,6 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.runner.stats import t_interval
+
 ENV_ID = "racing/Oval-v0"
 TRACKS = ("oval", "circuit")
 METRICS = ("border_collisions", "car_collisions", "race_time_s", "lap_time_s", "dnf", "return", "overtakes", "gap_m",
@@ -184,17 +186,6 @@ def per_seed(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-def _t_ci(values: Sequence[float]) -> tuple[float, float]:
-    from scipy import stats
-
-    v = np.array([x for x in values if math.isfinite(x)], dtype=float)
-    if len(v) == 0:
-        return float("nan"), float("nan")
-    if len(v) == 1:
-        return float(v[0]), float("nan")
-    return float(v.mean()), float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v)))
-
-
 def summary(seed_rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per (track, agent): mean and 95 % t-interval half-width over seeds of every metric."""
     out = []
@@ -203,7 +194,7 @@ def summary(seed_rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
             rs = [r for r in seed_rows if (r["track"], r["agent"]) == (track, agent)]
             row: dict[str, Any] = {"track": track, "agent": agent, "seeds": len(rs)}
             for m in METRICS:
-                row[m], row[f"{m}_ci95"] = _t_ci([float(r[m]) for r in rs])
+                row[m], row[f"{m}_ci95"] = t_interval([float(r[m]) for r in rs])
             out.append(row)
     return out
 
@@ -218,7 +209,7 @@ def ratios(seed_rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         for s, v in zip(seeds, values, strict=True):
             out.append({"track": track, "seed": s, "sac_ppo_race_time_ratio": v})
         if values:
-            mean, ci = _t_ci(values)
+            mean, ci = t_interval(values)
             out.append({"track": track, "seed": "mean", "sac_ppo_race_time_ratio": mean, "ci95": ci, "paper": PAPER_SAC_PPO_RATIO})
     return out
 

@@ -41,6 +41,22 @@ def iqm(values: Sequence[float] | np.ndarray) -> float:
     return float(_scipy_stats.trim_mean(x, 0.25))
 
 
+def t_interval(values: Sequence[float] | np.ndarray, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """Mean and half-width of the Student-t confidence interval, non-finite values dropped.
+
+    For the few-seed tables (3 training seeds), where a bootstrap over 3 values says
+    little. With one value the half-width is NaN (unknown), with none both are NaN.
+    """
+    x = np.asarray(values, dtype=float).ravel()
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return float("nan"), float("nan")
+    if x.size == 1:
+        return float(x[0]), float("nan")
+    half = _scipy_stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size)
+    return float(x.mean()), float(half)
+
+
 def _as_matrix(scores: Sequence[float] | Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
     x = np.asarray(scores, dtype=float)
     if x.ndim == 1:

@@ -1,11 +1,18 @@
 """IQM, stratified bootstrap CIs and probability of improvement against hand-computed values."""
 
+import math
+
 import numpy as np
 import pytest
 
 from benchmarks.runner.leaderboard import leaderboard
 from benchmarks.runner.metrics import run_metrics
-from benchmarks.runner.stats import iqm, probability_of_improvement, stratified_bootstrap_ci
+from benchmarks.runner.stats import (
+    iqm,
+    probability_of_improvement,
+    stratified_bootstrap_ci,
+    t_interval,
+)
 
 
 def test_iqm_cuts_a_quarter_off_each_end():
@@ -14,6 +21,14 @@ def test_iqm_cuts_a_quarter_off_each_end():
     assert iqm([0.0, 1.0, 2.0]) == pytest.approx(1.0)  # < 4 values: nothing cut
     with pytest.raises(ValueError):
         iqm([])
+
+
+def test_t_interval_by_hand_and_degenerate_cases():
+    # 3 seeds 1, 2, 3: sd 1, t(0.975, 2) = 4.3027, half-width 4.3027 / sqrt(3).
+    mean, half = t_interval([1.0, 2.0, float("nan"), 3.0, float("inf")])
+    assert mean == 2.0 and abs(half - 4.302653 / 3**0.5) < 1e-5
+    assert t_interval([5.0])[0] == 5.0 and math.isnan(t_interval([5.0])[1])
+    assert all(math.isnan(v) for v in t_interval([]))
 
 
 def test_bootstrap_ci_of_constant_data_is_a_point():
