@@ -212,7 +212,7 @@ def build(cfg: dict[str, Any], env_id: str, seed: int, demos: Any = None) -> Run
 
 
 def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None,
-                *, demo_model: str | Path | None = None) -> dict[str, Any]:
+                *, demo_model: str | Path | None = None, threads: int = 1) -> dict[str, Any]:
     """Train ``agent`` on ``env_id`` at ``budget`` into ``out_dir`` (see the module table).
 
     Args:
@@ -224,6 +224,8 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         progress: optional ``progress(done, total, phase)``.
         demo_model: GAIL/BC: the sac model directory to record demonstrations from
             (default: :func:`racing.demos.find_sac_model`; the heuristic when none).
+        threads: torch threads. 1 when trainings run side by side (a sweep's workers);
+            2 for one training alone on this 2-core machine (SAC: 1.6x the transitions/s).
 
     Returns:
         Timings and throughput (also written to ``timings.json``).
@@ -238,13 +240,15 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
 
     if env_id not in TRACKS:
         raise ConfigError(f"racing trainers train on {sorted(TRACKS)}, got {env_id!r}")
+    if not isinstance(threads, int) or threads < 1:
+        raise ConfigError(f"threads must be >= 1, got {threads!r}; use 1 per training when trainings share the cores")
     progress = progress or null_progress
     cfg = load_config(agent, budget)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    torch.set_num_threads(1)
+    torch.set_num_threads(threads)
     torch.manual_seed(seed)
-    timings: dict[str, Any] = {}
+    timings: dict[str, Any] = {"torch_threads": threads}
     t_start = time.perf_counter()
 
     # --- demonstrations (GAIL / BC agents only)
@@ -319,6 +323,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--budget", default="standard", choices=BUDGETS)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)
+    p.add_argument("--threads", type=int, default=1, help="torch threads (2 for one training alone on 2 cores)")
     a = p.parse_args(argv)
     last = [0.0]
 
@@ -328,7 +333,7 @@ def main(argv: list[str] | None = None) -> None:
             last[0] = now
             print(f"{time.strftime('%H:%M:%S')} {phase} {done}/{total}", flush=True)
 
-    print(train_agent(a.agent, a.env, a.seed, a.budget, a.out, show), flush=True)
+    print(train_agent(a.agent, a.env, a.seed, a.budget, a.out, show, threads=a.threads), flush=True)
 
 
 if __name__ == "__main__":

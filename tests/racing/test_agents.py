@@ -39,6 +39,12 @@ def test_configs_resolve_with_budget_overrides_and_inheritance():
         training.load_config("sac", "huge")
 
 
+def test_train_agent_rejects_a_thread_count_below_one(tmp_path):
+    with pytest.raises(training.ConfigError, match="threads must be >= 1, got 0"):
+        training.train_agent("sac", ENV, 0, "smoke", tmp_path / "sac", threads=0)
+    assert not (tmp_path / "sac" / "config.yaml").exists()
+
+
 def same_rows(a, b):
     """Equal protocol rows, NaN equal to NaN."""
     return len(a) == len(b) and all(
@@ -51,6 +57,7 @@ def test_smoke_train_save_load_evaluate(name, tmp_path):
     out = tmp_path / name
     timings = agents.get(name, ENV).train(ENV, 0, "smoke", out)
     assert timings["timesteps"] >= training.load_config(name, "smoke")["total_timesteps"]
+    assert timings["torch_threads"] == 1
     assert (out / "policy.safetensors").is_file() and not list(out.glob("*.zip"))
     used = yaml.safe_load((out / "config.yaml").read_text())
     assert used["agent"] == name and used["budget"] == "smoke"
