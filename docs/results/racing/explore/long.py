@@ -1,0 +1,14 @@
+"""Train sac at a larger total budget with checkpoints: python long.py SEED TOTAL OUT"""
+import sys
+from racing import training as T
+
+seed, total, out = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
+orig = T.load_config
+def patched(agent, budget):
+    cfg = orig(agent, budget)
+    cfg["total_timesteps"] = total
+    cfg["checkpoint_every"] = 50000
+    return cfg
+T.load_config = patched
+if __name__ == "__main__":
+    print(T.train_agent("sac", "racing/Oval-v0", seed, "standard", out), flush=True)
