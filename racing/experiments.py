@@ -57,17 +57,14 @@ def model_dir(models: str | Path, agent: str, seed: int) -> Path:
 
 def _train_one(job: tuple[str, int, str, str]) -> str:
     """Train one (agent, seed) in a worker process; returns what it did, for the log."""
-    import torch
-
     from racing.training import train_agent
 
     agent, seed, budget, models = job
-    torch.set_num_threads(1)
     out = model_dir(models, agent, seed)
     sac = model_dir(models, "sac", seed)
     demo_model = sac if (sac / "policy.json").is_file() else None
     t0 = time.perf_counter()
-    train_agent(agent, ENV_ID, seed, budget, out, demo_model=demo_model)
+    train_agent(agent, ENV_ID, seed, budget, out, demo_model=demo_model, threads=1)  # workers share the cores
     return f"trained {agent} seed {seed} in {time.perf_counter() - t0:.0f} s -> {out}"
 
 
