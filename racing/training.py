@@ -15,6 +15,7 @@ Every trainer is ``train(env_id, seed, budget, out_dir, progress=None)`` and wri
 | ``training_curve.csv`` | one row per ``log_every`` agent steps: ``timesteps``, ``mean_return``, ``mean_episode_length``, ``mean_laps`` (extrinsic reward, steps and laps per car-episode ended since the last row) ... |
 | ``demos.npz`` / ``.json`` | GAIL/BC agents: the demonstrations used (:mod:`racing.demos`) |
 | ``checkpoints/<t>/`` | if ``checkpoint_every`` > 0: weights-only policy snapshots every that many agent steps |
+| ``selection.json`` | if ``select`` is set: every checkpoint's held-out races and the one chosen (:func:`select_checkpoint`) |
 | ``timings.json`` | seconds per phase, transitions/s, gradient steps/s |
 
 Wrapper order: ``RacingVecEnv -> VecMonitor -> GailRewardWrapper -> VecNormalize``:
@@ -40,7 +41,10 @@ from benchmarks.progress import Progress, null_progress
 BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
 CONFIG_DIR = Path(__file__).parent / "configs"
 TRACKS: dict[str, str] = {"racing/Oval-v0": "oval", "racing/Circuit-v0": "circuit"}
-_TOP_KEYS = ("algo", "total_timesteps", "num_races", "env", "normalize", "policy", "hyperparams", "gail", "demos", "bc", "log_every", "checkpoint_every")
+_TOP_KEYS = ("algo", "total_timesteps", "num_races", "env", "normalize", "policy", "hyperparams", "gail", "demos", "bc", "log_every", "checkpoint_every", "select")
+SELECT_KEYS = ("from_timesteps", "races", "laps", "max_steps")
+SELECT_SEED_OFFSET = 20_000
+"""Checkpoint selection races with protocol seed ``20000 + seed``: disjoint from Table I's ``10000 + seed``."""
 
 
 # ------------------------------------------------------------------ config
@@ -70,7 +74,7 @@ def load_config(agent: str, budget: str) -> dict[str, Any]:
     if not path.exists():
         raise ConfigError(f"no racing config for agent {agent!r}; configs exist for {agents()}")
     doc = yaml.safe_load(path.read_text())
-    base = load_config(doc["inherit"], budget) if "inherit" in doc else {"gail": None, "demos": None, "bc": None, "log_every": 5000, "checkpoint_every": 0}
+    base = load_config(doc["inherit"], budget) if "inherit" in doc else {"gail": None, "demos": None, "bc": None, "log_every": 5000, "checkpoint_every": 0, "select": None}
     cfg = _merge(_merge(base, doc.get("defaults", {})), (doc.get("budgets") or {}).get(budget, {}))
     if "algo" in doc:
         cfg["algo"] = doc["algo"]
@@ -79,7 +83,18 @@ def load_config(agent: str, budget: str) -> dict[str, Any]:
         raise ConfigError(f"{path}: unknown key(s) {unknown}; allowed: {list(_TOP_KEYS)}")
     if cfg["algo"] not in ("SAC", "PPO"):
         raise ConfigError(f"{path}: algo must be SAC or PPO, got {cfg['algo']!r}")
+    _check_select(cfg, str(path))
     return cfg
+
+
+def _check_select(cfg: dict[str, Any], where: str) -> None:
+    sel = cfg.get("select")
+    if not sel:
+        return
+    if not isinstance(sel, dict) or sorted(sel) != sorted(SELECT_KEYS):
+        raise ConfigError(f"{where}: select must set exactly {list(SELECT_KEYS)}, got {sel!r}")
+    if not int(cfg.get("checkpoint_every") or 0) > 0:
+        raise ConfigError(f"{where}: select races the checkpoints, so checkpoint_every must be > 0, got {cfg.get('checkpoint_every')!r}")
 
 
 def _linear(start: float) -> Callable[[float], float]:
@@ -167,6 +182,53 @@ def _curve_callback(total: int, log_every: int, progress: Progress, checkpoint: 
     return Curve()
 
 
+# ------------------------------------------------------------------ checkpoint selection
+def selection_score(summary: dict[str, Any]) -> tuple[float, float, float]:
+    """Lower is better: races with an unfinished car, then border contacts per car-lap, then race time."""
+    race_time = summary["race_time_s"]
+    per_lap = summary["border_collisions_per_lap"]
+    return (float(summary["races_not_finished"]), per_lap if np.isfinite(per_lap) else np.inf,
+            race_time if np.isfinite(race_time) else np.inf)
+
+
+def select_checkpoint(agent: str, env_id: str, seed: int, out_dir: str | Path, select: dict[str, Any]) -> dict[str, Any]:
+    """SB3 ``EvalCallback``'s best-model convention, on held-out races: keep the best checkpoint.
+
+    Every ``out_dir/checkpoints/<t>/`` with ``t >= select["from_timesteps"]`` races
+    ``select["races"]`` protocol races (:func:`racing.protocol.evaluate`, 5 copies of the
+    policy) on the training track with seed ``20000 + seed``, never the seed Table I is
+    raced with. The best by :func:`selection_score` is copied over ``out_dir/policy.*``
+    and the record written to ``selection.json``.
+
+    Raises:
+        ConfigError: no checkpoint at or after ``from_timesteps``.
+    """
+    import shutil
+
+    from benchmarks import agents as registry
+    from benchmarks.io import atomic_write_json
+    from racing import protocol
+
+    out = Path(out_dir)
+    start = int(select["from_timesteps"])
+    cks = sorted(c for c in (out / "checkpoints").glob("*") if c.is_dir() and int(c.name) >= start)
+    if not cks:
+        raise ConfigError(f"{out}: no checkpoint at or after from_timesteps={start}; lower select.from_timesteps")
+    rows = []
+    for ck in cks:
+        policy = registry.make(agent, env_id, model_dir=ck, seed=seed)
+        s = protocol.summarize(protocol.evaluate(policy, TRACKS[env_id], races=int(select["races"]), laps=int(select["laps"]),
+                                                 seed=SELECT_SEED_OFFSET + seed, max_steps=int(select["max_steps"])))
+        rows.append({"timesteps": int(ck.name), "score": list(selection_score(s)),
+                     **{k: s[k] for k in ("races_not_finished", "border_collisions_per_lap", "race_time_s", "car_collisions", "dnf")}})
+    best = min(range(len(cks)), key=lambda i: tuple(rows[i]["score"]))
+    for f in ("policy.safetensors", "policy.json"):
+        shutil.copy2(cks[best] / f, out / f)
+    doc = {"eval_seed": SELECT_SEED_OFFSET + seed, **select, "selected_timesteps": rows[best]["timesteps"], "checkpoints": rows}
+    atomic_write_json(out / "selection.json", doc)
+    return doc
+
+
 # ------------------------------------------------------------------ trainer
 
 @dataclass
@@ -244,6 +306,7 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         raise ConfigError(f"threads must be >= 1, got {threads!r}; use 1 per training when trainings share the cores")
     progress = progress or null_progress
     cfg = load_config(agent, budget)
+    _check_select(cfg, f"{agent} at budget {budget}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(threads)
@@ -292,6 +355,13 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         grad_steps = grad_steps * (model.n_steps * norm.num_envs // model.batch_size)
     timings.update({"learn_s": learn_s, "timesteps": int(model.num_timesteps), "transitions_per_s": model.num_timesteps / learn_s,
                     "gradient_steps": grad_steps, "gradient_steps_per_s": grad_steps / learn_s, "total_s": time.perf_counter() - t_start})
+    if cfg["select"]:
+        if not (out / "checkpoints" / f"{int(model.num_timesteps):09d}").is_dir():
+            checkpoint(int(model.num_timesteps))  # the final model is a candidate too
+        t0 = time.perf_counter()
+        chosen = select_checkpoint(agent, env_id, seed, out, cfg["select"])
+        timings.update({"select_s": time.perf_counter() - t0, "selected_timesteps": chosen["selected_timesteps"]})
+        timings["total_s"] = time.perf_counter() - t_start
     if bc_cb is not None:
         timings["bc_losses"] = bc_cb.losses
     if gail_wrapper is not None:

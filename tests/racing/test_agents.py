@@ -1,6 +1,8 @@
 """Racing agents: every one trains on the smoke budget, saves weights-only, loads and evaluates the same;
 GAIL's reward reaches the learner at its strength; BC lowers the imitation loss on racing demos."""
 
+import json
+
 import numpy as np
 import pytest
 import torch
@@ -42,6 +44,52 @@ def test_configs_resolve_with_budget_overrides_and_inheritance():
 def test_train_agent_rejects_a_thread_count_below_one(tmp_path):
     with pytest.raises(training.ConfigError, match="threads must be >= 1, got 0"):
         training.train_agent("sac", ENV, 0, "smoke", tmp_path / "sac", threads=0)
+    assert not (tmp_path / "sac" / "config.yaml").exists()
+
+
+def test_selection_score_ranks_finishing_then_clean_then_fast():
+    fast = {"races_not_finished": 0, "border_collisions_per_lap": 0.5, "race_time_s": 120.0}
+    slow = {**fast, "race_time_s": 130.0}
+    clean = {**slow, "border_collisions_per_lap": 0.1}
+    no_laps = {"races_not_finished": 0, "border_collisions_per_lap": float("nan"), "race_time_s": float("nan")}
+    crashes = {"races_not_finished": 1, "border_collisions_per_lap": 0.0, "race_time_s": 100.0}
+    ranked = sorted([crashes, no_laps, slow, fast, clean], key=training.selection_score)
+    assert ranked == [clean, fast, slow, no_laps, crashes]
+
+
+def _with(monkeypatch, **keys):
+    resolved = training.load_config
+
+    def patched(agent, budget):
+        return {**resolved(agent, budget), **keys}
+
+    monkeypatch.setattr(training, "load_config", patched)
+
+
+def test_select_keeps_the_best_checkpoint_on_held_out_races(tmp_path, monkeypatch):
+    _with(monkeypatch, checkpoint_every=100, select={"from_timesteps": 200, "races": 1, "laps": 1, "max_steps": 60})
+    out = tmp_path / "sac"
+    timings = training.train_agent("sac", ENV, 3, "smoke", out)
+    doc = json.loads((out / "selection.json").read_text())
+    ts = [r["timesteps"] for r in doc["checkpoints"]]
+    assert ts == sorted(ts) and ts[0] >= 200 and ts[-1] == timings["timesteps"] and len(ts) >= 2
+    best = min(doc["checkpoints"], key=lambda r: tuple(r["score"]))
+    assert doc["eval_seed"] == training.SELECT_SEED_OFFSET + 3
+    assert doc["selected_timesteps"] == best["timesteps"] == timings["selected_timesteps"]
+    chosen = out / "checkpoints" / f"{best['timesteps']:09d}" / "policy.safetensors"
+    assert (out / "policy.safetensors").read_bytes() == chosen.read_bytes()
+    assert timings["select_s"] > 0 and timings["total_s"] >= timings["learn_s"] + timings["select_s"]
+    agents.make("sac", ENV, model_dir=out).predict(np.zeros((2, 44), np.float32))
+
+
+@pytest.mark.parametrize(("keys", "match"), [
+    ({"checkpoint_every": 0, "select": {"from_timesteps": 0, "races": 1, "laps": 1, "max_steps": 60}}, "checkpoint_every must be > 0"),
+    ({"checkpoint_every": 100, "select": {"races": 1}}, "select must set exactly"),
+])
+def test_select_config_errors_name_the_fix(tmp_path, monkeypatch, keys, match):
+    _with(monkeypatch, **keys)
+    with pytest.raises(training.ConfigError, match=match):
+        training.train_agent("sac", ENV, 0, "smoke", tmp_path / "sac")
     assert not (tmp_path / "sac" / "config.yaml").exists()
 
 

@@ -1,4 +1,4 @@
-"""Train sac at a larger total budget with checkpoints: ``python long.py SEED TOTAL OUT``."""
+"""Train sac at a given total budget with checkpoints: ``python long.py SEED TOTAL OUT [EVERY=50000]``."""
 
 import sys
 from typing import Any
@@ -6,6 +6,7 @@ from typing import Any
 from racing import training as T
 
 seed, total, out = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
+every = int(sys.argv[4]) if len(sys.argv) > 4 else 50000
 _standard = T.load_config
 
 
@@ -13,7 +14,7 @@ def patched(agent: str, budget: str) -> dict[str, Any]:
     """The standard config with only the total budget (and checkpoint spacing) changed."""
     cfg = _standard(agent, budget)
     cfg["total_timesteps"] = total
-    cfg["checkpoint_every"] = 50000
+    cfg["checkpoint_every"] = every
     return cfg
 
 
