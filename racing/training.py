@@ -191,7 +191,7 @@ def selection_score(summary: dict[str, Any]) -> tuple[float, float, float]:
             race_time if np.isfinite(race_time) else np.inf)
 
 
-def select_checkpoint(agent: str, env_id: str, seed: int, out_dir: str | Path, select: dict[str, Any]) -> dict[str, Any]:
+def select_checkpoint(env_id: str, seed: int, out_dir: str | Path, select: dict[str, Any]) -> dict[str, Any]:
     """SB3 ``EvalCallback``'s best-model convention, on held-out races: keep the best checkpoint.
 
     Every ``out_dir/checkpoints/<t>/`` with ``t >= select["from_timesteps"]`` races
@@ -205,7 +205,6 @@ def select_checkpoint(agent: str, env_id: str, seed: int, out_dir: str | Path, s
     """
     import shutil
 
-    from benchmarks import agents as registry
     from benchmarks.io import atomic_write_json
     from racing import protocol
 
@@ -216,7 +215,7 @@ def select_checkpoint(agent: str, env_id: str, seed: int, out_dir: str | Path, s
         raise ConfigError(f"{out}: no checkpoint at or after from_timesteps={start}; lower select.from_timesteps")
     rows = []
     for ck in cks:
-        policy = registry.make(agent, env_id, model_dir=ck, seed=seed)
+        policy = make_policy(ck)
         s = protocol.summarize(protocol.evaluate(policy, TRACKS[env_id], races=int(select["races"]), laps=int(select["laps"]),
                                                  seed=SELECT_SEED_OFFSET + seed, max_steps=int(select["max_steps"])))
         rows.append({"timesteps": int(ck.name), "score": list(selection_score(s)),
@@ -354,14 +353,14 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
     if cfg["algo"] == "PPO":
         grad_steps = grad_steps * (model.n_steps * norm.num_envs // model.batch_size)
     timings.update({"learn_s": learn_s, "timesteps": int(model.num_timesteps), "transitions_per_s": model.num_timesteps / learn_s,
-                    "gradient_steps": grad_steps, "gradient_steps_per_s": grad_steps / learn_s, "total_s": time.perf_counter() - t_start})
+                    "gradient_steps": grad_steps, "gradient_steps_per_s": grad_steps / learn_s})
     if cfg["select"]:
         if not (out / "checkpoints" / f"{int(model.num_timesteps):09d}").is_dir():
             checkpoint(int(model.num_timesteps))  # the final model is a candidate too
         t0 = time.perf_counter()
-        chosen = select_checkpoint(agent, env_id, seed, out, cfg["select"])
+        chosen = select_checkpoint(env_id, seed, out, cfg["select"])
         timings.update({"select_s": time.perf_counter() - t0, "selected_timesteps": chosen["selected_timesteps"]})
-        timings["total_s"] = time.perf_counter() - t_start
+    timings["total_s"] = time.perf_counter() - t_start
     if bc_cb is not None:
         timings["bc_losses"] = bc_cb.losses
     if gail_wrapper is not None:

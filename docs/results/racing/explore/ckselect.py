@@ -38,8 +38,8 @@ def main() -> None:
     a = p.parse_args()
     torch.set_num_threads(1)
     t0 = time.perf_counter()
-    sel = training.select_checkpoint(a.agent, ENV, a.seed, a.run_dir,
-                                     {"from_timesteps": a.start, "races": a.races, "laps": 5, "max_steps": 6_000})
+    sel = training.select_checkpoint(ENV, a.seed, a.run_dir,
+                               {"from_timesteps": a.start, "races": a.races, "laps": 5, "max_steps": 6_000})
     select_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     policy = agents.make(a.agent, ENV, model_dir=str(a.run_dir), seed=a.seed)
