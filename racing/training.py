@@ -305,7 +305,6 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         raise ConfigError(f"threads must be >= 1, got {threads!r}; use 1 per training when trainings share the cores")
     progress = progress or null_progress
     cfg = load_config(agent, budget)
-    _check_select(cfg, f"{agent} at budget {budget}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(threads)

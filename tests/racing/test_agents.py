@@ -57,17 +57,18 @@ def test_selection_score_ranks_finishing_then_clean_then_fast():
     assert ranked == [clean, fast, slow, no_laps, crashes]
 
 
-def _with(monkeypatch, **keys):
-    resolved = training.load_config
-
-    def patched(agent, budget):
-        return {**resolved(agent, budget), **keys}
-
-    monkeypatch.setattr(training, "load_config", patched)
+def _with(tmp_path, monkeypatch, **keys):
+    """A config directory whose sac.yaml sets ``keys`` in its smoke budget, in place of racing/configs."""
+    doc = yaml.safe_load((training.CONFIG_DIR / "sac.yaml").read_text())
+    doc["budgets"]["smoke"].update(keys)
+    configs = tmp_path / "configs"
+    configs.mkdir()
+    (configs / "sac.yaml").write_text(yaml.safe_dump(doc))
+    monkeypatch.setattr(training, "CONFIG_DIR", configs)
 
 
 def test_select_keeps_the_best_checkpoint_on_held_out_races(tmp_path, monkeypatch):
-    _with(monkeypatch, checkpoint_every=100, select={"from_timesteps": 200, "races": 1, "laps": 1, "max_steps": 60})
+    _with(tmp_path, monkeypatch, checkpoint_every=100, select={"from_timesteps": 200, "races": 1, "laps": 1, "max_steps": 60})
     out = tmp_path / "sac"
     timings = training.train_agent("sac", ENV, 3, "smoke", out)
     doc = json.loads((out / "selection.json").read_text())
@@ -87,7 +88,7 @@ def test_select_keeps_the_best_checkpoint_on_held_out_races(tmp_path, monkeypatc
     ({"checkpoint_every": 100, "select": {"races": 1}}, "select must set exactly"),
 ])
 def test_select_config_errors_name_the_fix(tmp_path, monkeypatch, keys, match):
-    _with(monkeypatch, **keys)
+    _with(tmp_path, monkeypatch, **keys)
     with pytest.raises(training.ConfigError, match=match):
         training.train_agent("sac", ENV, 0, "smoke", tmp_path / "sac")
     assert not (tmp_path / "sac" / "config.yaml").exists()
