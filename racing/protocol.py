@@ -110,18 +110,13 @@ def summarize(rows: Sequence[dict[str, float]]) -> dict[str, Any]:
     ``races_not_finished`` counts races in which at least one car did not finish;
     ``border_collisions_per_lap`` is border contact begins per completed car-lap.
     """
-    from scipy import stats
+    from benchmarks.runner.stats import t_interval
 
     out: dict[str, Any] = {"races": len(rows)}
     for key in rows[0]:
         if key in ("race", "race_seed"):
             continue
-        v = np.array([r[key] for r in rows], dtype=float)
-        v = v[np.isfinite(v)]
-        mean = float(v.mean()) if len(v) else float("nan")
-        half = float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v))) if len(v) > 1 else float("nan")
-        out[key] = mean
-        out[f"{key}_ci95"] = half
+        out[key], out[f"{key}_ci95"] = t_interval([r[key] for r in rows])
     out["races_not_finished"] = int(sum(r["dnf"] > 0 for r in rows))
     car_laps = sum(r["laps"] for r in rows)
     out["border_collisions_per_lap"] = float(sum(r["border_collisions"] for r in rows) / car_laps) if car_laps else float("nan")

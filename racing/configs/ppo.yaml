@@ -37,6 +37,7 @@ budgets:
     total_timesteps: 200000
   standard:
     total_timesteps: 2000000        # ~6 min on one core of this machine
+    select: {from_timesteps: 1500000, races: 10, laps: 5, max_steps: 6000}   # candidates 1.5 M, 1.6 M, ..., 2 M and the final model
   paper:
     total_timesteps: 15000000
     policy: {net_arch: [512, 512, 512]}

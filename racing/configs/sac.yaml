@@ -45,6 +45,8 @@ budgets:
     total_timesteps: 50000
   standard:
     total_timesteps: 300000         # ~17 min on one core of this machine
+    checkpoint_every: 25000         # the selection's candidates: 150 k, 175 k, ..., 300 k
+    select: {from_timesteps: 150000, races: 10, laps: 5, max_steps: 6000}   # keep the best checkpoint on held-out races (docs/results/racing.md)
   paper:
     total_timesteps: 15000000
     policy: {net_arch: [512, 512, 512]}
