@@ -95,6 +95,13 @@ def _check_select(cfg: dict[str, Any], where: str) -> None:
         raise ConfigError(f"{where}: select must set exactly {list(SELECT_KEYS)}, got {sel!r}")
     if not int(cfg.get("checkpoint_every") or 0) > 0:
         raise ConfigError(f"{where}: select races the checkpoints, so checkpoint_every must be > 0, got {cfg.get('checkpoint_every')!r}")
+    for key in ("races", "laps", "max_steps"):
+        if isinstance(sel[key], bool) or not isinstance(sel[key], int) or sel[key] < 1:
+            raise ConfigError(f"{where}: select.{key} must be a positive integer, got {sel[key]!r}")
+    start, total = sel["from_timesteps"], int(cfg["total_timesteps"])
+    if isinstance(start, bool) or not isinstance(start, int) or not 0 <= start <= total:
+        raise ConfigError(f"{where}: select.from_timesteps must be an integer in [0, total_timesteps={total}] "
+                          f"(a checkpoint must exist at or after it), got {start!r}")
 
 
 def _linear(start: float) -> Callable[[float], float]:

@@ -86,6 +86,8 @@ def test_select_keeps_the_best_checkpoint_on_held_out_races(tmp_path, monkeypatc
 @pytest.mark.parametrize(("keys", "match"), [
     ({"checkpoint_every": 0, "select": {"from_timesteps": 0, "races": 1, "laps": 1, "max_steps": 60}}, "checkpoint_every must be > 0"),
     ({"checkpoint_every": 100, "select": {"races": 1}}, "select must set exactly"),
+    ({"checkpoint_every": 100, "select": {"from_timesteps": 10**9, "races": 1, "laps": 1, "max_steps": 60}}, "from_timesteps must be"),
+    ({"checkpoint_every": 100, "select": {"from_timesteps": 0, "races": 0, "laps": 1, "max_steps": 60}}, "select.races must be"),
 ])
 def test_select_config_errors_name_the_fix(tmp_path, monkeypatch, keys, match):
     _with(tmp_path, monkeypatch, **keys)
