@@ -16,8 +16,9 @@ mean and 95 % t-interval over seeds), ``ratios.csv`` (the SAC/PPO race-time rati
 seed and its mean, the paper's 65.2 / 72.0 = 0.906) and the paper's Fig. 6 as PNGs
 (``fig6_return.png``, ``fig6_episode_length.png``: one curve per model, mean over seeds;
 plus ``fig6_laps.png``, laps per car-episode, since training races have a fixed length),
-and ``curve_phases.csv`` (training return and laps in the first third and last fifth of
-each run).
+``curve_phases.csv`` (training return and laps in the first third and last fifth of
+each run) and ``training.csv`` (per run: training and selection minutes, the checkpoint
+kept).
 """
 
 from __future__ import annotations
@@ -307,6 +308,32 @@ def curve_phases(agents: Sequence[str], seeds: Sequence[int], models: str | Path
     return out
 
 
+def training_table(agents: Sequence[str], seeds: Sequence[int], models: str | Path) -> list[dict[str, Any]]:
+    """Per (agent, seed): training and selection time, and the checkpoint kept, from ``timings.json``.
+
+    Minutes, as measured by :func:`racing.training.train_agent`. ``selected_timesteps``
+    is empty for a run trained without ``select`` (its final model is the one raced);
+    ``adopted_from`` names the run a model was re-selected from without retraining
+    (``docs/results/racing/explore/adopt_selection.py``).
+    """
+    import json
+
+    out = []
+    for agent in agents:
+        for seed in seeds:
+            f = model_dir(models, agent, seed) / "timings.json"
+            if not f.is_file():
+                continue
+            t = json.loads(f.read_text())
+            minutes = {k: round(t[f"{k}_s"] / 60, 2) if f"{k}_s" in t else "" for k in ("learn", "select", "total")}
+            out.append({"agent": agent, "seed": seed, "timesteps": t.get("timesteps", ""),
+                        "learn_min": minutes["learn"], "select_min": minutes["select"], "total_min": minutes["total"],
+                        "selected_timesteps": t.get("selected_timesteps", ""),
+                        "transitions_per_s": round(t["transitions_per_s"], 1) if "transitions_per_s" in t else "",
+                        "adopted_from": (t.get("adopted_from") or {}).get("run", "")})
+    return out
+
+
 PUBLISH_LIMIT = 1_000_000
 """Bytes: published model copies must stay under this (the repository's rule for committed models)."""
 
@@ -333,7 +360,7 @@ def publish(agents: Sequence[str], seeds: Sequence[int], models: str | Path, des
                 shutil.rmtree(dst)
                 print(f"{dst}: the inference-only copy is over {PUBLISH_LIMIT} bytes; not published", flush=True)
                 continue
-            for f in ("config.yaml", "timings.json", "training_curve.csv", "demos.json"):
+            for f in ("config.yaml", "timings.json", "training_curve.csv", "demos.json", "selection.json"):
                 if (src / f).is_file():
                     shutil.copy2(src / f, dst / f)
             written.append(dst)
@@ -375,6 +402,7 @@ def main(argv: list[str] | None = None) -> None:
     atomic_write_text(out / "summary.md", markdown(table))
     fig6(learned, a.seeds, a.models, out)
     write_csv(out / "curve_phases.csv", curve_phases(learned, a.seeds, a.models))
+    write_csv(out / "training.csv", training_table(learned, a.seeds, a.models))
     if a.publish:
         publish(learned, a.seeds, a.models, a.publish)
     print(markdown(table))

@@ -70,3 +70,22 @@ def test_curve_phases_split_each_training_curve(tmp_path):
     assert phases["agent"] == "sac" and phases["timesteps"] == 100
     assert phases["early_return"] == 20.0  # t = 10, 20, 30 (<= 100/3)
     assert phases["late_return"] == 90.0 and phases["late_laps"] == 0.9  # t = 80, 90, 100
+
+
+def test_training_table_reads_times_and_the_kept_checkpoint(models, tmp_path):
+    import shutil
+
+    (sac, ppo) = experiments.training_table(["sac", "ppo", "sac-gail-0.1"], [0], models)  # no sac-gail run: left out
+    timings = json.loads((experiments.model_dir(models, "sac", 0) / "timings.json").read_text())
+    assert sac["agent"] == "sac" and sac["timesteps"] == timings["timesteps"]
+    assert sac["learn_min"] == round(timings["learn_s"] / 60, 2) and sac["selected_timesteps"] == sac["adopted_from"] == ""
+    selected = experiments.model_dir(tmp_path, "ppo", 0)
+    shutil.copytree(experiments.model_dir(models, "ppo", 0), selected)
+    doc = json.loads((selected / "timings.json").read_text())
+    doc.update({"select_s": 90.0, "selected_timesteps": 200, "adopted_from": {"run": "runs/x/ppo_s0"}})
+    (selected / "timings.json").write_text(json.dumps(doc))
+    (row,) = experiments.training_table(["ppo"], [0], tmp_path)
+    assert (row["select_min"], row["selected_timesteps"], row["adopted_from"]) == (1.5, 200, "runs/x/ppo_s0")
+    (selected / "selection.json").write_text(json.dumps({"selected_timesteps": 200}))
+    (published,) = experiments.publish(["ppo"], [0], tmp_path, tmp_path / "published")
+    assert json.loads((published / "selection.json").read_text()) == {"selected_timesteps": 200}  # provenance travels
