@@ -10,14 +10,16 @@ I's models, every tensor. So a run only needs retraining when its inputs changed
 
 - ``sac``: the runs of ``runs/sacsel`` (``long.py SEED 300000 runs/sacsel/sac_sSEED 25000``)
   already have the standard budget's 25 k checkpoints; they are re-selected here.
-- ``ppo``: Table I's runs (``runs/racing-standard``) have the 100 k checkpoints; the final
-  model joins them as a candidate, as :func:`racing.training.train_agent` does.
+- ``ppo``: the retrains of ``runs/sacsel`` (``python -m racing.training ppo --budget standard``,
+  bit-identical to Table I's) have the 100 k checkpoints; Table I's final model joins them
+  as a candidate, as :func:`racing.training.train_agent` does.
 - ``ppo-gail*`` of a seed whose ``sac`` kept its final model (seed 1): the demonstrations
   recorded from the selected ``sac`` must be array-identical to Table I's, which this
   checks by recording them again; then training is identical too and only selection runs.
   (The ``sac-gail*`` runs checkpointed every 50 k, not 25 k, so they are retrained.)
 
-Every adopted run gets the config.yaml the standard budget writes today, after checking
+Every adopted run must have exactly the candidate checkpoints the standard budget races,
+and gets the config.yaml the standard budget writes today, after checking
 that its old config differs only in ``checkpoint_every`` and ``select``; its timings.json
 keeps the original training times, adds ``select_s``, and names where it came from. A
 plain ``racing.experiments`` run from scratch gives the same models, only slower.
@@ -95,6 +97,11 @@ def adopt(agent: str, seed: int, src: Path, *, timings_from: Path, demos_source:
             shutil.copy2(timings_from / f, ck / f)
     if not _same_tensors(ck / "policy.safetensors", timings_from / "policy.safetensors"):
         sys.exit(f"{ck}: not Table I's final model")
+    every, start = int(cfg["checkpoint_every"]), int(cfg["select"]["from_timesteps"])
+    expected = {t for t in range(every, final + 1, every) if t >= start} | {final}  # what train_agent would race
+    have = {int(c.name) for c in (dst / "checkpoints").iterdir() if c.is_dir() and int(c.name) >= start}
+    if have != expected:
+        sys.exit(f"{dst}: candidates {sorted(have)}, but the standard budget races {sorted(expected)}; retrain it")
     t0 = time.perf_counter()
     chosen = training.select_checkpoint(ENV, seed, dst, cfg["select"])
     select_s = time.perf_counter() - t0
@@ -116,8 +123,8 @@ def main() -> None:
         if not _same_tensors(src / "checkpoints" / "000300000" / "policy.safetensors", TABLE1 / f"sac_s{seed}" / "policy.safetensors"):
             sys.exit(f"{src}: its 300 k checkpoint is not Table I's sac model")
         adopt("sac", seed, src, timings_from=TABLE1 / f"sac_s{seed}")
-    for seed in (0, 1, 2):
-        adopt("ppo", seed, TABLE1 / f"ppo_s{seed}", timings_from=TABLE1 / f"ppo_s{seed}")
+    for seed in (0, 1, 2):  # runs/sacsel's retrains have the checkpoints; Table I's ppo runs kept none
+        adopt("ppo", seed, SACSEL / f"ppo_s{seed}", timings_from=TABLE1 / f"ppo_s{seed}")
     for seed in (0, 1, 2):
         sac = OUT / f"sac_s{seed}"
         if json.loads((sac / "selection.json").read_text())["selected_timesteps"] != 300_000:
