@@ -2,7 +2,7 @@ agent: ppo-gail-0.5
 env_id: racing/Oval-v0
 seed: 2
 budget: standard
-code_version: drivebench 0.1.0+gb3d4550
+code_version: drivebench 0.1.0+g02bf715
 sb3_kwargs:
   learning_rate: linear
   seed: 2
@@ -29,10 +29,15 @@ config:
   demos:
     steps: 100000
     expert: auto
-    source: runs/racing-standard/sac_s2
+    source: runs/racing-selected/sac_s2
   bc: null
   log_every: 5000
   checkpoint_every: 100000
+  select:
+    from_timesteps: 1500000
+    races: 10
+    laps: 5
+    max_steps: 6000
   total_timesteps: 2000000
   num_races: 4
   env:

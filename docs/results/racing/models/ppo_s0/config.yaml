@@ -2,7 +2,7 @@ agent: ppo
 env_id: racing/Oval-v0
 seed: 0
 budget: standard
-code_version: drivebench 0.1.0+gebded24-dirty
+code_version: drivebench 0.1.0+ga67ace5
 sb3_kwargs:
   learning_rate: linear
   seed: 0
@@ -21,6 +21,11 @@ config:
   bc: null
   log_every: 5000
   checkpoint_every: 100000
+  select:
+    from_timesteps: 1500000
+    races: 10
+    laps: 5
+    max_steps: 6000
   total_timesteps: 2000000
   num_races: 4
   env:

@@ -2,7 +2,7 @@ agent: sac-gail-0.5
 env_id: racing/Oval-v0
 seed: 1
 budget: standard
-code_version: drivebench 0.1.0+g78ff635
+code_version: drivebench 0.1.0+g72fe8eb
 sb3_kwargs:
   learning_rate: linear
   seed: 1
@@ -32,10 +32,15 @@ config:
   demos:
     steps: 100000
     expert: auto
-    source: runs/racing-standard/sac_s1
+    source: runs/racing-selected/sac_s1
   bc: null
   log_every: 5000
-  checkpoint_every: 50000
+  checkpoint_every: 25000
+  select:
+    from_timesteps: 150000
+    races: 10
+    laps: 5
+    max_steps: 6000
   total_timesteps: 300000
   num_races: 1
   env:

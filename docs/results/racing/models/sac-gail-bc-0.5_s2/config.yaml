@@ -2,7 +2,7 @@ agent: sac-gail-bc-0.5
 env_id: racing/Oval-v0
 seed: 2
 budget: standard
-code_version: drivebench 0.1.0+g925f9ba
+code_version: drivebench 0.1.0+g72fe8eb
 sb3_kwargs:
   learning_rate: linear
   seed: 2
@@ -32,7 +32,7 @@ config:
   demos:
     steps: 100000
     expert: auto
-    source: runs/racing-standard/sac_s2
+    source: runs/racing-selected/sac_s2
   bc:
     strength: 0.5
     fraction: 0.3333
@@ -41,7 +41,12 @@ config:
     batch_size: 256
     learning_rate: 0.0003
   log_every: 5000
-  checkpoint_every: 50000
+  checkpoint_every: 25000
+  select:
+    from_timesteps: 150000
+    races: 10
+    laps: 5
+    max_steps: 6000
   total_timesteps: 300000
   num_races: 1
   env:

@@ -2,7 +2,7 @@ agent: sac
 env_id: racing/Oval-v0
 seed: 1
 budget: standard
-code_version: drivebench 0.1.0+gebded24-dirty
+code_version: drivebench 0.1.0+gbc7cf20
 sb3_kwargs:
   learning_rate: linear
   seed: 1
@@ -23,7 +23,12 @@ config:
   demos: null
   bc: null
   log_every: 5000
-  checkpoint_every: 50000
+  checkpoint_every: 25000
+  select:
+    from_timesteps: 150000
+    races: 10
+    laps: 5
+    max_steps: 6000
   total_timesteps: 300000
   num_races: 1
   env:
