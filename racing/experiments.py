@@ -4,7 +4,7 @@ Run (trains what is missing, resumable; ``sac`` of each seed first, since it rec
 the demonstrations of that seed's GAIL and BC agents)::
 
     nice -n 5 .venv/bin/python -m racing.experiments --seeds 0 1 2 --budget standard \\
-        --models runs/racing-standard --out docs/results/racing --workers 2 \\
+        --models runs/racing-selected --out docs/results/racing --workers 2 \\
         --publish docs/results/racing/models
 
 Models live in ``<models>/<agent>_s<seed>/`` (weights-only; see :mod:`racing.training`).
