@@ -141,6 +141,12 @@ def _cmd_perf(args: argparse.Namespace) -> int:
     return int(module.run(args))
 
 
+def _cmd_report(args: argparse.Namespace) -> int:
+    from benchmarks.runner.report import main as report_main
+
+    return int(report_main(list(args.report_args)))
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
     from benchmarks.perf import SUITES
@@ -202,12 +208,21 @@ def build_parser() -> argparse.ArgumentParser:
         sp = perf_sub.add_parser(suite, help=(module.__doc__ or "").splitlines()[0])
         module.add_arguments(sp)
         sp.set_defaults(func=_cmd_perf)
+
+    # Its options belong to benchmarks.runner.report: everything after `report` is forwarded.
+    p = sub.add_parser("report", add_help=False, help="generate the README's and docs' tables (--check: fail on drift)")
+    p.set_defaults(func=_cmd_report)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``drivebench`` console script."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    if args.command == "report":
+        args.report_args = extra
+    elif extra:
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     if argv is not None and hasattr(args, "argv"):
         args.argv = list(argv)
     try:

@@ -90,3 +90,17 @@ def test_video_stride_keeps_every_nth_frame(tmp_path):
     steps = full["records"][0]["steps"]
     assert full["frames"] == steps and half["frames"] == (steps + 1) // 2
     assert iio.imread(tmp_path / "b.gif", index=None).shape[0] == half["frames"]
+
+
+def test_report_forwards_every_argument(monkeypatch):
+    import sys
+    import types
+
+    seen = []
+    fake = types.ModuleType("benchmarks.runner.report")
+    fake.main = lambda argv: seen.append(argv) or 3
+    monkeypatch.setitem(sys.modules, "benchmarks.runner.report", fake)
+    assert main(["report", "--check", "--help", "README.md"]) == 3
+    assert seen == [["--check", "--help", "README.md"]]
+    with pytest.raises(SystemExit):
+        main(["list", "--check"])  # only `report` takes arguments it does not declare
