@@ -4,10 +4,19 @@ A model ``NAME`` in a directory is two files:
 
 - ``NAME.safetensors``: the tensors, in the `safetensors` format (a JSON header and
   raw little-endian buffers). Loading it parses data; it cannot run code.
-- ``NAME.json``: ``{"format": "drivebench-model", "format_version": 1, "kind": ...,
-  "config": {...}, "weights": "NAME.safetensors", "sha256": ..., "code_version": ...}``.
-  ``kind`` names what the tensors are (e.g. ``"coil"``, ``"sb3-policy"``) and
-  ``config`` is the plain-data config needed to rebuild the network around them.
+- ``NAME.json``: ``{"format": "drivebench-model", "format_version": 2, "kind": ...,
+  "config": {...}, "weights": "NAME.safetensors", "sha256": ..., "code_version": ...,
+  "meta_sha256": ...}``. ``kind`` names what the tensors are (e.g. ``"coil"``,
+  ``"sb3-policy"``) and ``config`` is the plain-data config needed to rebuild the
+  network around them. ``sha256`` covers the weights file and ``meta_sha256`` the
+  metadata itself (its canonical JSON without that field), so an edited config is
+  refused as well as an edited tensor. Version 1 files (no ``meta_sha256``) still
+  load; ``python -m benchmarks.learners.modelio upgrade DIR`` adds it.
+
+A loader rebuilds the network from ``config`` only after checking it against the
+stored tensors: :func:`meta_state_shapes` builds the network on torch's ``meta``
+device (no memory) and :func:`check_state_shapes` compares every parameter's shape.
+A config edited to ask for a huge network is refused before anything is allocated.
 
 Nothing here calls :mod:`pickle`, ``torch.load`` or SB3's zip loader (whose ``data``
 entries are cloudpickled: ``stable_baselines3/common/save_util.py``, ``json_to_data``),
@@ -22,7 +31,8 @@ import hashlib
 import json
 import struct
 import subprocess
-from collections.abc import Mapping
+import sys
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -35,7 +45,9 @@ from benchmarks.errors import ModelFileError
 from benchmarks.io import atomic_write_bytes, atomic_write_json
 
 FORMAT = "drivebench-model"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+READABLE_VERSIONS = (1, 2)
+"""Version 2 added ``meta_sha256``; version 1 files load without that check."""
 _MAX_HEADER = 100 * 1024 * 1024  # safetensors' own header limit
 
 
@@ -131,8 +143,14 @@ def save_model(
         "sha256": hashlib.sha256(blob).hexdigest(),
         "code_version": code_version(),
     }
-    json.dumps(meta)  # fail here, not at load time, on non-plain config
+    meta["meta_sha256"] = meta_checksum(meta)  # also fails here, not at load time, on non-plain config
     return atomic_write_json(meta_path, meta)
+
+
+def meta_checksum(meta: Mapping[str, Any]) -> str:
+    """sha256 of ``meta``'s canonical JSON (sorted keys, no spaces), ``meta_sha256`` left out."""
+    body = {k: v for k, v in meta.items() if k != "meta_sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":")).encode("utf-8")).hexdigest()
 
 
 def _sniff(blob: bytes, path: Path) -> None:
@@ -193,10 +211,17 @@ def load_model(directory: str | Path, name: str, *, kind: str | None = None) -> 
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
         got = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
         raise ModelFileError(f"{meta_path} has format {got!r}; expected {FORMAT!r} (a drivebench model file)")
-    if meta.get("format_version") != FORMAT_VERSION:
+    version = meta.get("format_version")
+    if version not in READABLE_VERSIONS:
         raise ModelFileError(
-            f"{meta_path} has format_version {meta.get('format_version')!r}; this drivebench reads "
-            f"version {FORMAT_VERSION}. Re-train or convert the model"
+            f"{meta_path} has format_version {version!r}; this drivebench reads versions "
+            f"{list(READABLE_VERSIONS)}. Re-train or convert the model"
+        )
+    if version >= 2 and meta.get("meta_sha256") != meta_checksum(meta):
+        raise ModelFileError(
+            f"{meta_path} does not match its own checksum (meta_sha256): the metadata was edited "
+            "or is corrupt. A model's config must be the one it was saved with; re-save it with "
+            "benchmarks.learners.modelio.save_model"
         )
     if kind is not None and meta.get("kind") != kind:
         raise ModelFileError(f"{meta_path} holds a {meta.get('kind')!r} model; expected a {kind!r} model")
@@ -222,6 +247,90 @@ def load_model(directory: str | Path, name: str, *, kind: str | None = None) -> 
     return LoadedModel(tensors=tensors, kind=str(meta["kind"]), config=config, meta=meta)
 
 
+def meta_state_shapes(factory: Callable[[], torch.nn.Module]) -> dict[str, tuple[int, ...]]:
+    """Parameter and buffer shapes of the module ``factory()`` builds, without allocating it.
+
+    The module is built on torch's ``meta`` device (shapes, no storage), so a config
+    asking for a 200,000 x 200,000 layer costs nothing here.
+    """
+    with torch.device("meta"):
+        module = factory()
+    return {k: tuple(v.shape) for k, v in module.state_dict().items()}
+
+
+def check_state_shapes(
+    expected: Mapping[str, Sequence[int]],
+    tensors: Mapping[str, torch.Tensor],
+    *,
+    source: str,
+    may_be_missing: Callable[[str], bool] | None = None,
+) -> None:
+    """Refuse stored ``tensors`` that do not fit the network the config describes.
+
+    Args:
+        expected: name -> shape, of the network the config rebuilds (:func:`meta_state_shapes`).
+        tensors: the stored tensors, by the same names.
+        source: the file named in the error.
+        may_be_missing: names the file may leave out (e.g. critics of an inference-only copy).
+
+    Raises:
+        ModelFileError: a stored tensor is unexpected or has another shape, or a needed
+            one is missing; the message lists the first few of each.
+    """
+    missing = [k for k in expected if k not in tensors and not (may_be_missing and may_be_missing(k))]
+    unexpected = [k for k in tensors if k not in expected]
+    wrong = [
+        f"{k}: config {list(expected[k])} vs stored {list(tensors[k].shape)}"
+        for k in expected
+        if k in tensors and tuple(tensors[k].shape) != tuple(expected[k])
+    ]
+    if missing or unexpected or wrong:
+        parts = [f"{label} {items[:4]}{' ...' if len(items) > 4 else ''}"
+                 for label, items in (("shape mismatches", wrong), ("missing", missing), ("unexpected", unexpected)) if items]
+        raise ModelFileError(
+            f"{source} does not match the network its config describes ({'; '.join(parts)}). "
+            "The config or the weights were edited, or belong to different models; use the "
+            "files exactly as they were saved"
+        )
+
+
+def upgrade(directory: str | Path, name: str) -> Path:
+    """Rewrite a version 1 model's metadata as version 2 (adds ``meta_sha256``), weights untouched.
+
+    The weights are verified against the stored ``sha256`` first.
+
+    Raises:
+        ModelFileError: the model does not load (see :func:`load_model`).
+    """
+    loaded = load_model(directory, name)
+    meta = dict(loaded.meta)
+    meta["format_version"] = FORMAT_VERSION
+    meta["meta_sha256"] = meta_checksum(meta)
+    return atomic_write_json(paths(directory, name)[1], meta)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m benchmarks.learners.modelio upgrade DIR [DIR ...]``: upgrade every ``*.json`` model in each DIR."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if len(args) < 2 or args[0] != "upgrade":
+        print("usage: python -m benchmarks.learners.modelio upgrade DIR [DIR ...]", file=sys.stderr)
+        return 2
+    for directory in args[1:]:
+        for meta_path in sorted(Path(directory).glob("*.json")):
+            try:
+                meta = json.loads(meta_path.read_text())
+            except (OSError, json.JSONDecodeError):
+                continue
+            if isinstance(meta, dict) and meta.get("format") == FORMAT:
+                upgrade(directory, meta_path.stem)
+                print(f"upgraded {meta_path}")
+    return 0
+
+
 def _refuse_pickle_meta(raw: bytes, path: Path) -> None:
     if raw[:1] == b"\x80" or raw[:4] == b"PK\x03\x04":
         raise ModelFileError(f"{path} is a pickle or zip, not JSON metadata; refusing to load it")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

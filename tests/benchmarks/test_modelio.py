@@ -143,3 +143,47 @@ def test_sb3_zip_is_refused(tmp_path):
     (tmp_path / "policy.safetensors").write_bytes((tmp_path / "sb3.zip").read_bytes())
     with pytest.raises(ModelFileError, match="zip"):
         sb3.load_policy(tmp_path)
+
+
+def test_edited_metadata_is_refused_by_its_checksum(tmp_path):
+    modelio.save_model(tmp_path, "m", {"a": torch.zeros(2)}, kind="t", config={"net_arch": [8, 8]})
+    meta_path = tmp_path / "m.json"
+    meta = json.loads(meta_path.read_text())
+    assert meta["format_version"] == 2 and meta["meta_sha256"] == modelio.meta_checksum(meta)
+    meta["config"]["net_arch"] = [200000, 200000]
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(ModelFileError, match="meta_sha256"):
+        modelio.load_model(tmp_path, "m")
+
+
+def test_version_1_files_load_and_upgrade(tmp_path):
+    modelio.save_model(tmp_path, "m", {"a": torch.ones(3)}, kind="t", config={"w": 1})
+    meta_path = tmp_path / "m.json"
+    meta = json.loads(meta_path.read_text())
+    del meta["meta_sha256"]
+    meta["format_version"] = 1
+    meta_path.write_text(json.dumps(meta))
+    assert modelio.load_model(tmp_path, "m").config == {"w": 1}  # version 1: no metadata checksum to check
+    assert modelio.main(["upgrade", str(tmp_path)]) == 0
+    upgraded = json.loads(meta_path.read_text())
+    assert upgraded["format_version"] == 2 and upgraded["meta_sha256"] == modelio.meta_checksum(upgraded)
+    assert torch.equal(modelio.load_model(tmp_path, "m").tensors["a"], torch.ones(3))
+    meta["format_version"] = 7
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(ModelFileError, match="format_version 7"):
+        modelio.load_model(tmp_path, "m")
+
+
+def test_meta_shapes_cost_nothing_and_mismatches_are_named():
+    big = modelio.meta_state_shapes(lambda: torch.nn.Linear(200_000, 200_000))  # 160 GB if allocated
+    assert big == {"weight": (200_000, 200_000), "bias": (200_000,)}
+    stored = {"weight": torch.zeros(4, 3), "bias": torch.zeros(4)}
+    modelio.check_state_shapes(modelio.meta_state_shapes(lambda: torch.nn.Linear(3, 4)), stored, source="f")
+    with pytest.raises(ModelFileError, match=r"weight: config \[200000, 200000\] vs stored \[4, 3\]"):
+        modelio.check_state_shapes(big, stored, source="f")
+    with pytest.raises(ModelFileError, match="missing \\['bias'\\]"):
+        modelio.check_state_shapes(big, {"weight": torch.zeros(200_000, 200_000, device="meta")}, source="f")
+    with pytest.raises(ModelFileError, match="unexpected \\['extra'\\]"):
+        modelio.check_state_shapes({"bias": (4,)}, {"bias": torch.zeros(4), "extra": torch.zeros(1)}, source="f")
+    modelio.check_state_shapes({"bias": (4,), "critic": (2,)}, {"bias": torch.zeros(4)}, source="f",
+                               may_be_missing=lambda k: k == "critic")
