@@ -11,9 +11,9 @@ $(BIN)/python:
 
 # torch is installed first and pinned to the CPU build this machine carries on disk.
 $(STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet "torch==2.13.0"
-	$(BIN)/pip install --quiet -e ".[dev,ray]"   # ray: tests run the Ray backend
+	$(BIN)/pip install -qq --upgrade pip
+	$(BIN)/pip install -qq "torch==2.13.0"
+	$(BIN)/pip install -qq -e ".[dev,ray]"   # ray: tests run the Ray backend
 	touch $(STAMP)
 
 setup: $(STAMP)
