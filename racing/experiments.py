@@ -1,4 +1,4 @@
-"""The racing results: the paper's Table I on our oval, several seeds, plus generalisation to the circuit.
+"""Train, select and publish the racing models; race them with the paper's protocol (a tool, not the results pipeline).
 
 Run (trains what is missing, resumable; ``sac`` of each seed first, since it records
 the demonstrations of that seed's GAIL and BC agents)::
@@ -6,6 +6,22 @@ the demonstrations of that seed's GAIL and BC agents)::
     nice -n 5 .venv/bin/python -m racing.experiments --seeds 0 1 2 --budget standard \\
         --models runs/racing-selected --out docs/results/racing --workers 2 \\
         --publish docs/results/racing/models
+
+What it is for: the orchestration the runner does not do, i.e. training the 10
+learned racing agents two at a time in the order the imitation agents need (their
+demonstrations come from the same seed's ``sac``), and publishing the selected models
+inference-only into ``docs/results/racing/models/`` (:func:`publish`), which the
+``standard`` suite then evaluates.
+
+What it is not: the source of the published racing numbers. Table I, the SAC/PPO
+ratio and every headline figure come from the standard run
+(``drivebench run --suite standard``, ``docs/results/standard/runs.csv``) and are put
+into the pages by ``drivebench report``. Its protocol tables (``--out``) record what
+the runner does not (gap, overtakes, races with an unfinished car, learned models on
+the circuit); the results page shows those, labelled historical, through report
+sections that read the committed ``summary.csv``. The report also computes the
+training-curve phases (:func:`curve_phases`) from the published models'
+``training_curve.csv``.
 
 Models live in ``<models>/<agent>_s<seed>/`` (weights-only; see :mod:`racing.training`).
 Every model trained on the oval is evaluated with :mod:`racing.protocol` (5 cars with
@@ -32,7 +48,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.runner.stats import t_interval
+from benchmarks.stats import t_interval
 
 ENV_ID = "racing/Oval-v0"
 TRACKS = ("oval", "circuit")
@@ -314,7 +330,7 @@ def training_table(agents: Sequence[str], seeds: Sequence[int], models: str | Pa
     Minutes, as measured by :func:`racing.training.train_agent`. ``selected_timesteps``
     is empty for a run trained without ``select`` (its final model is the one raced);
     ``adopted_from`` names the run a model was re-selected from without retraining
-    (``docs/results/racing/explore/adopt_selection.py``).
+    (``scripts/racing/adopt_selection.py``).
     """
     import json
 

@@ -1,38 +1,20 @@
-"""The results table's arithmetic: time ratio on the same episodes, pooled counts, CIs."""
+"""The seed report's claims: each is answered by an agent the standard suite runs."""
 
-import math
+from benchmarks.runner import load_suite
+from nearaccident.experiments import REPORT_CLAIMS
 
-import pytest
-
-from nearaccident.experiments import markdown, per_seed_rows, summary_rows
-
-
-def rec(agent, seed, episode, outcome, time_s):
-    return {"agent": agent, "seed": seed, "episode": episode, "outcome": outcome, "steps": int(time_s * 10),
-            "time_s": time_s, "return": 1.0}
+ENV_ID = "nearaccident/Intersection-v0"
 
 
-def test_time_ratio_uses_the_oracle_on_the_agents_successful_episodes():
-    records = [rec("oracle", 0, 0, "success", 2.0), rec("oracle", 0, 1, "success", 4.0),
-               rec("a", 0, 0, "success", 3.0), rec("a", 0, 1, "collision", 1.0)]
-    rows = {r["agent"]: r for r in per_seed_rows(records)}
-    assert rows["a"]["time_ratio"] == pytest.approx(3.0 / 2.0)  # episode 1 (a collision) is left out
-    assert rows["a"]["collisions"] == 1 and rows["a"]["success_rate"] == 0.5
-    assert rows["oracle"]["time_ratio"] == pytest.approx(1.0)
+def test_every_claim_is_answered_by_an_agent_of_the_standard_suite():
+    suite_agents = {c.agent for c in load_suite("standard").cells(envs=[ENV_ID])}
+    assert len(REPORT_CLAIMS) == 4
+    for claim in REPORT_CLAIMS:
+        assert claim.agent in suite_agents, f"{claim.agent} is not in the standard suite, so its row cannot be computed"
 
 
-def test_summary_pools_counts_and_gives_a_t_interval():
-    records = []
-    for seed, outcomes in enumerate([["success"] * 4, ["success"] * 3 + ["collision"]]):
-        for i, o in enumerate(outcomes):
-            records += [rec("oracle", seed, i, "success", 2.0), rec("a", seed, i, o, 2.5)]
-    summary = {r["agent"]: r for r in summary_rows(per_seed_rows(records), ["oracle", "a"])}
-    a = summary["a"]
-    assert a["episodes"] == 8 and a["collisions"] == 1 and a["successs"] == 7
-    assert a["success_rate"] == pytest.approx(0.875)
-    # t(0.975, 1) = 12.706; sd of (1.0, 0.75) = 0.17678; half-width = 12.706 * 0.17678 / sqrt(2)
-    assert a["success_rate_ci95"] == pytest.approx(12.7062 * 0.176777 / math.sqrt(2), rel=1e-3)
-    assert a["max_seed_collision_rate"] == 0.25 and a["min_seed_success_rate"] == 0.75
-    assert 1 / 8 < a["collision_rate_upper95"] < 1
-    assert summary["oracle"]["collision_rate_upper95"] == pytest.approx(1 - 0.05 ** (1 / 8))
-    assert "| a | 87.5 ±" in markdown(list(summary.values()))
+def test_claims_state_three_outcomes_each():
+    for claim in REPORT_CLAIMS:
+        outcomes = claim.claim.split(",")[0].split(" / ")
+        assert len(outcomes) == 3, claim
+        assert all(o == "–" or 0 <= float(o) <= 100 for o in outcomes), claim

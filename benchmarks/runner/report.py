@@ -1,0 +1,245 @@
+"""``drivebench report``: every published number in README.md and docs/ is generated.
+
+A Markdown page marks each generated part with a pair of lines::
+
+    <!-- report:NAME -->
+    ...text computed by the section NAME...
+    <!-- /report:NAME -->
+
+Each ``NAME`` is a section: a function that computes the block's text from committed
+outputs only (``docs/results/standard/{leaderboard.csv,runs.csv,manifest.json}``,
+``docs/results/perf/*.json``, and the committed racing models' ``timings.json`` and
+``training_curve.csv``). Every block states the command that produced its source
+data beside the numbers.
+
+- ``drivebench report`` recomputes every block of ``README.md`` and ``docs/**/*.md``
+  and rewrites the pages whose blocks changed. Nothing is written unless every block
+  of every page could be computed.
+- ``drivebench report --check`` writes nothing. It prints ``FILE:LINE: ...`` for every
+  block whose text differs from what the committed outputs give, every unknown
+  section name and every unclosed or mismatched marker, and exits 1 if there was any.
+  ``tests/benchmarks/test_report.py`` runs it on the repository, so a hand edit inside
+  a block fails CI.
+
+The sections live in :mod:`benchmarks.runner.report_sections`; a new one is a function
+decorated with :func:`section`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from benchmarks.errors import DrivebenchError
+
+OPEN = re.compile(r"^<!-- report:(?P<name>[^ ]*) -->$")
+CLOSE = re.compile(r"^<!-- /report:(?P<name>[^ ]*) -->$")
+ANY_MARKER = re.compile(r"<!--\s*/?\s*report:")
+
+
+class ReportError(DrivebenchError, ValueError):
+    """A page's report markers are malformed, or a section cannot be computed from the committed outputs."""
+
+
+SECTIONS: dict[str, Callable[[Sources], str]] = {}
+"""Section name -> function computing its block's text (without the marker lines)."""
+
+
+def section(name: str) -> Callable[[Callable[[Sources], str]], Callable[[Sources], str]]:
+    """Register the decorated function as the section ``name``."""
+
+    def register(fn: Callable[[Sources], str]) -> Callable[[Sources], str]:
+        if name in SECTIONS and SECTIONS[name] is not fn:
+            raise ReportError(f"report section {name!r} is defined twice ({SECTIONS[name].__module__} and {fn.__module__})")
+        SECTIONS[name] = fn
+        return fn
+
+    return register
+
+
+class Sources:
+    """The committed outputs sections read, relative to the repository root ``root``; each file is read once."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+        self._cache: dict[str, object] = {}
+
+    def path(self, relative: str) -> Path:
+        """``root / relative``; a missing file is a :class:`ReportError` naming it."""
+        p = self.root / relative
+        if not p.exists():
+            raise ReportError(f"{relative} does not exist under {self.root}: the block needs it (commit the output, "
+                              "or remove the block)")
+        return p
+
+    def csv(self, relative: str) -> list[dict[str, str]]:
+        """Rows of a committed CSV file, as strings."""
+        from benchmarks.io import read_csv
+
+        key = f"csv:{relative}"
+        if key not in self._cache:
+            self._cache[key] = read_csv(self.path(relative))
+        return self._cache[key]  # type: ignore[return-value]
+
+    def json(self, relative: str) -> object:
+        """A committed JSON file."""
+        import json
+
+        key = f"json:{relative}"
+        if key not in self._cache:
+            self._cache[key] = json.loads(self.path(relative).read_text(encoding="utf-8"))
+        return self._cache[key]
+
+
+@dataclass(frozen=True)
+class Block:
+    """One generated block of a page: ``lines[start:end]`` lie between its marker lines."""
+
+    name: str
+    open_line: int
+    """1-based line number of the opening marker."""
+    start: int
+    """0-based index of the block's first text line (the line after the opening marker)."""
+    end: int
+    """0-based index of the closing marker line."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing ``--check`` reports."""
+
+    path: Path
+    line: int
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.path}:{self.line}: {self.message}"
+
+
+def parse(lines: Sequence[str], path: Path) -> tuple[list[Block], list[Problem]]:
+    """The blocks of a page's ``lines``, and the marker problems found (unclosed, mismatched, nested, unknown)."""
+    blocks: list[Block] = []
+    problems: list[Problem] = []
+    current: tuple[str, int] | None = None  # (name, 0-based index of the opening line)
+    for i, line in enumerate(lines):
+        text = line.rstrip()
+        opened, closed = OPEN.match(text), CLOSE.match(text)
+        if opened is None and closed is None:
+            if ANY_MARKER.search(text):
+                problems.append(Problem(path, i + 1, f"malformed report marker {text.strip()!r}; a marker is a line of "
+                                                     "its own: '<!-- report:NAME -->' or '<!-- /report:NAME -->'"))
+            continue
+        if opened is not None:
+            if current is not None:
+                problems.append(Problem(path, current[1] + 1, f"report block {current[0]!r} is not closed before the "
+                                                              f"next block opens on line {i + 1}; add "
+                                                              f"'<!-- /report:{current[0]} -->'"))
+            current = (opened["name"], i)
+            continue
+        assert closed is not None
+        if current is None:
+            problems.append(Problem(path, i + 1, f"closing marker of report block {closed['name']!r} without an "
+                                                 "opening marker"))
+        elif closed["name"] != current[0]:
+            problems.append(Problem(path, i + 1, f"closing marker names {closed['name']!r} but the open block (line "
+                                                 f"{current[1] + 1}) is {current[0]!r}"))
+            current = None
+        else:
+            blocks.append(Block(current[0], current[1] + 1, current[1] + 1, i))
+            current = None
+    if current is not None:
+        problems.append(Problem(path, current[1] + 1, f"report block {current[0]!r} is not closed; add "
+                                                      f"'<!-- /report:{current[0]} -->'"))
+    for b in blocks:
+        if b.name not in SECTIONS:
+            problems.append(Problem(path, b.open_line, f"unknown report section {b.name!r}; known: "
+                                                       + ", ".join(sorted(SECTIONS))))
+    return blocks, problems
+
+
+def pages(root: Path) -> list[Path]:
+    """README.md and every Markdown page under docs/, in a stable order."""
+    found = [root / "README.md"] if (root / "README.md").is_file() else []
+    return found + sorted((root / "docs").rglob("*.md"))
+
+
+def _load_sections() -> None:
+    import benchmarks.runner.report_sections  # noqa: F401  (registers the sections)
+
+
+def run(root: str | Path, check: bool) -> list[Problem]:
+    """Recompute every block under ``root``; rewrite the changed pages unless ``check``. Returns the problems."""
+    from benchmarks.io import atomic_write_text
+
+    _load_sections()
+    root = Path(root)
+    sources = Sources(root)
+    computed: dict[str, str | ReportError] = {}
+    problems: list[Problem] = []
+    rewrites: dict[Path, str] = {}
+    for page in pages(root):
+        text = page.read_text(encoding="utf-8")
+        lines = text.split("\n")
+        rel = page.relative_to(root)
+        blocks, found = parse(lines, rel)
+        problems += found
+        out = list(lines)
+        for b in reversed(blocks):
+            if b.name not in SECTIONS:
+                continue
+            if b.name not in computed:
+                try:
+                    computed[b.name] = SECTIONS[b.name](sources).strip("\n")
+                except ReportError as exc:
+                    computed[b.name] = exc
+            new = computed[b.name]
+            if isinstance(new, ReportError):
+                problems.append(Problem(rel, b.open_line, f"report block {b.name!r} cannot be computed: {new}"))
+                continue
+            new_lines = new.split("\n")
+            old_lines = lines[b.start:b.end]
+            if old_lines != new_lines:
+                first = next((k for k, (o, n) in enumerate(zip(old_lines, new_lines, strict=False)) if o != n),
+                             min(len(old_lines), len(new_lines)))
+                problems.append(Problem(rel, b.start + first + 1,
+                                        f"report block {b.name!r} differs from what the committed outputs give "
+                                        "(run `drivebench report` to regenerate it; edit the section, not the block)"))
+                out[b.start:b.end] = new_lines
+        new_text = "\n".join(out)
+        if new_text != text:
+            rewrites[page] = new_text
+    problems.sort(key=lambda p: (str(p.path), p.line))
+    if not check:
+        fatal = [p for p in problems if "differs from" not in p.message]
+        if not fatal:
+            for page, new_text in rewrites.items():
+                atomic_write_text(page, new_text)
+    return problems
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``drivebench report [--check] [--root DIR]``; returns the exit code."""
+    p = argparse.ArgumentParser(prog="drivebench report", description=__doc__.splitlines()[0])
+    p.add_argument("--check", action="store_true",
+                   help="rewrite nothing; exit 1 naming FILE:LINE of every block that differs from the committed outputs")
+    p.add_argument("--root", type=Path, default=Path.cwd(), help="the repository root (default: the current directory)")
+    args = p.parse_args(list(argv) if argv is not None else None)
+    problems = run(args.root, check=args.check)
+    for problem in problems:
+        print(problem)
+    if args.check:
+        if problems:
+            print(f"drivebench report --check: {len(problems)} problem(s); run `drivebench report` to regenerate")
+            return 1
+        print("drivebench report --check: every generated block matches the committed outputs")
+        return 0
+    fatal = [p for p in problems if "differs from" not in p.message]
+    if fatal:
+        print(f"drivebench report: nothing written; fix the {len(fatal)} problem(s) above")
+        return 1
+    changed = len(problems)
+    print(f"drivebench report: {changed} block(s) regenerated" if changed else "drivebench report: every block was up to date")
+    return 0
