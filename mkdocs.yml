@@ -24,6 +24,7 @@ nav:
   - CSV schemas: csv-schemas.md
   - Statistics: statistics.md
   - Running on Ray: ray.md
+  - Provenance: provenance.md
   - Results:
       - Standard leaderboard: results/standard.md
       - Near-accident: results/nearaccident.md

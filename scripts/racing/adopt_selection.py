@@ -1,11 +1,11 @@
 """Fill a fresh ``--models`` directory with the runs whose training checkpoint selection leaves unchanged.
 
-``python docs/results/racing/explore/adopt_selection.py`` (from the repo root), before
+``python scripts/racing/adopt_selection.py`` (from the repo root), before
 ``python -m racing.experiments ... --models runs/racing-selected``.
 
 The standard budget now keeps the best checkpoint on held-out races (``select`` in
 racing/configs/sac.yaml and ppo.yaml). Training itself did not change, and it is
-reproducible: the sac and ppo retrains of ``explore/long.py`` are bit-identical to Table
+reproducible: the sac and ppo retrains of ``scripts/racing/long.py`` are bit-identical to Table
 I's models, every tensor. So a run only needs retraining when its inputs changed:
 
 - ``sac``: the runs of ``runs/sacsel`` (``long.py SEED 300000 runs/sacsel/sac_sSEED 25000``)

@@ -5,7 +5,7 @@ is not touched. Prints the selection time and whether the record equals the run'
 ``selection.json`` (selection is deterministic). From the repo root, with nothing else
 running:
 
-    .venv/bin/python docs/results/racing/explore/time_selection.py runs/racing-selected/sac_s2
+    .venv/bin/python scripts/racing/time_selection.py runs/racing-selected/sac_s2
 """
 from __future__ import annotations
 

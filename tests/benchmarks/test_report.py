@@ -1,0 +1,129 @@
+"""drivebench report: generated blocks, --check naming FILE:LINE, and the committed repo passing it."""
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+
+from benchmarks.runner import report
+from benchmarks.runner.report import main, run
+
+ROOT = Path(__file__).resolve().parents[2]
+STANDARD = "docs/results/standard"
+
+
+def test_the_committed_repository_passes_check(capsys):
+    """What makes CI catch drift: every block of README.md and docs/ equals what the committed outputs give."""
+    problems = run(ROOT, check=True)
+    assert problems == [], "\n".join(map(str, problems)) + "\nrun `drivebench report` and commit the pages"
+    blocks = sum(len(report.parse(p.read_text().split("\n"), p)[0]) for p in report.pages(ROOT))
+    assert blocks >= 10  # the README's leaderboard and the results pages are generated
+
+
+@pytest.fixture
+def repo(tmp_path):
+    """A minimal repository: the committed standard outputs and a README with a leaderboard block."""
+    (tmp_path / STANDARD).mkdir(parents=True)
+    for name in ("leaderboard.csv", "runs.csv", "manifest.json"):
+        shutil.copy(ROOT / STANDARD / name, tmp_path / STANDARD / name)
+    (tmp_path / "docs").mkdir(exist_ok=True)
+    (tmp_path / "README.md").write_text("# title\n\ntext\n\n<!-- report:leaderboard -->\n<!-- /report:leaderboard -->\n\nend\n")
+    assert main(["--root", str(tmp_path)]) == 0
+    return tmp_path
+
+
+def test_generate_then_check_passes_and_the_block_states_its_command(repo, capsys):
+    text = (repo / "README.md").read_text()
+    assert text.startswith("# title\n\ntext\n\n<!-- report:leaderboard -->\n") and text.endswith("<!-- /report:leaderboard -->\n\nend\n")
+    assert "| hrl | 5 |" in text
+    assert "`drivebench run --suite standard --out runs/std --workers 2`" in text  # from manifest.json
+    assert main(["--check", "--root", str(repo)]) == 0
+    assert run(repo, check=False) == []  # nothing left to regenerate
+
+
+def test_a_hand_edit_inside_a_block_fails_check_naming_file_and_line(repo, capsys):
+    page = repo / "README.md"
+    lines = page.read_text().split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("| hrl |"))
+    lines[k] = lines[k].replace("| 4.29 [", "| 4.23 [", 1)
+    page.write_text("\n".join(lines))
+    capsys.readouterr()
+    assert main(["--check", "--root", str(repo)]) == 1
+    out = capsys.readouterr().out
+    assert f"README.md:{k + 1}: report block 'leaderboard' differs" in out
+    assert "| 4.23 [" in page.read_text()  # --check rewrites nothing
+    assert main(["--root", str(repo)]) == 0  # regenerating restores the committed figure
+    assert "| 4.23 [" not in page.read_text() and main(["--check", "--root", str(repo)]) == 0
+
+
+def test_unknown_sections_and_unclosed_or_mismatched_markers_are_named(repo, capsys):
+    page = repo / "docs" / "page.md"
+    page.write_text("a\n<!-- report:no-such-section -->\n<!-- /report:no-such-section -->\n"
+                    "<!-- report:leaderboard -->\nx\n<!-- /report:nearaccident-hrl -->\n"
+                    "<!-- report:leaderboard -->\nnever closed\n")
+    capsys.readouterr()
+    assert main(["--check", "--root", str(repo)]) == 1
+    out = capsys.readouterr().out
+    assert "docs/page.md:2: unknown report section 'no-such-section'" in out
+    assert "docs/page.md:6: closing marker names 'nearaccident-hrl'" in out
+    assert "docs/page.md:7: report block 'leaderboard' is not closed" in out
+
+
+def test_generate_writes_nothing_when_any_block_cannot_be_computed(repo, capsys):
+    readme = repo / "README.md"
+    stale = readme.read_text().replace("| hrl | 5 |", "| hrl | 4 |")
+    readme.write_text(stale)
+    (repo / "docs" / "perf.md").write_text("<!-- report:perf-racing -->\n<!-- /report:perf-racing -->\n")
+    capsys.readouterr()
+    assert main(["--root", str(repo)]) == 1
+    out = capsys.readouterr().out
+    assert "docs/perf.md:1: report block 'perf-racing' cannot be computed: docs/results/perf/racing.json does not exist" in out
+    assert readme.read_text() == stale  # the stale README was not rewritten either
+
+
+PERF = {
+    "suite": "racing", "command": "drivebench perf racing --repeats 3 --out docs/results/perf/racing.json",
+    "date": "2026-12-16T19:00:00+00:00", "machine": {"cpu_count": 2}, "repeats": 3,
+    "rows": [{"name": "numba", "label": "batched numba lidar", "steps_per_s": 30412.6, "unit": "agent-steps/s", "samples": [1, 2, 3]},
+             {"name": "pymunk", "label": "one query per ray", "steps_per_s": 6026.0, "unit": "agent-steps/s", "samples": [1, 2, 3]}],
+    "ratios": [{"name": "lidar speed-up", "numerator": "numba", "denominator": "pymunk", "median": 5.047, "per_repeat": [5.0, 5.1, 4.9]}],
+}
+
+
+def test_perf_block_is_the_perf_file(repo):
+    (repo / "docs/results/perf").mkdir(parents=True)
+    (repo / "docs/results/perf/racing.json").write_text(json.dumps(PERF))
+    page = repo / "docs" / "perf.md"
+    page.write_text("<!-- report:perf-racing -->\n<!-- /report:perf-racing -->\n")
+    assert run(repo, check=False) != []  # the block was empty: regenerated
+    text = page.read_text()
+    assert "| batched numba lidar | 30,413 | agent-steps/s |" in text
+    assert "**5.0x**" in text and "per repeat 5.0, 5.1, 4.9" in text
+    assert "`drivebench perf racing --repeats 3 --out docs/results/perf/racing.json`" in text
+    assert "Median of 3 repeats, measured 2026-12-16 on cpu_count 2" in text
+    (repo / "docs/results/perf/racing.json").write_text(json.dumps({**PERF, "rows": [{"name": "x"}]}))
+    (problem,) = run(repo, check=True)
+    assert "does not have the perf schema" in problem.message and problem.line == 1
+
+
+def test_seed_table_is_the_t_interval_of_runs_csv(repo):
+    """The near-accident per-seed columns, checked by hand on a two-seed runs.csv."""
+    from benchmarks.io import write_csv
+
+    def row(agent, seed, success, time_s):
+        return {"env": "nearaccident/Intersection-v0", "agent": agent, "seed": seed, "episodes": 100, "status": "ok",
+                "success_rate": success, "collision_rate": 1 - success, "timeout_rate": 0.0, "mean_time_s": time_s,
+                "mean_return": 1.0}
+
+    write_csv(repo / STANDARD / "runs.csv", [row("oracle", 0, 1.0, 2.0), row("oracle", 1, 1.0, 4.0),
+                                             row("a", 0, 1.0, 3.0), row("a", 1, 0.75, 5.0)])
+    text = report.SECTIONS["nearaccident-seeds"](report.Sources(repo))
+    (line,) = [x for x in text.split("\n") if x.startswith("| a |")]
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    half = 12.7062 * (25 / math.sqrt(2)) / math.sqrt(2)  # t(0.975, 1) * sd(100 %, 75 %) / sqrt(2 seeds)
+    assert cells[2] == f"87.5 ± {half:.1f}"
+    assert cells[5] == "200 (175/25/0)"  # pooled counts
+    assert cells[6] == "75.0 / 25.0"  # worst seed
+    assert cells[8].startswith("1.38 ± ")  # time / oracle per seed: 3/2 and 5/4
