@@ -83,3 +83,18 @@ def test_readme_adding_an_agent_snippet_runs(tmp_path):
 
 def python_blocks_in(text: str) -> list[str]:
     return re.findall(r"```python\n(.*?)```", text, flags=re.S)
+
+
+PROVENANCE_SECTIONS = ["Near-accident report's code", "H-ReIL", "highway-env", "Racing paper and pymunk", "Libraries",
+                       "ML-Agents GAIL and BC"]
+
+
+def test_provenance_has_its_sections_and_a_nav_entry():
+    text = (DOCS / "provenance.md").read_text()
+    assert re.findall(r"^## (.+)$", text, flags=re.M) == PROVENANCE_SECTIONS
+    assert "provenance.md" in (ROOT / "mkdocs.yml").read_text()
+
+
+def test_run_artefacts_stay_out_of_the_docs_site():
+    """Logs and JSONL of exploratory runs are kept under results-artefacts/, not published as docs."""
+    assert not [p for p in DOCS.rglob("*") if p.suffix in (".log", ".jsonl")]
