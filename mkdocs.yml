@@ -4,8 +4,11 @@ docs_dir: docs
 strict: true
 hooks:
   - docs/hooks/envspec.py
+# results/racing/summary.md is racing.experiments' own table (the older protocol pipeline);
+# docs/results/racing.md generates its figures from the standard run instead.
 exclude_docs: |
   hooks/
+  results/racing/summary.md
 markdown_extensions:
   - tables
   - toc:

@@ -127,3 +127,18 @@ def test_seed_table_is_the_t_interval_of_runs_csv(repo):
     assert cells[5] == "200 (175/25/0)"  # pooled counts
     assert cells[6] == "75.0 / 25.0"  # worst seed
     assert cells[8].startswith("1.38 ± ")  # time / oracle per seed: 3/2 and 5/4
+
+
+def test_sac_ppo_ratio_is_per_seed_race_time_over_the_same_seed(repo):
+    from benchmarks.io import write_csv
+
+    def row(agent, seed, race_time):
+        return {"env": "racing/Oval-v0", "agent": agent, "seed": seed, "episodes": 20, "status": "ok",
+                "race_time_s": race_time}
+
+    write_csv(repo / STANDARD / "runs.csv", [row("sac", 0, 100.0), row("sac", 1, 110.0), row("sac", 2, float("nan")),
+                                             row("ppo", 0, 125.0), row("ppo", 1, 100.0), row("ppo", 2, 120.0)])
+    text = report.SECTIONS["racing-ratio"](report.Sources(repo))
+    assert "| 0 | 0.800 |" in text and "| 1 | 1.100 |" in text and "| 2 |" not in text  # seed 2: no sac race finished
+    half = 12.7062 * (0.3 / math.sqrt(2)) / math.sqrt(2)
+    assert f"**0.950 ± {half:.3f}**" in text and "includes 1" in text
