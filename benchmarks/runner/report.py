@@ -120,12 +120,22 @@ class Problem:
 
 
 def parse(lines: Sequence[str], path: Path) -> tuple[list[Block], list[Problem]]:
-    """The blocks of a page's ``lines``, and the marker problems found (unclosed, mismatched, nested, unknown)."""
+    """The blocks of a page's ``lines``, and the marker problems found (unclosed, mismatched, nested, unknown).
+
+    Markers inside fenced code blocks (between lines starting with three backticks) are
+    examples, not blocks, unless a block is open (generated text may contain fences).
+    """
     blocks: list[Block] = []
     problems: list[Problem] = []
     current: tuple[str, int] | None = None  # (name, 0-based index of the opening line)
+    fenced = False
     for i, line in enumerate(lines):
         text = line.rstrip()
+        if current is None and text.lstrip().startswith("```"):
+            fenced = not fenced
+            continue
+        if fenced:
+            continue
         opened, closed = OPEN.match(text), CLOSE.match(text)
         if opened is None and closed is None:
             if ANY_MARKER.search(text):

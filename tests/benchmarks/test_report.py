@@ -69,6 +69,8 @@ def test_unknown_sections_and_unclosed_or_mismatched_markers_are_named(repo, cap
     assert "docs/page.md:2: unknown report section 'no-such-section'" in out
     assert "docs/page.md:6: closing marker names 'nearaccident-hrl'" in out
     assert "docs/page.md:7: report block 'leaderboard' is not closed" in out
+    page.write_text("```\n<!-- report:NAME -->\n<!-- /report:NAME -->\n```\n")  # an example in a code fence
+    assert run(repo, check=True) == []
 
 
 def test_generate_writes_nothing_when_any_block_cannot_be_computed(repo, capsys):
