@@ -1,0 +1,207 @@
+"""The family's config keys, their checks, and scenario data files.
+
+A scenario is one YAML file under ``nearaccident/scenarios/``::
+
+    id: nearaccident/HiddenIntent-v0      # the Gymnasium env ID it registers
+    description: one line
+    config:                               # keys of FAMILY_DEFAULTS; missing ones take the default
+      ado_behaviours: {run: 0.5, yield: 0.5}
+      ...
+
+:func:`load_scenario` reads and checks one file; :func:`scenario_files` lists them all
+(``nearaccident.family`` registers every one). Units are SI throughout.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from benchmarks.errors import ConfigError
+from nearaccident.env import RENDER_DEFAULTS
+from nearaccident.family.behaviours import BEHAVIOURS
+from nearaccident.scenario import APPROACHES
+
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+"""Where the scenario files live: one ``*.yaml`` per env ID."""
+
+FAMILY_DEFAULTS: dict[str, Any] = {
+    # ego
+    "ego_approach": "south",
+    "ego_start_distance": 55.0,  # [m] before the crossing centre
+    "ego_start_speed": 10.0,  # [m/s]
+    "ego_speed_range": (0.0, 20.0),  # [m/s], hard clamp: no reversing
+    "throttle_accel": 5.0,  # [m/s^2] per unit throttle
+    "success_distance": 10.0,  # [m] past the crossing centre
+    "max_steps": 200,  # policy steps before truncation
+    "simulation_frequency": 40,  # [Hz]
+    "policy_frequency": 10,  # [Hz]
+    # score
+    "collision_cost_s": 20.0,  # [s]: lambda of score = -time_s - lambda * collision
+    # ado
+    "ado_approach": "west",
+    "ado_behaviours": {"run": 1.0},  # behaviour -> probability, drawn each episode
+    "ado_speed_range": (8.0, 12.0),  # [m/s], drawn uniformly
+    "ado_arrival_speed": 18.0,  # [m/s]: the ado is timed to meet an ego cruising at this speed
+    "ado_arrival_offset_s": (-0.6, 0.4),  # [s]: ado arrival minus that ego's, drawn uniformly
+    "ado_stop_distance": 9.0,  # [m]: a yielding ado's centre stops this far before the crossing centre
+    "ado_yield_decel": 5.0,  # [m/s^2]: deceleration at which a yielding ado starts braking
+    # perception
+    "occluders": [],  # polygons, each a list of [x, y] vertices [m, world frame]
+    "sensor_range": 100.0,  # [m]: farther ados are not seen
+    "noise_position_m": 0.3,  # [m]: Gaussian sigma on the observed ado position
+    "noise_speed_mps": 0.3,  # [m/s]: Gaussian sigma on the observed ado velocity
+    "history": 5,  # frames stacked in the observation (H-ReIL: 5)
+}
+"""Every scenario key, with its default (a file sets the ones that differ)."""
+
+_RANGE_KEYS = ("ego_speed_range", "ado_speed_range", "ado_arrival_offset_s")
+_INT_KEYS = ("max_steps", "simulation_frequency", "policy_frequency", "history")
+_STRING_KEYS = ("ego_approach", "ado_approach")
+_NONNEG_KEYS = ("noise_position_m", "noise_speed_mps", "collision_cost_s", "ego_start_speed")
+_POSITIVE_KEYS = ("ego_start_distance", "throttle_accel", "success_distance", "ado_arrival_speed",
+                  "ado_stop_distance", "ado_yield_decel", "sensor_range")
+_SPECIAL_KEYS = ("ado_behaviours", "occluders")
+_FILE_KEYS = ("id", "description", "config")
+
+
+def allowed_keys() -> dict[str, Any]:
+    """Every config key the family env accepts: the scenario keys, then highway-env's rendering keys."""
+    return {**FAMILY_DEFAULTS, **RENDER_DEFAULTS}
+
+
+def check_keys(config: dict[str, Any], where: str) -> None:
+    """Raise :class:`ConfigError` naming any key of ``config`` that does not exist."""
+    allowed = allowed_keys()
+    unknown = sorted(set(config) - set(allowed))
+    if unknown:
+        raise ConfigError(f"unknown config key(s) {unknown} for {where}. Allowed keys: {sorted(allowed)}")
+
+
+def _finite(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def validate(cfg: dict[str, Any]) -> None:
+    """Type and range checks of a complete config; raise :class:`ConfigError` naming the key."""
+    for key in _STRING_KEYS:
+        if cfg[key] not in APPROACHES:
+            raise ConfigError(f"config {key}={cfg[key]!r} is not an approach; use one of {sorted(APPROACHES)}")
+    if (APPROACHES[cfg["ego_approach"]] - APPROACHES[cfg["ado_approach"]]) % 2 == 0:
+        raise ConfigError(
+            f"config ado_approach={cfg['ado_approach']!r} does not cross ego_approach={cfg['ego_approach']!r}; "
+            "pick perpendicular approaches, e.g. 'south' and 'west'"
+        )
+    for key in _RANGE_KEYS:
+        value = cfg[key]
+        if not (isinstance(value, list | tuple) and len(value) == 2 and all(map(_finite, value)) and value[0] <= value[1]):
+            raise ConfigError(f"config {key}={value!r} must be a (low, high) pair of finite numbers with low <= high")
+    for key in _INT_KEYS:
+        if not isinstance(cfg[key], int) or isinstance(cfg[key], bool) or cfg[key] < 1:
+            raise ConfigError(f"config {key}={cfg[key]!r} must be a positive integer")
+    if cfg["simulation_frequency"] % cfg["policy_frequency"]:
+        raise ConfigError(
+            f"simulation_frequency={cfg['simulation_frequency']} must be a multiple of "
+            f"policy_frequency={cfg['policy_frequency']}"
+        )
+    for key in _NONNEG_KEYS:
+        if not _finite(cfg[key]) or cfg[key] < 0:
+            raise ConfigError(f"config {key}={cfg[key]!r} must be a finite number >= 0")
+    for key in _POSITIVE_KEYS:
+        if not _finite(cfg[key]) or cfg[key] <= 0:
+            raise ConfigError(f"config {key}={cfg[key]!r} must be a finite number > 0")
+    if cfg["ego_speed_range"][0] < 0 or cfg["ado_speed_range"][0] <= 0:
+        raise ConfigError(
+            f"config ego_speed_range={cfg['ego_speed_range']!r} must start at >= 0 (no reversing) and "
+            f"ado_speed_range={cfg['ado_speed_range']!r} at > 0"
+        )
+    behaviours = cfg["ado_behaviours"]
+    if not isinstance(behaviours, dict) or not behaviours:
+        raise ConfigError(f"config ado_behaviours={behaviours!r} must be a mapping behaviour -> probability")
+    bad = sorted(set(behaviours) - set(BEHAVIOURS))
+    if bad:
+        raise ConfigError(f"config ado_behaviours has unknown behaviour(s) {bad}; use some of {list(BEHAVIOURS)}")
+    probs = list(behaviours.values())
+    if not all(_finite(p) and p >= 0 for p in probs) or abs(sum(probs) - 1.0) > 1e-9:
+        raise ConfigError(f"config ado_behaviours={behaviours!r}: probabilities must be >= 0 and sum to 1")
+    occluders = cfg["occluders"]
+    if not isinstance(occluders, list | tuple):
+        raise ConfigError(f"config occluders={occluders!r} must be a list of polygons ([[x, y], ...])")
+    for i, poly in enumerate(occluders):
+        ok = isinstance(poly, list | tuple) and len(poly) >= 3 and all(
+            isinstance(v, list | tuple) and len(v) == 2 and all(map(_finite, v)) for v in poly
+        )
+        if not ok:
+            raise ConfigError(f"config occluders[{i}]={poly!r} must be a polygon: a list of >= 3 [x, y] vertices [m]")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One scenario file.
+
+    Attributes:
+        env_id: the Gymnasium ID it registers, e.g. ``"nearaccident/HiddenIntent-v0"``.
+        description: one line.
+        config: its config keys (the others take :data:`FAMILY_DEFAULTS`).
+        path: the file.
+    """
+
+    env_id: str
+    description: str
+    config: dict[str, Any]
+    path: Path
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and check one scenario file.
+
+    Raises:
+        ConfigError: missing file, unknown top-level or config key, or a bad value.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"scenario file {str(path)!r} does not exist; scenarios live in {SCENARIO_DIR}")
+    data = yaml.safe_load(path.read_text()) or {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"scenario file {path} must hold a mapping with keys {list(_FILE_KEYS)}")
+    unknown = sorted(set(data) - set(_FILE_KEYS))
+    if unknown or "id" not in data:
+        raise ConfigError(
+            f"scenario file {path}: unknown key(s) {unknown} or no 'id'. Allowed top-level keys: {list(_FILE_KEYS)}"
+        )
+    config = dict(data.get("config") or {})
+    check_keys(config, f"scenario file {path}")
+    validate({**allowed_keys(), **config})
+    return Scenario(str(data["id"]), str(data.get("description", "")), config, path)
+
+
+def scenario_files(directory: Path = SCENARIO_DIR) -> list[Path]:
+    """The scenario files, sorted by name."""
+    return sorted(directory.glob("*.yaml"))
+
+
+def env_config(env_id: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The complete config of a registered family env ID (what its scripted agents read).
+
+    Args:
+        env_id: e.g. ``"nearaccident/HiddenIntent-v0"``.
+        overrides: config keys passed to ``gymnasium.make`` on top of the scenario's.
+
+    Raises:
+        ConfigError: ``env_id`` is not a registered family scenario, or a key is unknown.
+    """
+    import gymnasium as gym
+
+    spec = gym.registry.get(env_id)
+    scenario = (spec.kwargs or {}).get("scenario") if spec is not None else None
+    if scenario is None:
+        raise ConfigError(f"{env_id!r} is not a registered near-accident family scenario; import nearaccident.family first")
+    overrides = dict(overrides or {})
+    check_keys(overrides, env_id)
+    cfg = {**allowed_keys(), **load_scenario(scenario).config, **overrides}
+    validate(cfg)
+    return cfg

@@ -1,0 +1,373 @@
+"""The near-accident family env: one ego, one scripted ado with a hidden behaviour, occluders."""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from highway_env.envs.common.action import ContinuousAction
+
+from nearaccident.env import (
+    EGO_COLOR,
+    POS_SCALE,
+    VEL_SCALE,
+    NearAccidentEnv,
+    _EgoVehicle,
+    _RouteVehicle,
+)
+from nearaccident.experts import travel_time
+from nearaccident.family import behaviours
+from nearaccident.family.behaviours import AdoParams
+from nearaccident.family.config import (
+    FAMILY_DEFAULTS,
+    allowed_keys,
+    check_keys,
+    load_scenario,
+    validate,
+)
+from nearaccident.family.observation import FRAME_SIZE
+from nearaccident.family.occlusion import box_corners, box_visible, polygon_edges
+from nearaccident.scenario import StraightPath, crossing_point
+
+OUTCOMES: tuple[str, ...] = ("success", "collision", "timeout")
+ADO_COLOR = (100, 200, 255)
+OCCLUDER_COLOR = (120, 110, 100)
+UNSEEN_COLOR = (230, 40, 40)
+
+
+class _Ado(_RouteVehicle):
+    """A scripted ado: highway-env kinematics, acceleration from its behaviour model each substep."""
+
+    def __init__(self, road: Any, params: AdoParams, path: StraightPath, crossing: np.ndarray) -> None:
+        self.params = params
+        self._dir = path.direction
+        self._crossing = crossing
+        super().__init__(road, crossing + params.start * path.direction, heading=path.heading,
+                         speed=params.speed, route=path.route)
+
+    @property
+    def along(self) -> float:
+        """Signed distance past the crossing centre along the route [m]."""
+        return float(np.dot(self.position - self._crossing, self._dir))
+
+    def act(self, action: Any = None) -> None:
+        self.action = {"steering": 0.0, "acceleration": behaviours.acceleration(self.params, self.along, self.speed)}
+
+    def step(self, dt: float) -> None:
+        super().step(dt)
+        self.speed = max(self.speed, 0.0)
+
+
+class FamilyEnv(NearAccidentEnv):
+    """A near-accident scenario of the drivebench family, read from its data file.
+
+    ## Description
+
+    The ego drives straight through highway-env's four-way intersection (from the south
+    by default) under throttle control; one scripted ado drives straight across its path
+    on the perpendicular road. The ado's behaviour is drawn each episode from the
+    scenario's ``ado_behaviours`` (``run``: never yields; ``yield``: brakes late to stop
+    at its line and waits; ``absent``: no ado), see :mod:`nearaccident.family.behaviours`.
+    Its arrival is timed to conflict with a fast ego: it would reach the crossing centre
+    ``ado_arrival_offset_s`` after an ego accelerating to ``ado_arrival_speed``.
+    Occluder polygons (buildings) block line of sight from the ego's centre to the ado's
+    corners (:mod:`nearaccident.family.occlusion`). Collisions are highway-env's vehicle
+    polygons (5 m x 2 m), as in ``nearaccident/Intersection-v0``, whose lanes, vehicles,
+    action checks and rendering this env reuses.
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``: throttle, ``throttle_accel`` (5 m/s^2) per unit,
+    speed clamped to ``ego_speed_range``. NaN, infinite or wrongly shaped actions raise
+    :class:`benchmarks.errors.InvalidActionError`.
+
+    ## Observation Space
+
+    ``Box(7 * history,) float32``: ``history`` (5) stacked frames, newest first; the
+    table is in :mod:`nearaccident.family.observation`. Ado fields carry Gaussian noise
+    (``noise_position_m``, ``noise_speed_mps``); an unseen ado reads ``visible = 0``
+    with zeros.
+
+    ## Rewards
+
+    ``-dt`` (-0.1 s) every step and ``-collision_cost_s`` on collision, so the return is
+    the scenario's score ``-time_s - collision_cost_s * collision`` (a timeout counts its
+    full time). ``info["rewards"]`` holds ``time`` and ``collision``.
+
+    ## Starting State
+
+    Ego ``ego_start_distance`` before the crossing centre at ``ego_start_speed``. Drawn
+    from ``self.np_random``, in order: the behaviour, the ado speed
+    (``ado_speed_range``), the arrival offset (``ado_arrival_offset_s``).
+
+    ## Episode End
+
+    - Termination, ``"collision"``: the polygons intersect.
+    - Termination, ``"success"``: the ego is ``success_distance`` past the crossing centre.
+    - Truncation, ``"timeout"``: ``max_steps`` steps.
+
+    The last info carries ``episode_metrics``: ``time_s``, ``score``, ``collision``,
+    ``ado_behaviour``.
+
+    ## Arguments
+
+    ``gymnasium.make(env_id, config={...})``; keys and defaults are
+    :data:`nearaccident.family.config.FAMILY_DEFAULTS` (documented there), plus
+    highway-env's rendering keys. Unknown keys raise :class:`benchmarks.errors.ConfigError`
+    listing the allowed ones.
+
+    ## Hidden state
+
+    :meth:`hidden_state` returns the ado's behaviour and exact state: the oracle's only
+    channel (:meth:`bind_agent` hands it to agents that ask, via ``bind_hidden_state``).
+
+    ## Version History
+
+    - v0: initial release.
+
+    Example:
+        >>> import gymnasium as gym, nearaccident.family
+        >>> env = gym.make("nearaccident/HiddenIntent-v0")
+        >>> obs, info = env.reset(seed=0)
+        >>> obs.shape
+        (35,)
+    """
+
+    OUTCOMES = OUTCOMES
+
+    @classmethod
+    def default_config(cls) -> dict[str, Any]:
+        return allowed_keys()
+
+    def __init__(self, scenario: str | None = None, config: dict[str, Any] | None = None,
+                 render_mode: str | None = None) -> None:
+        self.scenario = load_scenario(scenario) if scenario is not None else None
+        self.env_name = self.scenario.env_id if self.scenario else "the family env"
+        self._paths: tuple[StraightPath, StraightPath] | None = None
+        self._crossing = np.zeros(2)
+        self._edges = np.zeros((0, 2, 2))
+        self._history: deque = deque()
+        self._visible = False
+        merged = {**(self.scenario.config if self.scenario else {}), **(config or {})}
+        super().__init__(config=merged, render_mode=render_mode)
+
+    def configure(self, config: dict[str, Any] | None) -> None:
+        """Merge ``config``, rejecting unknown keys and bad values."""
+        config = dict(config or {})
+        check_keys(config, self.env_name)
+        merged = {**self.config, **config}
+        validate(merged)
+        self.config = merged
+        if self.config["offscreen_rendering"] is None:
+            self.config["offscreen_rendering"] = self.render_mode != "human"
+        ego, ado = StraightPath.from_approach(merged["ego_approach"]), StraightPath.from_approach(merged["ado_approach"])
+        self._paths = (ego, ado)
+        self._crossing = crossing_point(ego, ado)
+        self._edges = polygon_edges(merged["occluders"])
+
+    # ----------------------------------------------------------------- spaces
+    def define_spaces(self) -> None:
+        cfg = self.config
+        self.action_type = ContinuousAction(
+            self, acceleration_range=(-cfg["throttle_accel"], cfg["throttle_accel"]),
+            longitudinal=True, lateral=False, clip=True,
+        )
+        self.action_space = self.action_type.space()
+        low = np.array([-(cfg["success_distance"] + 2.0) / POS_SCALE, 0.0, 0.0, -2.0, -2.0, -2.0, -2.0])
+        high = np.array([(cfg["ego_start_distance"] + 1.0) / POS_SCALE, cfg["ego_speed_range"][1] / VEL_SCALE,
+                         1.0, 2.0, 2.0, 2.0, 2.0])
+        h = cfg["history"]
+        self.observation_space = spaces.Box(np.tile(low, h).astype(np.float32), np.tile(high, h).astype(np.float32),
+                                            dtype=np.float32)
+        self.observation_type = None
+
+    # ------------------------------------------------------------------ scene
+    def _draw_ado(self) -> AdoParams:
+        cfg, rng = self.config, self.np_random
+        names = list(cfg["ado_behaviours"])
+        probs = np.array([cfg["ado_behaviours"][n] for n in names], dtype=np.float64)
+        behaviour = names[int(rng.choice(len(names), p=probs / probs.sum()))]
+        speed = float(rng.uniform(*cfg["ado_speed_range"]))
+        offset = float(rng.uniform(*cfg["ado_arrival_offset_s"]))
+        t_ref = travel_time(cfg["ego_start_distance"], cfg["ego_start_speed"],
+                            min(cfg["ado_arrival_speed"], cfg["ego_speed_range"][1]), cfg["throttle_accel"])
+        arrival = max(t_ref + offset, 0.5)
+        return AdoParams(behaviour, -speed * arrival, speed, -float(cfg["ado_stop_distance"]),
+                         float(cfg["ado_yield_decel"]))
+
+    def _make_vehicles(self, n_vehicles: int = 2) -> None:
+        cfg = self.config
+        ego_path, ado_path = self._paths
+        ego = _EgoVehicle(
+            self.road, self._crossing - cfg["ego_start_distance"] * ego_path.direction, heading=ego_path.heading,
+            speed=float(cfg["ego_start_speed"]), route=ego_path.route, speed_range=tuple(cfg["ego_speed_range"]),
+        )
+        ego.color = EGO_COLOR
+        self.road.vehicles.append(ego)
+        self.controlled_vehicles = [ego]
+        self.ado_params = self._draw_ado()
+        self.ado = None
+        if self.ado_params.behaviour != "absent":
+            self.ado = _Ado(self.road, self.ado_params, ado_path, self._crossing)
+            self.ado.color = ADO_COLOR
+            self.road.vehicles.append(self.ado)
+
+    # ----------------------------------------------------------------- gym API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode. ``options={"config": {...}}`` reconfigures first."""
+        gym.Env.reset(self, seed=seed)
+        if options and "config" in options:
+            self.configure(options["config"])
+            self.define_spaces()
+        self.time = self.steps = 0
+        self._t = 0
+        self._outcome = None
+        self.done = False
+        self._reset()
+        frame = self._frame_now()
+        self._history = deque([frame] * self.config["history"], maxlen=self.config["history"])
+        if self.render_mode == "human":
+            self.render()
+        return self._stacked(), self._make_info({"time": 0.0, "collision": 0.0})
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Apply one throttle for one policy step."""
+        if self._outcome is not None:
+            raise RuntimeError(f"step() called after the episode ended with outcome {self._outcome!r}; call reset() first")
+        throttle = self._check_action(action)
+        cfg = self.config
+        self._t += 1
+        self.time += self.dt
+        self.action_type.act(throttle)
+        sim_dt = 1.0 / cfg["simulation_frequency"]
+        for _ in range(int(cfg["simulation_frequency"] // cfg["policy_frequency"])):
+            self.road.act()
+            self.road.step(sim_dt)
+            self.steps += 1
+            if self.vehicle.crashed:
+                break
+        terms = {"time": -self.dt, "collision": 0.0}
+        terminated = truncated = False
+        if self.vehicle.crashed:
+            self._outcome, terminated = "collision", True
+            terms["collision"] = -float(cfg["collision_cost_s"])
+        elif self.ego_distance() < -cfg["success_distance"]:
+            self._outcome, terminated = "success", True
+        elif self._t >= cfg["max_steps"]:
+            self._outcome, truncated = "timeout", True
+        self._history.appendleft(self._frame_now())
+        info = self._make_info(terms)
+        if self._outcome is not None:
+            info["episode_metrics"] = {
+                "time_s": self._t * self.dt,
+                "score": -self._t * self.dt - float(cfg["collision_cost_s"]) * (self._outcome == "collision"),
+                "collision": float(self._outcome == "collision"),
+                "ado_behaviour": self.ado_params.behaviour,
+            }
+        if self.render_mode == "human":
+            self.render()
+        return self._stacked(), float(sum(terms.values())), terminated, truncated, info
+
+    # ------------------------------------------------------- observation, info
+    def ego_distance(self) -> float:
+        """Ego distance before the crossing centre [m] (negative past it)."""
+        return float(-np.dot(self.vehicle.position - self._crossing, self._paths[0].direction))
+
+    def ado_visible(self) -> bool:
+        """Whether the ego can see the ado now: present, in sensor range, and in line of sight."""
+        ado = self.ado
+        if ado is None:
+            return False
+        eye = self.vehicle.position
+        if np.linalg.norm(ado.position - eye) > self.config["sensor_range"]:
+            return False
+        if self._edges.shape[0] == 0:
+            return True
+        return box_visible(eye, box_corners(ado.position, ado.heading, ado.LENGTH, ado.WIDTH), self._edges)
+
+    def _frame_now(self) -> np.ndarray:
+        cfg = self.config
+        noise = self.np_random.normal(size=4) * np.repeat([cfg["noise_position_m"], cfg["noise_speed_mps"]], 2)
+        self._visible = self.ado_visible()
+        frame = np.zeros(FRAME_SIZE)
+        frame[0] = self.ego_distance() / POS_SCALE
+        frame[1] = self.vehicle.speed / VEL_SCALE
+        if self._visible:
+            ado = self.ado
+            frame[2] = 1.0
+            frame[3:5] = (ado.position - self._crossing + noise[:2]) / POS_SCALE
+            frame[5:7] = (ado.velocity + noise[2:]) / VEL_SCALE
+        return frame
+
+    def _stacked(self) -> np.ndarray:
+        obs = np.concatenate(list(self._history)).astype(np.float32)
+        return np.clip(obs, self.observation_space.low, self.observation_space.high)
+
+    def _make_info(self, terms: dict[str, float]) -> dict[str, Any]:
+        return {
+            "outcome": self._outcome,
+            "ego_distance": self.ego_distance(),
+            "ego_speed": float(self.vehicle.speed),
+            "ado_behaviour": self.ado_params.behaviour,
+            "ado_visible": self._visible,
+            "crashed": bool(self.vehicle.crashed),
+            "rewards": terms,
+            "step": self._t,
+        }
+
+    def hidden_state(self) -> dict[str, Any]:
+        """What the ego cannot observe, exactly: the oracle's channel (not for other agents).
+
+        Returns:
+            ``ado``: its :class:`~nearaccident.family.behaviours.AdoParams`;
+            ``ado_state``: ``(a, v)`` now (``None`` if absent); ``ego_state``: exact
+            ``(distance before the crossing centre, speed)``; ``step``: steps taken.
+        """
+        ado_state = None if self.ado is None else (self.ado.along, float(self.ado.speed))
+        return {"ado": self.ado_params, "ado_state": ado_state,
+                "ego_state": (self.ego_distance(), float(self.vehicle.speed)), "step": self._t}
+
+    def bind_agent(self, agent: Any) -> None:
+        """Called by :func:`benchmarks.evaluation.evaluate`: give :meth:`hidden_state` to agents that ask for it."""
+        if hasattr(agent, "bind_hidden_state"):
+            agent.bind_hidden_state(self.hidden_state)
+
+    # --------------------------------------------------------------- rendering
+    def render(self) -> np.ndarray | None:
+        """highway-env's view, plus the occluders (grey) and a red outline on an ado the ego cannot see."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' to make()")
+            return None
+        import pygame
+
+        if self.viewer is None:
+            from highway_env.envs.common.graphics import EnvViewer
+
+            self.viewer = EnvViewer(self)
+            centre = self._crossing.copy()
+            self.viewer.window_position = lambda: centre  # fixed camera on the crossing
+            if self.render_mode == "rgb_array":
+                self.viewer.enabled = True  # offscreen Surface: works with SDL_VIDEODRIVER=dummy
+        self.viewer.display()
+        surface = self.viewer.sim_surface
+        for poly in self.config["occluders"]:
+            pygame.draw.polygon(surface, OCCLUDER_COLOR, [surface.vec2pix(v) for v in poly])
+        if self.ado is not None and not self._visible:
+            ado = self.ado
+            pts = [surface.vec2pix(c) for c in box_corners(ado.position, ado.heading, ado.LENGTH, ado.WIDTH)]
+            pygame.draw.polygon(surface, UNSEEN_COLOR, pts, width=2)
+            pygame.draw.line(surface, UNSEEN_COLOR, pts[0], pts[2], 2)
+            pygame.draw.line(surface, UNSEEN_COLOR, pts[1], pts[3], 2)
+        if not self.viewer.offscreen:
+            self.viewer.screen.blit(surface, (0, 0))
+            pygame.display.flip()
+            self.viewer.handle_events()
+        if self.render_mode == "rgb_array":
+            return self.viewer.get_image()
+        return None
+
+
+__all__ = ["FAMILY_DEFAULTS", "OUTCOMES", "FamilyEnv"]

@@ -1,0 +1,145 @@
+"""The family's oracle: the minimum-time collision-free throttle, planned on the hidden state.
+
+It is the upper bound of a scenario: the price of not knowing is measured against it.
+Its only extra input is :meth:`nearaccident.family.env.FamilyEnv.hidden_state` (the
+ado's behaviour, parameters and exact state, and the ego's exact state), which
+:func:`benchmarks.evaluation.evaluate` hands it through the env's ``bind_agent``.
+The ado's future does not depend on the ego, so :func:`nearaccident.family.behaviours.simulate`
+predicts it exactly. The planner is the seed oracle's (:mod:`nearaccident.oracle`):
+candidate plans "throttle ``u`` for ``k`` steps, then full throttle", simulated with the
+env's substep kinematics and highway-env's swept collision test for perpendicular
+axis-aligned 5 m x 2 m cars (``|e| <= R`` and ``|a| <= R``, ``R`` = 3.5 m inflated by
+``SAFETY_MARGIN``, each extended by one substep of its travel); the fastest
+collision-free one wins. Planned once per episode, re-planned if the ego's state
+departs from the plan's prediction.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from highway_env.vehicle.kinematics import Vehicle
+
+from benchmarks.errors import ConfigError
+from nearaccident.family import behaviours
+from nearaccident.family.config import env_config
+
+HALF_EXTENT = (Vehicle.LENGTH + Vehicle.WIDTH) / 2.0  # 3.5 m
+SAFETY_MARGIN = 0.1  # [m]
+THROTTLE_GRID = 41
+
+
+class FamilyOracle:
+    """``oracle``: plans on the hidden state (needs ``bind_hidden_state``, done by ``evaluate``)."""
+
+    def __init__(self, env_id: str | None = None, config: dict[str, Any] | None = None, tolerance: float = 1e-3) -> None:
+        cfg = config if config is not None else env_config(env_id)
+        self.accel = float(cfg["throttle_accel"])
+        self.speed_range = (float(cfg["ego_speed_range"][0]), float(cfg["ego_speed_range"][1]))
+        self.substeps = int(cfg["simulation_frequency"] // cfg["policy_frequency"])
+        self.dt = 1.0 / cfg["policy_frequency"]
+        self.max_steps = int(cfg["max_steps"])
+        self.success = float(cfg["success_distance"])
+        self.tolerance = tolerance
+        self._hidden: Callable[[], dict[str, Any]] | None = None
+        self.replans = 0
+        self.reset()
+
+    def bind_hidden_state(self, hidden_state: Callable[[], dict[str, Any]]) -> None:
+        """Receive the env's :meth:`hidden_state` (the oracle's documented channel)."""
+        self._hidden = hidden_state
+
+    def reset(self) -> None:
+        """Forget the plan (each episode start)."""
+        self._plan: np.ndarray | None = None
+        self._states: np.ndarray | None = None
+        self._i = 0
+
+    def rollout(self, throttles: np.ndarray, d: float, v: float, ado: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Simulate plans ``(n, steps)`` from ego ``(d, v)`` against the ado's ``(steps * substeps, 2)`` future.
+
+        Returns:
+            ``(success_step, collided, states)``: 1-based step of success (0: none),
+            collision flags, and ``(steps, n, 2)`` ego ``(distance, speed)`` after each step.
+        """
+        n, steps = throttles.shape
+        h = self.dt / self.substeps
+        r = HALF_EXTENT + SAFETY_MARGIN
+        lo, hi = self.speed_range
+        e = np.full(n, -d)  # signed distance past the crossing centre
+        vv = np.full(n, v)
+        done = np.zeros(n, dtype=bool)
+        collided = np.zeros(n, dtype=bool)
+        success = np.zeros(n, dtype=np.int64)
+        states = np.zeros((steps, n, 2))
+        for t in range(steps):
+            acc = self.accel * np.clip(throttles[:, t], -1.0, 1.0)
+            for s in range(self.substeps):
+                e = e + vv * h
+                vv = np.clip(vv + acc * h, lo, hi)
+                if ado is not None:
+                    a, va = ado[t * self.substeps + s]
+                    if -r - va * h <= a <= r:
+                        hit = (e >= -r - vv * h) & (e <= r) & ~done
+                        collided |= hit
+                        done |= hit
+            states[t, :, 0], states[t, :, 1] = -e, vv
+            won = (e > self.success) & ~done
+            success[won] = t + 1
+            done |= won
+            if done.all():
+                states[t + 1:] = states[t]
+                break
+        return success, collided, states
+
+    def plan(self, hidden: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+        """The fastest collision-free plan from ``hidden``, and its predicted ego states."""
+        d, v = hidden["ego_state"]
+        steps = max(self.max_steps - int(hidden["step"]), 1)
+        ado = None
+        if hidden["ado_state"] is not None:
+            a, va = hidden["ado_state"]
+            ado = behaviours.simulate(hidden["ado"], a, va, self.dt / self.substeps, steps * self.substeps)
+        full = np.ones((1, steps))
+        success, collided, states = self.rollout(full, d, v, ado)
+        if success[0] and not collided[0]:
+            return full[0], states[:, 0]
+        levels = np.linspace(-1.0, 1.0, THROTTLE_GRID)[:-1]
+        ks = np.arange(1, min(steps, 80) + 1)
+        uu, kk = (x.ravel() for x in np.meshgrid(levels, ks, indexing="ij"))
+        throttles = np.where(np.arange(steps)[None, :] < kk[:, None], uu[:, None], 1.0)
+        success, collided, states = self.rollout(throttles, d, v, ado)
+        ok = (success > 0) & ~collided
+        if not ok.any():
+            plan = np.full((1, steps), -1.0)
+            return plan[0], self.rollout(plan, d, v, ado)[2][:, 0]
+        score = np.where(ok, success, np.iinfo(np.int64).max)
+        best = np.flatnonzero(score == score.min())
+        best = best[np.lexsort((kk[best], -uu[best]))][0]
+        return throttles[best], states[:, best]
+
+    def predict(self, observation: Any, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """The planned throttle for this step, as a ``(1,)`` float32 array."""
+        if self._hidden is None:
+            raise ConfigError(
+                "the family oracle needs the env's hidden state: evaluate it with benchmarks.evaluation.evaluate "
+                "(which calls env.unwrapped.bind_agent), or call oracle.bind_hidden_state(env.unwrapped.hidden_state)"
+            )
+        if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
+            self.reset()
+        hidden = self._hidden()
+        d, v = hidden["ego_state"]
+        off = self._plan is None or self._i >= len(self._plan)
+        if not off and self._i > 0:
+            expected = self._states[self._i - 1]
+            off = abs(expected[0] - d) > self.tolerance or abs(expected[1] - v) > self.tolerance
+        if off:
+            self._plan, self._states = self.plan(hidden)
+            self._i = 0
+            self.replans += 1
+        u = float(self._plan[self._i])
+        self._i += 1
+        return np.array([u], dtype=np.float32), state
