@@ -14,13 +14,33 @@ Every learned agent trains with :func:`racing.training.trainer` on every budget
 from __future__ import annotations
 
 from benchmarks.agents import register
+from benchmarks.errors import ConfigError
 from racing import training
+from racing.config import RaceConfig
 from racing.heuristic import HeuristicDriver
 
 
-def _heuristic() -> HeuristicDriver:
+def _heuristic(env_id: str) -> HeuristicDriver:
     """Scripted driver: pure pursuit on the centreline, corner speeds from the turn ahead."""
-    return HeuristicDriver()
+    return HeuristicDriver.for_track(_track_of(env_id))
+
+
+def _track_of(env_id: str) -> str:
+    """The track an env ID races on: its registration's ``track`` keyword.
+
+    Raises:
+        ConfigError: ``env_id`` is not registered (the message says how to register a track).
+    """
+    import gymnasium as gym
+
+    import racing
+
+    if env_id not in gym.registry:
+        raise ConfigError(
+            f"env {env_id!r} is not registered; registered racing envs: {sorted(racing.ENV_IDS)}. "
+            "Put the track's JSON into racing/tracks/, or call racing.register_tracks(DIRECTORY)"
+        )
+    return gym.spec(env_id).kwargs.get("track", RaceConfig.track)
 
 
 def _describe(agent: str) -> str:

@@ -40,7 +40,7 @@ from numba import njit
 from pymunk._chipmunk import lib as _lib
 from pymunk.autogeometry import convex_decomposition
 
-from racing.track import Track
+from racing.track import Track, Wall
 
 GRAVITY = 9.81  # [m/s^2]
 
@@ -71,14 +71,26 @@ OBSTACLE_MASK = sum(CATEGORIES[t] for t in OBSTACLE_TYPES)
 CAR_MASK = CATEGORIES[CollisionType.CAR]
 """Mask of what the car sensor sees: cars only."""
 
-CONTACT_COLUMNS: tuple[str, ...] = ("car", "outer_border", "inner_border", "building")
-"""Columns of :attr:`World.contact_begins`, :attr:`World.contact_active`, :attr:`World.contact_time`."""
-_COLUMN_OF = {
-    CollisionType.CAR: 0,
-    CollisionType.OUTER_BORDER: 1,
-    CollisionType.INNER_BORDER: 2,
-    CollisionType.BUILDING: 3,
+COLLISION_OF_WALL: dict[Wall, CollisionType] = {
+    Wall.OUTER_BORDER: CollisionType.OUTER_BORDER,
+    Wall.INNER_BORDER: CollisionType.INNER_BORDER,
+    Wall.BUILDING: CollisionType.BUILDING,
 }
+"""The collision type of each kind of track wall (:class:`racing.track.Wall`)."""
+
+
+class Contact(IntEnum):
+    """Columns of :attr:`World.contact_begins`, :attr:`World.contact_active`, :attr:`World.contact_time`."""
+
+    CAR = 0
+    OUTER_BORDER = 1
+    INNER_BORDER = 2
+    BUILDING = 3
+
+
+CONTACT_COLUMNS: tuple[str, ...] = tuple(c.name.lower() for c in Contact)
+"""Names of the :class:`Contact` columns: ``("car", "outer_border", "inner_border", "building")``."""
+_COLUMN_OF = {CollisionType[c.name]: int(c) for c in Contact}
 
 
 @dataclass(frozen=True)
@@ -184,7 +196,7 @@ def _filter(kind: CollisionType, group: int = 0) -> pymunk.ShapeFilter:
 class World:
     """One race's pymunk space: the track's static shapes and ``n_cars`` car bodies.
 
-    Contact bookkeeping (arrays of shape (N, 4), columns :data:`CONTACT_COLUMNS`):
+    Contact bookkeeping (arrays of shape (N, 4), columns :class:`Contact`):
 
     - ``contact_begins``: number of contact begins since the world was built;
     - ``contact_active``: shapes currently touched (a car touching two wall
@@ -251,8 +263,8 @@ class World:
     def _build_static(self) -> None:
         track, static = self.track, self.space.static_body
         segments, kinds = track.static_segments()
-        for (x0, y0, x1, y1), kind in zip(segments, kinds, strict=True):
-            kind = CollisionType(int(kind))
+        for (x0, y0, x1, y1), wall in zip(segments, kinds, strict=True):
+            kind = COLLISION_OF_WALL[Wall(int(wall))]
             if kind is CollisionType.BUILDING:
                 continue
             seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)

@@ -15,7 +15,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from benchmarks import agents
-from racing.env import TRACK_ENV_IDS, RacingEnv
+from racing.catalogue import TRACKS, env_id
+from racing.env import RacingEnv
 
 
 def keyboard_action(pygame: object) -> tuple[np.ndarray, bool, bool]:
@@ -36,7 +37,7 @@ def keyboard_action(pygame: object) -> tuple[np.ndarray, bool, bool]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the play loop; returns an exit code."""
     parser = argparse.ArgumentParser(prog="python -m racing.play", description=__doc__.splitlines()[0])
-    parser.add_argument("--track", default="oval", choices=sorted(TRACK_ENV_IDS))
+    parser.add_argument("--track", default="oval", choices=TRACKS)
     parser.add_argument("--laps", type=int, default=5)
     parser.add_argument("--num-agents", type=int, default=5, help="cars, yours included")
     parser.add_argument("--opponents", default="heuristic", help="registered agent driving the other cars")
@@ -51,7 +52,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         track=args.track, laps=args.laps, num_agents=args.num_agents, max_steps=args.max_steps,
         render_mode="human", render_rays=args.rays,
     )
-    opponent = agents.make(args.opponents, TRACK_ENV_IDS[args.track], seed=args.seed, action_space=env.action_space("car_0"))
+    opponent = agents.make(args.opponents, env_id(args.track), seed=args.seed, action_space=env.action_space("car_0"))
     obs, _ = env.reset(seed=args.seed)
     you_done = False
     while True:

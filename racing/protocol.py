@@ -25,10 +25,13 @@ Per race (means over the 5 cars unless said otherwise):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+
+from racing.catalogue import TRACKS, env_id
+from racing.physics import Contact
 
 RACES = 20
 LAPS = 5
@@ -54,12 +57,19 @@ def _along_track_gap(dist: np.ndarray, racing: np.ndarray, length: float) -> lis
 
 
 def run_race(agent: Any, track: str, seed: int, *, laps: int = LAPS, max_steps: int = 10_000, num_agents: int = 5,
-             start_jitter: float = START_JITTER, **env_kwargs: Any) -> dict[str, float]:
-    """One race with every car driven by ``agent``; returns its row (see the module table)."""
+             start_jitter: float = START_JITTER, after_reset: Callable[[Any], None] | None = None,
+             **env_kwargs: Any) -> dict[str, float]:
+    """One race with every car driven by ``agent``; returns its row (see the module table).
+
+    ``after_reset(env)``, if given, runs once after the reset and before the first
+    step (:mod:`racing.reproducibility` nudges a car's start with it).
+    """
     import racing
 
     env = racing.parallel_env(track=track, laps=laps, max_steps=max_steps, num_agents=num_agents, start_jitter=start_jitter, **env_kwargs)
     obs, infos = env.reset(seed=seed)
+    if after_reset is not None:
+        after_reset(env)
     n = num_agents
     returns = np.zeros(n)
     gaps: list[float] = []
@@ -75,16 +85,17 @@ def run_race(agent: Any, track: str, seed: int, *, laps: int = LAPS, max_steps: 
             returns[env.possible_agents.index(a)] += r
         gaps += _along_track_gap(env.race_distance, env.racing, env.track.length)
     begins = env.world.contact_begins
+    car, outer, inner, building = (begins[:, c] for c in Contact)
     all_laps = [t for times in env.lap_times for t in times]
     finished = env.finished.copy()
     row = {
         "race_seed": seed,
         "steps": steps,
-        "border_collisions": float(np.mean(begins[:, 1] + begins[:, 2])),
-        "outer_border_collisions": float(np.mean(begins[:, 1])),
-        "inner_border_collisions": float(np.mean(begins[:, 2])),
-        "car_collisions": float(np.mean(begins[:, 0])),
-        "building_collisions": float(np.mean(begins[:, 3])),
+        "border_collisions": float(np.mean(outer + inner)),
+        "outer_border_collisions": float(np.mean(outer)),
+        "inner_border_collisions": float(np.mean(inner)),
+        "car_collisions": float(np.mean(car)),
+        "building_collisions": float(np.mean(building)),
         "race_time_s": float(np.mean(env.race_time[finished])) if finished.any() else float("nan"),
         "lap_time_s": float(np.mean(all_laps)) if all_laps else float("nan"),
         "laps": float(np.mean(env.laps)),
@@ -110,7 +121,7 @@ def summarize(rows: Sequence[dict[str, float]]) -> dict[str, Any]:
     ``races_not_finished`` counts races in which at least one car did not finish;
     ``border_collisions_per_lap`` is border contact begins per completed car-lap.
     """
-    from benchmarks.runner.stats import t_interval
+    from benchmarks.stats import t_interval
 
     out: dict[str, Any] = {"races": len(rows)}
     for key in rows[0]:
@@ -133,7 +144,7 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description="The racing paper's evaluation protocol.")
     p.add_argument("agent")
     p.add_argument("--model", default=None, help="model directory of a trained agent")
-    p.add_argument("--track", default="oval", choices=["oval", "circuit"])
+    p.add_argument("--track", default="oval", choices=TRACKS)
     p.add_argument("--races", type=int, default=RACES)
     p.add_argument("--laps", type=int, default=LAPS)
     p.add_argument("--seed", type=int, default=0)
@@ -143,8 +154,7 @@ def main(argv: list[str] | None = None) -> None:
     import torch
 
     torch.set_num_threads(1)  # more threads only contend on a shared 2-core machine (10x slower here)
-    env_id = {"oval": "racing/Oval-v0", "circuit": "racing/Circuit-v0"}[a.track]
-    agent = agents.make(a.agent, env_id, model_dir=a.model, seed=a.seed)
+    agent = agents.make(a.agent, env_id(a.track), model_dir=a.model, seed=a.seed)
     rows = evaluate(agent, a.track, races=a.races, laps=a.laps, seed=a.seed, max_steps=a.max_steps)
     if a.csv:
         from benchmarks.io import write_csv

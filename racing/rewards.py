@@ -1,14 +1,23 @@
 """Reward terms of a race (the racing paper's section III-D), each one configurable.
 
 The env reports every term by name in ``info["rewards"]``; they sum to the reward.
+Here are the weights (:class:`RewardConfig`), the table a step fills
+(:func:`term_table`), the contact terms (:class:`ContactScorer`) and the optional
+progress shaping (:func:`progress_term`). The checkpoint, lap and wrong-way terms
+are paid by the race's events (:mod:`racing.race`), the infield and reset terms by
+its timers.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from typing import Any
 
+import numpy as np
+
 from benchmarks.errors import ConfigError
+from racing.physics import Contact, World
 
 REWARD_TERMS: tuple[str, ...] = ("lap", "checkpoint", "collision", "contact", "infield", "reset", "progress")
 """Names of the terms in ``info["rewards"]``."""
@@ -68,6 +77,60 @@ class RewardConfig:
         if unknown:
             raise ConfigError(f"unknown reward key(s) {unknown}; allowed reward keys: {allowed}")
         for key, value in values.items():
-            if not isinstance(value, int | float) or isinstance(value, bool) or value != value:
-                raise ConfigError(f"reward {key!r} must be a number, got {value!r}")
+            if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
+                raise ConfigError(f"reward {key!r} must be a finite number, got {value!r}; pass e.g. rewards={{{key!r}: -1.0}}")
         return cls(**{k: float(v) for k, v in values.items()})
+
+
+def term_table(n: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """A zeroed table of one step's terms, shape (len(REWARD_TERMS), n), and its rows by name (views)."""
+    table = np.zeros((len(REWARD_TERMS), n))
+    return table, dict(zip(REWARD_TERMS, table, strict=True))
+
+
+class ContactScorer:
+    """The ``collision`` and ``contact`` terms: per contact begin and per second of contact.
+
+    Reads the world's cumulative contact counters (columns :class:`racing.physics.Contact`)
+    and pays what changed since the last call.
+
+    Args:
+        weights: the reward weights.
+        n: cars in the race.
+    """
+
+    def __init__(self, weights: RewardConfig, n: int) -> None:
+        begin = {
+            Contact.CAR: weights.car_collision,
+            Contact.OUTER_BORDER: weights.border_collision,
+            Contact.INNER_BORDER: weights.inner_border_collision,
+            Contact.BUILDING: weights.building_collision,
+        }
+        per_s = {
+            Contact.CAR: weights.car_contact_per_s,
+            Contact.OUTER_BORDER: weights.contact_per_s,
+            Contact.INNER_BORDER: weights.contact_per_s,
+            Contact.BUILDING: weights.contact_per_s,
+        }
+        self.begin_weights = np.array([begin[c] for c in Contact])
+        self.contact_weights = np.array([per_s[c] for c in Contact])
+        self._prev_begins = np.zeros((n, len(Contact)), dtype=np.int64)
+        self._prev_n_begins, self._was_touching = 0, False
+        self._prev_contact_time = np.zeros((n, len(Contact)))
+
+    def score(self, world: World, terms: dict[str, np.ndarray]) -> None:
+        """Add this step's contact begins and contact seconds to ``terms`` (in place)."""
+        if world.n_begins != self._prev_n_begins or world.n_touching or self._was_touching:
+            self._prev_n_begins, self._was_touching = world.n_begins, world.n_touching > 0
+            begins = world.contact_begins - self._prev_begins
+            self._prev_begins = world.contact_begins.copy()
+            contact = world.contact_time - self._prev_contact_time
+            self._prev_contact_time = world.contact_time.copy()
+            terms["collision"] += begins @ self.begin_weights
+            terms["contact"] += contact @ self.contact_weights
+
+
+def progress_term(s_new: np.ndarray, s_old: np.ndarray, length: float, active: np.ndarray, per_m: float) -> np.ndarray:
+    """``progress_per_m`` x metres of centreline gained since the last step (0 for parked cars)."""
+    ds = (s_new - s_old + length / 2) % length - length / 2
+    return np.where(active, ds * per_m, 0.0)

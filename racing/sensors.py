@@ -19,7 +19,7 @@ one pymunk ``segment_query_first`` per ray, with the categories of
 
 Why numba: for 5 cars x 34 rays x ~170 segments, a per-ray pymunk query costs about
 2.6 us a ray, and a brute-force numpy pass over all ray x segment pairs about
-320 us a step (shared/notes/anchors.md, section 4). The compiled loop first culls,
+320 us a step (docs/provenance.md, "Racing paper and pymunk"). The compiled loop first culls,
 per car, the segments farther than the range (one point-to-segment distance each),
 then tests each ray only against the survivors.
 """

@@ -11,7 +11,11 @@ centreline from the start line [m]; the lateral offset is positive to the left o
 the driving direction, i.e. towards the infield. The infield is the region inside
 the asphalt's inner edge.
 
-:func:`turtle_centreline` is the recipe the shipped centrelines were made with.
+:func:`turtle_centreline` turns a track's ``recipe`` (turtle commands) into its
+``centreline``; ``python -m racing.track --rebuild NAME`` rewrites a track file's
+centreline from its recipe (``--check`` only compares). A track knows no physics:
+its walls are labelled with :class:`Wall`, which :mod:`racing.physics` maps to
+collision types.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
-from importlib import resources
+from enum import IntEnum
 from pathlib import Path
 from typing import Any
 
@@ -27,14 +31,23 @@ import numpy as np
 from numba import njit
 
 from benchmarks.errors import ConfigError
+from racing.catalogue import TRACKS, TRACKS_DIR
 
-TRACKS: tuple[str, ...] = ("oval", "circuit")
-"""Tracks shipped in ``racing/tracks``."""
+CENTRELINE_DECIMALS = 4
+"""A track file's centreline is its recipe's points rounded to this many decimals [m]."""
 
 _TRACK_KEYS = {
     "name", "description", "recipe", "centreline", "half_width", "outer_margin", "inner_margin",
     "inner_border", "pit", "buildings", "checkpoints", "grid", "lap_time_ref", "speed_ref",
 }
+
+
+class Wall(IntEnum):
+    """What a static segment of a track is (:meth:`Track.static_segments`)."""
+
+    OUTER_BORDER = 0
+    INNER_BORDER = 1
+    BUILDING = 2
 
 
 @dataclass(frozen=True)
@@ -143,26 +156,24 @@ class Track:
 
         Returns:
             ``(segments, kinds)``: shape (S, 4) rows ``x0, y0, x1, y1`` [m], and the
-            :class:`racing.physics.CollisionType` value of each (outer border, inner
-            border or building). Sensor zones are never included.
+            :class:`Wall` value of each (outer border, inner border or building).
+            Trigger zones are never included.
         """
         if "segments" not in self._cache:
-            from racing.physics import CollisionType
-
             rows, kinds = [], []
             outer = self.outer_border
             for k in range(len(outer)):
                 rows.append((*outer[k], *outer[(k + 1) % len(outer)]))
-                kinds.append(CollisionType.OUTER_BORDER)
+                kinds.append(Wall.OUTER_BORDER)
             for line in self.inner_borders:
                 for k in range(len(line) - 1):
                     rows.append((*line[k], *line[k + 1]))
-                    kinds.append(CollisionType.INNER_BORDER)
+                    kinds.append(Wall.INNER_BORDER)
             for b in self.buildings:
                 c = b.corners()
                 for k in range(4):
                     rows.append((*c[k], *c[(k + 1) % 4]))
-                    kinds.append(CollisionType.BUILDING)
+                    kinds.append(Wall.BUILDING)
             self._cache["segments"] = (np.asarray(rows, dtype=np.float64), np.asarray(kinds, dtype=np.int64))
         return self._cache["segments"]
 
@@ -177,12 +188,6 @@ class Track:
             heading [rad] and half width [m] at the projection.
         """
         return _project(np.ascontiguousarray(points, dtype=np.float64), self.centreline, self.s, self.length, self.headings, self.half_width)
-
-    def heading_change(self, s: np.ndarray, ahead: float) -> np.ndarray:
-        """Signed change of the centreline heading from ``s`` to ``s + ahead`` [rad] (left positive)."""
-        return _heading_at(self.s, self.headings, self.length, np.asarray(s, dtype=np.float64) + ahead) - _heading_at(
-            self.s, self.headings, self.length, np.asarray(s, dtype=np.float64)
-        )
 
 
 @njit(cache=True)
@@ -214,7 +219,7 @@ def _project(points, centreline, s_at, length, headings, half_width):  # noqa: A
 
 
 @njit(cache=True)
-def _heading_at(s_at, headings, length, s):  # noqa: ANN001, ANN202
+def heading_at(s_at, headings, length, s):  # noqa: ANN001, ANN201
     """Centreline heading at arc lengths ``s`` (unwrapped, continued past the line)."""
     m = s_at.shape[0]
     turn = headings[m - 1] - headings[0]
@@ -267,20 +272,26 @@ def _in_ranges(s: np.ndarray, ranges: list[list[float]]) -> np.ndarray:
     return inside
 
 
+def track_file(name_or_path: str | Path) -> Path:
+    """The JSON file of a shipped track's name (see :data:`racing.catalogue.TRACKS`) or of a path.
+
+    Raises:
+        ConfigError: neither a shipped track nor a ``.json`` path.
+    """
+    if isinstance(name_or_path, Path) or str(name_or_path).endswith(".json"):
+        return Path(name_or_path)
+    if name_or_path in TRACKS:
+        return TRACKS_DIR / f"{name_or_path}.json"
+    raise ConfigError(f"unknown track {name_or_path!r}; shipped tracks: {list(TRACKS)}, or pass a path to a .json file")
+
+
 def load_track(name_or_path: str | Path) -> Track:
-    """Load a shipped track by name (``"oval"``, ``"circuit"``) or a JSON file by path.
+    """Load a shipped track by name (e.g. ``"oval"``) or a JSON file by path.
 
     Raises:
         ConfigError: unknown track name, or a track file with unknown keys.
     """
-    text: str
-    if isinstance(name_or_path, Path) or str(name_or_path).endswith(".json"):
-        text = Path(name_or_path).read_text()
-    elif name_or_path in TRACKS:
-        text = resources.files("racing").joinpath("tracks", f"{name_or_path}.json").read_text()
-    else:
-        raise ConfigError(f"unknown track {name_or_path!r}; shipped tracks: {list(TRACKS)}, or pass a path to a .json file")
-    data = json.loads(text)
+    data = json.loads(track_file(name_or_path).read_text())
     unknown = sorted(set(data) - _TRACK_KEYS)
     if unknown:
         raise ConfigError(f"unknown track key(s) {unknown}; allowed keys: {sorted(_TRACK_KEYS)}")
@@ -401,3 +412,51 @@ def turtle_centreline(commands: list[list[Any]], arc_step_deg: float = 6.0) -> n
     if np.linalg.norm(out[-1] - out[0]) < 1e-6:
         out = out[:-1]
     return out
+
+
+def centreline_from_recipe(recipe: list[list[Any]]) -> list[list[float]]:
+    """A track file's ``centreline`` from its ``recipe``: :func:`turtle_centreline`, rounded."""
+    return np.round(turtle_centreline(recipe), CENTRELINE_DECIMALS).tolist()
+
+
+def dumps_track(data: dict[str, Any]) -> str:
+    """A track's data as the text of its file (compact JSON, one point or command a line)."""
+    return json.dumps(data, separators=(",", ":")).replace("],[", "],\n[")
+
+
+def rebuild(name_or_path: str | Path, check: bool = False) -> bool:
+    """Set a track file's ``centreline`` to what its ``recipe`` gives.
+
+    Args:
+        name_or_path: a shipped track's name or a path to a track file.
+        check: only compare; write nothing.
+
+    Returns:
+        Whether the file already matched its recipe.
+    """
+    path = track_file(name_or_path)
+    text = path.read_text()
+    data = json.loads(text)
+    data["centreline"] = centreline_from_recipe(data["recipe"])
+    new = dumps_track(data)
+    if new != text and not check:
+        path.write_text(new)
+    return new == text
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m racing.track --rebuild NAME|PATH ... [--check]``: centrelines from recipes."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m racing.track", description="Rewrite a track file's centreline from its recipe.")
+    p.add_argument("--rebuild", nargs="+", metavar="TRACK", required=True, help="track names or paths to track JSON files")
+    p.add_argument("--check", action="store_true", help="only report files whose centreline differs from their recipe")
+    a = p.parse_args(argv)
+    stale = [t for t in a.rebuild if not rebuild(t, check=a.check)]
+    for t in stale:
+        print(f"{t}: centreline {'differs from' if a.check else 'rebuilt from'} its recipe")
+    return 1 if (a.check and stale) else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -73,6 +73,17 @@ def test_unknown_config_key_names_it_and_lists_allowed():
         racing.parallel_env(laps=0)
 
 
+@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan, "1", True])
+def test_reward_config_rejects_non_finite_and_non_numbers(value):
+    from racing.rewards import RewardConfig
+
+    with pytest.raises(ConfigError, match="lap.*finite number"):
+        RewardConfig.from_dict({"lap": value})
+    with pytest.raises(ConfigError, match="car_collision"):
+        racing.parallel_env(rewards={"car_collision": value})
+    assert RewardConfig.from_dict({"lap": 1e300}).lap == 1e300  # large but finite is allowed
+
+
 @pytest.mark.parametrize(
     ("actions", "match"),
     [
@@ -249,14 +260,46 @@ def test_infield_penalty_is_paid_back_on_leaving():
     assert terms_out["infield"] == pytest.approx(1.0, abs=1e-9)
 
 
-def test_reward_terms_sum_to_the_reward():
-    env = racing.parallel_env(max_steps=200)
-    env.reset(seed=1)
-    rng = np.random.default_rng(0)
-    while env.agents:
-        _, rew, _, _, infos = env.step({a: rng.uniform(-1, 1, 2) for a in env.agents})
-        for a, r in rew.items():
-            assert r == pytest.approx(sum(infos[a]["rewards"].values()))
+def test_checkpoint_reward_is_the_hand_computed_one_and_scales_with_its_weight():
+    # One car, its race started, coasting through checkpoint 1 at 10 m/s: the only term
+    # is checkpoint x v_along / speed_ref = 1 x 10 / 20 = 0.5 (drag and rolling
+    # resistance take about 0.3 m/s^2 off the speed on the way, 1 %).
+    def through_checkpoint(**rewards):
+        env = single_car(rewards=rewards)
+        assert env.track.speed_ref == 20.0 and env.reward_config.checkpoint == rewards.get("checkpoint", 1.0)
+        launch(env, 0, -3.0, speed=12.0)
+        coast(env, 8)
+        assert env.started[0] and env.passed[0] == 0
+        launch(env, 0, env.track.checkpoints[1].s - 3.0, speed=10.0)
+        total = 0.0
+        for _ in range(6):
+            _, rew, _, _, infos = env.step({"car_0": np.zeros(2)})
+            total += rew["car_0"]
+        assert env.passed[0] == 1
+        return total
+
+    plain = through_checkpoint()
+    assert plain == pytest.approx(10.0 / 20.0, rel=0.02)
+    assert through_checkpoint(checkpoint=3.0) == pytest.approx(3 * plain, rel=1e-9)
+    assert through_checkpoint(checkpoint=0.0) == 0.0
+
+
+def test_wall_contact_costs_its_begin_then_contact_per_s_times_dt_each_step():
+    # Nosed into the outer wall and barely pushing: the first contact costs
+    # border_collision (-1) plus part of a step of contact; every step in steady
+    # contact costs contact_per_s x dt = -0.5 x 0.05 s = -0.025, nothing else.
+    env = single_car()
+    launch(env, 0, 10.0, lateral=-6.0, speed=2.0, turn=-math.pi / 2)
+    rewards, begins = [], []
+    for _ in range(30):
+        _, rew, _, _, infos = env.step({"car_0": np.array([0.0, 0.05])})
+        rewards.append(rew["car_0"])
+        begins.append(infos["car_0"]["border_collisions"])
+    first = begins.index(1)
+    assert -1.025 - 1e-9 <= rewards[first] <= -1.0
+    steady = [r for k, r in enumerate(rewards) if k > first + 2 and begins[k] == begins[k - 1] == 1]
+    assert len(steady) >= 20
+    assert steady == pytest.approx([-0.025] * len(steady), abs=1e-9)
 
 
 def test_truncation_at_max_steps():
@@ -277,7 +320,7 @@ def test_overtakes_count_position_gains_once():
     env.started[:] = True
     env.passed[:] = 1
     _, info = coast(env, 1, action=(0.0, 0.0))
-    assert env._ranks.tolist() == [1, 2]
+    assert env.race_state.ranks.tolist() == [1, 2]
     infos = None
     for _ in range(30):
         _, _, _, _, infos = env.step({a: np.array([0.0, 0.2 if a == "car_1" else 0.0]) for a in env.agents})

@@ -4,6 +4,7 @@ from hypothesis import strategies as st
 from matplotlib.path import Path as PolyPath
 
 import racing
+from racing.catalogue import TRACKS
 
 EXTREME = st.sampled_from([-1.0, 0.0, 1.0])
 ACTION = st.tuples(st.one_of(EXTREME, st.floats(-1, 1)), st.one_of(EXTREME, st.floats(-1, 1)))
@@ -23,7 +24,7 @@ def _crosses(p, q, segs):
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     seed=st.integers(0, 2**16),
-    track=st.sampled_from(["oval", "circuit"]),
+    track=st.sampled_from(TRACKS),
     plan=st.lists(st.tuples(st.lists(ACTION, min_size=5, max_size=5), st.integers(5, 40)), min_size=3, max_size=8),
 )
 def test_cars_never_tunnel_and_observations_stay_finite(seed, track, plan):

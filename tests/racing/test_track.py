@@ -1,9 +1,14 @@
+import json
+import shutil
+
+import gymnasium as gym
 import numpy as np
 import pytest
 
+import racing
 from benchmarks.errors import ConfigError
-from racing.physics import CollisionType
-from racing.track import TRACKS, load_track
+from racing.catalogue import TRACKS, TRACKS_DIR
+from racing.track import Wall, centreline_from_recipe, load_track, rebuild
 
 
 @pytest.mark.parametrize("name", TRACKS)
@@ -13,7 +18,7 @@ def test_track_is_complete(name):
     assert len(t.checkpoints) >= 10 and t.checkpoints[0].s == 0.0
     assert all(a.s < b.s for a, b in zip(t.checkpoints, t.checkpoints[1:], strict=False))
     segs, kinds = t.static_segments()
-    assert set(kinds) == {CollisionType.OUTER_BORDER, CollisionType.INNER_BORDER, CollisionType.BUILDING}
+    assert set(kinds) == set(Wall)
     assert len(segs) < 300  # arcs every 6 degrees, straights in 25 m pieces: the lidar stays cheap
     # Every checkpoint spans the asphalt at its arc length: its centre projects onto the centreline near s.
     proj = t.project(np.array([cp.centre for cp in t.checkpoints]))
@@ -52,3 +57,33 @@ def test_circuit_has_varied_curvature():
 def test_unknown_track_is_a_config_error():
     with pytest.raises(ConfigError, match="oval"):
         load_track("monza")
+
+
+def test_shipped_tracks_are_the_files_and_each_has_an_env_id():
+    assert TRACKS == tuple(sorted(p.stem for p in TRACKS_DIR.glob("*.json"))) and {"oval", "circuit"} <= set(TRACKS)
+    assert racing.ENV_IDS == {racing.env_id(t): t for t in TRACKS}
+    assert racing.env_id("oval") == "racing/Oval-v0" and racing.env_id("circuit") == "racing/Circuit-v0"
+    for env_id, track in racing.ENV_IDS.items():
+        assert gym.spec(env_id).kwargs["track"] == track
+        assert load_track(track).name == track  # the file's name is the track's name
+
+
+@pytest.mark.parametrize("name", TRACKS)
+def test_committed_centreline_is_its_recipe(name):
+    data = json.loads((TRACKS_DIR / f"{name}.json").read_text())
+    assert centreline_from_recipe(data["recipe"]) == data["centreline"]
+    assert rebuild(name, check=True)  # and the file is exactly what the tool writes
+
+
+def test_rebuild_tool_rewrites_a_stale_centreline(tmp_path):
+    from racing.track import main
+
+    path = tmp_path / "oval.json"
+    shutil.copy(TRACKS_DIR / "oval.json", path)
+    data = json.loads(path.read_text())
+    data["centreline"][3][0] += 0.5
+    path.write_text(json.dumps(data))
+    assert main(["--rebuild", str(path), "--check"]) == 1  # stale: reported, not written
+    assert main(["--rebuild", str(path)]) == 0
+    assert path.read_text() == (TRACKS_DIR / "oval.json").read_text()
+    assert main(["--rebuild", str(path), "--check"]) == 0

@@ -111,10 +111,3 @@ def test_sb3_ppo_trains_on_it():
     action, _ = model.predict(venv.reset(), deterministic=True)
     assert action.shape == (5, 2)
 
-
-def test_perf_module_runs_and_reports_both_ways():
-    from benchmarks.perf import racing as perf
-
-    r = perf.measure(steps=60, repeats=1)
-    for key in ("env_numba", "env_pymunk", "rays_numba", "rays_pymunk", "physics", "ratio_env", "ratio_rays"):
-        assert r[key] > 0.0

@@ -1,0 +1,161 @@
+"""One car of a race as a Gymnasium env, the others driven by opponents."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from benchmarks.errors import ConfigError
+from racing.catalogue import env_id
+from racing.env import RacingEnv
+from racing.heuristic import HeuristicDriver
+from racing.metrics import episode_metrics
+from racing.track import track_file
+
+
+class RacingGymEnv(gym.Env):
+    """One car of a race, as a Gymnasium env: ``racing/Oval-v0``, ``racing/Circuit-v0`` (one per track).
+
+    ## Description
+
+    The race of :class:`RacingEnv` with car 0 controlled and the other cars driven
+    by ``opponents``: a registered agent name (default ``"heuristic"``), an object
+    with an SB3-shaped ``predict``, or ``"self"``: copies of the agent under test,
+    bound by :func:`benchmarks.evaluation.evaluate` through :meth:`bind_agent` (the
+    paper's evaluation protocol of 5 identical agents).
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``: car 0's ``[steer, throttle]`` (see :class:`RacingEnv`).
+
+    ## Observation Space
+
+    Car 0's ``Box(44,) float32`` observation (table in :class:`RacingEnv`).
+
+    ## Rewards
+
+    Car 0's reward; ``info["rewards"]`` holds its terms by name.
+
+    ## Starting State
+
+    As :class:`RacingEnv`: a random permutation of the grid slots; ``options`` are
+    :meth:`RacingEnv.reset`'s.
+
+    ## Episode End
+
+    - Termination, outcome ``"finished"``: car 0 completes its laps.
+    - Truncation, outcome ``"timeout"``: ``max_steps`` control steps.
+
+    With ``opponents="self"`` the last step also runs the rest of the race (the other
+    cars until they finish or time out), so that the metrics cover all cars.
+    ``info["episode_metrics"]`` on the last step holds ``race_time_s`` (NaN if not
+    finished), ``lap_time_s`` (mean lap), ``best_lap_s``, ``laps``, ``dnf``,
+    ``border_collisions`` (outer + inner), ``outer_border_collisions``,
+    ``inner_border_collisions``, ``car_collisions``, ``building_collisions``,
+    ``infield_time_s``, ``resets``, ``overtakes`` and ``cars``: car 0's values, or,
+    with ``opponents="self"``, **means over all cars** (``dnf`` is then the fraction
+    of cars that did not finish; ``race_time_s`` the mean over finishers), plus
+    ``position`` (car 0's finishing position).
+
+    ## Arguments
+
+    ``opponents`` (default ``"heuristic"``) and every keyword of :class:`RaceConfig`.
+
+    ## Version History
+
+    - v0: initial release.
+
+    Example:
+        >>> import gymnasium as gym, racing
+        >>> env = gym.make("racing/Oval-v0", opponents="heuristic")
+        >>> obs, info = env.reset(seed=0)
+        >>> obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        >>> obs.shape
+        (44,)
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
+
+    def __init__(self, opponents: Any = "heuristic", render_mode: str | None = None, **kwargs: Any) -> None:
+        self.race = RacingEnv(render_mode=render_mode, **kwargs)
+        self.render_mode = render_mode
+        self.observation_space = self.race.observation_space("car_0")
+        self.action_space = self.race.action_space("car_0")
+        track = track_file(self.race.config.track)
+        self.env_id = env_id(track.stem)
+        if self.env_id not in gym.registry:  # a track file outside racing/tracks: register its directory's tracks
+            import racing
+
+            racing.register_tracks(track.parent)
+        self.self_play = isinstance(opponents, str) and opponents == "self"
+        if self.self_play:
+            self._opponent: Any = None
+        elif isinstance(opponents, str):
+            from benchmarks import agents
+
+            self._opponent = agents.make(opponents, self.env_id, seed=0, action_space=self.action_space)
+        elif callable(getattr(opponents, "predict", None)):
+            self._opponent = opponents
+        else:
+            raise ConfigError(
+                f"opponents must be a registered agent name (e.g. 'heuristic'), 'self', or an object with predict(); got {opponents!r}"
+            )
+        self._obs: dict[str, np.ndarray] = {}
+
+    def bind_agent(self, agent: Any) -> None:
+        """With ``opponents="self"``, drive the other cars with ``agent`` (else a no-op)."""
+        if self.self_play:
+            self._opponent = agent
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start a new race."""
+        super().reset(seed=seed)
+        if self._opponent is None:
+            raise RuntimeError("opponents='self' needs the agent under test: call env.unwrapped.bind_agent(agent) first")
+        if seed is None and not hasattr(self, "_seeded"):
+            seed = int(self.np_random.integers(2**31))
+        self._seeded = True
+        self._obs, infos = self.race.reset(seed=seed, options=options)
+        return self._obs["car_0"], infos["car_0"]
+
+    def _opponent_actions(self) -> dict[str, np.ndarray]:
+        others = [a for a in self.race.agents if a != "car_0"]
+        if not others:
+            return {}
+        if isinstance(self._opponent, HeuristicDriver):
+            batch, _ = self._opponent.predict(np.stack([self._obs[a] for a in others]))
+            return dict(zip(others, batch, strict=True))
+        return {a: self._opponent.predict(self._obs[a], deterministic=True)[0] for a in others}
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Step car 0 with ``action`` and the opponents with their policy."""
+        if "car_0" not in self.race.agents:
+            raise RuntimeError("step() called after car 0's episode ended; call reset()")
+        actions = self._opponent_actions()
+        actions["car_0"] = action
+        obs, rewards, terms, truncs, infos = self.race.step(actions)
+        self._obs = obs
+        info = dict(infos["car_0"])
+        terminated, truncated = terms["car_0"], truncs["car_0"]
+        if terminated or truncated:
+            cars = [0]
+            if self.self_play:
+                while self.race.agents:  # run the rest of the race: metrics over all cars
+                    self._obs, _, _, _, _ = self.race.step(self._opponent_actions())
+                cars = list(range(self.race.config.num_agents))
+            info["outcome"] = "finished" if terminated else "timeout"
+            metrics = episode_metrics(self.race, cars)
+            state = self.race.race_state
+            metrics["position"] = float(state.finish_rank[0]) if state.finished[0] else float("nan")
+            info["episode_metrics"] = metrics
+        return obs["car_0"], rewards["car_0"], terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        """Render the race (see :meth:`RacingEnv.render`)."""
+        return self.race.render()
+
+    def close(self) -> None:
+        """Close the renderer."""
+        self.race.close()

@@ -1,0 +1,116 @@
+"""How far a racing protocol row reproduces: replay a committed row, nudge a start by ulps.
+
+A row of ``docs/results/racing/per_race.csv`` names its race by ``race_seed``, so it
+replays alone with :func:`racing.protocol.run_race`. :func:`replay` does that for a
+scripted agent or a published model and compares every column exactly.
+:func:`nudge` measures how sensitive a race is to floating-point noise: it moves one
+car's start by a few units in the last place (ulps) of its x coordinate, the size of
+the rounding differences between two CPUs' maths kernels, and reruns the race.
+
+    python -m racing.reproducibility replay heuristic --seed 0 --race 0
+    python -m racing.reproducibility replay sac --model docs/results/racing/models/sac_s0 --seed 0 --race 0
+    python -m racing.reproducibility nudge sac --model docs/results/racing/models/sac_s0 --seed 0 --races 0 1 2 3 4
+
+The findings are on docs/results/racing-reproducibility.md.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from benchmarks.errors import ConfigError
+
+PER_RACE = Path(__file__).resolve().parents[1] / "docs" / "results" / "racing" / "per_race.csv"
+"""The committed protocol rows of the published racing models."""
+
+
+def committed_row(agent: str, seed: int, race: int, track: str = "oval", path: str | Path = PER_RACE) -> dict[str, float]:
+    """The committed row of (``track``, ``agent``, ``seed``, ``race``), numbers as floats.
+
+    Raises:
+        ConfigError: no such row in ``path``.
+    """
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            if (row["track"], row["agent"], int(row["seed"]), int(row["race"])) == (track, agent, seed, race):
+                return {k: float(v) for k, v in row.items() if k not in ("track", "agent", "seed", "race")}
+    raise ConfigError(f"no row track={track!r} agent={agent!r} seed={seed} race={race} in {path}; see its columns for what exists")
+
+
+def make_agent(agent: str, track: str = "oval", model: str | Path | None = None, seed: int = 0) -> Any:
+    """The agent as ``drivebench eval --agent AGENT --model DIR`` builds it, inference on one torch thread."""
+    import torch
+
+    import racing
+    from benchmarks import agents
+
+    torch.set_num_threads(1)
+    return agents.make(agent, racing.env_id(track), model_dir=model, seed=seed)
+
+
+def replay(agent: Any, row: dict[str, float], track: str = "oval", after_reset: Any = None) -> dict[str, float]:
+    """Rerun the race of a committed ``row`` (its ``race_seed``) with ``agent``; the new row."""
+    from racing.protocol import run_race
+
+    return run_race(agent, track, int(row["race_seed"]), after_reset=after_reset)
+
+
+def differences(new: dict[str, float], old: dict[str, float]) -> dict[str, tuple[float, float]]:
+    """Columns whose values are not identical (NaN equals NaN): ``{column: (new, old)}``."""
+    def same(a: float, b: float) -> bool:
+        return a == b or (math.isnan(a) and math.isnan(b))
+
+    return {k: (float(new[k]), v) for k, v in old.items() if not same(float(new[k]), v)}
+
+
+def nudger(ulps: int, car: int = 0) -> Any:
+    """An ``after_reset`` hook moving car ``car``'s start x by ``ulps`` units in the last place."""
+    def nudge_start(env: Any) -> None:
+        body = env.world.bodies[car]
+        x, y = body.position
+        for _ in range(abs(ulps)):
+            x = float(np.nextafter(x, math.copysign(math.inf, ulps)))
+        body.position = (x, y)
+        env.world.space.reindex_shapes_for_body(body)
+
+    return nudge_start
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m racing.reproducibility replay|nudge AGENT [--model DIR] [--seed S] [--race R | --races R ...]``."""
+    import argparse
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("mode", choices=["replay", "nudge"])
+    p.add_argument("agent")
+    p.add_argument("--model", default=None, help="model directory (a published model: docs/results/racing/models/AGENT_sSEED)")
+    p.add_argument("--track", default="oval")
+    p.add_argument("--seed", type=int, default=0, help="the row's seed column (the model's training seed)")
+    p.add_argument("--races", type=int, nargs="+", default=[0], help="the rows' race column")
+    p.add_argument("--ulps", type=int, nargs="+", default=[1, -1, 1024], help="nudges of car 0's start x (nudge mode)")
+    a = p.parse_args(argv)
+    policy = make_agent(a.agent, a.track, a.model, a.seed)
+    for race in a.races:
+        old = committed_row(a.agent, a.seed, race, a.track)
+        t0 = time.perf_counter()
+        new = replay(policy, old, a.track)
+        took = time.perf_counter() - t0
+        diff = differences(new, old)
+        print(f"race {race}: steps {new['steps']} vs {old['steps']:.0f}, race_time_s {new['race_time_s']!r} vs {old['race_time_s']!r},"
+              f" {'identical' if not diff else f'{len(diff)} columns differ'} ({took:.1f} s)", flush=True)
+        if a.mode == "nudge":
+            for ulps in a.ulps:
+                moved = replay(policy, old, a.track, after_reset=nudger(ulps))
+                print(f"  nudged {ulps:+d} ulp: steps {moved['steps'] - new['steps']:+d}, race_time_s"
+                      f" {moved['race_time_s'] - new['race_time_s']:+.3e} s, return {moved['return'] - new['return']:+.3e},"
+                      f" car_collisions {moved['car_collisions']} vs {new['car_collisions']}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

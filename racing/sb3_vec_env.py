@@ -1,0 +1,157 @@
+"""``num_races`` races as one Stable-Baselines3 VecEnv, one slot per car.
+
+Importing this module imports SB3 (and torch), which takes seconds: :func:`racing.vec_env`
+imports it only when called.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+from benchmarks.errors import ConfigError, InvalidActionError
+from racing.env import RacingEnv
+from racing.observation import OBS_SIZE
+
+
+class RacingVecEnv(VecEnv):
+    """``num_races`` independent races as one SB3 VecEnv with one slot per car.
+
+    Slot ``r * num_agents + i`` is car ``i`` of race ``r``; one shared policy drives
+    every car. Observations ``(num_envs, 44) float32``, actions ``(num_envs, 2)``
+    in [-1, 1] (clipped; NaN/inf raise :class:`InvalidActionError` naming the slot).
+
+    Finished cars never feed learning fake transitions. Two policies:
+
+    - ``on_finish="reset_race"`` (default): when any car of a race finishes, or
+      the race reaches ``max_steps``, the whole race ends at once. The finisher's
+      slot gets ``done=True`` (a true termination); every other car of that race
+      gets ``done=True`` with ``info["TimeLimit.truncated"] = True``, so SB3
+      bootstraps their value instead of treating the cut as a terminal state. Every
+      slot carries ``info["terminal_observation"]``, and the race restarts on a new
+      random grid. No slot is ever parked, so stock SB3 PPO/SAC learn correctly.
+    - ``on_finish="park"``: the paper's spawn manager. A finished car's slot gets
+      ``done=True`` once; it then stays parked until every car of its race is done:
+      ``reward = 0``, ``done = False``, the observation frozen at its last value, and
+      ``info["parked"] = True``. Trainers must drop those transitions (stock SB3
+      cannot mask them; use ``reset_race`` with stock SB3).
+
+    Every info carries ``"parked"`` (bool), ``"race"`` and ``"car"``, and the car's
+    race info (laps, collisions, reward terms; see :class:`RacingEnv`).
+
+    Args:
+        num_races: independent races (the paper trained on 4 races of 5 cars).
+        on_finish: ``"reset_race"`` or ``"park"``.
+        **kwargs: :class:`RaceConfig` keywords, shared by all races.
+    """
+
+    def __init__(self, num_races: int = 4, on_finish: str = "reset_race", **kwargs: Any) -> None:
+        if not isinstance(num_races, int) or num_races < 1:
+            raise ConfigError(f"num_races must be a positive integer, got {num_races!r}")
+        if on_finish not in ("reset_race", "park"):
+            raise ConfigError(f"on_finish must be 'reset_race' or 'park', got {on_finish!r}")
+        self.races = [RacingEnv(**kwargs) for _ in range(num_races)]
+        self.on_finish = on_finish
+        self.cars = self.races[0].config.num_agents
+        race0 = self.races[0]
+        super().__init__(num_races * self.cars, race0.observation_space("car_0"), race0.action_space("car_0"))
+        self._obs = np.zeros((self.num_envs, OBS_SIZE), dtype=np.float32)
+        self._actions = np.zeros((self.num_envs, 2), dtype=np.float32)
+        self._rng = np.random.default_rng()
+
+    # ------------------------------------------------------------------ helpers
+    def _reset_race(self, r: int, seed: int | None) -> list[dict[str, Any]]:
+        obs, infos = self.races[r].reset(seed=seed)
+        base = r * self.cars
+        out = []
+        for i, agent in enumerate(self.races[r].possible_agents):
+            self._obs[base + i] = obs[agent]
+            out.append({**infos[agent], "parked": False, "race": r, "car": i})
+        return out
+
+    def _next_seed(self) -> int:
+        return int(self._rng.integers(2**31))
+
+    # ------------------------------------------------------------------ VecEnv API
+    def reset(self) -> np.ndarray:
+        """Reset every race; seeds set by :meth:`seed` are used once."""
+        if self._seeds[0] is not None:
+            self._rng = np.random.default_rng(self._seeds[0])
+        self.reset_infos = []
+        for r in range(len(self.races)):
+            self.reset_infos.extend(self._reset_race(r, self._next_seed()))
+        self._reset_seeds()
+        self._reset_options()
+        return self._obs.copy()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        """Store the actions, shape (num_envs, 2)."""
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != (self.num_envs, 2):
+            raise InvalidActionError(f"actions must have shape ({self.num_envs}, 2), got {a.shape}")
+        bad = ~np.isfinite(a).all(axis=1)
+        if bad.any():
+            slot = int(np.nonzero(bad)[0][0])
+            raise InvalidActionError(
+                f"action for slot {slot} (race {slot // self.cars}, car_{slot % self.cars}) must be finite, got {a[slot].tolist()}"
+            )
+        self._actions = np.clip(a, -1.0, 1.0)
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """Step every race; see the class docstring for finished and parked cars."""
+        n = self.num_envs
+        rewards = np.zeros(n, dtype=np.float32)
+        dones = np.zeros(n, dtype=bool)
+        infos: list[dict[str, Any]] = [{} for _ in range(n)]
+        for r, race in enumerate(self.races):
+            base = r * self.cars
+            live = list(race.agents)
+            actions = {a: self._actions[base + race._index[a]] for a in live}
+            obs, rew, terms, truncs, inf = race.step(actions)
+            race_over = not race.agents or (self.on_finish == "reset_race" and any(terms.values()))
+            for i, agent in enumerate(race.possible_agents):
+                k = base + i
+                if agent not in obs:  # parked earlier
+                    infos[k] = {"parked": True, "race": r, "car": i}
+                    continue
+                self._obs[k] = obs[agent]
+                rewards[k] = rew[agent]
+                info = inf[agent]  # a fresh dict every step: extend it in place
+                info["parked"], info["race"], info["car"] = False, r, i
+                ended = terms[agent] or truncs[agent] or race_over
+                if ended:
+                    dones[k] = True
+                    info["terminal_observation"] = obs[agent].copy()
+                    info["TimeLimit.truncated"] = not terms[agent]
+                infos[k] = info
+            if race_over:
+                self._reset_race(r, self._next_seed())
+        return self._obs.copy(), rewards, dones, infos
+
+    def close(self) -> None:
+        """Close every race."""
+        for race in self.races:
+            race.close()
+
+    def _races_of(self, indices: Any) -> list[RacingEnv]:
+        return [self.races[k // self.cars] for k in self._get_indices(indices)]
+
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        """Attribute of the race behind each slot."""
+        return [getattr(race, attr_name) for race in self._races_of(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        """Set an attribute on the race behind each slot."""
+        for race in self._races_of(indices):
+            setattr(race, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args: Any, indices: Any = None, **method_kwargs: Any) -> list[Any]:
+        """Call a method of the race behind each slot."""
+        return [getattr(race, method_name)(*method_args, **method_kwargs) for race in self._races_of(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: Any = None) -> list[bool]:
+        """Races are never wrapped."""
+        return [False for _ in self._get_indices(indices)]
