@@ -8,6 +8,7 @@ hooks:
 # docs/results/racing.md generates its figures from the standard run instead.
 exclude_docs: |
   hooks/
+  report/
   results/racing/summary.md
 markdown_extensions:
   - tables

@@ -21,15 +21,24 @@ data beside the numbers.
   ``tests/benchmarks/test_report.py`` runs it on the repository, so a hand edit inside
   a block fails CI.
 
-The sections live in :mod:`benchmarks.runner.report_sections`; a new one is a function
-decorated with :func:`section`.
+Where the sections live:
+
+- generic ones, which know no suite, in :mod:`benchmarks.runner.report_sections`:
+  ``leaderboard`` (every env of ``leaderboard.csv``) and ``perf:SUITE`` (the table of
+  ``docs/results/perf/SUITE.json``; the part after ``:`` is the section's argument);
+- the pages' own, which read a suite's results and may import the suites, beside the
+  pages: every ``docs/report/*.py`` of the repository, loaded by file path on each run
+  (as mkdocs loads ``docs/hooks/``). The core and the runner import no suite; those
+  files are where suite-specific figures are computed.
+
+A new section is a function decorated with :func:`section` in one of those files.
 """
 
 from __future__ import annotations
 
 import argparse
 import re
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,20 +53,62 @@ class ReportError(DrivebenchError, ValueError):
     """A page's report markers are malformed, or a section cannot be computed from the committed outputs."""
 
 
-SECTIONS: dict[str, Callable[[Sources], str]] = {}
-"""Section name -> function computing its block's text (without the marker lines)."""
+Section = Callable[..., str]
+"""``fn(sources) -> str``, or ``fn(sources, argument) -> str`` for a section registered with ``argument=True``."""
+
+_GENERIC: dict[str, tuple[Section, bool]] = {}
+_target: dict[str, tuple[Section, bool]] | None = None  # where @section registers while a page module loads
 
 
-def section(name: str) -> Callable[[Callable[[Sources], str]], Callable[[Sources], str]]:
-    """Register the decorated function as the section ``name``."""
+def section(name: str, *, argument: bool = False) -> Callable[[Section], Section]:
+    """Register the decorated function as the section ``name``.
 
-    def register(fn: Callable[[Sources], str]) -> Callable[[Sources], str]:
-        if name in SECTIONS and SECTIONS[name] is not fn:
-            raise ReportError(f"report section {name!r} is defined twice ({SECTIONS[name].__module__} and {fn.__module__})")
-        SECTIONS[name] = fn
+    Args:
+        name: the ``NAME`` of ``<!-- report:NAME -->``.
+        argument: the marker carries an argument, ``<!-- report:NAME:ARG -->``, passed to
+            the function as its second parameter.
+    """
+
+    def register(fn: Section) -> Section:
+        registry = _GENERIC if _target is None else _target
+        if name in registry and registry[name][0] is not fn:
+            raise ReportError(f"report section {name!r} is defined twice ({registry[name][0].__module__} and "
+                              f"{fn.__module__}); rename one")
+        registry[name] = (fn, argument)
         return fn
 
     return register
+
+
+def load_sections(root: str | Path) -> dict[str, tuple[Section, bool]]:
+    """The generic sections plus those of ``root/docs/report/*.py`` (each file executed afresh)."""
+    import importlib.util
+
+    import benchmarks.runner.report_sections  # noqa: F401  (registers the generic sections)
+
+    global _target
+    registry = dict(_GENERIC)
+    for path in sorted((Path(root) / "docs" / "report").glob("*.py")):
+        spec = importlib.util.spec_from_file_location(f"drivebench_report_{path.stem}", path)
+        if spec is None or spec.loader is None:
+            raise ReportError(f"{path} cannot be loaded as a Python module")
+        module = importlib.util.module_from_spec(spec)
+        _target = registry
+        try:
+            spec.loader.exec_module(module)
+        finally:
+            _target = None
+    return registry
+
+
+def compute(registry: Mapping[str, tuple[Section, bool]], name: str, sources: Sources) -> str:
+    """The text of block ``name`` (``NAME`` or ``NAME:ARG``)."""
+    base, _, arg = name.partition(":")
+    fn, takes_argument = registry[base]
+    if takes_argument != bool(arg):
+        raise ReportError(f"section {base!r} " + ("needs an argument: <!-- report:" + base + ":ARG -->"
+                                                  if takes_argument else "takes no argument; remove ':" + arg + "'"))
+    return fn(sources, arg) if takes_argument else fn(sources)
 
 
 class Sources:
@@ -119,7 +170,8 @@ class Problem:
         return f"{self.path}:{self.line}: {self.message}"
 
 
-def parse(lines: Sequence[str], path: Path) -> tuple[list[Block], list[Problem]]:
+def parse(lines: Sequence[str], path: Path, registry: Mapping[str, object] | None = None
+          ) -> tuple[list[Block], list[Problem]]:
     """The blocks of a page's ``lines``, and the marker problems found (unclosed, mismatched, nested, unknown).
 
     Markers inside fenced code blocks (between lines starting with three backticks) are
@@ -163,10 +215,11 @@ def parse(lines: Sequence[str], path: Path) -> tuple[list[Block], list[Problem]]
     if current is not None:
         problems.append(Problem(path, current[1] + 1, f"report block {current[0]!r} is not closed; add "
                                                       f"'<!-- /report:{current[0]} -->'"))
-    for b in blocks:
-        if b.name not in SECTIONS:
-            problems.append(Problem(path, b.open_line, f"unknown report section {b.name!r}; known: "
-                                                       + ", ".join(sorted(SECTIONS))))
+    if registry is not None:
+        for b in blocks:
+            if b.name.partition(":")[0] not in registry:
+                problems.append(Problem(path, b.open_line, f"unknown report section {b.name!r}; known: "
+                                                           + ", ".join(sorted(registry))))
     return blocks, problems
 
 
@@ -176,16 +229,12 @@ def pages(root: Path) -> list[Path]:
     return found + sorted((root / "docs").rglob("*.md"))
 
 
-def _load_sections() -> None:
-    import benchmarks.runner.report_sections  # noqa: F401  (registers the sections)
-
-
 def run(root: str | Path, check: bool) -> list[Problem]:
     """Recompute every block under ``root``; rewrite the changed pages unless ``check``. Returns the problems."""
     from benchmarks.io import atomic_write_text
 
-    _load_sections()
     root = Path(root)
+    registry = load_sections(root)
     sources = Sources(root)
     computed: dict[str, str | ReportError] = {}
     problems: list[Problem] = []
@@ -194,15 +243,15 @@ def run(root: str | Path, check: bool) -> list[Problem]:
         text = page.read_text(encoding="utf-8")
         lines = text.split("\n")
         rel = page.relative_to(root)
-        blocks, found = parse(lines, rel)
+        blocks, found = parse(lines, rel, registry)
         problems += found
         out = list(lines)
         for b in reversed(blocks):
-            if b.name not in SECTIONS:
+            if b.name.partition(":")[0] not in registry:
                 continue
             if b.name not in computed:
                 try:
-                    computed[b.name] = SECTIONS[b.name](sources).strip("\n")
+                    computed[b.name] = compute(registry, b.name, sources).strip("\n")
                 except ReportError as exc:
                     computed[b.name] = exc
             new = computed[b.name]

@@ -77,11 +77,11 @@ def test_generate_writes_nothing_when_any_block_cannot_be_computed(repo, capsys)
     readme = repo / "README.md"
     stale = readme.read_text().replace("| hrl | 5 |", "| hrl | 4 |")
     readme.write_text(stale)
-    (repo / "docs" / "perf.md").write_text("<!-- report:perf-racing -->\n<!-- /report:perf-racing -->\n")
+    (repo / "docs" / "perf.md").write_text("<!-- report:perf:racing -->\n<!-- /report:perf:racing -->\n")
     capsys.readouterr()
     assert main(["--root", str(repo)]) == 1
     out = capsys.readouterr().out
-    assert "docs/perf.md:1: report block 'perf-racing' cannot be computed: docs/results/perf/racing.json does not exist" in out
+    assert "docs/perf.md:1: report block 'perf:racing' cannot be computed: docs/results/perf/racing.json does not exist" in out
     assert readme.read_text() == stale  # the stale README was not rewritten either
 
 
@@ -98,7 +98,7 @@ def test_perf_block_is_the_perf_file(repo):
     (repo / "docs/results/perf").mkdir(parents=True)
     (repo / "docs/results/perf/racing.json").write_text(json.dumps(PERF))
     page = repo / "docs" / "perf.md"
-    page.write_text("<!-- report:perf-racing -->\n<!-- /report:perf-racing -->\n")
+    page.write_text("<!-- report:perf:racing -->\n<!-- /report:perf:racing -->\n")
     assert run(repo, check=False) != []  # the block was empty: regenerated
     text = page.read_text()
     assert "| batched numba lidar | 30,413 | agent-steps/s |" in text
@@ -121,7 +121,7 @@ def test_seed_table_is_the_t_interval_of_runs_csv(repo):
 
     write_csv(repo / STANDARD / "runs.csv", [row("oracle", 0, 1.0, 2.0), row("oracle", 1, 1.0, 4.0),
                                              row("a", 0, 1.0, 3.0), row("a", 1, 0.75, 5.0)])
-    text = report.SECTIONS["nearaccident-seeds"](report.Sources(repo))
+    text = report.compute(report.load_sections(ROOT), "nearaccident-seeds", report.Sources(repo))
     (line,) = [x for x in text.split("\n") if x.startswith("| a |")]
     cells = [c.strip() for c in line.strip("|").split("|")]
     half = 12.7062 * (25 / math.sqrt(2)) / math.sqrt(2)  # t(0.975, 1) * sd(100 %, 75 %) / sqrt(2 seeds)
@@ -140,7 +140,26 @@ def test_sac_ppo_ratio_is_per_seed_race_time_over_the_same_seed(repo):
 
     write_csv(repo / STANDARD / "runs.csv", [row("sac", 0, 100.0), row("sac", 1, 110.0), row("sac", 2, float("nan")),
                                              row("ppo", 0, 125.0), row("ppo", 1, 100.0), row("ppo", 2, 120.0)])
-    text = report.SECTIONS["racing-ratio"](report.Sources(repo))
+    text = report.compute(report.load_sections(ROOT), "racing-ratio", report.Sources(repo))
     assert "| 0 | 0.800 |" in text and "| 1 | 1.100 |" in text and "| 2 |" not in text  # seed 2: no sac race finished
     half = 12.7062 * (0.3 / math.sqrt(2)) / math.sqrt(2)
     assert f"**0.950 ± {half:.3f}**" in text and "includes 1" in text
+
+
+def test_a_page_section_in_docs_report_is_loaded_by_path(repo):
+    """The pages' own sections live in docs/report/*.py; a marker's ':ARG' is passed to a section that takes one."""
+    (repo / "docs" / "report").mkdir()
+    (repo / "docs" / "report" / "mine.py").write_text(
+        "from benchmarks.runner.report import section\n\n\n"
+        "@section('runs-of', argument=True)\n"
+        "def runs_of(src, agent):\n"
+        "    rows = [r for r in src.csv('docs/results/standard/runs.csv') if r['agent'] == agent]\n"
+        "    return f'{agent}: {len(rows)} runs'\n")
+    page = repo / "docs" / "mine.md"
+    page.write_text("<!-- report:runs-of:hrl -->\n<!-- /report:runs-of:hrl -->\n<!-- report:perf -->\n<!-- /report:perf -->\n")
+    (problem,) = [p for p in run(repo, check=True) if "cannot be computed" in p.message]
+    assert problem.line == 3 and "needs an argument" in problem.message
+    page.write_text("<!-- report:runs-of:hrl -->\n<!-- /report:runs-of:hrl -->\n")
+    run(repo, check=False)
+    assert page.read_text() == "<!-- report:runs-of:hrl -->\nhrl: 5 runs\n<!-- /report:runs-of:hrl -->\n"
+    assert "runs-of" not in report.load_sections(ROOT)  # each repository's sections are its own

@@ -1,0 +1,190 @@
+"""``drivebench report`` sections of the near-accident results (loaded by path: see benchmarks.runner.report).
+
+Every figure comes from the standard run's ``docs/results/standard/runs.csv``
+(``drivebench run --suite standard``). The leaderboard's headline figure is the IQM
+over seeds; these sections add the mean over seeds with its 95 % t-interval, from the
+same runs, and say which statistic each column is.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+from benchmarks.runner.report import Sources, section
+from benchmarks.runner.report_sections import (
+    STANDARD,
+    agents_of,
+    by_agent,
+    column,
+    iqm,
+    mean,
+    number,
+    pct,
+    per_seed,
+    pm,
+    runs,
+    source_line,
+    table,
+)
+
+NEAR = "nearaccident/Intersection-v0"
+
+
+def _same_runs(a: Sequence[Mapping[str, str]], b: Sequence[Mapping[str, str]], metrics: Sequence[str]) -> bool:
+    return len(a) == len(b) and all(
+        ra["seed"] == rb["seed"] and all(number(ra[m]) == number(rb[m]) for m in metrics) for ra, rb in zip(a, b, strict=True))
+
+
+NEAR_METRICS = ("success_rate", "collision_rate", "timeout_rate", "mean_time_s", "mean_return")
+
+
+@section("nearaccident-hrl")
+def nearaccident_hrl(src: Sources) -> str:
+    """The sentence that says whether ``hrl`` equals ``coil-aggressive`` on the standard run."""
+    rows = runs(src, NEAR)
+    hrl, aggressive = by_agent(rows, "hrl"), by_agent(rows, "coil-aggressive")
+    share = mean(column(hrl, "mode_share_aggressive"))
+    same = _same_runs(hrl, aggressive, NEAR_METRICS)
+    verdict = (f"`hrl` equals `coil-aggressive`: on all {len(hrl)} seeds its success, collision and timeout rates, "
+               "mean time and mean return are identical to `coil-aggressive`'s"
+               if same else "`hrl` differs from `coil-aggressive` on at least one seed")
+    return (f"On {NEAR}, {verdict}; its PPO high level chose the aggressive mode in {pct(share)} of steps "
+            f"(mean over seeds). Leaderboard mean time (IQM): `hrl` {iqm(src, NEAR, 'hrl', 'mean_time_s'):.2f} s, "
+            f"`coil-aggressive` {iqm(src, NEAR, 'coil-aggressive', 'mean_time_s'):.2f} s, `oracle` "
+            f"{iqm(src, NEAR, 'oracle', 'mean_time_s'):.2f} s. {source_line(src, f'`{STANDARD}/runs.csv`')}")
+
+
+def _counts(rows: Sequence[Mapping[str, str]]) -> tuple[int, int, int, int]:
+    """Pooled (episodes, successes, collisions, timeouts) over runs."""
+    n = s = c = t = 0
+    for r in rows:
+        e = int(r["episodes"])
+        n += e
+        s += round(number(r["success_rate"]) * e)
+        c += round(number(r["collision_rate"]) * e)
+        t += round(number(r["timeout_rate"]) * e)
+    return n, s, c, t
+
+
+def time_ratios(rows: Sequence[Mapping[str, str]], agent: str) -> list[float]:
+    """Per seed, ``agent``'s mean time over the oracle's (same seed, so the same start states)."""
+    oracle = {r["seed"]: number(r["mean_time_s"]) for r in by_agent(rows, "oracle")}
+    return [number(r["mean_time_s"]) / oracle.get(r["seed"], math.nan) for r in by_agent(rows, agent)]
+
+
+@section("nearaccident-seeds")
+def nearaccident_seeds(src: Sources) -> str:
+    """Per-seed t-intervals of every near-accident agent, from ``runs.csv``."""
+    rows = runs(src, NEAR)
+    body = []
+    for agent in agents_of(rows):
+        rs = by_agent(rows, agent)
+        n, s, c, t = _counts(rs)
+        shares = [mean(column(rs, f"mode_share_{m}")) for m in ("timid", "normal", "aggressive")]
+        body.append([
+            agent, str(len(rs)),
+            pm(column(rs, "success_rate"), 1, 100), pm(column(rs, "collision_rate"), 1, 100),
+            pm(column(rs, "timeout_rate"), 1, 100), f"{n} ({s}/{c}/{t})",
+            f"{100 * min(column(rs, 'success_rate')):.1f} / {100 * max(column(rs, 'collision_rate')):.1f}",
+            pm(column(rs, "mean_time_s")), pm(time_ratios(rows, agent)), pm(column(rs, "mean_return")),
+            "–" if all(math.isnan(x) for x in shares) else "/".join(f"{x:.2f}" for x in shares),
+        ])
+    lines = [
+        "Columns 3-5 and 8-10: mean over seeds ± half-width of the 95 % Student-t interval (t with seeds - 1 "
+        "degrees of freedom; \"± 0.0\" means every seed gave the same value). \"episodes\": pooled over seeds "
+        "(successes/collisions/timeouts). \"worst seed\": the lowest success and highest collision rate of one "
+        "seed. \"time / oracle\": per seed, the agent's mean time over the oracle's mean time on the same start "
+        "states (all episodes). Mode shares: mean fraction of steps in timid/normal/aggressive. The leaderboard's "
+        "headline figures are IQMs of the same runs.", "",
+        *table(["agent", "seeds", "success %", "collision %", "timeout %", "episodes (succ/coll/timeout)",
+                "worst seed succ % / coll %", "mean time s", "time / oracle", "return", "mode shares T/N/A"], body),
+        "", source_line(src, f"`{STANDARD}/runs.csv`"),
+    ]
+    return "\n".join(lines)
+
+
+def collision_upper_bound(collisions: int, episodes: int, confidence: float = 0.95) -> float:
+    """One-sided Clopper-Pearson upper bound on a collision rate from ``collisions`` of ``episodes``."""
+    from scipy import stats
+
+    if collisions >= episodes:
+        return 1.0
+    return float(stats.beta.ppf(confidence, collisions + 1, episodes - collisions))
+
+
+HRL_TIME_RATIO_TARGET = 1.25
+"""The project's target for ``hrl``: at most 1.25x the oracle's mean time, with no collision."""
+
+
+@section("nearaccident-targets")
+def nearaccident_targets(src: Sources) -> str:
+    """``hrl`` against its targets: collisions per seed, pooled upper bound, time ratio per seed."""
+    rows = runs(src, NEAR)
+    hrl = by_agent(rows, "hrl")
+    n, s, c, _ = _counts(hrl)
+    ratios = time_ratios(rows, "hrl")
+    met = all(number(r["collision_rate"]) == 0 for r in hrl) and all(x <= HRL_TIME_RATIO_TARGET for x in ratios)
+    seeds = len(hrl)
+    lines = [
+        f"- **`hrl`: {'met on every seed' if met else 'not met on every seed'}.** {s} successes and {c} collisions in "
+        f"{n} episodes ({seeds} seeds; one-sided Clopper-Pearson 95 % upper bound on the collision rate "
+        f"{pct(collision_upper_bound(c, n))}). Time ratio to the oracle per seed: {per_seed(ratios)} "
+        f"(mean ± 95 % t half-width {pm(ratios)}; target {HRL_TIME_RATIO_TARGET}).",
+    ]
+    hrl5 = by_agent(rows, "hrl-5")
+    lines.append("- `hrl-5` (H-ReIL's 0.5 s interval) gives " + (
+        "the same numbers on every seed." if _same_runs(hrl, hrl5, NEAR_METRICS) else "different numbers: see the table."))
+    lines += ["", source_line(src, f"`{STANDARD}/runs.csv`")]
+    return "\n".join(lines)
+
+
+@section("nearaccident-vs-report")
+def nearaccident_vs_report(src: Sources) -> str:
+    """The seed report's claims beside our measurement of the matching agent."""
+    from nearaccident.experiments import REPORT_CLAIMS
+
+    rows = runs(src, NEAR)
+    body = []
+    for claim in REPORT_CLAIMS:
+        rs = by_agent(rows, claim.agent)
+        n, s, c, t = _counts(rs)
+        ours = "/".join(f"{100 * mean(column(rs, k)):.1f}" for k in ("success_rate", "collision_rate", "timeout_rate"))
+        body.append([claim.system, claim.claim, f"`{claim.agent}` {ours} ({s}/{c}/{t} of {n})",
+                     f"{mean(column(rs, 'mean_time_s')):.2f}"])
+    lines = ["The report's figures are its own claims (one run of 100 episodes; see `docs/provenance.md`); ours are "
+             "means over seeds of the standard run, with pooled episode counts.", "",
+             *table(["system", "report: success / collision / timeout %", "ours: success / collision / timeout % "
+                     "(episodes)", "ours: mean time s"], body),
+             "", source_line(src, f"`{STANDARD}/runs.csv`")]
+    return "\n".join(lines)
+
+
+@section("nearaccident-findings")
+def nearaccident_findings(src: Sources) -> str:
+    """The numbers the "where we disagree" list rests on, each computed from ``runs.csv``."""
+    rows = runs(src, NEAR)
+
+    def m(agent: str, col: str) -> float:
+        return mean(column(by_agent(rows, agent), col))
+
+    ppo_is_ft = _same_runs(by_agent(rows, "ppo"), by_agent(rows, "full-throttle"), NEAR_METRICS)
+    scratch, ft = by_agent(rows, "hrl-scratch"), by_agent(rows, "full-throttle")
+    same_outcomes = sum(number(a["success_rate"]) == number(b["success_rate"]) and number(a["collision_rate"]) == number(b["collision_rate"])
+                        for a, b in zip(scratch, ft, strict=True))
+    n, s, _, _ = _counts(by_agent(rows, "oracle"))
+    lines = [
+        f"- Mean times (means over seeds): `hrl` {m('hrl', 'mean_time_s'):.2f} s, `expert-normal` "
+        f"{m('expert-normal', 'mean_time_s'):.2f} s, `oracle` {m('oracle', 'mean_time_s'):.2f} s; the report's "
+        "system claims 6.42 s.",
+        f"- `ppo` ({pct(m('ppo', 'success_rate'))} success, {pct(m('ppo', 'collision_rate'))} collisions) "
+        + ("is identical to `full-throttle` on every seed." if ppo_is_ft else "differs from `full-throttle`."),
+        f"- `hrl-scratch` ({pct(m('hrl-scratch', 'success_rate'))} success, "
+        f"{pct(m('hrl-scratch', 'collision_rate'))} collisions) has `full-throttle`'s success and collision rates "
+        f"on {same_outcomes} of {len(ft)} seeds; its high level chose timid in "
+        f"{pct(m('hrl-scratch', 'mode_share_timid'))} of steps.",
+        f"- `oracle`: {s} of {n} episodes succeed, {m('oracle', 'mean_time_s'):.2f} s; `full-throttle`: "
+        f"{pct(m('full-throttle', 'success_rate'))} success, {m('full-throttle', 'mean_time_s'):.2f} s.",
+        "", source_line(src, f"`{STANDARD}/runs.csv`"),
+    ]
+    return "\n".join(lines)
