@@ -4,7 +4,7 @@ This module used to be a second results pipeline (train, evaluate 5 x 100 episod
 t-interval tables). It is not one any more: every published near-accident number comes
 from the standard run (``drivebench run --suite standard``, committed in
 ``docs/results/standard/``) and is placed in the pages by ``drivebench report``, whose
-section ``nearaccident-vs-report`` (:mod:`benchmarks.runner.report_sections`) reads
+section ``nearaccident-vs-report`` (``docs/report/nearaccident.py``) reads
 :data:`REPORT_CLAIMS` to put the report's figures beside ours.
 
 What is left is data the runner cannot measure: what the report says its system and

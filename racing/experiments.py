@@ -16,7 +16,7 @@ inference-only into ``docs/results/racing/models/`` (:func:`publish`), which the
 What it is not: the source of the published racing numbers. Table I, the SAC/PPO
 ratio and every headline figure come from the standard run
 (``drivebench run --suite standard``, ``docs/results/standard/runs.csv``) and are put
-into the pages by ``drivebench report``. Its protocol tables (``--out``) record what
+into the pages by ``drivebench report`` (sections in ``docs/report/racing.py``). Its protocol tables (``--out``) record what
 the runner does not (gap, overtakes, races with an unfinished car, learned models on
 the circuit); the results page shows those, labelled historical, through report
 sections that read the committed ``summary.csv``. The report also computes the
