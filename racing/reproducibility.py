@@ -9,7 +9,7 @@ the rounding differences between two CPUs' maths kernels, and reruns the race.
 
     python -m racing.reproducibility replay heuristic --seed 0 --race 0
     python -m racing.reproducibility replay sac --model docs/results/racing/models/sac_s0 --seed 0 --race 0
-    python -m racing.reproducibility nudge sac --model docs/results/racing/models/sac_s0 --seed 0 --races 0 1 2 3 4
+    python -m racing.reproducibility nudge sac --model docs/results/racing/models/sac_s0 --seed 0 --races 0 1 2 --what action
 
 The findings are on docs/results/racing-reproducibility.md.
 """
@@ -69,6 +69,28 @@ def differences(new: dict[str, float], old: dict[str, float]) -> dict[str, tuple
     return {k: (float(new[k]), v) for k, v in old.items() if not same(float(new[k]), v)}
 
 
+class NudgedFirstAction:
+    """``agent``, except that car 0's first steering action is moved by ``ulps`` float32 ulps.
+
+    The size of the difference two CPUs' float32 matrix kernels (OpenBLAS, oneDNN and
+    their per-instruction-set paths) can give a policy's output.
+    """
+
+    def __init__(self, agent: Any, ulps: int) -> None:
+        self.agent, self.ulps, self.calls = agent, ulps, 0
+
+    def predict(self, observation: Any, deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """The agent's actions, nudged on the first call."""
+        actions, state = self.agent.predict(observation, deterministic=deterministic)
+        actions = np.array(actions, dtype=np.float32).reshape(-1, 2)
+        if self.calls == 0:
+            towards = np.float32(math.copysign(math.inf, self.ulps))
+            for _ in range(abs(self.ulps)):
+                actions[0, 0] = np.nextafter(actions[0, 0], towards)
+        self.calls += 1
+        return actions, state
+
+
 def nudger(ulps: int, car: int = 0) -> Any:
     """An ``after_reset`` hook moving car ``car``'s start x by ``ulps`` units in the last place."""
     def nudge_start(env: Any) -> None:
@@ -93,7 +115,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--track", default="oval")
     p.add_argument("--seed", type=int, default=0, help="the row's seed column (the model's training seed)")
     p.add_argument("--races", type=int, nargs="+", default=[0], help="the rows' race column")
-    p.add_argument("--ulps", type=int, nargs="+", default=[1, -1, 1024], help="nudges of car 0's start x (nudge mode)")
+    p.add_argument("--ulps", type=int, nargs="+", default=[1, -1], help="nudge sizes (nudge mode)")
+    p.add_argument("--what", choices=["action", "x"], default="action",
+                   help="nudge car 0's first steering action (float32 ulps) or its start x (float64 ulps)")
     a = p.parse_args(argv)
     policy = make_agent(a.agent, a.track, a.model, a.seed)
     for race in a.races:
@@ -106,8 +130,11 @@ def main(argv: list[str] | None = None) -> None:
               f" {'identical' if not diff else f'{len(diff)} columns differ'} ({took:.1f} s)", flush=True)
         if a.mode == "nudge":
             for ulps in a.ulps:
-                moved = replay(policy, old, a.track, after_reset=nudger(ulps))
-                print(f"  nudged {ulps:+d} ulp: steps {moved['steps'] - new['steps']:+d}, race_time_s"
+                if a.what == "action":
+                    moved = replay(NudgedFirstAction(policy, ulps), old, a.track)
+                else:
+                    moved = replay(policy, old, a.track, after_reset=nudger(ulps))
+                print(f"  {a.what} nudged {ulps:+d} ulp: steps {moved['steps'] - new['steps']:+d}, race_time_s"
                       f" {moved['race_time_s'] - new['race_time_s']:+.3e} s, return {moved['return'] - new['return']:+.3e},"
                       f" car_collisions {moved['car_collisions']} vs {new['car_collisions']}", flush=True)
 
