@@ -7,17 +7,17 @@ is :class:`nearaccident.family.env.FamilyEnv`; see docs/nearaccident-family.md.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 
-from nearaccident.family.config import load_scenario, scenario_files
-
-FAMILY_ENV_IDS: tuple[str, ...] = ()
+from nearaccident.family.config import SCENARIO_DIR, load_scenario, scenario_files
 
 
-def register_scenarios() -> tuple[str, ...]:
-    """Register every scenario file's env ID with Gymnasium; return the IDs, in file order."""
+def register_scenarios(directory: Path = SCENARIO_DIR) -> tuple[str, ...]:
+    """Register every scenario file of ``directory`` with Gymnasium; return the env IDs, in file order."""
     ids = []
-    for path in scenario_files():
+    for path in scenario_files(Path(directory)):
         scenario = load_scenario(path)
         if scenario.env_id not in gym.registry:
             gym.register(id=scenario.env_id, entry_point="nearaccident.family.env:FamilyEnv",

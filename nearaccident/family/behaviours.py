@@ -52,7 +52,7 @@ def acceleration(p: AdoParams, a: float, v: float) -> float:
         return 0.0
     to_stop = p.stop_at - a
     if to_stop <= v * v / (2.0 * p.yield_decel):
-        return -v * v / (2.0 * max(to_stop, 0.05))
+        return -max(v * v / (2.0 * max(to_stop, 0.05)), p.yield_decel)
     return 0.0
 
 

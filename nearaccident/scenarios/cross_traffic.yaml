@@ -18,4 +18,6 @@ config:
     - [[-6.0, 16.0], [-6.0, 110.0], [-110.0, 110.0], [-110.0, 16.0]]
   noise_position_m: 0.3
   noise_speed_mps: 0.3
-  collision_cost_s: 20.0
+  # lambda [s], fixed once before any learned agent: the timid/aggressive break-even, 7.82 s in
+  # `scripts/family_lambda.py --episodes 300` (run seed 99), rounded. See docs/nearaccident-family.md.
+  collision_cost_s: 8.0

@@ -15,4 +15,6 @@ config:
   occluders: []
   noise_position_m: 0.3
   noise_speed_mps: 0.3
-  collision_cost_s: 20.0
+  # lambda [s], fixed once before any learned agent: the timid/aggressive break-even, 12.29 s in
+  # `scripts/family_lambda.py --episodes 300` (run seed 99), rounded. See docs/nearaccident-family.md.
+  collision_cost_s: 12.0
