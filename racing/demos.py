@@ -1,8 +1,10 @@
 """Racing demonstrations for GAIL and BC, recorded automatically as the paper did (section III-E2).
 
-All 5 cars of a race are driven by the expert (a trained ``sac`` model, else the
-``heuristic``), deterministically, and every live car's ``(observation, action)`` is
-recorded. Between races the start slots (the env deals a random grid permutation per
+All 5 cars of a race are driven by the expert, deterministically, and every live car's
+``(observation, action)`` is recorded. The expert is named explicitly
+(:func:`expert_source`): a model directory (the GAIL/BC configs name the published
+``docs/results/racing/models/sac_s{seed}``) or ``heuristic``; it never depends on which
+other trainings happen to have finished. Between races the start slots (the env deals a random grid permutation per
 reset seed, jittered by ``START_JITTER`` m) and the pit slots (the ``pit_order="random"``
 reset option) change, the paper's variation. Races
 are short (``laps`` laps, default 2) so that many starts are seen.
@@ -16,7 +18,6 @@ time in car-seconds and in race seconds.
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,8 +29,8 @@ from benchmarks.errors import ConfigError
 FORMAT = "drivebench-racing-demos"
 VERSION = 1
 START_JITTER = 0.5  # [m] grid-position jitter of the recorded races (RaceConfig.start_jitter)
-MODEL_ENV_VAR = "RACING_DEMO_MODEL"
-"""Environment variable naming a sac model directory to record demonstrations from."""
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+"""Relative expert directories resolve against this (the checkout holding ``racing/``), from any working directory."""
 
 
 @dataclass
@@ -42,37 +43,40 @@ class Demos:
     meta: dict[str, Any]
 
 
-def find_sac_model(out_dir: str | Path | None = None, env_id: str = "racing/Oval-v0", seed: int | None = None) -> Path | None:
-    """A trained ``sac`` model to record from: ``$RACING_DEMO_MODEL``, else a finished runner cell.
+def expert_source(spec: str, seed: int) -> Path | None:
+    """The expert a config's ``demos.expert`` names: ``None`` for ``heuristic``, else a model directory.
 
-    The runner keeps models in ``<sweep>/cells/<env>__<agent>__<seed>/model``; this looks
-    for a ``sac`` cell of ``env_id`` in the sweep that contains ``out_dir``: the one of
-    ``seed`` if it exists, else the lowest seed.
+    ``spec`` is ``heuristic`` or a model directory (``{seed}`` is replaced by ``seed``;
+    a relative path is relative to :data:`PROJECT_ROOT`), e.g. the published
+    ``docs/results/racing/models/sac_s{seed}``.
+
+    Raises:
+        ConfigError: ``spec`` is not a string, or the directory holds no ``policy.json``.
     """
-    env = os.environ.get(MODEL_ENV_VAR)
-    if env:
-        return Path(env)
-    if out_dir is None:
+    if not isinstance(spec, str) or not spec:
+        raise ConfigError(f"demos.expert must be 'heuristic' or a model directory such as "
+                          f"'docs/results/racing/models/sac_s{{seed}}', got {spec!r}")
+    if spec == "heuristic":
         return None
-    slug = env_id.replace("/", "-")
-    for parent in Path(out_dir).resolve().parents:
-        if parent.name == "cells":
-            same = parent / f"{slug}__sac__{seed}" / "model"
-            if seed is not None and (same / "policy.json").is_file():
-                return same
-            hits = sorted(parent.glob(f"{slug}__sac__*/model/policy.json"))
-            return hits[0].parent if hits else None
-    return None
+    path = Path(spec.replace("{seed}", str(seed)))
+    path = path if path.is_absolute() else PROJECT_ROOT / path
+    if not (path / "policy.json").is_file():
+        raise ConfigError(f"demos.expert {spec!r} (seed {seed}): no model at {path} (no policy.json); "
+                          f"train or publish that model, or set demos.expert to 'heuristic' or another model directory")
+    return path
 
 
 def _expert(model_dir: str | Path | None) -> tuple[Any, str]:
-    if model_dir is not None and (Path(model_dir) / "policy.json").exists():
-        from benchmarks.learners.sb3 import load_policy
+    if model_dir is None:
+        from racing.heuristic import HeuristicDriver
 
-        return load_policy(model_dir), str(model_dir)
-    from racing.heuristic import HeuristicDriver
+        return HeuristicDriver(), "heuristic"
+    if not (Path(model_dir) / "policy.json").is_file():
+        raise ConfigError(f"no model to record demonstrations from at {model_dir} (no policy.json); "
+                          f"pass a trained model directory, or none for the heuristic")
+    from benchmarks.learners.sb3 import load_policy
 
-    return HeuristicDriver(), "heuristic"
+    return load_policy(model_dir), str(model_dir)
 
 
 def record(env_id: str, steps: int, *, seed: int = 0, model_dir: str | Path | None = None, laps: int = 2, max_steps: int = 2000) -> Demos:
@@ -82,18 +86,20 @@ def record(env_id: str, steps: int, *, seed: int = 0, model_dir: str | Path | No
         env_id: ``racing/Oval-v0`` or ``racing/Circuit-v0``.
         steps: car-steps to record (the last race is cut at ``steps``).
         seed: seeds the race resets and the pit permutations.
-        model_dir: a trained sac model directory; the heuristic when ``None`` or missing.
+        model_dir: a trained model directory; ``None`` for the heuristic.
         laps, max_steps: race length of each recorded race.
+
+    Raises:
+        ConfigError: unknown env, ``steps`` < 1, or no model at ``model_dir``.
     """
     import racing
-    from racing.training import TRACKS
 
-    if env_id not in TRACKS:
-        raise ConfigError(f"demonstrations are recorded on {sorted(TRACKS)}, got {env_id!r}")
+    if env_id not in racing.ENV_IDS:
+        raise ConfigError(f"demonstrations are recorded on {sorted(racing.ENV_IDS)}, got {env_id!r}")
     if steps < 1:
         raise ConfigError(f"steps must be a positive integer, got {steps!r}")
     expert, source = _expert(model_dir)
-    env = racing.parallel_env(track=TRACKS[env_id], laps=laps, max_steps=max_steps, start_jitter=START_JITTER)
+    env = racing.parallel_env(track=racing.ENV_IDS[env_id], laps=laps, max_steps=max_steps, start_jitter=START_JITTER)
     rng = np.random.default_rng(np.random.SeedSequence((seed, 0xDE305)))
     obs_rows: list[np.ndarray] = []
     act_rows: list[np.ndarray] = []
@@ -154,17 +160,17 @@ def load(stem: str | Path) -> Demos:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """``python -m racing.demos --steps N --out STEM [--model DIR]``: record a dataset."""
+    """``python -m racing.demos --steps N --out STEM [--expert DIR|heuristic]``: record a dataset."""
     import argparse
 
-    p = argparse.ArgumentParser(description="Record racing demonstrations (sac model, else heuristic).")
+    p = argparse.ArgumentParser(description="Record racing demonstrations (a model directory, or the heuristic).")
     p.add_argument("--env", default="racing/Oval-v0")
     p.add_argument("--steps", type=int, default=100_000)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--model", default=None, help="sac model dir (default: $RACING_DEMO_MODEL, else heuristic)")
+    p.add_argument("--expert", default="heuristic", help="'heuristic' or a model directory ({seed} is replaced by --seed)")
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
-    d = record(a.env, a.steps, seed=a.seed, model_dir=a.model or find_sac_model(None, a.env))
+    d = record(a.env, a.steps, seed=a.seed, model_dir=expert_source(a.expert, a.seed))
     print(save(d, a.out), json.dumps(d.meta))
 
 

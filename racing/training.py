@@ -12,15 +12,23 @@ Every trainer is ``train(env_id, seed, budget, out_dir, progress=None)`` and wri
 |---|---|
 | ``config.yaml`` | the exact resolved config used (agent, env, seed, budget, every hyperparameter) |
 | ``policy.safetensors`` / ``.json`` | the SB3 policy + VecNormalize statistics, weights-only (:mod:`benchmarks.learners.sb3`) |
-| ``training_curve.csv`` | one row per ``log_every`` agent steps: ``timesteps``, ``mean_return``, ``mean_episode_length``, ``mean_laps`` (extrinsic reward, steps and laps per car-episode ended since the last row) ... |
+| ``training_curve.csv`` | one row per ``log_every`` agent steps: ``timesteps``, ``mean_return``, ``mean_episode_length``, ``mean_laps`` (extrinsic reward, steps and laps per car-episode ended since the last row) ...; GAIL agents add ``mean_gail_reward`` (unweighted, of the current discriminator on the new samples) and the discriminator's ``gail_*`` diagnostics (:meth:`~benchmarks.learners.gail.GailRewardWrapper.diagnostics`: mean sigma(D) on expert and policy minibatches, held-out accuracy and logit gap) |
 | ``demos.npz`` / ``.json`` | GAIL/BC agents: the demonstrations used (:mod:`racing.demos`) |
 | ``checkpoints/<t>/`` | if ``checkpoint_every`` > 0: weights-only policy snapshots every that many agent steps |
 | ``selection.json`` | if ``select`` is set: every checkpoint's held-out races and the one chosen (:func:`select_checkpoint`) |
-| ``timings.json`` | seconds per phase, transitions/s, gradient steps/s |
+| ``timings.json`` | seconds per phase, transitions/s, gradient steps/s; GAIL agents: the last curve row's ``gail_*`` diagnostics |
 
-Wrapper order: ``RacingVecEnv -> VecMonitor -> GailRewardWrapper -> VecNormalize``:
+Wrapper order: ``RacingVecEnv -> VecMonitor -> [GailRewardWrapper] -> [ConstantRewardWrapper] -> VecNormalize``:
 the monitor (and the curve) sees the extrinsic reward only, the discriminator sees raw
 observations like the demonstrations, the normaliser sees what the policy learns from.
+PPO gets the GAIL reward added at collection; SAC stores the extrinsic reward and its
+replay buffer (:class:`~benchmarks.learners.gail.GailReplayBuffer`) adds the current
+discriminator's reward to every sampled minibatch. ``reward_offset`` (default 0) adds a
+constant per live car-step instead, the control for GAIL's offset (``ppo-offset-*``).
+
+GAIL/BC demonstrations come from the expert the config names in ``demos.expert``
+(:func:`racing.demos.expert_source`: a model directory, ``{seed}`` substituted, or
+``heuristic``); ``train_agent(demo_model=...)`` overrides it.
 """
 
 from __future__ import annotations
@@ -37,11 +45,14 @@ import numpy as np
 from benchmarks.agents import bound_trainer
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
+from racing import ENV_IDS as TRACKS
 
 BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
 CONFIG_DIR = Path(__file__).parent / "configs"
-TRACKS: dict[str, str] = {"racing/Oval-v0": "oval", "racing/Circuit-v0": "circuit"}
-_TOP_KEYS = ("algo", "total_timesteps", "num_races", "env", "normalize", "policy", "hyperparams", "gail", "demos", "bc", "log_every", "checkpoint_every", "select")
+_TOP_KEYS = ("algo", "total_timesteps", "num_races", "env", "normalize", "policy", "hyperparams", "gail", "demos", "bc", "log_every",
+             "checkpoint_every", "select", "reward_offset")
+DEMOS_KEYS = ("steps", "expert")
+BC_KEYS = ("strength", "fraction", "every", "gradient_steps", "batch_size")
 SELECT_KEYS = ("from_timesteps", "races", "laps", "max_steps")
 SELECT_SEED_OFFSET = 20_000
 """Checkpoint selection races with protocol seed ``20000 + seed``: disjoint from Table I's ``10000 + seed``."""
@@ -74,7 +85,8 @@ def load_config(agent: str, budget: str) -> dict[str, Any]:
     if not path.exists():
         raise ConfigError(f"no racing config for agent {agent!r}; configs exist for {agents()}")
     doc = yaml.safe_load(path.read_text())
-    base = load_config(doc["inherit"], budget) if "inherit" in doc else {"gail": None, "demos": None, "bc": None, "log_every": 5000, "checkpoint_every": 0, "select": None}
+    base = load_config(doc["inherit"], budget) if "inherit" in doc else {"gail": None, "demos": None, "bc": None, "log_every": 5000, "checkpoint_every": 0,
+                                                                         "select": None, "reward_offset": 0.0}
     cfg = _merge(_merge(base, doc.get("defaults", {})), (doc.get("budgets") or {}).get(budget, {}))
     if "algo" in doc:
         cfg["algo"] = doc["algo"]
@@ -84,7 +96,29 @@ def load_config(agent: str, budget: str) -> dict[str, Any]:
     if cfg["algo"] not in ("SAC", "PPO"):
         raise ConfigError(f"{path}: algo must be SAC or PPO, got {cfg['algo']!r}")
     _check_select(cfg, str(path))
+    _check_imitation(cfg, str(path))
     return cfg
+
+
+def _check_imitation(cfg: dict[str, Any], where: str) -> None:
+    offset = cfg.get("reward_offset", 0.0)
+    if isinstance(offset, bool) or not isinstance(offset, int | float) or not np.isfinite(offset):
+        raise ConfigError(f"{where}: reward_offset must be a finite number (reward per live car-step), got {offset!r}")
+    if cfg["gail"]:
+        from benchmarks.learners.gail import GailConfig
+
+        try:
+            GailConfig.from_dict(cfg["gail"])
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from exc
+    for key, allowed in (("bc", BC_KEYS), ("demos", DEMOS_KEYS)):
+        if cfg[key] and sorted(cfg[key]) != sorted(allowed):
+            raise ConfigError(f"{where}: {key} must set exactly {list(allowed)}, got {sorted(cfg[key])}")
+    if (cfg["gail"] or cfg["bc"]) and not cfg["demos"]:
+        raise ConfigError(f"{where}: GAIL and BC need demos: {{steps: N, expert: docs/results/racing/models/sac_s{{seed}} | heuristic}}")
+    if cfg["demos"] and (not isinstance(cfg["demos"]["expert"], str) or cfg["demos"]["expert"] == "auto"):
+        raise ConfigError(f"{where}: demos.expert must name its source: a model directory such as "
+                          f"'docs/results/racing/models/sac_s{{seed}}', or 'heuristic'; got {cfg['demos']['expert']!r}")
 
 
 def _check_select(cfg: dict[str, Any], where: str) -> None:
@@ -140,7 +174,7 @@ def algo_kwargs(cfg: dict[str, Any], n_slots: int, seed: int) -> dict[str, Any]:
 
 # ------------------------------------------------------------------ curve
 def _curve_callback(total: int, log_every: int, progress: Progress, checkpoint: Callable[[int], None] | None = None,
-                    checkpoint_every: int = 0) -> Any:
+                    checkpoint_every: int = 0, diagnostics: Callable[[], dict[str, float]] | None = None) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
 
     class Curve(BaseCallback):
@@ -182,6 +216,7 @@ def _curve_callback(total: int, log_every: int, progress: Progress, checkpoint: 
                 "mean_laps": float(np.mean(self._laps)) if self._laps else float("nan"),
                 "episodes": len(self._returns),
                 "mean_gail_reward": float(np.mean(self._gail)) if self._gail else float("nan"),
+                **(diagnostics() if diagnostics is not None else {}),
                 "wall_time_s": time.perf_counter() - self._t0,
             })
             self._returns, self._lengths, self._laps, self._gail = [], [], [], []
@@ -249,7 +284,11 @@ class Run:
 
 
 def build(cfg: dict[str, Any], env_id: str, seed: int, demos: Any = None) -> Run:
-    """The envs (one slot per car, all sharing the policy), GAIL wrapper, VecNormalize, model and BC callback."""
+    """The envs (one slot per car, all sharing the policy), reward wrappers, VecNormalize, model and BC callback.
+
+    GAIL on SAC relabels at sampling: the model gets a
+    :class:`~benchmarks.learners.gail.GailReplayBuffer` holding the discriminator.
+    """
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     import racing
@@ -258,24 +297,35 @@ def build(cfg: dict[str, Any], env_id: str, seed: int, demos: Any = None) -> Run
     venv: Any = racing.vec_env(num_races=int(cfg["num_races"]), track=TRACKS[env_id], **cfg["env"])
     venv.seed(seed)
     venv = VecMonitor(venv)
-    gail_wrapper = None
+    gail_wrapper, buffer_kwargs = None, {}
     if cfg["gail"]:
-        from benchmarks.learners.gail import GailConfig, GailRewardWrapper, GailTrainer
+        from benchmarks.learners.gail import (
+            GailConfig,
+            GailReplayBuffer,
+            GailRewardWrapper,
+            GailTrainer,
+        )
 
-        g = dict(cfg["gail"])
-        g["hidden"] = tuple(g.get("hidden", (128, 128)))
-        gail_wrapper = GailRewardWrapper(venv, GailTrainer(demos.observations, demos.actions, GailConfig(**g), seed=seed))
+        trainer = GailTrainer(demos.observations, demos.actions, GailConfig.from_dict(cfg["gail"]), seed=seed)
+        gail_wrapper = GailRewardWrapper(venv, trainer, relabel=cfg["algo"] == "SAC")
         venv = gail_wrapper
+        if cfg["algo"] == "SAC":
+            buffer_kwargs = {"replay_buffer_class": GailReplayBuffer, "replay_buffer_kwargs": {"gail": trainer}}
+    if float(cfg.get("reward_offset") or 0.0):
+        from benchmarks.learners.gail import ConstantRewardWrapper
+
+        venv = ConstantRewardWrapper(venv, float(cfg["reward_offset"]))
     norm = VecNormalize(venv, gamma=float(cfg["hyperparams"]["gamma"]), **cfg["normalize"])
     kwargs = algo_kwargs(cfg, norm.num_envs, seed)
-    model = make_model(cfg["algo"], norm, cfg["policy"], **kwargs)
+    model = make_model(cfg["algo"], norm, cfg["policy"], **kwargs, **buffer_kwargs)
     bc_cb = None
     if cfg["bc"]:
         from benchmarks.learners.bc import BehaviourCloningCallback
 
         b = dict(cfg["bc"])
         until = int(int(cfg["total_timesteps"]) * float(b.pop("fraction")))
-        bc_cb = BehaviourCloningCallback(demos.observations, demos.actions, until_timesteps=until, seed=seed, **b)
+        bc_cb = BehaviourCloningCallback(demos.observations, demos.actions, until_timesteps=until, seed=seed,
+                                         learning_rate=float(cfg["hyperparams"]["learning_rate"]), **b)
     return Run(model, norm, kwargs, gail_wrapper, bc_cb)
 
 
@@ -290,8 +340,8 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         budget: smoke | quick | standard | paper.
         out_dir: model directory.
         progress: optional ``progress(done, total, phase)``.
-        demo_model: GAIL/BC: the sac model directory to record demonstrations from
-            (default: :func:`racing.demos.find_sac_model`; the heuristic when none).
+        demo_model: GAIL/BC: a model directory to record demonstrations from, in place
+            of the config's ``demos.expert`` (:func:`racing.demos.expert_source`).
         threads: torch threads. 1 when trainings run side by side (a sweep's workers);
             2 for one training alone on this 2-core machine (SAC: 1.6x the transitions/s).
 
@@ -325,8 +375,7 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         from racing import demos as demo_lib
 
         t0 = time.perf_counter()
-        source = cfg["demos"].get("expert", "auto")  # auto: a finished sac cell of this sweep, else the heuristic
-        model_dir = demo_model or (None if source == "heuristic" else demo_lib.find_sac_model(out, env_id, seed) if source == "auto" else source)
+        model_dir = demo_model or demo_lib.expert_source(cfg["demos"]["expert"], seed)
         demos = demo_lib.record(env_id, int(cfg["demos"]["steps"]), seed=seed, model_dir=model_dir)
         demo_lib.save(demos, out / "demos")
         timings["demos_s"] = time.perf_counter() - t0
@@ -339,7 +388,8 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         save_policy(out / "checkpoints" / f"{t:09d}", model, cfg["policy"], vec_normalize=norm, extra={"agent": agent, "timesteps": t})
         write_csv(out / "training_curve.csv", curve.rows)  # the curve so far, readable while the run goes on
 
-    curve = _curve_callback(total, int(cfg["log_every"]), progress, checkpoint, int(cfg["checkpoint_every"]))
+    curve = _curve_callback(total, int(cfg["log_every"]), progress, checkpoint, int(cfg["checkpoint_every"]),
+                            gail_wrapper.diagnostics if gail_wrapper is not None else None)
     callbacks = [curve] + ([bc_cb] if bc_cb is not None else [])
     doc = {"agent": agent, "env_id": env_id, "seed": seed, "budget": budget, "code_version": code_version(),
            "sb3_kwargs": {k: (v if not callable(v) else "linear") for k, v in kwargs.items()}, "config": cfg}
@@ -369,8 +419,10 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
     timings["total_s"] = time.perf_counter() - t_start
     if bc_cb is not None:
         timings["bc_losses"] = bc_cb.losses
+        timings["bc_learning_rates"] = bc_cb.learning_rates
     if gail_wrapper is not None:
         timings["gail_last_loss"] = gail_wrapper.trainer.last_loss
+        timings.update({k: v for k, v in curve.rows[-1].items() if k.startswith("gail_")})  # the final diagnostics
     atomic_write_json(out / "timings.json", timings)
     norm.close()
     return timings

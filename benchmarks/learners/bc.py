@@ -1,12 +1,17 @@
-"""Behavioural cloning as a pre-training phase of an SB3 policy.
+"""Behavioural cloning beside an SB3 learner, with ML-Agents' strength.
 
 :class:`BehaviourCloningCallback` runs supervised steps on the demonstrations while
-the RL algorithm trains, for the first ``until_timesteps`` steps only (the paper
-applied BC during the first 5 M of 15 M steps). The loss is the negative
-log-likelihood of the demonstrated actions under the policy's action distribution,
-scaled by ``strength``; it works for PPO (``ActorCriticPolicy``) and SAC (squashed
-Gaussian actor) alike. When the env is wrapped in ``VecNormalize``, demonstrations
-are normalised with its current statistics before each step, as the policy sees.
+the RL algorithm trains (the paper applied BC during the first 5 M of 15 M steps).
+The loss is the negative log-likelihood of the demonstrated actions under the
+policy's action distribution; it works for PPO (``ActorCriticPolicy``) and SAC
+(squashed Gaussian actor) alike. When the env is wrapped in ``VecNormalize``,
+demonstrations are normalised with its current statistics before each step, as the
+policy sees.
+
+The strength works as in ML-Agents' BC module (docs/provenance.md, "ML-Agents GAIL and
+BC"): BC has its own Adam optimiser whose learning rate is ``policy learning rate x
+strength``, decayed linearly to 0 at ``until_timesteps``. The loss itself is not scaled:
+Adam cancels a constant factor on a loss, so scaling it would make every strength the same.
 """
 
 from __future__ import annotations
@@ -16,6 +21,8 @@ import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import unwrap_vec_normalize
+
+from benchmarks.errors import ConfigError
 
 _EPS = 1e-4  # keep squashed actions strictly inside (-1, 1) for atanh
 
@@ -39,18 +46,22 @@ def _policy_parameters(model: BaseAlgorithm) -> list[torch.nn.Parameter]:
 
 
 class BehaviourCloningCallback(BaseCallback):
-    """BC on demonstrations during the first ``until_timesteps`` of training.
+    """BC on demonstrations, learning rate ``learning_rate x strength`` decaying linearly to 0 at ``until_timesteps``.
 
     Args:
         observations: demonstration observations, raw (unnormalised).
         actions: demonstrated actions, in the policy's action scale ([-1, 1] for SB3 Box).
-        strength: weight of the BC loss (the paper used the GAIL strength).
-        until_timesteps: BC stops after this many env steps.
+        strength: scales BC's learning rate (the paper used the GAIL strength).
+        until_timesteps: env steps over which the learning rate decays to 0 (ML-Agents'
+            ``steps``); BC stops there.
+        learning_rate: the policy's (initial) learning rate, the base BC's is scaled from.
         every: env steps between BC rounds.
         gradient_steps: minibatches per round.
         batch_size: samples per minibatch.
-        learning_rate: Adam learning rate of the BC optimiser.
         seed: minibatch sampling seed.
+
+    Raises:
+        ConfigError: a negative strength or learning rate, or ``until_timesteps`` < 1.
     """
 
     def __init__(
@@ -59,13 +70,17 @@ class BehaviourCloningCallback(BaseCallback):
         actions: np.ndarray,
         strength: float,
         until_timesteps: int,
+        learning_rate: float = 3e-4,
         every: int = 1000,
         gradient_steps: int = 10,
         batch_size: int = 256,
-        learning_rate: float = 3e-4,
         seed: int = 0,
     ) -> None:
         super().__init__()
+        if not strength >= 0 or not learning_rate > 0:
+            raise ConfigError(f"bc strength must be >= 0 and the learning rate > 0, got {strength!r} and {learning_rate!r}")
+        if until_timesteps < 1:
+            raise ConfigError(f"bc until_timesteps must be >= 1 (the steps its learning rate decays over), got {until_timesteps!r}")
         self.observations = np.asarray(observations, dtype=np.float32)
         self.actions = np.asarray(actions, dtype=np.float32)
         self.strength = strength
@@ -77,6 +92,7 @@ class BehaviourCloningCallback(BaseCallback):
         self.rng = np.random.default_rng(seed)
         self.optimizer: torch.optim.Optimizer | None = None
         self.losses: list[float] = []
+        self.learning_rates: list[float] = []
         self._last_round = 0
 
     def _on_training_start(self) -> None:
@@ -89,10 +105,19 @@ class BehaviourCloningCallback(BaseCallback):
             self.bc_round()
         return True
 
+    def current_learning_rate(self) -> float:
+        """``learning_rate x strength x (1 - t / until_timesteps)`` at the model's step ``t``, at least 0."""
+        t = self.model.num_timesteps if self.model is not None else 0
+        return self.learning_rate * self.strength * max(0.0, 1.0 - t / self.until_timesteps)
+
     def bc_round(self) -> float:
-        """Run ``gradient_steps`` BC minibatches now; returns the mean (unscaled) loss."""
+        """Run ``gradient_steps`` BC minibatches now, at :meth:`current_learning_rate`; returns the mean loss."""
         if self.optimizer is None:
             self._on_training_start()
+        lr = self.current_learning_rate()
+        for group in self.optimizer.param_groups:
+            group["lr"] = lr
+        self.learning_rates.append(lr)
         normalizer = unwrap_vec_normalize(self.model.get_env()) if self.model.get_env() is not None else None
         losses = []
         for _ in range(self.gradient_steps):
@@ -104,7 +129,7 @@ class BehaviourCloningCallback(BaseCallback):
             act_t = torch.as_tensor(self.actions[idx], device=self.model.device)
             loss = imitation_loss(self.model, obs_t, act_t)
             self.optimizer.zero_grad()
-            (self.strength * loss).backward()
+            loss.backward()
             self.optimizer.step()
             losses.append(float(loss.detach()))
         self.losses.append(float(np.mean(losses)))

@@ -1,8 +1,10 @@
-# PPO + GAIL + BC (0.5): GAIL as ppo-gail-0.5, plus behavioural cloning on the same
-# demonstrations at strength 0.5 for the first third of the budget (the paper: 5 M of 15 M).
+# PPO + GAIL + BC (0.5): GAIL as ppo-gail-0.5, plus behavioural cloning on the same demonstrations.
+# BC as ML-Agents: its own Adam at learning rate = the policy's (3e-4) x strength (0.5), decaying linearly
+# to 0 over the first third of the budget (the paper: BC during 5 M of 15 M steps); the loss is unscaled
+# (benchmarks/learners/bc.py). every / gradient_steps: agent steps between BC rounds, minibatches per round.
 inherit: ppo-gail-0.5
 defaults:
-  bc: {strength: 0.5, fraction: 0.3333, every: 2000, gradient_steps: 10, batch_size: 256, learning_rate: 3.0e-4}
+  bc: {strength: 0.5, fraction: 0.3333, every: 2000, gradient_steps: 10, batch_size: 256}
 budgets:
   smoke:
     bc: {every: 100, gradient_steps: 2, batch_size: 32}

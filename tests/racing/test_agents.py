@@ -1,12 +1,15 @@
 """Racing agents: every one trains on the smoke budget, saves weights-only, loads and evaluates the same;
-GAIL's reward reaches the learner at its strength; BC lowers the imitation loss on racing demos."""
+GAIL's discriminator separates held-out demos, its reward reaches the learner (PPO at collection, SAC
+relabelled at sampling), parked cars get none; BC lowers the imitation loss on racing demos."""
 
 import json
+import shutil
 
 import numpy as np
 import pytest
 import torch
 import yaml
+from safetensors.numpy import load_file
 
 from benchmarks import agents
 from racing import demos, protocol, training
@@ -14,7 +17,7 @@ from racing import demos, protocol, training
 torch.set_num_threads(1)
 ENV = "racing/Oval-v0"
 EXPECTED = {"ppo", "sac", "sac-gail-0.1", "sac-gail-0.5", "ppo-gail-0.1", "ppo-gail-0.5",
-            "ppo-gail-bc-0.1", "ppo-gail-bc-0.5", "sac-gail-bc-0.1", "sac-gail-bc-0.5"}
+            "ppo-gail-bc-0.1", "ppo-gail-bc-0.5", "sac-gail-bc-0.1", "sac-gail-bc-0.5", "ppo-offset-0.1", "ppo-offset-0.5"}
 
 
 def test_every_agent_of_the_issue_is_registered_and_trainable():
@@ -68,18 +71,24 @@ def _with(tmp_path, monkeypatch, **keys):
 
 
 def test_select_keeps_the_best_checkpoint_on_held_out_races(tmp_path, monkeypatch):
-    _with(tmp_path, monkeypatch, checkpoint_every=100, select={"from_timesteps": 200, "races": 1, "laps": 1, "max_steps": 60})
+    _with(tmp_path, monkeypatch, checkpoint_every=100, select={"from_timesteps": 300, "races": 1, "laps": 1, "max_steps": 60})
     out = tmp_path / "sac"
     timings = training.train_agent("sac", ENV, 3, "smoke", out)
     doc = json.loads((out / "selection.json").read_text())
-    ts = [r["timesteps"] for r in doc["checkpoints"]]
-    assert ts == sorted(ts) and ts[0] >= 200 and ts[-1] == timings["timesteps"] and len(ts) >= 2
-    best = min(doc["checkpoints"], key=lambda r: tuple(r["score"]))
-    assert doc["eval_seed"] == training.SELECT_SEED_OFFSET + 3
-    assert doc["selected_timesteps"] == best["timesteps"] == timings["selected_timesteps"]
-    chosen = out / "checkpoints" / f"{best['timesteps']:09d}" / "policy.safetensors"
-    assert (out / "policy.safetensors").read_bytes() == chosen.read_bytes()
+    assert [r["timesteps"] for r in doc["checkpoints"]] == [300, 400] == [int(c.name) for c in sorted((out / "checkpoints").glob("*"))][2:]
+    assert doc["eval_seed"] == 20_003 and timings["selected_timesteps"] == doc["selected_timesteps"]
     assert timings["select_s"] > 0 and timings["total_s"] >= timings["learn_s"] + timings["select_s"]
+    # An independent answer: the published sac model as one candidate, beside the untrained final model.
+    # It finishes its lap and the untrained one does not, so it must be kept, whatever the order.
+    published = demos.PROJECT_ROOT / "docs" / "results" / "racing" / "models" / "sac_s0"
+    expert = out / "checkpoints" / "000000300"
+    for f in ("policy.safetensors", "policy.json"):
+        shutil.copy2(published / f, expert / f)
+    chosen = training.select_checkpoint(ENV, 3, out, {"from_timesteps": 300, "races": 1, "laps": 1, "max_steps": 600})
+    assert chosen["selected_timesteps"] == 300
+    rows = {r["timesteps"]: r for r in chosen["checkpoints"]}
+    assert rows[300]["races_not_finished"] == 0 and rows[400]["races_not_finished"] == 1
+    assert (out / "policy.safetensors").read_bytes() == (published / "policy.safetensors").read_bytes()
     agents.make("sac", ENV, model_dir=out).predict(np.zeros((2, 44), np.float32))
 
 
@@ -116,7 +125,7 @@ def test_smoke_train_save_load_evaluate(name, tmp_path):
     header = (out / "training_curve.csv").read_text().splitlines()[0].split(",")
     assert {"timesteps", "mean_return", "mean_episode_length"} <= set(header)
     if used["config"]["gail"]:
-        assert demos.load(out / "demos").meta["source"] == "heuristic"  # no sac model in tmp_path
+        assert demos.load(out / "demos").meta["source"] == "heuristic"  # the smoke budget's demos.expert
     a = agents.make(name, ENV, model_dir=out)
     b = agents.make(name, ENV, model_dir=out)
     obs = np.random.default_rng(0).uniform(-1, 1, (7, 44)).astype(np.float32)
@@ -126,12 +135,12 @@ def test_smoke_train_save_load_evaluate(name, tmp_path):
     assert same_rows(rows_a, rows_b)
 
 
-def test_gail_reward_reaches_the_learner_at_its_strength():
+def _learn_and_watch(name, steps=200):
+    """Build ``name`` (smoke) on heuristic demos, learn ``steps``; returns the run and every step's (reward, extrinsic, gail)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
-    cfg = training.load_config("sac-gail-0.5", "smoke")
-    d = demos.record(ENV, 300, seed=0)
-    run = training.build(cfg, ENV, 0, d)
+    cfg = training.load_config(name, "smoke")
+    run = training.build(cfg, ENV, 0, demos.record(ENV, 300, seed=0))
     seen = []
 
     class Check(BaseCallback):
@@ -140,20 +149,120 @@ def test_gail_reward_reaches_the_learner_at_its_strength():
                 seen.append((r, info["extrinsic_reward"], info["gail_reward"]))
             return True
 
-    run.model.learn(total_timesteps=200, callback=Check())
-    r, ext, gail = (np.array(x) for x in zip(*seen, strict=True))
+    run.model.learn(total_timesteps=steps, callback=Check())
+    return run, cfg, (np.array(x) for x in zip(*seen, strict=True))
+
+
+def test_ppo_gail_reward_reaches_the_learner_at_its_strength():
+    run, cfg, (r, ext, gail) = _learn_and_watch("ppo-gail-0.5")
     assert cfg["gail"]["strength"] == 0.5 and not cfg["normalize"]["norm_reward"]
-    assert np.abs(gail).max() > 0.1  # the discriminator's reward is not negligible
+    assert (gail > 0).all() and run.gail.trainer.updates > 0
     np.testing.assert_allclose(r, ext + 0.5 * gail, rtol=1e-5, atol=1e-5)
-    # And what the learner stores is that reward too.
-    stored = run.model.replay_buffer.rewards[: run.model.replay_buffer.pos].reshape(-1)
-    np.testing.assert_allclose(np.sort(stored), np.sort(r), rtol=1e-5, atol=1e-5)
+
+
+def test_sac_buffer_stores_extrinsic_rewards_and_relabels_with_the_current_discriminator():
+    run, cfg, (r, ext, _) = _learn_and_watch("sac-gail-0.5")
+    np.testing.assert_array_equal(r, ext)  # SAC's env step carries the extrinsic reward only
+    buf, trainer = run.model.replay_buffer, run.gail.trainer
+    stored = buf.rewards[: buf.pos].reshape(-1)
+    np.testing.assert_allclose(np.sort(stored), np.sort(ext), rtol=1e-6, atol=1e-7)  # ... and so is what it stores
+    assert buf.samples_drawn > 0 and trainer.updates == buf.samples_drawn // cfg["gail"]["update_every"]
+
+    inds, envs = np.arange(buf.pos), np.arange(buf.pos) % buf.n_envs
+    raw, acts = buf.observations[inds, envs], buf.actions[inds, envs]
+    before = buf.relabelled(inds, envs).rewards.numpy().ravel()
+    np.testing.assert_allclose(before, buf.rewards[inds, envs] + 0.5 * trainer.reward(raw, acts), rtol=1e-5, atol=1e-6)
+    trainer.update(raw, acts, rounds=20)  # the discriminator changes ...
+    after = buf.relabelled(inds, envs).rewards.numpy().ravel()
+    assert np.abs(after - before).max() > 1e-3  # ... so the same stored transitions get other rewards
+    np.testing.assert_allclose(after, buf.rewards[inds, envs] + 0.5 * trainer.reward(raw, acts), rtol=1e-5, atol=1e-6)
+
+
+def test_discriminator_of_the_production_config_separates_held_out_demos_from_an_untrained_policy():
+    """Issue 20: the published runs' discriminator stayed at chance (logits +0.06 vs -0.07)."""
+    cfg = training.load_config("ppo-gail-0.1", "standard")
+    assert cfg["gail"]["penalty"] == "sigmoid-one-centred" and cfg["gail"]["gradient_penalty"] == 10.0
+    d = demos.record(ENV, 3000, seed=0, model_dir=demos.expert_source(cfg["demos"]["expert"], 0))
+    cfg["num_races"] = 1  # 5 slots: fewer untrained-policy samples per step; the gail config is production
+    run = training.build(cfg, ENV, 0, d)
+    obs = run.norm.reset()
+    for _ in range(600):  # 3000 car-steps of the untrained policy; the wrapper holds out every 10th
+        obs, *_ = run.norm.step(run.model.predict(obs, deterministic=False)[0])
+    wrapper = run.gail
+    for _ in range(200):
+        wrapper.trainer.update(*wrapper.train_samples.rows(), rounds=1)
+    held = wrapper.diagnostics()
+    assert wrapper.heldout_samples.filled == 300 and len(wrapper.trainer.heldout_obs) == 300
+    assert held["gail_heldout_accuracy"] >= 0.8, held
+    assert held["gail_heldout_logit_gap"] >= 1.0, held  # accuracy alone can hide a flat discriminator
+
+
+def test_parked_car_gets_no_gail_reward_and_stays_out_of_the_discriminator():
+    import racing
+    from benchmarks.learners.gail import PARKED, GailConfig, GailRewardWrapper, GailTrainer
+    from racing.heuristic import HeuristicDriver
+
+    venv = racing.vec_env(num_races=1, on_finish="park", laps=1, max_steps=900, start_jitter=0.5)
+    venv.seed(0)
+    d = demos.record(ENV, 300, seed=0)
+    wrapper = GailRewardWrapper(venv, GailTrainer(d.observations, d.actions, GailConfig(batch_size=32, update_every=20), seed=0))
+    driver, obs = HeuristicDriver(), wrapper.reset()
+    parked = live = 0
+    for _ in range(900):
+        obs, rewards, dones, infos = wrapper.step(driver.predict(obs)[0])
+        for r, info in zip(rewards, infos, strict=True):
+            if info["parked"]:
+                parked += 1
+                assert info["gail_reward"] == 0.0 and r == 0.0 and info["gail_role"] == PARKED
+            else:
+                live += 1
+                assert info["gail_reward"] > 0.0
+        if parked >= 20:
+            break
+    assert parked >= 20  # cars finished their lap and parked
+    assert wrapper.train_samples.filled + wrapper.heldout_samples.filled == live  # no parked state reached it
+
+
+def test_smoke_training_twice_gives_bit_identical_weights(tmp_path):
+    name = "sac-gail-bc-0.1"  # SAC, GAIL relabelling, BC and demonstrations in one run
+    a = training.train_agent(name, ENV, 1, "smoke", tmp_path / "a")
+    b = training.train_agent(name, ENV, 1, "smoke", tmp_path / "b")
+    assert a["gail_updates"] == b["gail_updates"] > 0 and a["bc_losses"] == b["bc_losses"]
+    # Tensors, not file bytes: safetensors writes its metadata dict in a per-process order.
+    wa, wb = load_file(tmp_path / "a" / "policy.safetensors"), load_file(tmp_path / "b" / "policy.safetensors")
+    assert sorted(wa) == sorted(wb) and all(np.array_equal(wa[k], wb[k]) for k in wa)
+    da, db = demos.load(tmp_path / "a" / "demos"), demos.load(tmp_path / "b" / "demos")
+    assert np.array_equal(da.observations, db.observations) and np.array_equal(da.actions, db.actions)
+    ca = (tmp_path / "a" / "training_curve.csv").read_text().splitlines()
+    cb = (tmp_path / "b" / "training_curve.csv").read_text().splitlines()
+    drop_wall = [",".join(line.split(",")[:-1]) for line in ca], [",".join(line.split(",")[:-1]) for line in cb]
+    assert drop_wall[0] == drop_wall[1]  # the same curve and discriminator diagnostics, but for wall_time_s
+
+
+def test_ppo_offset_adds_its_constant_to_live_car_steps_only():
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    cfg = training.load_config("ppo-offset-0.5", "smoke")
+    assert cfg["reward_offset"] == pytest.approx(0.5 * 0.660) and not cfg["gail"] and not cfg["demos"]
+    assert {k: v for k, v in cfg.items() if k != "reward_offset"} == {k: v for k, v in training.load_config("ppo", "smoke").items() if k != "reward_offset"}
+    run = training.build(cfg, ENV, 0)
+    seen = []
+
+    class Check(BaseCallback):
+        def _on_step(self):
+            seen.extend((r, i["extrinsic_reward"]) for r, i in zip(self.locals["rewards"], self.locals["infos"], strict=True))
+            return True
+
+    run.model.learn(total_timesteps=100, callback=Check())
+    r, ext = (np.array(x) for x in zip(*seen, strict=True))
+    np.testing.assert_allclose(r - ext, 0.33, rtol=1e-5)
 
 
 @pytest.mark.parametrize("name", ["ppo-gail-bc-0.5", "sac-gail-bc-0.5"])
 def test_bc_lowers_the_imitation_loss_on_racing_demos(name):
     cfg = training.load_config(name, "smoke")
-    cfg["bc"].update(gradient_steps=20, batch_size=128, learning_rate=1e-3)
+    cfg["bc"].update(gradient_steps=20, batch_size=128, strength=1.0)
+    cfg["hyperparams"]["learning_rate"] = 1e-3  # BC's rate: the policy's x strength
     d = demos.record(ENV, 1500, seed=1)
     run = training.build(cfg, ENV, 0, d)
     run.bc.init_callback(run.model)
@@ -176,13 +285,20 @@ def test_demonstrations_vary_starts_and_round_trip(tmp_path):
     assert np.array_equal(back.observations, d.observations) and back.meta == d.meta
 
 
-def test_demos_find_the_sweeps_sac_cell_of_the_same_seed(tmp_path, monkeypatch):
-    monkeypatch.delenv(demos.MODEL_ENV_VAR, raising=False)
-    cells = tmp_path / "cells"
-    for seed in (0, 1):
-        (cells / f"racing-Oval-v0__sac__{seed}" / "model").mkdir(parents=True)
-        (cells / f"racing-Oval-v0__sac__{seed}" / "model" / "policy.json").write_text("{}")
-    partial = cells / ".partial" / "racing-Oval-v0__sac-gail-0.1__1.abcd" / "model"
-    assert demos.find_sac_model(partial, ENV, 1) == cells / "racing-Oval-v0__sac__1" / "model"
-    assert demos.find_sac_model(partial, ENV, 7) == cells / "racing-Oval-v0__sac__0" / "model"
-    assert demos.find_sac_model(tmp_path / "elsewhere", ENV, 0) is None
+def test_demonstration_source_is_named_by_the_config(tmp_path, monkeypatch):
+    assert demos.expert_source("heuristic", 4) is None
+    published = demos.expert_source("docs/results/racing/models/sac_s{seed}", 2)
+    assert published == demos.PROJECT_ROOT / "docs/results/racing/models/sac_s2" and (published / "policy.json").is_file()
+    assert training.load_config("sac-gail-bc-0.5", "standard")["demos"]["expert"] == "docs/results/racing/models/sac_s{seed}"
+    with pytest.raises(training.ConfigError, match="no model at .*sac_s7.*set demos.expert to 'heuristic'"):
+        demos.expert_source("docs/results/racing/models/sac_s{seed}", 7)
+    doc = yaml.safe_load((training.CONFIG_DIR / "sac-gail-0.1.yaml").read_text())
+    doc["defaults"]["demos"]["expert"] = "auto"  # the old, cell-order-dependent source
+    configs = tmp_path / "configs"
+    configs.mkdir()
+    for f in ("sac.yaml",):
+        (configs / f).write_text((training.CONFIG_DIR / f).read_text())
+    (configs / "sac-gail-0.1.yaml").write_text(yaml.safe_dump(doc))
+    monkeypatch.setattr(training, "CONFIG_DIR", configs)
+    with pytest.raises(training.ConfigError, match="demos.expert must name its source"):
+        training.load_config("sac-gail-0.1", "standard")

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Retrain every GAIL and BC racing agent with the fixed GAIL/BC (issue 20), plus the constant-offset
+# controls, at the standard budget over seeds 0-2, one run at a time. Resumable: a run whose final
+# model, selection.json and timings.json exist is skipped; an unfinished run is started again from
+# scratch (training is deterministic per seed). Start it (one worker, shared 2-core machine) with
+#
+#     mkdir -p runs/imitation-v2
+#     nohup nice -n 10 scripts/retrain_imitation.sh > runs/imitation-v2/chain.log 2>&1 &
+#
+# OUT (default runs/imitation-v2) holds <agent>_s<seed>/ model directories and logs/<agent>_s<seed>.log.
+set -u
+cd "$(dirname "$0")/.."
+OUT=${OUT:-runs/imitation-v2}
+PY=${PY:-.venv/bin/python}
+mkdir -p "$OUT/logs"
+export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
+
+ORDER=(ppo-offset-0.1 ppo-offset-0.5 sac-gail-0.1 ppo-gail-0.1 ppo-gail-bc-0.1 sac-gail-bc-0.1
+       sac-gail-0.5 ppo-gail-0.5 ppo-gail-bc-0.5 sac-gail-bc-0.5)
+
+done_run() {
+    local d=$1
+    [[ -f $d/policy.safetensors && -f $d/policy.json && -f $d/selection.json && -f $d/timings.json ]]
+}
+
+failed=0
+for seed in 0 1 2; do
+    for agent in "${ORDER[@]}"; do
+        run=${agent}_s${seed}
+        dir=$OUT/$run
+        if done_run "$dir"; then
+            echo "$(date -u +%FT%TZ) skip $run (finished)"
+            continue
+        fi
+        rm -rf "$dir"  # an interrupted attempt: start it again
+        echo "$(date -u +%FT%TZ) train $run"
+        if "$PY" -m racing.training "$agent" --budget standard --seed "$seed" --out "$dir" --threads 1 > "$OUT/logs/$run.log" 2>&1; then
+            echo "$(date -u +%FT%TZ) done $run: $("$PY" -c "import json,sys; t=json.load(open(sys.argv[1])); print(f\"learn {t['learn_s']/60:.1f} min, total {t['total_s']/60:.1f} min, selected {t.get('selected_timesteps')}\")" "$dir/timings.json")"
+        else
+            echo "$(date -u +%FT%TZ) FAILED $run (see $OUT/logs/$run.log)"
+            failed=$((failed + 1))
+        fi
+    done
+done
+echo "$(date -u +%FT%TZ) chain finished, $failed failed run(s)"
+[[ $failed -eq 0 ]]
