@@ -7,18 +7,18 @@ An agent is anything with an SB3-shaped ``predict``::
 so a trained Stable-Baselines3 model is an agent as it is. Agents are registered by
 name, for the env IDs they support (an ``fnmatch`` pattern such as
 ``"nearaccident/*"``): the same name, e.g. ``ppo``, can mean different recipes on
-different suites. Third-party packages add agents through the entry-point group
-``drivebench.agents``; each entry point names a module or a zero-argument callable,
-which calls :func:`register` when loaded.
+different suites. A suite's agents register when its ``agents_module`` is imported
+(:class:`benchmarks.plugins.Suite`), which happens when an agent of one of its envs
+is looked up. Third-party packages can also add agents to any suite through the
+entry-point group ``drivebench.agents``; each entry point names a module or a
+zero-argument callable, which calls :func:`register` when loaded.
 
-This module knows no simulator: the built-in suites are imported only when an agent
-of theirs is looked up.
+This module knows no simulator: it registers only ``random``, which serves every env.
 """
 
 from __future__ import annotations
 
 import fnmatch
-import importlib
 import inspect
 import re
 from collections.abc import Callable
@@ -29,11 +29,11 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from benchmarks import plugins
 from benchmarks.errors import UnknownAgentError
+from benchmarks.scripted import RandomAgent
 
 ENTRY_POINT_GROUP = "drivebench.agents"
-# Modules that register the built-in agents, imported lazily (see load_plugins).
-BUILTIN_PROVIDERS: tuple[str, ...] = ("benchmarks.scripted", "nearaccident.agents", "racing.agents")
 
 
 @runtime_checkable
@@ -103,7 +103,7 @@ class AgentSpec:
 
 
 _REGISTRY: dict[str, list[AgentSpec]] = {}
-_loaded_plugins = False
+_loaded_entry_points = False
 
 
 def register(
@@ -159,18 +159,23 @@ def register(
     return spec
 
 
-def load_plugins() -> None:
-    """Import the built-in agent providers and the ``drivebench.agents`` entry points, once."""
-    global _loaded_plugins
-    if _loaded_plugins:
+def _load_entry_points() -> None:
+    """Load the ``drivebench.agents`` entry points, once."""
+    global _loaded_entry_points
+    if _loaded_entry_points:
         return
-    _loaded_plugins = True
-    for module in BUILTIN_PROVIDERS:
-        importlib.import_module(module)
+    _loaded_entry_points = True
     for entry_point in metadata.entry_points(group=ENTRY_POINT_GROUP):
         loaded = entry_point.load()
         if callable(loaded) and not inspect.ismodule(loaded):
             loaded()
+
+
+def load_plugins() -> None:
+    """Import every suite's agents module and the ``drivebench.agents`` entry points."""
+    for suite in plugins.suites():
+        suite.load_agents()
+    _load_entry_points()
 
 
 def _load_for(env_id: str | None) -> None:
@@ -178,16 +183,10 @@ def _load_for(env_id: str | None) -> None:
     if env_id is None:
         load_plugins()
         return
-    importlib.import_module("benchmarks.scripted")
-    namespace = env_id.split("/", 1)[0]
-    provider = f"{namespace}.agents"
-    if provider in BUILTIN_PROVIDERS:
-        importlib.import_module(provider)
-    if not _loaded_plugins:
-        for entry_point in metadata.entry_points(group=ENTRY_POINT_GROUP):
-            loaded = entry_point.load()
-            if callable(loaded) and not inspect.ismodule(loaded):
-                loaded()
+    suite = plugins.suite_for(env_id)
+    if suite is not None:
+        suite.load_agents()
+    _load_entry_points()
 
 
 def available(env_id: str | None = None) -> list[str]:
@@ -273,4 +272,5 @@ def accepted_kwargs(fn: Callable[..., Any], offered: dict[str, Any]) -> dict[str
     return {k: v for k, v in offered.items() if k in params}
 
 
-_accepted_kwargs = accepted_kwargs  # the earlier private name
+
+register("random", RandomAgent, envs="*", description="Uniform random actions (seeded).")

@@ -6,7 +6,6 @@ Each subcommand imports what it needs when it runs, so ``drivebench --help`` sta
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import os
 import sys
@@ -19,9 +18,12 @@ BUDGETS = ("smoke", "quick", "standard", "paper")
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
-    from benchmarks import agents, envs
+    from benchmarks import agents, envs, plugins
 
-    print("Environments:")
+    print("Suites:")
+    for suite in plugins.suites():
+        print(f"  {suite.name:<22} {suite.env_prefix + '/*':<26} {suite.description}")
+    print("\nEnvironments:")
     for env_id in envs.env_ids():
         print(f"  {env_id}")
     print("\nAgents:")
@@ -137,8 +139,37 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def _cmd_perf(args: argparse.Namespace) -> int:
-    module = importlib.import_module(f"benchmarks.perf.{args.suite}")
-    return int(module.run(args))
+    import shlex
+    import time
+
+    from benchmarks import plugins
+    from benchmarks.perf import write_json
+
+    suite = plugins.get_suite(args.suite)
+    start = time.perf_counter()
+    result = suite.load_perf().measure(args)
+    print(result.table())
+    print(f"  (took {time.perf_counter() - start:.0f} s)")
+    if args.out is not None:
+        argv = sys.argv[1:] if args.argv is None else args.argv
+        path = write_json(args.out, result, suite.name, shlex.join(["drivebench", *argv]))
+        print(f"wrote {path}")
+    return 0
+
+
+def _perf_parsers(perf_sub: argparse._SubParsersAction) -> None:
+    """One ``drivebench perf NAME`` per registered suite with a perf module."""
+    from benchmarks import plugins
+
+    for suite in plugins.suites():
+        if suite.perf is None:
+            continue
+        perf = suite.load_perf()
+        sp = perf_sub.add_parser(suite.name, help=(perf.__doc__ or suite.name).strip().splitlines()[0])
+        perf.add_arguments(sp)
+        sp.add_argument("--out", type=Path, default=None, metavar="FILE",
+                        help="also write the figures as JSON (read by `drivebench report`)")
+        sp.set_defaults(func=_cmd_perf, argv=None)
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
@@ -149,8 +180,6 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
-    from benchmarks.perf import SUITES
-
     parser = argparse.ArgumentParser(prog="drivebench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -199,15 +228,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_train)
 
     p = sub.add_parser("perf", help="time a suite's env against a baseline in the same process")
-    perf_sub = p.add_subparsers(dest="suite", required=True)
-    for suite in SUITES:
-        try:
-            module = importlib.import_module(f"benchmarks.perf.{suite}")
-        except ImportError:
-            continue
-        sp = perf_sub.add_parser(suite, help=(module.__doc__ or "").splitlines()[0])
-        module.add_arguments(sp)
-        sp.set_defaults(func=_cmd_perf)
+    _perf_parsers(p.add_subparsers(dest="suite", required=True))
 
     # Its options belong to benchmarks.runner.report: everything after `report` is forwarded.
     p = sub.add_parser("report", add_help=False, help="generate the README's and docs' tables (--check: fail on drift)")

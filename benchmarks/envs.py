@@ -1,32 +1,25 @@
-"""Env IDs of the drivebench suites, and making them without importing every simulator."""
+"""Env IDs of the registered suites, and making them without importing every simulator."""
 
 from __future__ import annotations
 
-import importlib
 from typing import Any
 
 import gymnasium as gym
 
+from benchmarks import plugins
 from benchmarks.errors import UnknownEnvError
-
-SUITES: tuple[str, ...] = ("nearaccident", "racing")
-"""Suite packages. Importing one registers its env IDs, which start with ``<suite>/``."""
 
 
 def ensure_registered(env_id: str) -> None:
-    """Import the suite package that registers ``env_id`` (``nearaccident/...`` etc.)."""
-    namespace = env_id.split("/", 1)[0]
-    if namespace in SUITES:
-        importlib.import_module(namespace)
+    """Import the module of the suite owning ``env_id`` that registers it (if any suite does)."""
+    suite = plugins.suite_for(env_id)
+    if suite is not None:
+        suite.load_envs()
 
 
 def env_ids() -> list[str]:
-    """Every env ID of every suite."""
-    for suite in SUITES:
-        importlib.import_module(suite)
-    return sorted(
-        env_id for env_id in gym.registry if env_id.split("/", 1)[0] in SUITES
-    )
+    """Every env ID of every registered suite."""
+    return sorted(env_id for suite in plugins.suites() for env_id in suite.env_ids())
 
 
 def make(env_id: str, **kwargs: Any) -> gym.Env:

@@ -34,6 +34,13 @@ class UnknownEnvError(DrivebenchError, KeyError):
         return str(self.args[0]) if self.args else ""
 
 
+class UnknownSuiteError(DrivebenchError, KeyError):
+    """No suite of that name is registered."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
 class ModelFileError(DrivebenchError, ValueError):
     """A model file is missing, corrupt, foreign, or would need unpickling to load."""
 

@@ -1,7 +1,7 @@
-"""Run-level metrics: what one cell's episode records aggregate to, per env family.
+"""Run-level metrics: what one cell's episode records aggregate to, per suite.
 
-A :class:`MetricSpec` names the leaderboard metrics of an env family (the part of
-the env ID before ``/``) and how each is derived from episode records, generically:
+A :class:`MetricSpec` names the leaderboard metrics of a suite's envs and how each is
+derived from episode records, generically:
 
 - ``rate``: the fraction of episodes whose ``outcome`` equals ``source``;
 - ``mean``: the mean over episodes of the numeric column ``source`` (NaN and
@@ -9,8 +9,8 @@ the env ID before ``/``) and how each is derived from episode records, generical
 - every column starting with one of ``prefixes`` (e.g. ``mode_share_``) is averaged
   under its own name.
 
-Families without a spec get the rate of every outcome seen plus ``mean_return``.
-Register a spec for a new family with :func:`register_metrics`.
+A suite brings its spec as :attr:`benchmarks.plugins.Suite.metrics`. Envs of no suite,
+or of a suite without a spec, get the rate of every outcome seen plus ``mean_return``.
 """
 
 from __future__ import annotations
@@ -19,6 +19,8 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
+
+from benchmarks.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -42,12 +44,15 @@ class Metric:
 
     def __post_init__(self) -> None:
         if self.kind not in ("rate", "mean"):
-            raise ValueError(f"Metric.kind must be 'rate' or 'mean', got {self.kind!r}")
+            raise ConfigError(
+                f"metric {self.name!r}: kind must be 'rate' (an outcome's share) or 'mean' "
+                f"(a column's mean), got {self.kind!r}"
+            )
 
 
 @dataclass(frozen=True)
 class MetricSpec:
-    """The metrics of one env family.
+    """The leaderboard metrics of one suite.
 
     Attributes:
         metrics: the fixed metrics, in display order.
@@ -60,49 +65,21 @@ class MetricSpec:
     prefixes: tuple[str, ...] = ()
     headline: tuple[str, ...] = field(default=())
 
+    def __post_init__(self) -> None:
+        names = [m.name for m in self.metrics]
+        unknown = [h for h in self.headline if h not in names]
+        if unknown:
+            raise ConfigError(
+                f"headline metric(s) {', '.join(map(repr, unknown))} are not among the spec's "
+                f"metrics ({', '.join(names)}); add them to metrics or drop them from headline"
+            )
+
     def metric(self, name: str) -> Metric | None:
         """The fixed metric called ``name``, if any."""
         for m in self.metrics:
             if m.name == name:
                 return m
         return None
-
-
-NEARACCIDENT = MetricSpec(
-    metrics=(
-        Metric("success_rate", "rate", "success", True),
-        Metric("collision_rate", "rate", "collision", False),
-        Metric("timeout_rate", "rate", "timeout", False),
-        Metric("mean_time_s", "mean", "time_s", False, "s"),
-        Metric("mean_return", "mean", "return", True),
-    ),
-    prefixes=("mode_share_",),
-    headline=("success_rate", "collision_rate", "mean_time_s"),
-)
-
-RACING = MetricSpec(
-    metrics=(
-        Metric("border_collisions", "mean", "border_collisions", False, "count"),
-        Metric("car_collisions", "mean", "car_collisions", False, "count"),
-        Metric("race_time_s", "mean", "race_time_s", False, "s"),
-        Metric("lap_time_s", "mean", "lap_time_s", False, "s"),
-        Metric("dnf_rate", "mean", "dnf", False),
-        Metric("mean_return", "mean", "return", True),
-    ),
-    headline=("border_collisions", "car_collisions", "race_time_s", "dnf_rate"),
-)
-
-_SPECS: dict[str, MetricSpec] = {"nearaccident": NEARACCIDENT, "racing": RACING}
-
-
-def register_metrics(family: str, spec: MetricSpec) -> None:
-    """Set the metric spec of env family ``family`` (the env-ID prefix before ``/``)."""
-    _SPECS[family] = spec
-
-
-def spec_for(env_id: str) -> MetricSpec | None:
-    """The metric spec of ``env_id``'s family, or ``None`` for the generic fallback."""
-    return _SPECS.get(env_id.split("/", 1)[0])
 
 
 def _number(value: Any) -> float | None:
@@ -128,20 +105,20 @@ def _mean(records: Sequence[Mapping[str, Any]], column: str) -> float:
     return math.fsum(values) / len(values) if values else math.nan
 
 
-def run_metrics(env_id: str, records: Sequence[Mapping[str, Any]]) -> dict[str, float]:
+def run_metrics(records: Sequence[Mapping[str, Any]], spec: MetricSpec | None) -> dict[str, float]:
     """The run-level metrics of one cell's episode records, in display order.
 
     Args:
-        env_id: the env the records come from (selects the family's spec).
         records: episode records, as from :func:`benchmarks.evaluation.evaluate`.
+        spec: the metrics of the records' suite
+            (:func:`benchmarks.plugins.metrics_for`), or ``None`` for the generic ones.
 
     Returns:
         ``{metric name: value}``; a mean over no numeric values is NaN.
     """
     if not records:
-        raise ValueError(f"no episode records to aggregate for {env_id!r}")
+        raise ValueError("no episode records to aggregate")
     n = len(records)
-    spec = spec_for(env_id)
     out: dict[str, float] = {}
     if spec is None:
         for outcome in sorted({str(r["outcome"]) for r in records}):
@@ -159,16 +136,15 @@ def run_metrics(env_id: str, records: Sequence[Mapping[str, Any]]) -> dict[str, 
     return out
 
 
-def higher_is_better(env_id: str, metric: str) -> bool | None:
-    """Direction of ``metric`` on ``env_id``: ``True``, ``False``, or ``None`` if unknown."""
-    spec = spec_for(env_id)
+def higher_is_better(spec: MetricSpec | None, metric: str) -> bool | None:
+    """Direction of ``metric`` under ``spec``: ``True``, ``False``, or ``None`` if unknown."""
     if spec is not None:
         m = spec.metric(metric)
         if m is not None:
             return m.higher_is_better
         return None
-    if metric == "mean_return" or metric == "success_rate":
+    if metric in ("mean_return", "success_rate"):
         return True
-    if metric.endswith("_rate") and metric in ("collision_rate", "timeout_rate"):
+    if metric in ("collision_rate", "timeout_rate"):
         return False
     return None

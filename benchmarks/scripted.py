@@ -1,4 +1,4 @@
-"""Scripted agents that work on any env: ``random``."""
+"""Scripted agents that work on any env: ``random`` (registered by :mod:`benchmarks.agents`)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-
-from benchmarks.agents import register
 
 
 class RandomAgent:
@@ -30,5 +28,3 @@ class RandomAgent:
         """Sample an action; ``deterministic`` is ignored (random is the point)."""
         return self.action_space.sample(), state
 
-
-register("random", RandomAgent, envs="*", description="Uniform random actions (seeded).")

@@ -1,10 +1,11 @@
-"""``drivebench perf nearaccident``: our env against stock ``intersection-v0``, same process.
+"""Our env against stock ``intersection-v0``, in the same process.
 
 The baseline is highway-env's ``intersection-v0`` configured as close to ours as it
 goes: the same two cars (ego plus one challenger, no spawning), 10 Hz policy and
 simulation, ``ContinuousAction`` (longitudinal) and a 2-vehicle ``Kinematics``
 observation. Both are made with ``gymnasium.make`` and driven by the same seeded
-random throttles.
+random throttles. Each repeat times ours, then the stock env (``drivebench perf
+nearaccident``; see :mod:`benchmarks.perf`).
 """
 
 from __future__ import annotations
@@ -15,8 +16,9 @@ import warnings
 import gymnasium as gym
 import numpy as np
 
-from benchmarks.perf import median_rate
+from benchmarks.perf import PerfResult, Row, timed_repeats
 
+ENV_ID = "nearaccident/Intersection-v0"
 STOCK_CONFIG = {
     "initial_vehicle_count": 1,  # stock spawner: 0 random cars + the challenger
     "spawn_probability": 0.0,
@@ -30,8 +32,8 @@ STOCK_CONFIG = {
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """CLI options of this benchmark."""
-    parser.add_argument("--steps", type=int, default=2000, help="env steps per timing (default 2000)")
-    parser.add_argument("--repeats", type=int, default=5, help="timings per env; the median is reported")
+    parser.add_argument("--steps", type=int, default=2000, help="env steps of ours per timing (default 2000; the stock env runs a fifth)")
+    parser.add_argument("--repeats", type=int, default=5, help="interleaved timings per env; the median is reported")
 
 
 def _stepper(env: gym.Env, steps: int, seed: int) -> int:
@@ -45,27 +47,31 @@ def _stepper(env: gym.Env, steps: int, seed: int) -> int:
     return steps
 
 
-def measure(steps: int, repeats: int) -> dict[str, float]:
-    """Median steps/s of ours and of the stock configuration, and their ratio."""
+def measure(args: argparse.Namespace) -> PerfResult:
+    """Steps/s of ours and of the stock configuration, interleaved, and their ratio."""
     import highway_env  # noqa: F401  (registers intersection-v0)
 
     import nearaccident  # noqa: F401
 
-    ours = gym.make("nearaccident/Intersection-v0")
+    ours = gym.make(ENV_ID)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "intersection-v0 is out of date": v0 is the one measured
         stock = gym.make("intersection-v0", config=STOCK_CONFIG)
     _stepper(ours, 50, 0), _stepper(stock, 50, 0)  # warm-up
-    ours_rate, _ = median_rate(lambda: _stepper(ours, steps, 1), repeats)
-    stock_rate, _ = median_rate(lambda: _stepper(stock, max(steps // 5, 100), 1), repeats)
-    return {"ours": ours_rate, "stock": stock_rate, "ratio": ours_rate / stock_rate}
-
-
-def run(args: argparse.Namespace) -> int:
-    """Print both rates and the ratio."""
-    result = measure(args.steps, args.repeats)
-    print(f"near-accident env speed (median of {args.repeats} timings, env-steps/s, one process)")
-    print(f"  nearaccident/Intersection-v0             {result['ours']:10.0f}")
-    print(f"  intersection-v0 (2 cars, 10 Hz, Kinem.)  {result['stock']:10.0f}")
-    print(f"  ratio                                    {result['ratio']:10.1f}x")
-    return 0
+    rates = timed_repeats(
+        {
+            "ours": lambda: _stepper(ours, args.steps, 1),
+            "stock": lambda: _stepper(stock, max(args.steps // 5, 100), 1),
+        },
+        args.repeats,
+    )
+    ours.close(), stock.close()
+    unit = "env-steps/s"
+    return PerfResult.build(
+        title=("near-accident env speed: env-steps/s, seeded random throttles",),
+        rows=(
+            Row("ours", ENV_ID, unit, tuple(rates["ours"])),
+            Row("stock", "intersection-v0 (2 cars, 10 Hz, Kinematics)", unit, tuple(rates["stock"])),
+        ),
+        ratios=(("ours_over_stock", "ratio (median of the per-repeat ratios)", "ours", "stock"),),
+    )

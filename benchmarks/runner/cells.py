@@ -9,7 +9,7 @@ A cell's directory ``DIR/cells/<env>__<agent>__<seed>/`` holds:
   that model, which is then evaluated instead of trained (``timing.json`` says
   ``model_source``);
 - ``episodes.csv``: one row per evaluation episode;
-- ``metrics.json``: the run-level metrics (:mod:`benchmarks.runner.metrics`);
+- ``metrics.json``: the run-level metrics (:mod:`benchmarks.metrics`);
 - ``timing.json``: wall-clock seconds of training and evaluation (never compared);
 - ``error.json``: type, message and traceback, if the cell failed;
 - ``done``: written last, only if the cell succeeded.
@@ -162,7 +162,8 @@ def run_cell(cell: Cell, out: str | Path, event: CellEvent | None = None) -> Cel
     """
     from benchmarks import agents
     from benchmarks.io import atomic_write_json, atomic_write_text, write_csv
-    from benchmarks.runner.metrics import run_metrics
+    from benchmarks.metrics import run_metrics
+    from benchmarks.plugins import metrics_for
 
     final = cell_dir(out, cell)
     if (final / DONE).is_file():
@@ -193,7 +194,7 @@ def run_cell(cell: Cell, out: str | Path, event: CellEvent | None = None) -> Cel
         eval_s = time.perf_counter() - t0
         write_csv(partial / "episodes.csv", records)
         # Not key-sorted: the metric spec's display order is the column order of runs.csv.
-        metrics = json.dumps(run_metrics(cell.env_id, records), indent=2)
+        metrics = json.dumps(run_metrics(records, metrics_for(cell.env_id)), indent=2)
         atomic_write_text(partial / "metrics.json", metrics + "\n")
     except Exception as exc:  # noqa: BLE001 - a failing cell must never stop the sweep
         status, error = "failed", f"{type(exc).__name__}: {exc}"

@@ -18,9 +18,10 @@ from typing import Any
 import numpy as np
 
 from benchmarks.errors import DrivebenchError
+from benchmarks.metrics import higher_is_better
+from benchmarks.plugins import metrics_for
 from benchmarks.runner.leaderboard import RUN_COLUMNS
-from benchmarks.runner.metrics import higher_is_better
-from benchmarks.runner.stats import iqm, probability_of_improvement
+from benchmarks.stats import iqm, probability_of_improvement
 
 COMPARE_COLUMNS = ("env", "agent", "metric", "a", "b", "n_a", "n_b", "p_improvement", "p_low", "p_high")
 
@@ -76,7 +77,7 @@ def compare(dir_a: str | Path, dir_b: str | Path) -> list[dict[str, Any]]:
     rows = []
     for env, agent, metric in keys:
         a, b = va[(env, agent, metric)], vb[(env, agent, metric)]
-        direction = higher_is_better(env, metric)
+        direction = higher_is_better(metrics_for(env), metric)
         row: dict[str, Any] = dict(env=env, agent=agent, metric=metric, a=iqm(a), b=iqm(b),
                                    n_a=len(a), n_b=len(b), p_improvement="", p_low="", p_high="")
         if direction is not None:

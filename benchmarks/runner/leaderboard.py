@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.runner.cells import Cell, read_cell
-from benchmarks.runner.stats import iqm, stratified_bootstrap_ci
+from benchmarks.stats import iqm, stratified_bootstrap_ci
 
 RUN_COLUMNS = ("env", "agent", "seed", "budget", "episodes", "eval_seed", "status", "error")
 LEADERBOARD_COLUMNS = ("env", "agent", "metric", "value", "ci_low", "ci_high", "n_runs")

@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.plugins import metrics_for
 from benchmarks.runner.cells import Cell, cell_dir
-from benchmarks.runner.metrics import spec_for
 
 CURVE_FILE = "training_curve.csv"
 ROLLING_WINDOW = 20
@@ -134,7 +134,7 @@ def _learning_curves(plt: Any, plots: Path, env_id: str, cells: Sequence[Cell], 
 
 
 def _bars(plt: Any, plots: Path, env_id: str, rows: Sequence[Mapping[str, Any]]) -> list[Path]:
-    spec = spec_for(env_id)
+    spec = metrics_for(env_id)
     metrics = list(spec.headline) if spec is not None else ["mean_return"]
     written = []
     for metric in metrics:

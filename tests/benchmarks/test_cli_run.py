@@ -23,9 +23,43 @@ def test_run_smoke_suite_from_the_cli(tmp_path, capsys):
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["suite"] == "smoke"
     assert manifest["invocations"][0]["command"][:3] == ["drivebench", "run", "--suite"]
-    # compare a sweep with itself: every probability of improvement is exactly 0.5
-    rows = compare(out, out)
-    assert rows and all(r["p_improvement"] in ("", 0.5) for r in rows)
+    # compare the sweep with a deliberately different one: B's coast runs carry the
+    # oracle's metrics, everything else is A's. Only coast's rows may move, by what
+    # counting the pairs of runs by hand gives.
+    b = tmp_path / "b"
+    _swap_runs(out, b, agent="coast", donor="oracle")
+    moved = _check_compare_against_pair_counts(out, b, agent="coast", donor="oracle")
+    assert moved, "coast and the oracle should differ somewhere on the smoke suite"
+
+
+# Directions known independently of the code: time and collisions are better lower.
+HIGHER_IS_BETTER = {"success_rate": True, "collision_rate": False, "timeout_rate": False,
+                    "mean_time_s": False, "mean_return": True}
+
+
+def _swap_runs(src, dst, agent, donor):
+    rows = read_csv(src / "runs.csv")
+    by_seed = {(r["env"], r["seed"]): r for r in rows if r["agent"] == donor}
+    swapped = [{**by_seed[(r["env"], r["seed"])], "agent": agent} if r["agent"] == agent else r for r in rows]
+    write_csv(dst / "runs.csv", swapped)
+
+
+def _check_compare_against_pair_counts(dir_a, dir_b, agent, donor):
+    """Every compared row of ``agent`` equals a hand count over pairs of runs; others stay 0.5."""
+    runs = [r for r in read_csv(dir_a / "runs.csv") if r["status"] == "ok" and r["env"] == ENV]
+    rows = {(r["agent"], r["metric"]): r for r in compare(dir_a, dir_b) if r["env"] == ENV}
+    moved = 0
+    for metric, higher in HIGHER_IS_BETTER.items():
+        a = [float(r[metric]) for r in runs if r["agent"] == agent]
+        b = [float(r[metric]) for r in runs if r["agent"] == donor]
+        better = sum((y > x) if higher else (y < x) for y in b for x in a)
+        ties = sum(y == x for y in b for x in a)
+        expected = (better + 0.5 * ties) / (len(a) * len(b))
+        assert rows[(agent, metric)]["p_improvement"] == pytest.approx(expected), metric
+        moved += expected != 0.5
+        for other in {r["agent"] for r in runs} - {agent}:
+            assert rows[(other, metric)]["p_improvement"] == 0.5, (other, metric)
+    return moved
 
 
 def _runs(path, values):

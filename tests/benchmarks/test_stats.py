@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from benchmarks.runner.leaderboard import leaderboard
-from benchmarks.runner.metrics import run_metrics
-from benchmarks.runner.stats import (
+from benchmarks.metrics import run_metrics
+from benchmarks.plugins import metrics_for
+from benchmarks.stats import (
     iqm,
     probability_of_improvement,
     stratified_bootstrap_ci,
@@ -76,7 +77,7 @@ def test_run_metrics_near_accident_and_leaderboard_rows():
         {"outcome": "success", "return": 12.0, "time_s": 6.0, "mode_share_timid": float("nan")},
         {"outcome": "timeout", "return": 0.0, "time_s": 20.0, "mode_share_timid": 0.5},
     ]
-    m = run_metrics("nearaccident/Intersection-v0", records)
+    m = run_metrics(records, metrics_for("nearaccident/Intersection-v0"))
     assert list(m) == ["success_rate", "collision_rate", "timeout_rate", "mean_time_s", "mean_return", "mode_share_timid"]
     assert m["success_rate"] == 0.5 and m["collision_rate"] == 0.25 and m["timeout_rate"] == 0.25
     assert m["mean_time_s"] == 8.0 and m["mean_return"] == 0.5
@@ -96,7 +97,7 @@ def test_racing_metrics_count_dnf_as_a_rate():
         {"outcome": "dnf", "return": 0.0, "border_collisions": 4, "car_collisions": 1,
          "race_time_s": float("nan"), "lap_time_s": float("nan"), "dnf": True},
     ]
-    m = run_metrics("racing/Oval-v0", records)
+    m = run_metrics(records, metrics_for("racing/Oval-v0"))
     assert m == {"border_collisions": 3.0, "car_collisions": 0.5, "race_time_s": 80.0,
                  "lap_time_s": 16.0, "dnf_rate": 0.5, "mean_return": 0.5}
 
