@@ -367,6 +367,8 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
     torch.set_num_threads(threads)
     torch.manual_seed(seed)
     timings: dict[str, Any] = {"torch_threads": threads}
+    if cfg["select"]:
+        from racing import protocol  # noqa: F401  (selection's races: imported before learning, so a broken import fails now)
     t_start = time.perf_counter()
 
     # --- demonstrations (GAIL / BC agents only)
