@@ -173,10 +173,13 @@ def nearaccident_findings(src: Sources) -> str:
     same_outcomes = sum(number(a["success_rate"]) == number(b["success_rate"]) and number(a["collision_rate"]) == number(b["collision_rate"])
                         for a, b in zip(scratch, ft, strict=True))
     n, s, _, _ = _counts(by_agent(rows, "oracle"))
+    from nearaccident.experiments import REPORT_CLAIMS
+
+    claimed_time = next(c.claim for c in REPORT_CLAIMS if c.agent == "hrl").split(", ")[-1]
     lines = [
         f"- Mean times (means over seeds): `hrl` {m('hrl', 'mean_time_s'):.2f} s, `expert-normal` "
-        f"{m('expert-normal', 'mean_time_s'):.2f} s, `oracle` {m('oracle', 'mean_time_s'):.2f} s; the report's "
-        "system claims 6.42 s.",
+        f"{m('expert-normal', 'mean_time_s'):.2f} s, `oracle` {m('oracle', 'mean_time_s'):.2f} s; the report "
+        f"claims {claimed_time} for its system.",
         f"- `ppo` ({pct(m('ppo', 'success_rate'))} success, {pct(m('ppo', 'collision_rate'))} collisions) "
         + ("is identical to `full-throttle` on every seed." if ppo_is_ft else "differs from `full-throttle`."),
         f"- `hrl-scratch` ({pct(m('hrl-scratch', 'success_rate'))} success, "

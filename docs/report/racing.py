@@ -251,6 +251,8 @@ def racing_circuit(src: Sources) -> str:
 @section("racing-readme")
 def racing_readme(src: Sources) -> str:
     """The README's racing findings: leaderboard figures (IQM) and the SAC/PPO ratio."""
+    from racing.experiments import PAPER_SAC_PPO_RATIO
+
     rows = runs(src, OVAL)
 
     def v(agent: str, metric: str) -> float:
@@ -261,11 +263,12 @@ def racing_readme(src: Sources) -> str:
     lines = [
         f"- `sac` and `ppo` both race: {v('sac', 'race_time_s'):.2f} s and {v('ppo', 'race_time_s'):.2f} s per 5-lap "
         f"race, against {v('heuristic', 'race_time_s'):.2f} s for the scripted `heuristic` (leaderboard IQMs). The "
-        f"SAC/PPO race-time ratio is {pm(ratios, 3)} (per seed {per_seed(ratios)}; paper 0.906).",
+        f"SAC/PPO race-time ratio is {pm(ratios, 3)} (mean over seeds ± 95 % t half-width; per seed "
+        f"{per_seed(ratios)}; paper {PAPER_SAC_PPO_RATIO:.3f}).",
         f"- Border collisions per car per race: `sac` {v('sac', 'border_collisions'):.2f}, `ppo` "
         f"{v('ppo', 'border_collisions'):.2f}; car collisions {v('sac', 'car_collisions'):.2f} and "
         f"{v('ppo', 'car_collisions'):.2f}.",
-        f"- Fastest learned model: `{min((a for a in agents_of(rows) if a not in ('heuristic',)), key=lambda a: _nan_last(v(a, 'race_time_s')))}`. "
+        f"- Fastest model (lowest race-time IQM): `{min(agents_of(rows), key=lambda a: _nan_last(v(a, 'race_time_s')))}`. "
         f"No car finished a race on any seed: {', '.join(f'`{a}`' for a in never)}.",
         "", source_line(src, f"`{STANDARD}/leaderboard.csv` and `runs.csv`"),
     ]
