@@ -35,12 +35,18 @@ from racing.physics import Contact
 
 RACES = 20
 LAPS = 5
+EVAL_SEED_OFFSET = 10_000
+"""The published rows of a model trained with seed ``s`` are :func:`evaluate` with
+``seed=EVAL_SEED_OFFSET + s`` (so its races are not those of a training seed):
+``evaluate(agent, track, seed=s)`` races other races. ``race_seed`` in a row is the
+reset seed of its race, whatever the protocol seed."""
 START_JITTER = 0.5
 """[m] grid-position jitter (``RaceConfig.start_jitter``): without it, 5 copies of one
 deterministic driver run the same race whatever the seed, up to the slot permutation."""
 
 
 def _seed(seed: int, race: int) -> int:
+    """The reset seed of race ``race`` of a protocol run with ``seed`` (a row's ``race_seed``)."""
     return int(np.random.SeedSequence((seed, race)).generate_state(1)[0] % (2**31))
 
 

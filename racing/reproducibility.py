@@ -69,26 +69,43 @@ def differences(new: dict[str, float], old: dict[str, float]) -> dict[str, tuple
     return {k: (float(new[k]), v) for k, v in old.items() if not same(float(new[k]), v)}
 
 
-class NudgedFirstAction:
-    """``agent``, except that car 0's first steering action is moved by ``ulps`` float32 ulps.
+class NudgedActions:
+    """``agent``, with actions moved by ``ulps`` float32 units in the last place.
 
-    The size of the difference two CPUs' float32 matrix kernels (OpenBLAS, oneDNN and
-    their per-instruction-set paths) can give a policy's output.
+    The size of the difference two CPUs' float32 kernels (OpenBLAS, oneDNN, numpy's
+    SIMD maths, each with per-instruction-set paths) can give a policy's output.
+
+    Args:
+        agent: the agent.
+        ulps: how far to move each nudged value (its sign: which way).
+        every_step: nudge every car's steering on every step, each by ``+-ulps`` at
+            random (seeded); otherwise only car 0's first steering action.
+        seed: seed of the random signs.
     """
 
-    def __init__(self, agent: Any, ulps: int) -> None:
-        self.agent, self.ulps, self.calls = agent, ulps, 0
+    def __init__(self, agent: Any, ulps: int, every_step: bool = False, seed: int = 0) -> None:
+        self.agent, self.ulps, self.every_step, self.calls = agent, ulps, every_step, 0
+        self._rng = np.random.default_rng(seed)
 
     def predict(self, observation: Any, deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        """The agent's actions, nudged on the first call."""
+        """The agent's actions, nudged."""
         actions, state = self.agent.predict(observation, deterministic=deterministic)
         actions = np.array(actions, dtype=np.float32).reshape(-1, 2)
-        if self.calls == 0:
-            towards = np.float32(math.copysign(math.inf, self.ulps))
-            for _ in range(abs(self.ulps)):
-                actions[0, 0] = np.nextafter(actions[0, 0], towards)
+        if self.every_step:
+            signs = self._rng.choice([-1, 1], size=len(actions))
+            for i, sign in enumerate(signs):
+                actions[i, 0] = _nudge32(actions[i, 0], int(sign) * self.ulps)
+        elif self.calls == 0:
+            actions[0, 0] = _nudge32(actions[0, 0], self.ulps)
         self.calls += 1
         return actions, state
+
+
+def _nudge32(value: np.float32, ulps: int) -> np.float32:
+    towards = np.float32(math.copysign(math.inf, ulps))
+    for _ in range(abs(ulps)):
+        value = np.nextafter(value, towards)
+    return value
 
 
 def nudger(ulps: int, car: int = 0) -> Any:
@@ -116,8 +133,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seed", type=int, default=0, help="the row's seed column (the model's training seed)")
     p.add_argument("--races", type=int, nargs="+", default=[0], help="the rows' race column")
     p.add_argument("--ulps", type=int, nargs="+", default=[1, -1], help="nudge sizes (nudge mode)")
-    p.add_argument("--what", choices=["action", "x"], default="action",
-                   help="nudge car 0's first steering action (float32 ulps) or its start x (float64 ulps)")
+    p.add_argument("--what", choices=["action", "actions", "x"], default="action",
+                   help="nudge car 0's first steering action, every car's steering every step (float32 ulps),"
+                        " or car 0's start x (float64 ulps)")
     a = p.parse_args(argv)
     policy = make_agent(a.agent, a.track, a.model, a.seed)
     for race in a.races:
@@ -130,8 +148,8 @@ def main(argv: list[str] | None = None) -> None:
               f" {'identical' if not diff else f'{len(diff)} columns differ'} ({took:.1f} s)", flush=True)
         if a.mode == "nudge":
             for ulps in a.ulps:
-                if a.what == "action":
-                    moved = replay(NudgedFirstAction(policy, ulps), old, a.track)
+                if a.what in ("action", "actions"):
+                    moved = replay(NudgedActions(policy, ulps, every_step=a.what == "actions"), old, a.track)
                 else:
                     moved = replay(policy, old, a.track, after_reset=nudger(ulps))
                 print(f"  {a.what} nudged {ulps:+d} ulp: steps {moved['steps'] - new['steps']:+d}, race_time_s"

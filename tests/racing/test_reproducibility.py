@@ -9,7 +9,7 @@ import racing
 from benchmarks.errors import ConfigError
 from racing.heuristic import HeuristicDriver
 from racing.reproducibility import (
-    NudgedFirstAction,
+    NudgedActions,
     committed_row,
     differences,
     make_agent,
@@ -20,10 +20,29 @@ from racing.reproducibility import (
 MODELS = Path(__file__).resolve().parents[2] / "docs" / "results" / "racing" / "models"
 
 
+def test_every_committed_row_is_its_models_seed_plus_the_offset():
+    # A row of (agent, seed s, race k) was raced with evaluate(seed=EVAL_SEED_OFFSET + s):
+    # evaluate(seed=s) races other races (the "another machine" report of issue 15).
+    import csv
+
+    from racing.protocol import EVAL_SEED_OFFSET, _seed
+    from racing.reproducibility import PER_RACE
+
+    with open(PER_RACE, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) > 1000
+    for r in rows:
+        assert int(r["race_seed"]) == _seed(EVAL_SEED_OFFSET + int(r["seed"]), int(r["race"])), r
+    assert _seed(0, 0) != _seed(EVAL_SEED_OFFSET, 0)
+
+
 def test_heuristic_replays_its_committed_row_exactly():
+    from racing.protocol import EVAL_SEED_OFFSET, evaluate
+
     row = committed_row("heuristic", 0, 0)
     assert row["steps"] == 2740 and row["race_time_s"] == 134.28580455697048
-    assert differences(replay(HeuristicDriver(), row), row) == {}
+    (new,) = evaluate(HeuristicDriver(), "oval", races=1, seed=EVAL_SEED_OFFSET + 0)  # model seed 0's protocol seed
+    assert differences(new, {"race": 0.0, **row}) == {}
 
 
 @pytest.mark.slow
@@ -58,7 +77,12 @@ def test_nudges_move_by_exactly_the_asked_ulps():
         def predict(self, obs, deterministic=True):
             return np.full((2, 2), 0.5, dtype=np.float32), None
 
-    nudged = NudgedFirstAction(Fixed(), -1)
+    nudged = NudgedActions(Fixed(), -1)
     first, _ = nudged.predict(None)
-    assert first[0, 0] == np.nextafter(np.float32(0.5), np.float32(-1)) and first[1, 0] == 0.5
+    below, above = np.nextafter(np.float32(0.5), np.float32(-1)), np.nextafter(np.float32(0.5), np.float32(2))
+    assert first[0, 0] == below and first[1, 0] == 0.5 and (first[:, 1] == 0.5).all()
     assert (nudged.predict(None)[0] == 0.5).all()  # only the first step
+    noisy = NudgedActions(Fixed(), 1, every_step=True)
+    for _ in range(3):
+        steer = noisy.predict(None)[0][:, 0]
+        assert set(steer.tolist()) <= {float(below), float(above)}
