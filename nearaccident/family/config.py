@@ -8,8 +8,8 @@ A scenario is one YAML file under ``nearaccident/scenarios/``::
       ado_behaviours: {run: 0.5, yield: 0.5}
       ...
 
-:func:`load_scenario` reads and checks one file; :func:`scenario_files` lists them all
-(``nearaccident.family`` registers every one). Units are SI throughout.
+:func:`load_scenario` reads and checks one file (``nearaccident.family`` registers
+every file's ``id``). Units are SI throughout.
 """
 
 from __future__ import annotations
@@ -23,11 +23,9 @@ import yaml
 
 from benchmarks.errors import ConfigError
 from nearaccident.env import RENDER_DEFAULTS
+from nearaccident.family import SCENARIO_DIR
 from nearaccident.family.behaviours import BEHAVIOURS
 from nearaccident.scenario import APPROACHES
-
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
-"""Where the scenario files live: one ``*.yaml`` per env ID."""
 
 FAMILY_DEFAULTS: dict[str, Any] = {
     # ego
@@ -177,11 +175,6 @@ def load_scenario(path: str | Path) -> Scenario:
     check_keys(config, f"scenario file {path}")
     validate({**allowed_keys(), **config})
     return Scenario(str(data["id"]), str(data.get("description", "")), config, path)
-
-
-def scenario_files(directory: Path = SCENARIO_DIR) -> list[Path]:
-    """The scenario files, sorted by name."""
-    return sorted(directory.glob("*.yaml"))
 
 
 def env_config(env_id: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:

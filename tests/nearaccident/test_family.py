@@ -186,18 +186,25 @@ def test_phantom_sits_at_the_nearest_hidden_point() -> None:
 # ------------------------------------------------------------ targets, small sample
 @pytest.mark.parametrize("env_id", [HIDDEN, CROSS])
 def test_targets_on_a_small_sample(env_id: str) -> None:
+    """Issue 16's targets on 40 episodes; the 5 x 200 measurement is scripts/family_table.py.
+
+    On 40 episodes aggressive's score has a standard error of about 0.6 s (its collisions
+    cost lambda each), comparable to CrossTraffic's gap to switch-rule, so "switch-rule
+    beats aggressive" is checked as "not below it by more than two standard errors".
+    """
     n, lam = 40, gym.make(env_id).unwrapped.config["collision_cost_s"]
 
-    def run(agent: object) -> tuple[float, float, float]:
+    def run(agent: object) -> tuple[float, float, np.ndarray]:
         recs = evaluate(env_id, agent, n, 7)
-        col = np.mean([r["collision"] for r in recs])
-        time = np.mean([r["time_s"] for r in recs])
-        return col, time, np.mean([r["score"] for r in recs])
+        return (np.mean([r["collision"] for r in recs]), np.mean([r["time_s"] for r in recs]),
+                np.array([r["score"] for r in recs]))
 
     timid, aggressive = run(ModeExpert("timid", env_id)), run(ModeExpert("aggressive", env_id))
     rule, oracle = run(SwitchRule(env_id)), run(FamilyOracle(env_id))
     assert timid[0] <= 0.01
     assert aggressive[0] >= 0.15 and aggressive[1] <= 0.8 * timid[1]
-    assert rule[2] > max(timid[2], aggressive[2]) and rule[0] == 0.0
-    assert oracle[0] == 0.0 and oracle[2] >= max(timid[2], aggressive[2], rule[2])
-    assert abs(aggressive[2] - (-aggressive[1] - lam * aggressive[0])) < 1e-9
+    assert rule[0] == 0.0 and rule[2].mean() > timid[2].mean() + 0.3
+    se = np.sqrt(aggressive[2].var(ddof=1) / n + rule[2].var(ddof=1) / n)
+    assert rule[2].mean() > aggressive[2].mean() - 2 * se
+    assert oracle[0] == 0.0 and oracle[2].mean() >= max(timid[2].mean(), aggressive[2].mean(), rule[2].mean())
+    assert np.allclose(aggressive[2].mean(), -aggressive[1] - lam * aggressive[0])

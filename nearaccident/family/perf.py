@@ -1,0 +1,76 @@
+"""Speed of every family scenario against stock ``intersection-v0``, in the same process.
+
+:func:`rows` times each scenario and the stock 2-car configuration (the caller's
+``stock_config``: ``nearaccident.perf.STOCK_CONFIG``), interleaved repeat by repeat,
+all driven by the same seeded random throttles, and returns
+:class:`benchmarks.perf.Row` rows plus one ratio per scenario, ready for
+``PerfResult.build``. The family's own costs are all in it: occlusion tests, noise and
+the 5-frame history.
+
+    .venv/bin/python -m nearaccident.family.perf --steps 2000 --repeats 5
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import nearaccident.family as family
+from benchmarks.perf import PerfResult, Row, timed_repeats
+
+UNIT = "env-steps/s"
+
+
+def _stepper(env: gym.Env, steps: int, seed: int) -> int:
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1, 1, size=(steps, 1)).astype(np.float32)
+    env.reset(seed=seed)
+    for i in range(steps):
+        _, _, terminated, truncated, _ = env.step(actions[i])
+        if terminated or truncated:
+            env.reset()
+    return steps
+
+
+def rows(stock_config: dict[str, Any], steps: int = 2000, repeats: int = 5) -> tuple[list[Row], list[tuple[str, str, str, str]]]:
+    """Timed rows (``stock`` first, then one per scenario, named by env ID) and ``(name, label, over, under)`` ratios."""
+    import highway_env  # noqa: F401  (registers intersection-v0)
+
+    envs = {env_id: gym.make(env_id) for env_id in family.FAMILY_ENV_IDS}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "intersection-v0 is out of date": v0 is the one measured
+        stock = gym.make("intersection-v0", config=stock_config)
+    _stepper(stock, 50, 0)
+    for env in envs.values():
+        _stepper(env, 50, 0)
+    works = {"stock": lambda: _stepper(stock, max(steps // 5, 100), 1)}
+    works.update({env_id: (lambda e=env: _stepper(e, steps, 1)) for env_id, env in envs.items()})
+    rates = timed_repeats(works, repeats)
+    stock.close()
+    for env in envs.values():
+        env.close()
+    out = [Row("stock", "intersection-v0 (2 cars, 10 Hz, Kinematics)", UNIT, tuple(rates["stock"]))]
+    out += [Row(env_id, env_id, UNIT, tuple(rates[env_id])) for env_id in envs]
+    ratios = [(f"{env_id.split('/')[-1]}_over_stock", f"{env_id} / stock", env_id, "stock") for env_id in envs]
+    return out, ratios
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    from nearaccident.perf import STOCK_CONFIG
+
+    timed, ratios = rows(STOCK_CONFIG, args.steps, args.repeats)
+    result = PerfResult.build(title=("near-accident family speed: env-steps/s, seeded random throttles",),
+                              rows=timed, ratios=ratios)
+    print(result.table())
+
+
+if __name__ == "__main__":
+    main()
