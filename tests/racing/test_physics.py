@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from racing.physics import CONTACT_COLUMNS, CarParams, World
+from racing.physics import CONTACT_COLUMNS, CarParams, Contact, World
 from racing.track import load_track
 
 
@@ -107,18 +107,18 @@ def test_car_contacts_count_for_both_cars(oval):
         w.bodies[1].velocity = (-5.0, 0.0)
 
     w = _drive_into(oval, (-95.0, 25.0, 0.0), 5.0, steps=20, n=2, extra=second)
-    assert w.contact_begins[0, 0] >= 1 and w.contact_begins[1, 0] >= 1
-    assert w.contact_begins[:, 1:].sum() == 0
+    assert w.contact_begins[0, Contact.CAR] >= 1 and w.contact_begins[1, Contact.CAR] >= 1
+    assert w.contact_begins[:, [Contact.OUTER_BORDER, Contact.INNER_BORDER, Contact.BUILDING]].sum() == 0
 
 
 def test_contact_begin_counted_once_and_duration_accumulates(oval):
     w = _drive_into(oval, (*oval.pose_at(10.0, -4.0)[:2], -math.pi / 2), 3.0, steps=20)
-    t1 = w.contact_time[0, 1]
+    t1 = w.contact_time[0, Contact.OUTER_BORDER]
     assert t1 > 0.0
     for _ in range(20):  # keep pushing into the wall for 1 s
         w.step(np.zeros(1), np.full(1, 0.3))
-    assert w.contact_time[0, 1] == pytest.approx(t1 + 1.0, abs=0.1)
-    assert w.contact_begins[0, 1] <= 2  # one push, not one count per substep
+    assert w.contact_time[0, Contact.OUTER_BORDER] == pytest.approx(t1 + 1.0, abs=0.1)
+    assert w.contact_begins[0, Contact.OUTER_BORDER] <= 2  # one push, not one count per substep
 
 
 def test_parked_car_leaves_the_world(oval):
@@ -131,3 +131,8 @@ def test_parked_car_leaves_the_world(oval):
         w.step(np.zeros(2), np.zeros(2))
     assert w.contact_begins.sum() == 0  # drove straight through where car 1 was
     assert w.state()[0, 0] > -47.0  # its centre is past where car 1 stood
+
+
+def test_contact_columns_are_named():
+    assert CONTACT_COLUMNS == ("car", "outer_border", "inner_border", "building")
+    assert [int(c) for c in Contact] == [0, 1, 2, 3]
