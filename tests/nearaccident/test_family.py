@@ -52,9 +52,9 @@ def test_same_seed_same_rollout(env_id: str) -> None:
             done = terminated or truncated
         return np.concatenate(out)
 
-    a, b = rollout(3), rollout(3)
+    a, b, other = rollout(3), rollout(3), rollout(4)
     assert np.array_equal(a, b)
-    assert not np.array_equal(a, rollout(4)[: a.size]) or a.size != rollout(4).size
+    assert a.shape != other.shape or not np.array_equal(a, other)
 
 
 @pytest.mark.parametrize("action", [np.array([np.nan]), np.array([0.1, 0.2]), "fast", np.array([[1.0]])])
@@ -166,6 +166,19 @@ def test_ado_behaviour_model_is_what_the_env_integrates() -> None:
         a, v = env.hidden_state()["ado_state"]
         assert abs(a - predicted[(t + 1) * substeps - 1, 0]) < 1e-6 and abs(v - predicted[(t + 1) * substeps - 1, 1]) < 1e-6
     assert v == 0.0 and abs(a - hidden["ado"].stop_at) < 0.3  # stopped at its line
+
+
+def test_registry_builds_the_family_agents() -> None:
+    from benchmarks import agents
+
+    assert isinstance(agents.make("switch-rule", CROSS), SwitchRule)
+    assert "expert-switch" in agents.available(HIDDEN)
+    # Shared names are registered for each family env ID exactly (which of them the registry
+    # resolves first for a family ID depends on import order until the seed's agents stop
+    # claiming "nearaccident/*"; see docs/nearaccident-family.md).
+    family_specs = {(s.name, s.envs): s for s in agents.specs() if s.envs in IDS}
+    assert isinstance(family_specs[("oracle", CROSS)].factory(env_id=CROSS), FamilyOracle)
+    assert isinstance(family_specs[("expert-timid", HIDDEN)].factory(env_id=HIDDEN), ModeExpert)
 
 
 def test_oracle_without_hidden_state_says_how() -> None:
