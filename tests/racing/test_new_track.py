@@ -27,7 +27,8 @@ def wide(tmp_path_factory):
     data["inner_border"] = [[59.0, 202.372], [380.372, 523.743]]  # along both bends, 1 m beyond each end
     data["lap_time_ref"] = 34.0
     (directory / "wide.json").write_text(json.dumps(data))
-    return directory
+    yield directory
+    gym.registry.pop("racing/Wide-v0", None)  # other tests list the registered envs
 
 
 def test_a_dropped_in_track_is_registered_and_raced_by_the_heuristic(wide):
