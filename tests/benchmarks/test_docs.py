@@ -89,6 +89,14 @@ PROVENANCE_SECTIONS = ["Near-accident report's code", "H-ReIL", "highway-env", "
                        "ML-Agents GAIL and BC"]
 
 
+def test_no_page_cites_the_teams_private_notes():
+    """A user's clone has no shared/: README and docs cite docs/provenance.md instead."""
+    pages = [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]
+    offenders = [f"{p.relative_to(ROOT)}:{i}" for p in pages
+                 for i, line in enumerate(p.read_text().split("\n"), 1) if re.search(r"\bshared/(notes|seeds)\b", line)]
+    assert offenders == [], "cite docs/provenance.md instead of shared/: " + ", ".join(offenders)
+
+
 def test_provenance_has_its_sections_and_a_nav_entry():
     text = (DOCS / "provenance.md").read_text()
     assert re.findall(r"^## (.+)$", text, flags=re.M) == PROVENANCE_SECTIONS
