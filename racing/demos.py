@@ -4,10 +4,12 @@ All 5 cars of a race are driven by the expert, deterministically, and every live
 ``(observation, action)`` is recorded. The expert is named explicitly
 (:func:`expert_source`): a model directory (the GAIL/BC configs name the published
 ``docs/results/racing/models/sac_s{seed}``) or ``heuristic``; it never depends on which
-other trainings happen to have finished. Between races the start slots (the env deals a random grid permutation per
-reset seed, jittered by ``START_JITTER`` m) and the pit slots (the ``pit_order="random"``
-reset option) change, the paper's variation. Races
-are short (``laps`` laps, default 2) so that many starts are seen.
+other trainings happen to have finished.
+
+Between races the start slots (the env deals a random grid permutation per reset seed,
+jittered by the protocol's ``START_JITTER`` m) and the pit slots (the
+``pit_order="random"`` reset option) change, the paper's variation. Races are short
+(``laps`` laps, default 2) so that many starts are seen.
 
 A dataset is ``<stem>.npz`` (``observations`` (N, 44) float32 raw, ``actions`` (N, 2)
 float32 in [-1, 1], ``race`` (N,) int32) plus ``<stem>.json`` metadata: format
@@ -25,10 +27,10 @@ from typing import Any
 import numpy as np
 
 from benchmarks.errors import ConfigError
+from racing.protocol import START_JITTER
 
 FORMAT = "drivebench-racing-demos"
 VERSION = 1
-START_JITTER = 0.5  # [m] grid-position jitter of the recorded races (RaceConfig.start_jitter)
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
 """Relative expert directories resolve against this (the checkout holding ``racing/``), from any working directory."""
 
