@@ -3,6 +3,12 @@
 Registration lines only: the agents live in :mod:`nearaccident.experts`,
 :mod:`nearaccident.oracle`, :mod:`nearaccident.coil`, :mod:`nearaccident.hierarchy`,
 and their recipes in :mod:`nearaccident.training`. See docs/nearaccident-agents.md.
+
+The scripted agents plan with the config of the env they act in: built for an env ID,
+they start from the config that ID is registered with
+(:func:`nearaccident.env.scenario_config`), and the env itself hands them its actual
+config (``env_kwargs`` included) through ``bind_agent`` when
+:func:`benchmarks.evaluation.evaluate` starts.
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ import numpy as np
 
 from benchmarks.agents import register
 from nearaccident import training
+from nearaccident.env import scenario_config
 from nearaccident.experts import ExpertSwitch, TTCExpert
 from nearaccident.oracle import Oracle
 
@@ -37,13 +44,33 @@ class ConstantThrottle:
 
 
 def coast() -> ConstantThrottle:
-    """Throttle 0: keep the starting 10 m/s."""
+    """Throttle 0: keep the starting speed (10 m/s in the seed scenario)."""
     return ConstantThrottle(0.0)
 
 
 def full_throttle() -> ConstantThrottle:
-    """Throttle 1 at every step: 5 m/s^2 up to the 20 m/s clamp."""
+    """Throttle 1 at every step: ``throttle_accel`` up to the speed clamp (5 m/s^2, 20 m/s in the seed scenario)."""
     return ConstantThrottle(1.0)
+
+
+def expert_factory(mode: str) -> Any:
+    """Factory of ``expert-<mode>``: the TTC expert for ``env_id``'s config."""
+
+    def make(env_id: str) -> TTCExpert:
+        return TTCExpert(mode, config=scenario_config(env_id))
+
+    make.__doc__ = f"TTC expert held in {mode} mode, planning with the env's config."
+    return make
+
+
+def expert_switch(env_id: str, seed: int = 0) -> ExpertSwitch:
+    """``expert-switch`` for ``env_id``'s config."""
+    return ExpertSwitch(seed=seed, config=scenario_config(env_id))
+
+
+def oracle(env_id: str) -> Oracle:
+    """``oracle`` over ``env_id``'s model."""
+    return Oracle(scenario_config(env_id))
 
 
 register("coast", coast, envs=ENVS)
@@ -51,10 +78,10 @@ register("full-throttle", full_throttle, envs=ENVS)
 
 # Scripted: the TTC experts (margins 4 / 2 / 0.5 s), H-ReIL's Random baseline, the oracle.
 for _mode in ("timid", "normal", "aggressive"):
-    register(f"expert-{_mode}", lambda m=_mode: TTCExpert(m), envs=ENVS,
+    register(f"expert-{_mode}", expert_factory(_mode), envs=ENVS,
              description=f"TTC expert held in {_mode} mode (sound law; docs/nearaccident-agents.md)")
-register("expert-switch", ExpertSwitch, envs=ENVS, description="TTC experts, a uniformly random mode every step (H-ReIL Random)")
-register("oracle", Oracle, envs=ENVS, description="Minimum-time collision-free planner over the exact env model (upper bound)")
+register("expert-switch", expert_switch, envs=ENVS, description="TTC experts, a uniformly random mode every step (H-ReIL Random)")
+register("oracle", oracle, envs=ENVS, description="Minimum-time collision-free planner over the exact env model (upper bound)")
 
 # Learned.
 register("bc", training.make_bc, envs=ENVS, train=training.trainer("bc"))

@@ -67,8 +67,10 @@ class DataConfig:
         switch_prob: per-step probability that the *driving* mode is redrawn uniformly
             (labels stay those of the episode's mode, and of every mode in ``actions_all``),
             so the data covers the states a mode-switching high level leads to.
-        synthetic_states: extra states drawn uniformly over the scenario's state box and
-            labelled by every mode's expert (episode -1, always in the training split). The
+        synthetic_states: extra states drawn uniformly over the scenario's state box (from
+            the env's own config: ego from its start to success at any speed in its range,
+            ado from 30 m past the crossing to the far end of its start range, at any speed
+            in its range) and labelled by every mode's expert (episode -1, always in the training split). The
             expert is a function of the state, so these labels are exact; they teach the
             net states no expert visits, e.g. committed inside the zone with the ado coming.
         val_fraction: share of episodes held out for validation (the seed: 0.2).
@@ -169,7 +171,7 @@ def collect(
         scenario = {k: v for k, v in env.unwrapped.config.items() if k in _scenario_keys()}
     finally:
         env.close()
-    _add_synthetic(rows, config, constants, rng)
+    _add_synthetic(rows, config, scenario, constants, rng)
     arrays = {
         "obs": np.asarray(rows["obs"], dtype=np.float32),
         "mode": np.asarray(rows["mode"], dtype=np.int8),
@@ -205,20 +207,25 @@ def collect(
     return Dataset(arrays, meta)
 
 
-def _add_synthetic(rows: dict[str, list], config: DataConfig, constants: Any, rng: np.random.Generator) -> None:
-    """Append ``config.synthetic_states`` uniformly drawn, expert-labelled states (episode -1)."""
-    from nearaccident.env import POS_SCALE, SCENARIO_DEFAULTS, VEL_SCALE
+def _add_synthetic(
+    rows: dict[str, list], config: DataConfig, scenario: dict[str, Any], constants: Any, rng: np.random.Generator
+) -> None:
+    """Append ``config.synthetic_states`` uniformly drawn, expert-labelled states (episode -1).
+
+    The state box is the env config ``scenario``'s (see :class:`DataConfig`).
+    """
+    from nearaccident.env import POS_SCALE, VEL_SCALE
 
     n = config.synthetic_states
     if n <= 0:
         return
-    lo_v, hi_v = SCENARIO_DEFAULTS["ego_speed_range"]
-    s_lo, s_hi = SCENARIO_DEFAULTS["ado_speed_range"]
-    crossing, success = SCENARIO_DEFAULTS["crossing_pos"], SCENARIO_DEFAULTS["success_pos"]
+    lo_v, hi_v = scenario["ego_speed_range"]
+    s_lo, s_hi = scenario["ado_speed_range"]
+    crossing, success = scenario["crossing_pos"], scenario["success_pos"]
     states = np.column_stack([
-        rng.uniform(SCENARIO_DEFAULTS["ego_start_pos"], success, n) / POS_SCALE,
+        rng.uniform(scenario["ego_start_pos"], success, n) / POS_SCALE,
         rng.uniform(lo_v, hi_v, n) / VEL_SCALE,
-        rng.uniform(crossing - 30.0, SCENARIO_DEFAULTS["ado_pos_range"][1], n) / POS_SCALE,
+        rng.uniform(crossing - 30.0, scenario["ado_pos_range"][1], n) / POS_SCALE,
         rng.uniform(s_lo, s_hi, n) / VEL_SCALE,
     ]).astype(np.float32)
     for j, obs in enumerate(states):
@@ -241,14 +248,21 @@ def _constants(env: Any) -> Any:
 
 
 def expert_success(
-    env_id: str, seed: int, episodes: int, rule: str = "ttc", modes: Sequence[str] = MODES
+    env_id: str,
+    seed: int,
+    episodes: int,
+    rule: str = "ttc",
+    modes: Sequence[str] = MODES,
+    *,
+    env_config: dict[str, Any] | None = None,
 ) -> dict[str, dict[str, int]]:
     """Outcome counts of the noise-free experts on the data episodes' start states.
 
     Episode ``i`` is driven by mode ``modes[i % len(modes)]``, from the same reset seed
     as data episode ``i``, so these are the demonstrators' own success rates.
+    ``env_config`` overrides the env's config, as in :func:`collect`.
     """
-    env = envs.make(env_id)
+    env = envs.make(env_id, **({"config": env_config} if env_config else {}))
     constants = _constants(env)
     counts = {m: dict.fromkeys(OUTCOMES, 0) for m in modes}
     try:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -14,7 +15,7 @@ from highway_env.envs.intersection_env import IntersectionEnv
 from highway_env.road.road import Road, RoadNetwork
 from highway_env.vehicle.kinematics import Vehicle
 
-from benchmarks.errors import ConfigError, InvalidActionError
+from benchmarks.errors import ConfigError, InvalidActionError, UnknownEnvError
 from nearaccident.scenario import APPROACHES, SeedFrame, time_to_crossing
 
 OUTCOMES: tuple[str, ...] = ("success", "collision", "timeout")
@@ -24,7 +25,7 @@ POS_SCALE = 100.0  # [m]
 VEL_SCALE = 20.0  # [m/s]
 
 # Our config keys, their defaults, and the type each must have. These are the seed
-# report's parameters, read off its code (shared/notes/anchors.md, section 1).
+# report's parameters, read off its code (docs/provenance.md, "Near-accident report's code").
 SCENARIO_DEFAULTS: dict[str, Any] = {
     "ego_approach": "south",
     "ego_start_pos": 0.0,  # [m], seed 1-D frame
@@ -353,6 +354,18 @@ class NearAccidentEnv(IntersectionEnv):
         self._make_road()
         self._make_vehicles()
 
+    def bind_agent(self, agent: Any) -> None:
+        """Tell an agent the config it acts in: ``agent.bind_config(config)``, if it has that method.
+
+        :func:`benchmarks.evaluation.evaluate` calls this once before the first episode,
+        so the scripted agents (experts, ``expert-switch``, ``oracle``) plan with this
+        env's dynamics and ranges, not the seed defaults. Agents without
+        ``bind_config`` (learned ones) are left alone.
+        """
+        bind = getattr(agent, "bind_config", None)
+        if callable(bind):
+            bind(dict(self.config))
+
     # ----------------------------------------------------------------- gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode. ``options={"config": {...}}`` reconfigures first."""
@@ -491,6 +504,25 @@ class NearAccidentEnv(IntersectionEnv):
         if self.render_mode == "rgb_array":
             return self.viewer.get_image()
         return None
+
+
+def scenario_config(env_id: str | None = None, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The scenario config an env ID makes: :data:`SCENARIO_DEFAULTS`, its registered ``config``, then ``overrides``.
+
+    What an agent built for ``env_id`` plans with before an env binds it
+    (:meth:`NearAccidentEnv.bind_agent`); ``None`` gives the seed scenario.
+
+    Raises:
+        UnknownEnvError: ``env_id`` is not a registered Gymnasium ID.
+    """
+    cfg = dict(SCENARIO_DEFAULTS)
+    if env_id is not None:
+        if env_id not in gym.registry:
+            raise UnknownEnvError(f"unknown env {env_id!r}; near-accident envs: {sorted(i for i in gym.registry if i.startswith('nearaccident/'))}")
+        registered = (gym.spec(env_id).kwargs or {}).get("config") or {}
+        cfg.update({k: v for k, v in registered.items() if k in SCENARIO_DEFAULTS})
+    cfg.update({k: v for k, v in (overrides or {}).items() if k in SCENARIO_DEFAULTS})
+    return cfg
 
 
 def _validate(cfg: dict[str, Any]) -> None:

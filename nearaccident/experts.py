@@ -2,8 +2,8 @@
 
 The seed report describes a time-to-collision (TTC) expert with safe margins of
 4 s, 2 s and 1 s for its timid, normal and aggressive modes, but does not give its
-throttle law; its code ships a distance-based expert instead (shared/notes/anchors.md,
-section 1). This module provides three rules:
+throttle law; its code ships a distance-based expert instead (docs/provenance.md,
+"Near-accident report's code"). This module provides three rules:
 
 - ``"ttc"`` (the default, used for demonstrations): a sound TTC law, below.
 - ``"seed-ttc"``: the report's formula taken literally (centre TTCs at the current
@@ -15,9 +15,10 @@ The ``"ttc"`` law
 -----------------
 Both cars are 5 m x 2 m and drive perpendicular straight paths, so their polygons
 can only overlap while *both* are within ``L/2 + W/2 = 3.5`` m of the crossing centre;
-highway-env's swept collision test adds one substep of travel (up to 0.5 m), so the
-conflict zone is taken as ``|x| <= R`` with ``R = 4.0`` m around the centre, for both
-cars. Times are TTCs to the *edges* of that zone:
+highway-env's swept collision test adds one substep of travel (0.5 m at 20 m/s and
+40 Hz), so the conflict zone is taken as ``|x| <= R`` around the centre, for both cars,
+with ``R`` = 3.5 m plus one substep of the faster car's top speed (4.0 m in the seed
+scenario; :func:`nearaccident.scenario.conflict_half_width`). Times are TTCs to the *edges* of that zone:
 
 - ado window ``[ (a_dist - R) / v_ado, (a_dist + R) / v_ado ]`` (constant speed, exact);
 - ego window ``[t_in, t_out]``: the times the ego's front reaches ``-R`` and its
@@ -58,6 +59,7 @@ import numpy as np
 
 from benchmarks.errors import ConfigError
 from nearaccident.env import POS_SCALE, SCENARIO_DEFAULTS, VEL_SCALE
+from nearaccident.scenario import conflict_half_width
 
 MODES: tuple[str, ...] = ("timid", "normal", "aggressive")
 """Driving modes, in the index order used by CoIL and the hierarchy (0, 1, 2)."""
@@ -71,9 +73,10 @@ STOP_BUFFER = 8.0
 """[m] The experts plan to stop at least this far before the zone entry, so that a learner
 imitating them with softer braking than their -1 still stops before the zone."""
 
-CONFLICT_HALF_WIDTH = 4.0
-"""R [m]: half-width of the conflict zone around the crossing centre (3.5 m of car
-geometry plus 0.5 m for highway-env's swept collision test)."""
+CONFLICT_HALF_WIDTH = conflict_half_width(SCENARIO_DEFAULTS)
+"""R [m] of the seed scenario, 4.0: half-width of the conflict zone around the crossing centre
+(3.5 m of car geometry plus 0.5 m for highway-env's swept collision test). Other configs
+get theirs from :class:`ScenarioConstants`."""
 
 
 @dataclass(frozen=True)
@@ -84,7 +87,7 @@ class ModeParams:
         margin: TTC safe margin [s] between the two cars' conflict-zone windows.
         cruise_speed: speed the mode drives at when it goes [m/s].
         brake: throttle used when yielding, in [-1, 0].
-        dist_threshold: ``"distance"`` rule: brake while ``|ado_pos - 50|`` is below this [m].
+        dist_threshold: ``"distance"`` rule: brake while ``|ado_pos - crossing_pos|`` is below this [m].
         dist_brake: ``"distance"`` rule: throttle used then.
         dist_throttle: ``"distance"`` rule: throttle below ``dist_speed``.
         dist_speed: ``"distance"`` rule: speed cap [m/s].
@@ -148,8 +151,14 @@ def travel_time(distance: float, speed: float, target: float, accel: float) -> f
     return t_ramp + (distance - d_ramp) / target
 
 
-def ado_window(ado_pos: float, ado_speed: float, crossing: float = 50.0, r: float = CONFLICT_HALF_WIDTH) -> tuple[float, float]:
-    """Times [s] at which the ado enters and leaves the conflict zone (negative: in the past)."""
+def ado_window(ado_pos: float, ado_speed: float, crossing: float, r: float) -> tuple[float, float]:
+    """Times [s] at which the ado enters and leaves the conflict zone (negative: in the past).
+
+    Args:
+        ado_pos, ado_speed: the ado's 1-D position [m] and speed [m/s].
+        crossing: the crossing centre, 1-D frame [m] (the config's ``crossing_pos``).
+        r: the conflict zone's half-width [m] (:attr:`ScenarioConstants.conflict_half_width`).
+    """
     past = crossing - ado_pos  # distance past the centre [m]
     if ado_speed <= 1e-9:
         return (-math.inf, math.inf) if abs(past) <= r else (math.inf, math.inf)
@@ -157,9 +166,13 @@ def ado_window(ado_pos: float, ado_speed: float, crossing: float = 50.0, r: floa
 
 
 def ego_window(
-    ego_pos: float, ego_speed: float, cruise: float, accel: float, crossing: float = 50.0, r: float = CONFLICT_HALF_WIDTH
+    ego_pos: float, ego_speed: float, cruise: float, accel: float, crossing: float, r: float
 ) -> tuple[float, float]:
-    """Times [s] at which the ego, driving its go profile, enters and leaves the conflict zone."""
+    """Times [s] at which the ego, driving its go profile, enters and leaves the conflict zone.
+
+    ``crossing`` and ``r`` as in :func:`ado_window`; ``cruise`` [m/s] and ``accel``
+    [m/s^2] describe the go profile (see :func:`travel_time`).
+    """
     past = ego_pos - crossing
     return (
         travel_time(-r - past, ego_speed, cruise, accel),
@@ -169,12 +182,25 @@ def ego_window(
 
 @dataclass(frozen=True)
 class ScenarioConstants:
-    """The env constants the experts need (defaults: the seed's)."""
+    """The env constants the experts plan with (defaults: the seed scenario's).
+
+    Build them from the config of the env the expert drives in
+    (:meth:`from_config`); :meth:`NearAccidentEnv.bind_agent
+    <nearaccident.env.NearAccidentEnv.bind_agent>` does it for the registered agents.
+
+    Attributes:
+        crossing_pos: crossing centre, 1-D frame [m].
+        throttle_accel: acceleration per unit throttle [m/s^2].
+        max_speed: the ego's top speed [m/s].
+        dt: policy step [s].
+        conflict_half_width: R [m], see the module docstring.
+    """
 
     crossing_pos: float = float(SCENARIO_DEFAULTS["crossing_pos"])
     throttle_accel: float = float(SCENARIO_DEFAULTS["throttle_accel"])
     max_speed: float = float(SCENARIO_DEFAULTS["ego_speed_range"][1])
     dt: float = 1.0 / SCENARIO_DEFAULTS["policy_frequency"]
+    conflict_half_width: float = CONFLICT_HALF_WIDTH
 
     @classmethod
     def from_config(cls, config: dict[str, Any] | None) -> ScenarioConstants:
@@ -185,6 +211,7 @@ class ScenarioConstants:
             throttle_accel=float(cfg["throttle_accel"]),
             max_speed=float(cfg["ego_speed_range"][1]),
             dt=1.0 / cfg["policy_frequency"],
+            conflict_half_width=conflict_half_width(cfg),
         )
 
 
@@ -222,7 +249,7 @@ def expert_throttle(
         return p.brake if abs(ttc_ego - ttc_ado) < p.margin else go
     if rule != "ttc":
         raise ConfigError(f"unknown expert rule {rule!r}; use one of {RULES}")
-    r = CONFLICT_HALF_WIDTH
+    r = c.conflict_half_width
     ado_in, ado_out = ado_window(ado_pos, va, c.crossing_pos, r)
     if ado_out <= 0.0:  # 1. the ado has left the conflict zone
         return go
@@ -245,14 +272,25 @@ def expert_throttle(
 
 
 class TTCExpert:
-    """The TTC expert held in one mode (``rule`` selects the law; see module docs)."""
+    """The TTC expert held in one mode (``rule`` selects the law; see module docs).
 
-    def __init__(self, mode: str | int, rule: str = "ttc", constants: ScenarioConstants | None = None) -> None:
+    Args:
+        mode: "timid", "normal", "aggressive" or its index.
+        rule: "ttc", "seed-ttc" or "distance".
+        config: the config of the env it drives in (``None``: the seed scenario's);
+            :meth:`bind_config` replaces it, as ``evaluate`` does through the env.
+    """
+
+    def __init__(self, mode: str | int, rule: str = "ttc", config: dict[str, Any] | None = None) -> None:
         if rule not in RULES:
             raise ConfigError(f"unknown expert rule {rule!r}; use one of {RULES}")
         self.mode = MODES[mode_index(mode)]
         self.rule = rule
-        self.constants = constants or ScenarioConstants()
+        self.bind_config(config)
+
+    def bind_config(self, config: dict[str, Any] | None) -> None:
+        """Plan with the constants of env config ``config`` from now on."""
+        self.constants = ScenarioConstants.from_config(config)
 
     def predict(
         self,
@@ -314,13 +352,20 @@ class ModeSwitchingAgent:
 
 
 class ExpertSwitch(ModeSwitchingAgent):
-    """H-ReIL's Random baseline: a uniformly random expert mode every ``interval`` steps."""
+    """H-ReIL's Random baseline: a uniformly random expert mode every ``interval`` steps.
 
-    def __init__(self, seed: int = 0, interval: int = 1, rule: str = "ttc") -> None:
+    ``config`` and :meth:`bind_config` as in :class:`TTCExpert`.
+    """
+
+    def __init__(self, seed: int = 0, interval: int = 1, rule: str = "ttc", config: dict[str, Any] | None = None) -> None:
         self.rng = np.random.default_rng(seed)
         self.rule = rule
-        self.constants = ScenarioConstants()
+        self.bind_config(config)
         super().__init__(interval)
+
+    def bind_config(self, config: dict[str, Any] | None) -> None:
+        """Drive the experts with the constants of env config ``config`` from now on."""
+        self.constants = ScenarioConstants.from_config(config)
 
     def choose_mode(self, observation: Any, deterministic: bool) -> int:
         """A uniformly random mode."""

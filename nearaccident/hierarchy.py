@@ -23,10 +23,10 @@ from gymnasium import spaces
 
 from benchmarks.errors import ConfigError, InvalidActionError, ModelFileError
 from nearaccident.experts import (
-    CONFLICT_HALF_WIDTH,
     MODE_PARAMS,
     MODES,
     ModeSwitchingAgent,
+    ScenarioConstants,
     ado_window,
     unpack,
 )
@@ -181,6 +181,7 @@ class ModeConditionedEnv(gym.Wrapper):
         high = np.concatenate([env.observation_space.high, np.ones(len(MODES), dtype=np.float32)])
         self.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
         self.mode = 0
+        self.constants = ScenarioConstants.from_config(env.unwrapped.config)
 
     def _augment(self, obs: np.ndarray) -> np.ndarray:
         onehot = np.zeros(len(MODES), dtype=np.float32)
@@ -190,6 +191,7 @@ class ModeConditionedEnv(gym.Wrapper):
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset and draw this episode's mode."""
         obs, info = self.env.reset(**kwargs)
+        self.constants = ScenarioConstants.from_config(self.env.unwrapped.config)  # reset may reconfigure
         self.mode = int(self.env.unwrapped.np_random.integers(len(MODES)))
         return self._augment(obs), dict(info, mode=MODES[self.mode])
 
@@ -197,13 +199,18 @@ class ModeConditionedEnv(gym.Wrapper):
         """Step the env and subtract the margin penalty."""
         obs, reward, terminated, truncated, info = self.env.step(action)
         penalty = 0.0
-        if not terminated and margin_violated(obs, MODE_PARAMS[MODES[self.mode]].margin):
+        if not terminated and margin_violated(obs, MODE_PARAMS[MODES[self.mode]].margin, self.constants):
             penalty = self.margin_penalty
         return self._augment(obs), float(reward) - penalty, terminated, truncated, dict(info, margin_penalty=penalty)
 
 
-def margin_violated(obs: Any, margin: float, crossing: float = 50.0, r: float = CONFLICT_HALF_WIDTH) -> bool:
-    """Whether the cars' conflict-zone windows at constant speeds are under ``margin`` s apart."""
+def margin_violated(obs: Any, margin: float, constants: ScenarioConstants) -> bool:
+    """Whether the cars' conflict-zone windows at constant speeds are under ``margin`` s apart.
+
+    ``constants`` are those of the env the observation comes from (its crossing and
+    conflict zone; :meth:`ScenarioConstants.from_config`).
+    """
+    crossing, r = constants.crossing_pos, constants.conflict_half_width
     ego_pos, v, ado_pos, va = unpack(obs)
     ado_in, ado_out = ado_window(ado_pos, va, crossing, r)
     past = ego_pos - crossing

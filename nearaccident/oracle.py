@@ -32,11 +32,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from highway_env.vehicle.kinematics import Vehicle
 
 from nearaccident.env import POS_SCALE, SCENARIO_DEFAULTS, VEL_SCALE
-
-HALF_EXTENT = (Vehicle.LENGTH + Vehicle.WIDTH) / 2.0  # 3.5 m: half-length + half-width
+from nearaccident.scenario import CAR_HALF_EXTENT as HALF_EXTENT
 
 
 @dataclass(frozen=True)
@@ -55,13 +53,13 @@ class PlannerConfig:
         throttle_grid: number of first-phase throttle levels on [-1, 1].
     """
 
-    crossing_pos: float = 50.0
-    success_pos: float = 60.0
-    throttle_accel: float = 5.0
-    speed_range: tuple[float, float] = (0.0, 20.0)
-    max_steps: int = 200
-    substeps: int = 4
-    dt: float = 0.1
+    crossing_pos: float = float(SCENARIO_DEFAULTS["crossing_pos"])
+    success_pos: float = float(SCENARIO_DEFAULTS["success_pos"])
+    throttle_accel: float = float(SCENARIO_DEFAULTS["throttle_accel"])
+    speed_range: tuple[float, float] = tuple(map(float, SCENARIO_DEFAULTS["ego_speed_range"]))
+    max_steps: int = int(SCENARIO_DEFAULTS["max_steps"])
+    substeps: int = int(SCENARIO_DEFAULTS["simulation_frequency"] // SCENARIO_DEFAULTS["policy_frequency"])
+    dt: float = 1.0 / SCENARIO_DEFAULTS["policy_frequency"]
     safety_margin: float = 0.05
     throttle_grid: int = 41
 
@@ -179,12 +177,21 @@ class Oracle:
     It plans from the first observation of an episode, predicts each next
     observation, and re-plans whenever the observation departs from the prediction
     by more than ``tolerance`` [m, m/s] (e.g. when started mid-episode).
+
+    Args:
+        config: the config of the env it drives in (``None``: the seed scenario's);
+            :meth:`bind_config` replaces it, as ``evaluate`` does through the env.
+        tolerance: re-planning threshold [m, m/s].
     """
 
     def __init__(self, config: dict[str, Any] | None = None, tolerance: float = 1e-3) -> None:
-        self.cfg = PlannerConfig.from_config(config)
         self.tolerance = tolerance
         self.replans = 0
+        self.bind_config(config)
+
+    def bind_config(self, config: dict[str, Any] | None) -> None:
+        """Plan over the model of env config ``config`` from now on (forgets the current plan)."""
+        self.cfg = PlannerConfig.from_config(config)
         self.reset()
 
     def reset(self) -> None:

@@ -13,15 +13,33 @@ incoming lane, straight through the crossing, and out at corner ``k + 2``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from highway_env.road.lane import AbstractLane
+from highway_env.vehicle.kinematics import Vehicle
 
 APPROACHES: dict[str, int] = {"south": 0, "west": 1, "north": 2, "east": 3}
 """Approach name -> highway-env intersection corner index."""
 
 _LANE_OFFSET = AbstractLane.DEFAULT_WIDTH / 2  # right-hand lane centre [m]
+
+CAR_HALF_EXTENT = (Vehicle.LENGTH + Vehicle.WIDTH) / 2.0
+"""[m] 3.5: half a car length plus half a car width. Two 5 m x 2 m cars on perpendicular
+straight paths overlap only while both are within this distance of the crossing centre."""
+
+
+def conflict_half_width(config: Mapping[str, Any]) -> float:
+    """R [m]: half-width of the conflict zone around the crossing centre, for a scenario config.
+
+    :data:`CAR_HALF_EXTENT` of car geometry plus one simulation substep of the faster
+    car's travel (highway-env's swept collision test displaces a polygon by one substep
+    of velocity): ``3.5 + 20 / 40 = 4.0`` m for the seed scenario.
+    """
+    top_speed = max(float(config["ego_speed_range"][1]), float(config["ado_speed_range"][1]))
+    return CAR_HALF_EXTENT + top_speed / float(config["simulation_frequency"])
 
 
 def _rotation(corner: int) -> np.ndarray:

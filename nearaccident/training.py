@@ -24,6 +24,13 @@ Budgets (``smoke`` takes seconds, for tests; ``standard`` is the seed report's):
 
 Flat ``ppo`` gets the hierarchy's whole interaction budget (expert episodes + PPO
 episodes), and ``hrl-scratch`` spends the expert episodes on RL for its low level.
+
+Shared artefacts are built once: the expert data of one (env config, seed, budget) and
+the CoIL (or BC) net trained on it come from a content-addressed cache
+(:mod:`nearaccident.cache`), so the ``coil-*``, ``bc``, ``hrl`` and ``hrl-5`` runs of a
+seed collect the data once and train CoIL once. A cached artefact is the one the
+recipe would compute (same bytes of every weight; tests/nearaccident/test_cache.py).
+``timings.json`` says ``built`` or ``reused`` per cached stage.
 """
 
 from __future__ import annotations
@@ -36,9 +43,10 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.agents import bound_trainer
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
+from nearaccident.cache import ArtefactCache
+from nearaccident.cache import resolve as resolve_cache
 from nearaccident.coil import CoILConfig
 from nearaccident.data import DataConfig
 
@@ -165,20 +173,66 @@ def _plain(x: Any) -> Any:
     return x
 
 
-def _stage_data_and_coil(env_id: str, seed: int, r: Recipe, out: Path, progress: Progress, timings: dict, *, n_modes: int = 3, name: str = "coil") -> Any:
+def _stage_data_and_coil(env_id: str, seed: int, r: Recipe, out: Path, progress: Progress, timings: dict,
+                         cache: ArtefactCache | None, *, n_modes: int = 3, name: str = "coil") -> Any:
+    """Expert data, then the CoIL (``n_modes=3``) or BC net, into ``out``; each from ``cache`` when it has them."""
+    import shutil
+
     from benchmarks.io import write_csv
     from nearaccident import coil, data
 
     t0 = time.perf_counter()
-    dataset = data.collect(env_id, seed, r.data, progress=progress)
-    data.save(dataset, out)
+    if cache is None:
+        dataset = data.collect(env_id, seed, r.data, progress=progress)
+        data.save(dataset, out)
+        data_key = None
+    else:
+        entry = cache.entry("expert_data", _data_key(env_id, seed, r.data),
+                            lambda d: data.save(data.collect(env_id, seed, r.data, progress=progress), d))
+        for suffix in (".npz", ".json"):
+            shutil.copy2(entry.path / f"expert_data{suffix}", out / f"expert_data{suffix}")
+        dataset = data.load(entry.path)
+        data_key = entry.key
+        timings["expert_data_cache"] = f"{'built' if entry.built else 'reused'} {entry.key}"
     timings["expert_data_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    net, history = coil.train(dataset, r.coil, seed, n_modes=n_modes, progress=progress)
-    coil.save(out, net, r.coil, name=name)
-    write_csv(out / f"{name}_loss.csv", history)
+    files = (f"{name}.safetensors", f"{name}.json", f"{name}_loss.csv")
+    if cache is None:
+        net, history = coil.train(dataset, r.coil, seed, n_modes=n_modes, progress=progress)
+        coil.save(out, net, r.coil, name=name)
+        write_csv(out / f"{name}_loss.csv", history)
+    else:
+        def build(d: Path) -> None:
+            net, history = coil.train(dataset, r.coil, seed, n_modes=n_modes, progress=progress)
+            coil.save(d, net, r.coil, name=name)
+            write_csv(d / f"{name}_loss.csv", history)
+
+        entry = cache.entry(name, _coil_key(data_key, r.coil, seed, n_modes), build)
+        for f in files:
+            shutil.copy2(entry.path / f, out / f)
+        net = coil.load(out, name)
+        timings[f"{name}_cache"] = f"{'built' if entry.built else 'reused'} {entry.key}"
     timings[f"{name}_s"] = time.perf_counter() - t0
     return net
+
+
+def _data_key(env_id: str, seed: int, cfg: DataConfig) -> dict[str, Any]:
+    """What the expert data depends on (:mod:`nearaccident.cache`)."""
+    from nearaccident import data, env, experts, scenario
+    from nearaccident.cache import library_versions, source_digest
+
+    return {"env_id": env_id, "env_config": _plain(env.scenario_config(env_id)), "seed": seed, "data": _plain(asdict(cfg)),
+            "code": source_digest(env, scenario, experts, data),
+            "libraries": library_versions("numpy", "highway-env", "gymnasium")}
+
+
+def _coil_key(data_key: str, cfg: CoILConfig, seed: int, n_modes: int) -> dict[str, Any]:
+    """What a CoIL / BC net depends on: its data, config, seed, branches, code and libraries."""
+    from nearaccident import coil
+    from nearaccident.cache import library_versions, source_digest
+
+    return {"expert_data": data_key, "coil": _plain(asdict(cfg)), "seed": seed, "n_modes": n_modes,
+            "code": source_digest(coil), "libraries": library_versions("numpy", "torch")}
 
 
 class _CurveCallback:
@@ -246,7 +300,7 @@ def _make_env(env_id: str) -> Any:
 
 # ----------------------------------------------------------------- trainers
 def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None,
-                *, reuse_low_level: str | Path | None = None) -> dict[str, float]:
+                *, cache_dir: str | Path | bool | None = None) -> dict[str, Any]:
     """Run ``agent``'s whole recipe at ``budget`` into ``out_dir``.
 
     Args:
@@ -256,15 +310,13 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         budget: smoke | quick | standard | paper.
         out_dir: model directory.
         progress: optional ``progress(done, total, phase)``.
-        reuse_low_level: hierarchies only: copy ``expert_data.*``, ``coil.*`` and
-            ``coil_loss.csv`` from this directory instead of re-collecting and re-training
-            (used by the experiment runner so ``hrl`` and ``hrl-5`` share a low level).
+        cache_dir: where shared artefacts (expert data, CoIL nets) are cached; ``None``:
+            the default root of :mod:`nearaccident.cache`; ``False``: no cache.
 
     Returns:
-        Seconds per phase (also written to ``timings.json``).
+        Seconds per phase, and per cached stage whether it was built or reused (also
+        written to ``timings.json``).
     """
-    import shutil
-
     import torch
 
     from benchmarks.io import atomic_write_json, write_csv
@@ -277,27 +329,18 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
     out.mkdir(parents=True, exist_ok=True)
     # --- seeding: every stream below derives from `seed`
     torch.manual_seed(seed)
-    np.random.default_rng(seed)
     torch.set_num_threads(1)
+    cache = resolve_cache(cache_dir)
     _write_config(out, env_id, seed, budget, r)
-    timings: dict[str, float] = {}
+    timings: dict[str, Any] = {}
     t_start = time.perf_counter()
 
     if agent == "bc":
-        _stage_data_and_coil(env_id, seed, r, out, progress, timings, n_modes=1, name="bc")
+        _stage_data_and_coil(env_id, seed, r, out, progress, timings, cache, n_modes=1, name="bc")
     elif agent.startswith("coil-"):
-        _stage_data_and_coil(env_id, seed, r, out, progress, timings)
+        _stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
     elif agent in ("hrl", "hrl-5"):
-        if reuse_low_level is not None:
-            src = Path(reuse_low_level)
-            for f in ("expert_data.npz", "expert_data.json", "coil.safetensors", "coil.json", "coil_loss.csv"):
-                shutil.copy2(src / f, out / f)
-            from nearaccident import coil
-
-            net = coil.load(out)
-            timings["reused_low_level_from"] = str(src)  # type: ignore[assignment]
-        else:
-            net = _stage_data_and_coil(env_id, seed, r, out, progress, timings)
+        net = _stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
         t0 = time.perf_counter()
         env = ModeSelectionEnv(_make_env(env_id), net.numpy_policy(), r.interval)
         model, rows = _ppo(env, r.ppo, seed, 0, progress, "ppo (modes)")
@@ -333,9 +376,20 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
     return timings
 
 
-def trainer(agent: str) -> Callable[..., dict[str, float]]:
-    """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None)`` of ``agent``."""
-    return bound_trainer(train_agent, agent, "nearaccident.training")
+def trainer(agent: str) -> Callable[..., dict[str, Any]]:
+    """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None, cache_dir=None)`` of ``agent``.
+
+    A runner that offers ``cache_dir`` (e.g. a directory inside its sweep) gets the
+    shared artefacts cached there; otherwise :func:`train_agent`'s default applies.
+    """
+
+    def train(env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None,
+              cache_dir: str | Path | None = None) -> dict[str, Any]:
+        return train_agent(agent, env_id, seed, budget, out_dir, progress, cache_dir=cache_dir)
+
+    train.__name__ = "train_" + agent.replace("-", "_")
+    train.__doc__ = f"Train ``{agent}`` (see :mod:`nearaccident.training`)."
+    return train
 
 
 # ---------------------------------------------------------------- factories

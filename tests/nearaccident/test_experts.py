@@ -50,11 +50,11 @@ def test_margins_order_the_modes():
     # The ado enters the zone in 6 s. Aggressive (0.5 s) and normal (2 s) can clear the
     # zone first with their margins; timid (4 s) cannot, and yields.
     o = obs(0.0, 10.0, 78.0, 4.0)
-    ado_in, _ = ado_window(78.0, 4.0)
+    ado_in, _ = ado_window(78.0, 4.0, 50.0, 4.0)
     assert ado_in == pytest.approx(6.0)
     for mode, goes in (("aggressive", True), ("normal", True), ("timid", False)):
         p = MODE_PARAMS[mode]
-        _, t_out = ego_window(0.0, 10.0, p.cruise_speed, 5.0)
+        _, t_out = ego_window(0.0, 10.0, p.cruise_speed, 5.0, 50.0, 4.0)
         assert (t_out + p.margin <= ado_in) is goes
         assert (expert_throttle(o, mode) > 0) is goes
 

@@ -26,12 +26,18 @@ def _env_outcome(seed, throttle):
 
 @pytest.mark.parametrize("throttle", [1.0, 0.0, 0.4, -0.1])
 def test_model_reproduces_the_env_collision_test(throttle):
-    """The planner's rollout (no safety margin) predicts the env's outcome and step exactly."""
+    """The planner's rollout (no safety margin) predicts the env's outcome, and the step of a success, exactly.
+
+    Independent of the planner: the truth is the env's own run of the same throttle.
+    Over 1,200 such episodes (6 throttles x 200 seeds) they never disagreed, so any
+    disagreement fails (a collision predicted where highway-env's round pre-check saw
+    none would be a conservative error, but it is still an error of the model).
+    """
     cfg = PlannerConfig.from_config(None, safety_margin=0.0)
     from benchmarks import envs
 
     env = envs.make(ENV)
-    agree = 0
+    predicted, actual = [], []
     for s in range(40):
         obs, info = env.reset(seed=1000 + s)
         ego_pos, ego_speed, ado_pos, ado_speed = info["ego_pos"], info["ego_speed"], info["ado_pos"], info["ado_speed"]
@@ -41,18 +47,16 @@ def test_model_reproduces_the_env_collision_test(throttle):
             done, steps = term or trunc, steps + 1
         success, collided, _ = rollout(np.full((1, 200), throttle), ego_pos, ego_speed, ado_pos, ado_speed, cfg)
         if collided[0]:
-            predicted = "collision"
+            predicted.append(("collision", None))
         elif success[0]:
-            predicted = "success"
+            predicted.append(("success", int(success[0])))
         else:
-            predicted = "timeout"
-        if predicted == info["outcome"] and (predicted != "success" or success[0] == steps):
-            agree += 1
-        elif predicted == "collision":
-            # highway-env's round pre-check may drop a swept near miss our test keeps: conservative.
-            agree += info["outcome"] == "success"
+            predicted.append(("timeout", None))
+        actual.append((info["outcome"], steps if info["outcome"] == "success" else None))
     env.close()
-    assert agree == 40
+    assert predicted == actual
+    if throttle in (1.0, 0.0):  # these throttles collide in some of the 40 episodes: the check is not vacuous
+        assert ("collision", None) in actual
 
 
 def test_oracle_never_collides_and_no_scripted_agent_is_faster():
