@@ -160,6 +160,11 @@ def leaderboard(src: Sources) -> str:
 # --- perf --------------------------------------------------------------------------------------------
 
 
+def _rate(value: float) -> str:
+    """A speed with three significant digits at least (``81.0``, ``2.0``, ``30,413``)."""
+    return f"{value:,.0f}" if value >= 100 else f"{value:.1f}"
+
+
 def perf_block(src: Sources, suite: str) -> str:
     """The table of one ``drivebench perf SUITE --out docs/results/perf/SUITE.json`` file."""
     rel = f"docs/results/perf/{suite}.json"
@@ -167,16 +172,17 @@ def perf_block(src: Sources, suite: str) -> str:
     try:
         rows, ratios, command = doc["rows"], doc.get("ratios", []), doc["command"]  # type: ignore[index]
         date, repeats, machine = doc.get("date", ""), doc.get("repeats", ""), doc.get("machine", {})  # type: ignore[union-attr]
-        body = [[f"{r['label']}", f"{float(r['steps_per_s']):,.0f}", str(r["unit"])] for r in rows]
-        body += [[f"ratio: {q['name']} ({q['numerator']} / {q['denominator']})", f"**{float(q['median']):.1f}x**",
+        body = [[f"{r['label']}", _rate(float(r["steps_per_s"])), str(r["unit"])] for r in rows]
+        body += [[f"{q.get('label', 'ratio')}: {q['numerator']} / {q['denominator']}", f"**{float(q['median']):.1f}x**",
                   "per repeat " + ", ".join(f"{float(x):.1f}" for x in q.get("per_repeat", []))] for q in ratios]
     except (KeyError, TypeError, ValueError) as exc:
         raise ReportError(f"{rel} does not have the perf schema (rows with label, steps_per_s, unit; ratios with "
                           f"name, numerator, denominator, median): {exc!r}; rewrite it with `drivebench perf {suite} "
                           f"--out {rel}`") from exc
-    where = ", ".join(f"{k} {v}" for k, v in machine.items()) if isinstance(machine, dict) else str(machine)
+    where = "; ".join(f"{k} {' / '.join(map(str, v)) if isinstance(v, list) else v}" for k, v in machine.items()) \
+        if isinstance(machine, dict) else str(machine)
     lines = [*table(["measured", "median", "unit"], body), "",
-             f"Median of {repeats} repeats, measured {str(date)[:10]} on {where or 'an unrecorded machine'} by "
+             f"Median of {repeats} repeats, measured {str(date)[:10]} ({where or 'machine not recorded'}) by "
              f"`{command}`. Source: `{rel}`."]
     return "\n".join(lines)
 

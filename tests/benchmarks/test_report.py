@@ -87,10 +87,10 @@ def test_generate_writes_nothing_when_any_block_cannot_be_computed(repo, capsys)
 
 PERF = {
     "suite": "racing", "command": "drivebench perf racing --repeats 3 --out docs/results/perf/racing.json",
-    "date": "2026-12-16T19:00:00+00:00", "machine": {"cpu_count": 2}, "repeats": 3,
+    "date": "2026-12-16T19:00:00+00:00", "machine": {"cpu_count": 2, "loadavg": [6.2, 7.8]}, "repeats": 3,
     "rows": [{"name": "numba", "label": "batched numba lidar", "steps_per_s": 30412.6, "unit": "agent-steps/s", "samples": [1, 2, 3]},
              {"name": "pymunk", "label": "one query per ray", "steps_per_s": 6026.0, "unit": "agent-steps/s", "samples": [1, 2, 3]}],
-    "ratios": [{"name": "lidar speed-up", "numerator": "numba", "denominator": "pymunk", "median": 5.047, "per_repeat": [5.0, 5.1, 4.9]}],
+    "ratios": [{"name": "numba_over_pymunk", "label": "lidar speed-up", "numerator": "numba", "denominator": "pymunk", "median": 5.047, "per_repeat": [5.0, 5.1, 4.9]}],
 }
 
 
@@ -102,9 +102,9 @@ def test_perf_block_is_the_perf_file(repo):
     assert run(repo, check=False) != []  # the block was empty: regenerated
     text = page.read_text()
     assert "| batched numba lidar | 30,413 | agent-steps/s |" in text
-    assert "**5.0x**" in text and "per repeat 5.0, 5.1, 4.9" in text
+    assert "| lidar speed-up: numba / pymunk | **5.0x** | per repeat 5.0, 5.1, 4.9 |" in text
     assert "`drivebench perf racing --repeats 3 --out docs/results/perf/racing.json`" in text
-    assert "Median of 3 repeats, measured 2026-12-16 on cpu_count 2" in text
+    assert "Median of 3 repeats, measured 2026-12-16 (cpu_count 2; loadavg 6.2 / 7.8) by" in text
     (repo / "docs/results/perf/racing.json").write_text(json.dumps({**PERF, "rows": [{"name": "x"}]}))
     (problem,) = run(repo, check=True)
     assert "does not have the perf schema" in problem.message and problem.line == 1
