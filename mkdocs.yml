@@ -25,6 +25,7 @@ nav:
       - Near-accident agents: nearaccident-agents.md
   - Running benchmarks: running.md
   - Adding an agent: adding-an-agent.md
+  - Adding a suite: adding-a-suite.md
   - CSV schemas: csv-schemas.md
   - Statistics: statistics.md
   - Running on Ray: ray.md

@@ -34,6 +34,8 @@ from benchmarks.errors import UnknownAgentError
 from benchmarks.scripted import RandomAgent
 
 ENTRY_POINT_GROUP = "drivebench.agents"
+BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
+"""Training budgets a trainer accepts, from seconds (``smoke``) to the papers' (``paper``)."""
 
 
 @runtime_checkable
@@ -52,7 +54,8 @@ class Agent(Protocol):
 
 
 Trainer = Callable[..., Any]
-"""``train(env_id, seed, budget, out_dir) -> None``: writes a model into ``out_dir``."""
+"""``train(env_id, seed, budget, out_dir) -> None``: writes a model into ``out_dir``;
+``budget`` is one of :data:`BUDGETS`."""
 
 
 def bound_trainer(recipe: Callable[..., Any], agent: str, where: str) -> Trainer:

@@ -12,9 +12,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from benchmarks.agents import BUDGETS
 from benchmarks.errors import DrivebenchError
-
-BUDGETS = ("smoke", "quick", "standard", "paper")
 
 
 def _cmd_list(args: argparse.Namespace) -> int:

@@ -32,10 +32,10 @@ from typing import Any
 
 import yaml
 
+from benchmarks.agents import BUDGETS
 from benchmarks.errors import ConfigError
 from benchmarks.runner.cells import Cell
 
-BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
 _SUITE_KEYS = {"description", "budget", "seeds", "episodes", "envs"}
 _ENV_KEYS = {"agents", "seeds", "episodes", "budget", "env_kwargs", "models"}
 _AGENT_KEYS = {"name", "budget"}
@@ -73,13 +73,6 @@ class Suite:
     def env_ids(self) -> list[str]:
         """The suite's env IDs, in file order."""
         return [e.env_id for e in self.envs]
-
-    def agent_names(self) -> list[str]:
-        """Every agent name in the suite, in first-seen order."""
-        names: dict[str, None] = {}
-        for e in self.envs:
-            names.update(dict.fromkeys(a.name for a in e.agents))
-        return list(names)
 
     def cells(
         self,

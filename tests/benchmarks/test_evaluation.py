@@ -1,6 +1,9 @@
 """benchmarks.evaluate and the eval/list/perf CLI, end to end."""
 
 import csv
+import datetime
+import json
+import statistics
 
 import numpy as np
 import pytest
@@ -73,10 +76,30 @@ def test_console_script_is_python_m_benchmarks():
     assert out.returncode == 0 and ENV_ID in out.stdout
 
 
-def test_perf_nearaccident_prints_a_ratio(capsys):
-    assert main(["perf", "nearaccident", "--steps", "100", "--repeats", "1"]) == 0
-    out = capsys.readouterr().out
-    assert "ratio" in out and "x" in out
+def test_perf_nearaccident_writes_the_figures_it_prints(tmp_path, capsys):
+    """The JSON's medians and ratio follow from its own samples, and are what was printed."""
+    path = tmp_path / "perf" / "nearaccident.json"
+    argv = ["perf", "nearaccident", "--steps", "100", "--repeats", "3", "--out", str(path)]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    doc = json.loads(path.read_text())
+    assert (doc["suite"], doc["command"], doc["repeats"]) == ("nearaccident", "drivebench " + " ".join(argv), 3)
+    assert datetime.datetime.fromisoformat(doc["date"]).tzinfo is not None
+    assert doc["machine"]["cpus"] >= 1 and len(doc["machine"]["loadavg"]) == 3
+    rows = {r["name"]: r for r in doc["rows"]}
+    assert set(rows) == {"ours", "stock"}
+    for row in rows.values():
+        assert row["unit"] == "env-steps/s" and len(row["samples"]) == 3 and min(row["samples"]) > 0
+        assert row["steps_per_s"] == statistics.median(row["samples"])
+        assert f"{row['label']}" in printed and f"{row['steps_per_s']:.0f} env-steps/s" in printed
+    (ratio,) = doc["ratios"]
+    ours, stock = rows[ratio["numerator"]], rows[ratio["denominator"]]
+    assert (ours["name"], stock["name"]) == ("ours", "stock")
+    per_repeat = [a / b for a, b in zip(ours["samples"], stock["samples"], strict=True)]
+    assert ratio["per_repeat"] == pytest.approx(per_repeat, rel=1e-12)
+    assert ratio["median"] == pytest.approx(statistics.median(per_repeat), rel=1e-12)
+    assert f"{ratio['median']:.1f}x" in printed
+    assert not list(path.parent.glob("*.tmp"))
 
 
 @pytest.mark.parametrize("episodes", [0, -1])

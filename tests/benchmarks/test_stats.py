@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from benchmarks.runner.leaderboard import leaderboard
 from benchmarks.metrics import run_metrics
 from benchmarks.plugins import metrics_for
+from benchmarks.runner.leaderboard import leaderboard
 from benchmarks.stats import (
     iqm,
     probability_of_improvement,
