@@ -15,13 +15,8 @@ SUITES = ("nearaccident", "racing")
 CORE = "benchmarks"
 RUNNER = ("benchmarks.runner", "benchmarks.cli")
 
-# Files still allowed to break a rule, each with the reason. Empty when the layers hold.
-ALLOWED: dict[str, str] = {
-    # The report's suite-specific sections read constants and helpers of
-    # nearaccident.experiments and racing.experiments (issue 15, in progress: they
-    # belong in the suites, announced through benchmarks.plugins.Suite).
-    "benchmarks/runner/report_sections.py": "imports nearaccident/racing experiments",
-}
+# Files allowed to break a rule, each with its reason. Empty: the layers hold everywhere.
+ALLOWED: dict[str, str] = {}
 
 
 def imported_modules(path: Path) -> list[tuple[int, str]]:
