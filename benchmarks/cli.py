@@ -48,7 +48,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     from benchmarks import agents, envs
     from benchmarks.evaluation import evaluate, summarize
     from benchmarks.io import write_csv
-    from benchmarks.report import format_summary
+    from benchmarks.summary import format_summary
 
     config = _parse_config(args.config)
     env_kwargs = {"config": config} if config else {}

@@ -1,4 +1,4 @@
-"""Plain-text tables for the terminal."""
+"""Plain-text tables for the terminal: the summary `drivebench eval` prints."""
 
 from __future__ import annotations
 
