@@ -10,6 +10,7 @@ keeps its cells) and ``summary.csv``: per scenario, agent and lambda factor (0.5
 x the scenario's ``collision_cost_s``), the outcome rates with Wilson 95 % intervals and
 the mean time and score with Student-t 95 % intervals, over all episodes of the cell.
 The score at another lambda is recomputed from each episode's time and collision.
+``--agents NAME ... --keep`` re-runs only those agents and keeps the other rows.
 """
 
 from __future__ import annotations
@@ -95,7 +96,9 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--out", default="docs/results/family")
     parser.add_argument("--agents", nargs="*", default=list(AGENTS))
-    parser.add_argument("--markdown-only", action="store_true", help="only regenerate summary.md from summary.csv")
+    parser.add_argument("--markdown-only", action="store_true", help="only regenerate summary.csv and .md from episodes.csv")
+    parser.add_argument("--keep", action="store_true",
+                        help="keep episodes.csv's rows of the agents not given in --agents (re-run only those)")
     args = parser.parse_args()
     out = Path(args.out)
     if args.markdown_only:
@@ -103,11 +106,15 @@ def main() -> None:
         return
     out.mkdir(parents=True, exist_ok=True)
     episodes_path = out / "episodes.csv"
+    kept: list[dict] = []
+    if args.keep and episodes_path.exists():
+        with episodes_path.open() as fh:
+            kept = [r for r in csv.DictReader(fh) if r["agent"] not in args.agents]
     with episodes_path.open("w", newline="") as fh:
-        csv.DictWriter(fh, EPISODE_COLUMNS).writeheader()
-    summary = []
+        writer = csv.DictWriter(fh, EPISODE_COLUMNS)
+        writer.writeheader()
+        writer.writerows(kept)
     for env_id in family.FAMILY_ENV_IDS:
-        lam = float(env_config(env_id)["collision_cost_s"])
         for name in args.agents:
             rows = []
             for seed in range(args.seeds):
@@ -117,17 +124,29 @@ def main() -> None:
                                  **{k: r.get(k, "") for k in EPISODE_COLUMNS[3:]}})
             with episodes_path.open("a", newline="") as fh:
                 csv.DictWriter(fh, EPISODE_COLUMNS).writerows(rows)
-            cell = summarize(rows, lam)
-            summary.extend(cell)
-            c = cell[1]
+            c = summarize(rows, float(env_config(env_id)["collision_cost_s"]))[1]
             print(f"{env_id:32s} {name:18s} n={c['episodes']} collisions {c['collision_rate']:.3f} "
                   f"[{c['collision_lo']:.3f}, {c['collision_hi']:.3f}] time {c['mean_time_s']:.2f} +- {c['time_ci']:.2f} "
                   f"score {c['score']:.2f} +- {c['score_ci']:.2f}", flush=True)
-            with (out / "summary.csv").open("w", newline="") as fh:
-                writer = csv.DictWriter(fh, list(summary[0]))
-                writer.writeheader()
-                writer.writerows(summary)
-            write_markdown(out / "summary.csv", out / "summary.md")
+            write_summary(episodes_path, out)
+
+
+def write_summary(episodes_path: Path, out: Path) -> None:
+    """``summary.csv`` and ``summary.md`` from every cell in ``episodes.csv`` (scenario order, then AGENTS order)."""
+    with episodes_path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    cells: dict[tuple[str, str], list[dict]] = {}
+    for r in rows:
+        cells.setdefault((r["env_id"], r["agent"]), []).append(r)
+    order = {name: i for i, name in enumerate(AGENTS)}
+    summary = []
+    for env_id, name in sorted(cells, key=lambda k: (family.FAMILY_ENV_IDS.index(k[0]), order.get(k[1], 99), k[1])):
+        summary.extend(summarize(cells[(env_id, name)], float(env_config(env_id)["collision_cost_s"])))
+    with (out / "summary.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, list(summary[0]))
+        writer.writeheader()
+        writer.writerows(summary)
+    write_markdown(out / "summary.csv", out / "summary.md")
 
 
 if __name__ == "__main__":

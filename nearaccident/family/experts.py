@@ -253,24 +253,30 @@ class SwitchRule(_Switcher):
     """``switch-rule``: aggressive, except timid while an unresolved hazard is near (observation only).
 
     A hazard is unresolved while a visible ado before the crossing has neither stopped
-    nor been seen braking (speed slope below -2 m/s^2 over the last frames), or while
-    part of the ado's road is occluded and no ado is in sight. It is near when the ego
-    is within its stopping distance plus 1 s of travel plus 10 m of the conflict zone.
-    Re-decided every step.
+    nor been seen braking (speed slope below -2 m/s^2 over the last 5 frames), or while
+    part of the ado's road is hidden, no ado is in sight, and a car at the nearest
+    hidden point at the top ado speed could reach the zone before the ego, at full
+    throttle, has left it with ``COMMIT_MARGIN`` to spare. It is near when another
+    ``NEAR_S`` of driving on would take the ego past the point where full braking
+    still stops it ``STOP_BUFFER`` + 3 m before the zone. Re-decided every step.
     """
+
+    NEAR_S = 0.6  # [s]
 
     def choose(self, observation: Any) -> int:
         f = frames(observation)
         d, v = f[0, EGO_D], f[0, EGO_V]
-        scene = self.scene
-        near = d - CONFLICT_HALF_WIDTH <= v * v / (2 * scene.accel) + v * 1.0 + 10.0
-        if not near or d < -CONFLICT_HALF_WIDTH:
+        scene, r = self.scene, CONFLICT_HALF_WIDTH
+        near = d - r - STOP_BUFFER <= v * v / (2 * scene.accel) + v * self.NEAR_S + 3.0
+        if not near or d < -r:
             return MODES.index("aggressive")
         if f[0, VIS] > 0.5:
             a_hist, v_hist = ado_along(f, scene.ado_dir)
             n = HISTORY_DT_FRAMES + 1
             acc = ado_acceleration(v_hist[:n], f[:n, VIS], scene.dt)
-            resolved = a_hist[0] > CONFLICT_HALF_WIDTH or v_hist[0] < STOPPED or acc < BRAKING
+            resolved = a_hist[0] > r or v_hist[0] < STOPPED or acc < BRAKING
         else:
-            resolved = scene.phantom(d) is None
+            a = scene.phantom(d)
+            t_out = travel_time(d + r, v, scene.max_speed, scene.accel)
+            resolved = a is None or t_out + COMMIT_MARGIN <= (-r - a) / scene.ado_top_speed
         return MODES.index("aggressive" if resolved else "timid")
