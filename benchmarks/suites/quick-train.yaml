@@ -1,5 +1,7 @@
-# quick: the default suite and what `make run` runs; 343 s (5.7 min) on 2 cores, measured 2026-12-14.
-# Scripted agents and quickly trained ones (budget quick), full 5-lap races.
+# quick-train: the whole pipeline, training included, on quick budgets (the default suite until
+# 2026-12-16, as `quick`); 343 s (5.7 min) on 2 cores, measured 2026-12-14.
+# Scripted agents and quickly trained ones (budget quick), full 5-lap races. `make run` runs
+# `quick` instead, which evaluates the published models without training.
 # Add an agent: one line under its env's `agents`.
 description: Every near-accident agent and the racing references on quick budgets; about 6 minutes on 2 cores.
 budget: quick

@@ -1,0 +1,59 @@
+# quick: the default suite and what `make run` runs. No training: it evaluates the published
+# models (trained at the standard budget) beside the scripted agents, so every row is a real,
+# trained agent. `quick-train` runs the pipeline with training on quick budgets; `smoke` is CI's.
+# Time: see MEASURED below (`time drivebench run --suite quick --out DIR`, 2 workers, 2 cores).
+# If a listed model is missing from its `models` directory the runner trains it at the
+# standard budget (minutes to hours): list only published (agent, seed) pairs here.
+# Add an agent: one line under its env's `agents`.
+description: Published models of both suites and the scripted agents, evaluated only; about 2 minutes on 2 cores.
+budget: standard
+seeds: [0]
+episodes: 1
+envs:
+  nearaccident/Intersection-v0:
+    # Seed 0's published models (docs/results/nearaccident/models), the first 50 of the
+    # standard leaderboard's seed-0 episodes (same evaluation seed, 10000). Learned agents
+    # are listed once their seed-0 model is published.
+    seeds: [0]
+    episodes: 50
+    models: docs/results/nearaccident/models
+    agents:
+      - random
+      - coast
+      - full-throttle
+      - expert-timid
+      - expert-normal
+      - expert-aggressive
+      - expert-switch
+      - oracle
+      - hrl
+      - ppo
+  racing/Oval-v0:
+    # Every published racing agent (docs/results/racing/models), seed 0's model, one 5-lap
+    # self-play race (race 0 of the standard protocol: same env_kwargs and seed), cut at 4,000
+    # steps (200 s; the heuristic needs ~134 s) so a non-finisher stays cheap. One seed per
+    # model, not three: a race of a learned agent costs 15-20 s of CPU, and 30 of them would
+    # be 4x the time this suite is for. Seeds 1-2 and 20 races are the standard suite's.
+    seeds: [0]
+    episodes: 1
+    env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, max_steps: 4000}
+    models: docs/results/racing/models
+    agents:
+      - heuristic
+      - random
+      - sac
+      - ppo
+      - sac-gail-0.1
+      - sac-gail-0.5
+      - ppo-gail-0.1
+      - ppo-gail-0.5
+      - ppo-gail-bc-0.1
+      - ppo-gail-bc-0.5
+      - sac-gail-bc-0.1
+      - sac-gail-bc-0.5
+  racing/Circuit-v0:
+    seeds: [0]
+    episodes: 1
+    env_kwargs: {start_jitter: 0.5}
+    agents:
+      - heuristic

@@ -1,0 +1,53 @@
+"""The published near-accident models load, stay small, and replay their committed standard-leaderboard rows."""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from benchmarks import agents
+from benchmarks.evaluation import evaluate
+
+ROOT = Path(__file__).resolve().parents[2]
+MODELS = ROOT / "docs" / "results" / "nearaccident" / "models"
+RUNS = ROOT / "docs" / "results" / "standard" / "runs.csv"
+ENV = "nearaccident/Intersection-v0"
+EVAL_SEED_OFFSET = 10_000  # the runner's evaluation seed of cell seed s is s + 10,000 (runs.csv eval_seed)
+PUBLISHED = sorted(p.name for p in MODELS.iterdir() if p.is_dir()) if MODELS.is_dir() else []
+
+
+def _committed_row(agent, seed):
+    with RUNS.open() as f:
+        for row in csv.DictReader(f):
+            if row["env"] == ENV and row["agent"] == agent and int(row["seed"]) == seed:
+                return row
+    raise AssertionError(f"no committed row for {agent} seed {seed}")
+
+
+@pytest.mark.parametrize("name", PUBLISHED)
+def test_published_model_is_small_and_loads(name):
+    d = MODELS / name
+    assert sum(f.stat().st_size for f in d.iterdir()) < 1_000_000
+    assert not (d / "expert_data.npz").exists()
+    agent_name, seed = name.rsplit("_s", 1)
+    agent = agents.make(agent_name, ENV, model_dir=d, seed=int(seed))
+    action, _ = agent.predict(np.array([0.0, 0.5, 0.8, 0.3], dtype=np.float32))
+    assert np.asarray(action).shape == (1,)
+
+
+@pytest.mark.parametrize("name", [n for n in ("hrl_s0", "ppo_s0") if n in PUBLISHED])
+def test_published_model_replays_its_committed_row(name):
+    agent_name, seed = name.rsplit("_s", 1)
+    row = _committed_row(agent_name, int(seed))
+    agent = agents.make(agent_name, ENV, model_dir=MODELS / name, seed=int(seed))
+    records = evaluate(ENV, agent, int(row["episodes"]), int(seed) + EVAL_SEED_OFFSET)
+    assert int(row["eval_seed"]) == int(seed) + EVAL_SEED_OFFSET
+    assert np.mean([r["outcome"] == "success" for r in records]) == float(row["success_rate"])
+    assert np.mean([r["outcome"] == "collision" for r in records]) == float(row["collision_rate"])
+    assert np.mean([r["time_s"] for r in records]) == pytest.approx(float(row["mean_time_s"]), rel=1e-12)
+    assert np.mean([r["return"] for r in records]) == pytest.approx(float(row["mean_return"]), rel=1e-12)
+
+
+def test_hrl_seed_0_is_published():
+    assert "hrl_s0" in PUBLISHED
