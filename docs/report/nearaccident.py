@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 
-from benchmarks.runner.report import Sources, section
+from benchmarks.runner.report import ReportError, Sources, section
 from benchmarks.runner.report_sections import (
     STANDARD,
     agents_of,
@@ -190,4 +190,39 @@ def nearaccident_findings(src: Sources) -> str:
         f"{pct(m('full-throttle', 'success_rate'))} success, {m('full-throttle', 'mean_time_s'):.2f} s.",
         "", source_line(src, f"`{STANDARD}/runs.csv`"),
     ]
+    return "\n".join(lines)
+
+
+NEAR_MODELS = "docs/results/nearaccident/models"
+
+
+@section("nearaccident-expert-data")
+def nearaccident_expert_data(src: Sources) -> str:
+    """Per seed: the expert data and the CoIL fit of the published ``hrl`` models."""
+    import re
+
+    models = sorted((p for p in src.path(NEAR_MODELS).glob("hrl_s*") if re.fullmatch(r"hrl_s\d+", p.name)),
+                    key=lambda p: int(p.name[5:]))
+    if not models:
+        raise ReportError(f"{NEAR_MODELS} has no hrl_s<seed> model directory")
+    body = []
+    for model in models:
+        rel = f"{NEAR_MODELS}/{model.name}"
+        data = src.json(f"{rel}/expert_data.json")
+        losses = src.csv(f"{rel}/coil_loss.csv")
+        if not isinstance(data, dict) or not losses:
+            raise ReportError(f"{rel}: expert_data.json must be an object and coil_loss.csv have rows")
+        outcomes = data.get("rollout_outcomes", {})
+        best = min(losses, key=lambda r: number(r["val_loss"]))
+        body.append([model.name[5:], str(data["episodes"]), f"{data['episode_samples']:,}",
+                     f"{data.get('synthetic_samples', 0):,}", f"{data['samples']:,}",
+                     "/".join(str(outcomes.get(k, 0)) for k in ("success", "collision", "timeout")),
+                     str(len(losses)), f"{number(best['val_loss']):.3f} (epoch {best['epoch']})",
+                     f"{number(best['const_val_loss']):.3f}"])
+    lines = ["Per seed, from each published `hrl` model's `expert_data.json` and `coil_loss.csv` (every seed "
+             "published so far):", "",
+             *table(["seed", "episodes", "episode samples", "synthetic samples", "samples", "rollouts succ/coll/timeout",
+                     "CoIL epochs", "best validation MSE", "constant predictor's MSE"], body), "",
+             f"Source: `{NEAR_MODELS}/hrl_s*/`, trained by the standard near-accident sweep and published by "
+             f"`python -m nearaccident.publish runs/na-std {NEAR_MODELS}` (commands in `{NEAR_MODELS}/README.md`)."]
     return "\n".join(lines)
