@@ -25,8 +25,9 @@ PILOT_SEED = 99
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=300)
+    parser.add_argument("--env", nargs="*", default=list(family.FAMILY_ENV_IDS), help="scenarios (default: all)")
     args = parser.parse_args()
-    for env_id in family.FAMILY_ENV_IDS:
+    for env_id in args.env:
         stats = {}
         for mode in ("timid", "aggressive"):
             records = evaluate(env_id, ModeExpert(mode, env_id), args.episodes, PILOT_SEED)
