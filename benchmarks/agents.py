@@ -275,5 +275,4 @@ def accepted_kwargs(fn: Callable[..., Any], offered: dict[str, Any]) -> dict[str
     return {k: v for k, v in offered.items() if k in params}
 
 
-
 register("random", RandomAgent, envs="*", description="Uniform random actions (seeded).")
