@@ -17,6 +17,7 @@ Every trainer is ``train(env_id, seed, budget, out_dir, progress=None)`` and wri
 | ``checkpoints/<t>/`` | if ``checkpoint_every`` > 0: weights-only policy snapshots every that many agent steps |
 | ``selection.json`` | if ``select`` is set: every checkpoint's held-out races and the one chosen (:func:`select_checkpoint`) |
 | ``timings.json`` | seconds per phase, transitions/s, gradient steps/s; GAIL agents: the last curve row's ``gail_*`` diagnostics |
+| ``timings.partial.json`` | while ``select`` races the checkpoints: the learning timings, so an interrupted selection resumes (:func:`finish_selection`, ``--finish-selection``) |
 
 Wrapper order: ``RacingVecEnv -> VecMonitor -> [GailRewardWrapper] -> [ConstantRewardWrapper] -> VecNormalize``:
 the monitor (and the curve) sees the extrinsic reward only, the discriminator sees raw
@@ -34,6 +35,7 @@ GAIL/BC demonstrations come from the expert the config names in ``demos.expert``
 from __future__ import annotations
 
 import copy
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -54,6 +56,8 @@ _TOP_KEYS = ("algo", "total_timesteps", "num_races", "env", "normalize", "policy
 DEMOS_KEYS = ("steps", "expert")
 BC_KEYS = ("strength", "fraction", "every", "gradient_steps", "batch_size")
 SELECT_KEYS = ("from_timesteps", "races", "laps", "max_steps")
+PARTIAL_TIMINGS = "timings.partial.json"
+"""Written once learning is done and selection starts; replaced by ``timings.json`` at the end."""
 SELECT_SEED_OFFSET = 20_000
 """Checkpoint selection races with protocol seed ``20000 + seed``: disjoint from Table I's ``10000 + seed``."""
 
@@ -412,21 +416,72 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         grad_steps = grad_steps * (model.n_steps * norm.num_envs // model.batch_size)
     timings.update({"learn_s": learn_s, "timesteps": int(model.num_timesteps), "transitions_per_s": model.num_timesteps / learn_s,
                     "gradient_steps": grad_steps, "gradient_steps_per_s": grad_steps / learn_s})
-    if cfg["select"]:
-        if not (out / "checkpoints" / f"{int(model.num_timesteps):09d}").is_dir():
-            checkpoint(int(model.num_timesteps))  # the final model is a candidate too
-        t0 = time.perf_counter()
-        chosen = select_checkpoint(env_id, seed, out, cfg["select"])
-        timings.update({"select_s": time.perf_counter() - t0, "selected_timesteps": chosen["selected_timesteps"]})
-    timings["total_s"] = time.perf_counter() - t_start
     if bc_cb is not None:
         timings["bc_losses"] = bc_cb.losses
         timings["bc_learning_rates"] = bc_cb.learning_rates
     if gail_wrapper is not None:
         timings["gail_last_loss"] = gail_wrapper.trainer.last_loss
         timings.update({k: v for k, v in curve.rows[-1].items() if k.startswith("gail_")})  # the final diagnostics
+    if cfg["select"]:
+        if not (out / "checkpoints" / f"{int(model.num_timesteps):09d}").is_dir():
+            checkpoint(int(model.num_timesteps))  # the final model is a candidate too
+        timings["total_s"] = time.perf_counter() - t_start
+        atomic_write_json(out / PARTIAL_TIMINGS, timings)  # learning is done: finish_selection resumes from here
+        t0 = time.perf_counter()
+        chosen = select_checkpoint(env_id, seed, out, cfg["select"])
+        timings.update({"select_s": time.perf_counter() - t0, "selected_timesteps": chosen["selected_timesteps"]})
+    timings["total_s"] = time.perf_counter() - t_start
     atomic_write_json(out / "timings.json", timings)
+    (out / PARTIAL_TIMINGS).unlink(missing_ok=True)
     norm.close()
+    return timings
+
+
+def finish_selection(out_dir: str | Path) -> dict[str, Any]:
+    """Run the checkpoint selection of a run interrupted after learning, and write its ``timings.json``.
+
+    Learning is done when the final model (``policy.json``) and a checkpoint at or after
+    ``total_timesteps`` exist. The learning timings come from ``timings.partial.json``
+    (written before selection), else, for runs of older code, from the curve's last
+    ``wall_time_s`` (recorded as ``learn_s_source``). Selection is a pure function of the
+    checkpoints and the seed, so the result is that of an uninterrupted run.
+
+    Raises:
+        ConfigError: the run did not select, has no config, or has not finished learning.
+    """
+    import csv
+
+    import yaml
+
+    from benchmarks.io import atomic_write_json
+
+    out = Path(out_dir)
+    if not (out / "config.yaml").is_file():
+        raise ConfigError(f"{out}: no config.yaml; this is not a training run directory")
+    doc = yaml.safe_load((out / "config.yaml").read_text())
+    cfg = doc["config"]
+    if not cfg.get("select"):
+        raise ConfigError(f"{out}: its config does not select a checkpoint; nothing to finish")
+    cks = [int(c.name) for c in (out / "checkpoints").glob("*") if c.is_dir()]
+    if not (out / "policy.json").is_file() or not cks or max(cks) < int(cfg["total_timesteps"]):
+        raise ConfigError(f"{out}: learning did not finish (no final policy.json or no checkpoint at "
+                          f"{cfg['total_timesteps']}); train the run again")
+    partial = out / PARTIAL_TIMINGS
+    if partial.is_file():
+        timings = json.loads(partial.read_text())
+    else:
+        with (out / "training_curve.csv").open() as f:
+            rows = list(csv.DictReader(f))
+        timings = {"learn_s": float(rows[-1]["wall_time_s"]), "timesteps": max(cks),
+                   "learn_s_source": "training_curve.csv wall_time_s (selection was interrupted)"}
+        timings["total_s"] = timings["learn_s"]
+    t0 = time.perf_counter()
+    chosen = select_checkpoint(doc["env_id"], int(doc["seed"]), out, cfg["select"])
+    select_s = time.perf_counter() - t0
+    timings.update({"select_s": select_s, "selected_timesteps": chosen["selected_timesteps"],
+                    "total_s": float(timings["total_s"]) + select_s, "selection_resumed": True})
+    atomic_write_json(out / "timings.json", timings)
+    partial.unlink(missing_ok=True)
     return timings
 
 
@@ -453,7 +508,14 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)
     p.add_argument("--threads", type=int, default=1, help="torch threads (2 for one training alone on 2 cores)")
+    p.add_argument("--finish-selection", action="store_true", help="only run the checkpoint selection of --out (learning done)")
     a = p.parse_args(argv)
+    if a.finish_selection:
+        import torch
+
+        torch.set_num_threads(a.threads)
+        print(finish_selection(a.out), flush=True)
+        return
     last = [0.0]
 
     def show(done: int, total: int, phase: str) -> None:

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Retrain every GAIL and BC racing agent with the fixed GAIL/BC (issue 20), plus the constant-offset
 # controls, at the standard budget over seeds 0-2, one run at a time. Resumable: a run whose final
-# model, selection.json and timings.json exist is skipped; an unfinished run is started again from
-# scratch (training is deterministic per seed). Start it (one worker, shared 2-core machine) with
+# model, selection.json and timings.json exist is skipped; a run interrupted in its checkpoint
+# selection finishes the selection only (racing.training --finish-selection); any other unfinished run
+# is started again from scratch (training is deterministic per seed). Start it (one worker, shared 2-core machine) with
 #
 #     mkdir -p runs/imitation-v2
 #     nohup nice -n 10 scripts/retrain_imitation.sh > runs/imitation-v2/chain.log 2>&1 &
@@ -31,6 +32,14 @@ for seed in 0 1 2; do
         if done_run "$dir"; then
             echo "$(date -u +%FT%TZ) skip $run (finished)"
             continue
+        fi
+        if [[ -f $dir/policy.json && ! -f $dir/selection.json ]]; then  # interrupted after learning?
+            echo "$(date -u +%FT%TZ) finish selection of $run"
+            if "$PY" -m racing.training "$agent" --out "$dir" --finish-selection --threads 1 >> "$OUT/logs/$run.log" 2>&1; then
+                echo "$(date -u +%FT%TZ) done $run (selection resumed)"
+                continue
+            fi
+            echo "$(date -u +%FT%TZ) $run had not finished learning: training it again"
         fi
         rm -rf "$dir"  # an interrupted attempt: start it again
         echo "$(date -u +%FT%TZ) train $run"

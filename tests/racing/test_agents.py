@@ -78,6 +78,16 @@ def test_select_keeps_the_best_checkpoint_on_held_out_races(tmp_path, monkeypatc
     assert [r["timesteps"] for r in doc["checkpoints"]] == [300, 400] == [int(c.name) for c in sorted((out / "checkpoints").glob("*"))][2:]
     assert doc["eval_seed"] == 20_003 and timings["selected_timesteps"] == doc["selected_timesteps"]
     assert timings["select_s"] > 0 and timings["total_s"] >= timings["learn_s"] + timings["select_s"]
+    assert not (out / training.PARTIAL_TIMINGS).exists()
+    # A run interrupted in selection (final model in place, no selection.json) resumes to the same choice.
+    selected = (out / "policy.safetensors").read_bytes()
+    for f in ("policy.safetensors", "policy.json"):
+        shutil.copy2(out / "checkpoints" / f"{timings['timesteps']:09d}" / f, out / f)
+    (out / "selection.json").unlink()
+    (out / "timings.json").unlink()
+    resumed = training.finish_selection(out)
+    assert resumed["selected_timesteps"] == timings["selected_timesteps"] and resumed["selection_resumed"]
+    assert (out / "policy.safetensors").read_bytes() == selected and json.loads((out / "selection.json").read_text()) == doc
     # An independent answer: the published sac model as one candidate, beside the untrained final model.
     # It finishes its lap and the untrained one does not, so it must be kept, whatever the order.
     published = demos.PROJECT_ROOT / "docs" / "results" / "racing" / "models" / "sac_s0"
