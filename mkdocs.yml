@@ -34,3 +34,4 @@ nav:
       - Standard leaderboard: results/standard.md
       - Near-accident: results/nearaccident.md
       - Racing: results/racing.md
+      - Racing reproducibility: results/racing-reproducibility.md

@@ -49,9 +49,10 @@ from typing import Any
 import numpy as np
 
 from benchmarks.stats import t_interval
+from racing.catalogue import env_id
 
-ENV_ID = "racing/Oval-v0"
-TRACKS = ("oval", "circuit")
+TRACKS = ("oval", "circuit")  # the paper's protocol races these two; training is on the first
+ENV_ID = env_id(TRACKS[0])
 METRICS = ("border_collisions", "car_collisions", "race_time_s", "lap_time_s", "dnf", "return", "overtakes", "gap_m",
            "resets", "border_collisions_per_lap", "races_not_finished")
 PAPER_TABLE_I: dict[str, dict[str, float]] = {
@@ -158,7 +159,7 @@ def _evaluate_one(job: tuple[str, str, int, str, int, int, int]) -> list[dict[st
     torch.set_num_threads(1)
     md = None if agent == "heuristic" else model_dir(models, agent, seed)
     weights = None if md is None else md / "policy.safetensors"
-    key = {"track": track, "races": races, "laps": laps, "max_steps": max_steps, "eval_seed": 10_000 + seed,
+    key = {"track": track, "races": races, "laps": laps, "max_steps": max_steps, "eval_seed": protocol.EVAL_SEED_OFFSET + seed,
            "start_jitter": protocol.START_JITTER, "sim": _sim_version(),
            "model_mtime": None if weights is None else weights.stat().st_mtime}
     cache = model_dir(models, agent, seed) / f"protocol_{track}.json"
@@ -166,10 +167,10 @@ def _evaluate_one(job: tuple[str, str, int, str, int, int, int]) -> list[dict[st
         doc = json.loads(cache.read_text())
         if doc.get("key") == key:
             return doc["rows"]
-    env_id = {"oval": "racing/Oval-v0", "circuit": "racing/Circuit-v0"}[track]
-    policy = registry.make(agent, env_id, model_dir=md, seed=seed)
+    track_env_id = env_id(track)
+    policy = registry.make(agent, track_env_id, model_dir=md, seed=seed)
     rows = [{"track": track, "agent": agent, "seed": seed, **r}
-            for r in protocol.evaluate(policy, track, races=races, laps=laps, seed=10_000 + seed, max_steps=max_steps)]
+            for r in protocol.evaluate(policy, track, races=races, laps=laps, seed=protocol.EVAL_SEED_OFFSET + seed, max_steps=max_steps)]
     atomic_write_json(cache, {"key": key, "rows": rows})
     return rows
 
