@@ -96,13 +96,15 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--out", default="docs/results/family")
     parser.add_argument("--agents", nargs="*", default=list(AGENTS))
-    parser.add_argument("--markdown-only", action="store_true", help="only regenerate summary.csv and .md from episodes.csv")
+    parser.add_argument("--markdown-only", action="store_true",
+                        help="only re-score episodes.csv at the scenarios' current lambda and regenerate summary.csv and .md")
     parser.add_argument("--keep", action="store_true",
                         help="keep episodes.csv's rows of the agents not given in --agents (re-run only those)")
     args = parser.parse_args()
     out = Path(args.out)
     if args.markdown_only:
-        write_markdown(out / "summary.csv", out / "summary.md")
+        rescore(out / "episodes.csv")
+        write_summary(out / "episodes.csv", out)
         return
     out.mkdir(parents=True, exist_ok=True)
     episodes_path = out / "episodes.csv"
@@ -129,6 +131,22 @@ def main() -> None:
                   f"[{c['collision_lo']:.3f}, {c['collision_hi']:.3f}] time {c['mean_time_s']:.2f} +- {c['time_ci']:.2f} "
                   f"score {c['score']:.2f} +- {c['score_ci']:.2f}", flush=True)
             write_summary(episodes_path, out)
+
+
+def rescore(episodes_path: Path) -> None:
+    """Rewrite each episode's ``score`` as ``-time_s - collision_cost_s * collision`` at its scenario's current lambda.
+
+    Exactly what the env reports (its return), so a changed ``collision_cost_s`` needs no new episodes.
+    """
+    with episodes_path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    lam = {env_id: float(env_config(env_id)["collision_cost_s"]) for env_id in {r["env_id"] for r in rows}}
+    for r in rows:
+        r["score"] = repr(-float(r["time_s"]) - lam[r["env_id"]] * float(r["collision"]))
+    with episodes_path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, EPISODE_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def write_summary(episodes_path: Path, out: Path) -> None:

@@ -5,7 +5,7 @@
 Per scenario, at its lambda: timid <= 1 % collisions; aggressive >= 15 % collisions and
 mean time <= 0.8 x timid's; switch-rule's score CI above both modes' score CIs (no
 overlap); oracle 0 collisions, the best score, and the lowest mean time among the
-agents without collisions. Exit status 1 if any target is missed.
+agents without collisions; and lambda itself: the two modes' score CIs overlap at it. Exit status 1 if any target is missed.
 """
 
 from __future__ import annotations
@@ -21,9 +21,14 @@ def main() -> int:
     parser.add_argument("--summary", default="docs/results/family/summary.csv")
     args = parser.parse_args()
     cells: dict[str, dict[str, dict]] = defaultdict(dict)
+    modes: dict[tuple[str, float], dict[str, tuple[float, float]]] = defaultdict(dict)
     with open(args.summary) as fh:
         for row in csv.DictReader(fh):
-            if float(row["lambda_factor"]) == 1.0:
+            factor = float(row["lambda_factor"])
+            if row["agent"] in ("expert-timid", "expert-aggressive"):
+                score, ci = float(row["score"]), float(row["score_ci"])
+                modes[(row["env_id"], factor)][row["agent"]] = (score - ci, score + ci)
+            if factor == 1.0:
                 cells[row["env_id"]][row["agent"]] = {k: (float(v) if k not in ("env_id", "agent") else v) for k, v in row.items()}
     ok_all = True
     for env_id, a in cells.items():
@@ -45,6 +50,9 @@ def main() -> int:
             f"oracle score {o['score']:.2f} is the best": o["score"] >= max(v["score"] for v in a.values()),
             f"oracle time {o['mean_time_s']:.2f} lowest of the collision-free": o["mean_time_s"] <= min(v["mean_time_s"] for v in safe),
         }
+        (t_lo, t_hi), (g_lo, g_hi) = (modes[(env_id, 1.0)][k] for k in ("expert-timid", "expert-aggressive"))
+        checks[f"neither mode best at lambda: timid [{t_lo:.2f}, {t_hi:.2f}] and aggressive [{g_lo:.2f}, {g_hi:.2f}] overlap"] = (
+            t_lo <= g_hi and g_lo <= t_hi)
         for text, ok in checks.items():
             print(f"{env_id:30s} {'met   ' if ok else 'MISSED'} {text}")
             ok_all &= ok

@@ -15,6 +15,8 @@ config:
   occluders: []
   noise_position_m: 0.3
   noise_speed_mps: 0.3
-  # lambda [s], fixed once before any learned agent: the timid/aggressive break-even, 12.29 s in
-  # `scripts/family_lambda.py --episodes 300` (run seed 99), rounded. See docs/nearaccident-family.md.
-  collision_cost_s: 12.0
+  # lambda [s], fixed once before any learned agent: the timid/aggressive break-even
+  # (time_timid - time_aggressive) / (collisions_aggressive - collisions_timid) of a pilot run
+  # of the two modes alone, rounded: `scripts/family_lambda.py --episodes 1000` (run seed 99)
+  # gave 12.51 s (the first 300-episode pilot gave 12.29 s). See docs/nearaccident-family.md.
+  collision_cost_s: 13.0
