@@ -1,11 +1,16 @@
 # quick: the default suite and what `make run` runs. No training: it evaluates the published
 # models (trained at the standard budget) beside the scripted agents, so every row is a real,
 # trained agent. `quick-train` runs the pipeline with training on quick budgets; `smoke` is CI's.
-# Time: see MEASURED below (`time drivebench run --suite quick --out DIR`, 2 workers, 2 cores).
+# Measured 2026-12-16 with `/usr/bin/time drivebench run --suite quick --out DIR --quiet` (2 workers,
+# un-niced) on the 2-core development machine while it was shared (load average 6-7.6: a racing
+# training, a pip install, another sweep and a test run beside it): 734 s wall, 269 s of user CPU,
+# 24 cells (this file without coil-timid, published after): near-accident cells 248 s, racing 1,065 s
+# of cell time. 269 s of CPU is at least 135 s of wall on 2 idle cores: above the 90 s aim
+# (a quarter of `quick-train`'s 343 s, its header, 2026-12-14). The 12 races are 81 % of it.
 # If a listed model is missing from its `models` directory the runner trains it at the
 # standard budget (minutes to hours): list only published (agent, seed) pairs here.
 # Add an agent: one line under its env's `agents`.
-description: Published models of both suites and the scripted agents, evaluated only; about 2 minutes on 2 cores.
+description: Published models of both suites and the scripted agents, evaluated only; no training.
 budget: standard
 seeds: [0]
 episodes: 1
@@ -26,6 +31,8 @@ envs:
       - expert-aggressive
       - expert-switch
       - oracle
+      - bc
+      - coil-timid
       - hrl
       - ppo
   racing/Oval-v0:
