@@ -3,9 +3,10 @@
 The baseline is highway-env's ``intersection-v0`` configured as close to ours as it
 goes: the same two cars (ego plus one challenger, no spawning), 10 Hz policy and
 simulation, ``ContinuousAction`` (longitudinal) and a 2-vehicle ``Kinematics``
-observation. Both are made with ``gymnasium.make`` and driven by the same seeded
-random throttles. Each repeat times ours, then the stock env (``drivebench perf
-nearaccident``; see :mod:`benchmarks.perf`).
+observation. Every scenario of the family (:mod:`nearaccident.family.perf`) is
+timed beside them, each with its ratio to the same stock timing. All are made with
+``gymnasium.make`` and driven by the same seeded random throttles; each repeat times
+every env in turn (``drivebench perf nearaccident``; see :mod:`benchmarks.perf`).
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ def measure(args: argparse.Namespace) -> PerfResult:
     import highway_env  # noqa: F401  (registers intersection-v0)
 
     import nearaccident  # noqa: F401
+    from nearaccident.family import perf as family_perf
 
     ours = gym.make(ENV_ID)
     with warnings.catch_warnings():
@@ -62,16 +64,19 @@ def measure(args: argparse.Namespace) -> PerfResult:
         {
             "ours": lambda: _stepper(ours, args.steps, 1),
             "stock": lambda: _stepper(stock, max(args.steps // 5, 100), 1),
+            **family_perf.works(args.steps),
         },
         args.repeats,
     )
     ours.close(), stock.close()
     unit = "env-steps/s"
+    family_rows, family_ratios = family_perf.family_rows(rates)
     return PerfResult.build(
         title=("near-accident env speed: env-steps/s, seeded random throttles",),
         rows=(
             Row("ours", ENV_ID, unit, tuple(rates["ours"])),
             Row("stock", "intersection-v0 (2 cars, 10 Hz, Kinematics)", unit, tuple(rates["stock"])),
+            *family_rows,
         ),
-        ratios=(("ours_over_stock", "ratio (median of the per-repeat ratios)", "ours", "stock"),),
+        ratios=(("ours_over_stock", "ratio (median of the per-repeat ratios)", "ours", "stock"), *family_ratios),
     )

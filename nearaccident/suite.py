@@ -16,9 +16,10 @@ METRICS = MetricSpec(
         Metric("timeout_rate", "rate", "timeout", False),
         Metric("mean_time_s", "mean", "time_s", False, "s"),
         Metric("mean_return", "mean", "return", True),
+        Metric("score", "mean", "score", True, "s"),  # the family's -time - collision_cost_s x collision
     ),
     prefixes=("mode_share_",),  # the hierarchical agents' share of each mode
-    headline=("success_rate", "collision_rate", "mean_time_s"),
+    headline=("success_rate", "collision_rate", "mean_time_s", "score"),
 )
 
 SUITE = Suite(
