@@ -49,7 +49,9 @@ def _describe(agent: str) -> str:
     if cfg["gail"]:
         parts.append(f"+ GAIL {cfg['gail']['strength']}")
     if cfg["bc"]:
-        parts.append(f"+ BC {cfg['bc']['strength']} (first third)")
+        parts.append(f"+ BC (lr x {cfg['bc']['strength']}, decaying to 0 over the first {cfg['bc']['fraction']:.0%})")
+    if cfg.get("reward_offset"):
+        parts.append(f"+ a constant {cfg['reward_offset']} per step (the GAIL-offset control)")
     return " ".join(parts) + f" (racing/configs/{agent}.yaml)"
 
 

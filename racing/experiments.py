@@ -79,10 +79,10 @@ def _train_one(job: tuple[str, int, str, str]) -> str:
 
     agent, seed, budget, models = job
     out = model_dir(models, agent, seed)
-    sac = model_dir(models, "sac", seed)
-    demo_model = sac if (sac / "policy.json").is_file() else None
     t0 = time.perf_counter()
-    train_agent(agent, ENV_ID, seed, budget, out, demo_model=demo_model, threads=1)  # workers share the cores
+    # Demonstrations come from the expert each config names (racing/configs, `demos.expert`),
+    # never from whichever cells of this run happen to exist.
+    train_agent(agent, ENV_ID, seed, budget, out, threads=1)  # workers share the cores
     return f"trained {agent} seed {seed} in {time.perf_counter() - t0:.0f} s -> {out}"
 
 
