@@ -44,12 +44,11 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.agents import bound_trainer
+from benchmarks.agents import BUDGETS, bound_trainer
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
 from racing import ENV_IDS as TRACKS
 
-BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
 CONFIG_DIR = Path(__file__).parent / "configs"
 _TOP_KEYS = ("algo", "total_timesteps", "num_races", "env", "normalize", "policy", "hyperparams", "gail", "demos", "bc", "log_every",
              "checkpoint_every", "select", "reward_offset")
