@@ -51,3 +51,19 @@ def test_published_model_replays_its_committed_row(name):
 
 def test_hrl_seed_0_is_published():
     assert "hrl_s0" in PUBLISHED
+
+
+def test_publish_leaves_out_the_demonstrations_and_refuses_big_models(tmp_path):
+    from benchmarks.errors import ConfigError
+    from nearaccident.publish import MAX_BYTES, publish_cell
+
+    src = tmp_path / "model"
+    src.mkdir()
+    (src / "policy.json").write_text("{}")
+    (src / "expert_data.npz").write_bytes(b"x" * 2 * MAX_BYTES)
+    assert publish_cell(src, tmp_path / "out" / "ppo_s0") == 2
+    assert sorted(p.name for p in (tmp_path / "out" / "ppo_s0").iterdir()) == ["policy.json"]
+    (src / "policy.safetensors").write_bytes(b"x" * MAX_BYTES)
+    with pytest.raises(ConfigError, match="1 MB"):
+        publish_cell(src, tmp_path / "out" / "big_s0")
+    assert not (tmp_path / "out" / "big_s0").exists()
