@@ -26,7 +26,12 @@ import torch
 from torch import nn
 
 from benchmarks.errors import ModelFileError
-from benchmarks.learners.modelio import load_model, save_model
+from benchmarks.learners.modelio import (
+    check_state_shapes,
+    load_model,
+    meta_state_shapes,
+    save_model,
+)
 from benchmarks.progress import Progress, null_progress
 from nearaccident.data import Dataset
 from nearaccident.experts import MODES, mode_index, mode_shares
@@ -195,7 +200,10 @@ def load(directory: str | Path, name: str = "coil") -> CoILNet:
     """
     loaded = load_model(directory, name, kind=KIND)
     try:
-        net = CoILNet(**loaded.config["arch"])
+        arch = loaded.config["arch"]
+        # Checked on torch's meta device first: an edited arch is refused before it is allocated.
+        check_state_shapes(meta_state_shapes(lambda: CoILNet(**arch)), loaded.tensors, source=f"{Path(directory) / name}.safetensors")
+        net = CoILNet(**arch)
         net.load_state_dict(loaded.tensors, strict=True)
     except (KeyError, TypeError, RuntimeError) as exc:
         raise ModelFileError(f"{Path(directory) / name}.safetensors does not fit its stored architecture: {exc}") from exc

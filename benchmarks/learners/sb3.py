@@ -29,7 +29,12 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, Flatten
 from torch import nn
 
 from benchmarks.errors import ModelFileError
-from benchmarks.learners.modelio import load_model, save_model
+from benchmarks.learners.modelio import (
+    check_state_shapes,
+    load_model,
+    meta_state_shapes,
+    save_model,
+)
 
 KIND = "sb3-policy"
 
@@ -301,16 +306,24 @@ def load_policy(directory: str | Path, name: str = "policy") -> SB3Predictor:
     algo = cfg.get("algo")
     if algo not in algos:
         raise ModelFileError(f"{directory}/{name}.json: unknown algorithm {algo!r}; expected one of {sorted(algos)}")
+    state = {k[len("policy."):]: v for k, v in loaded.tensors.items() if k.startswith("policy.")}
+    inference_only = bool(cfg.get("inference_only", False))
     try:
         obs_space = space_from_config(cfg["observation_space"])
         act_space = space_from_config(cfg["action_space"])
         kwargs = policy_kwargs_from_config(cfg.get("policy_config", {}))
         policy_cls = algos[algo].policy_aliases["MlpPolicy"]
+        # The config is checked against the stored tensors on torch's meta device first, so
+        # an edited config (say net_arch [200000, 200000]) is refused before anything is allocated.
+        meta_cls = type(f"Meta{policy_cls.__name__}", (policy_cls,), {"device": property(lambda self: torch.device("meta"))})
+        expected = meta_state_shapes(lambda: meta_cls(obs_space, act_space, lambda _: 0.0, **kwargs))
+        check_state_shapes(
+            expected, state, source=f"{directory}/{name}.safetensors",
+            may_be_missing=(lambda k: not k.startswith(INFERENCE_PREFIXES[algo])) if inference_only else None,
+        )
         policy = policy_cls(obs_space, act_space, lambda _: 0.0, **kwargs)
-    except (KeyError, TypeError) as exc:
+    except (KeyError, TypeError, ValueError) as exc:
         raise ModelFileError(f"{directory}/{name}.json: cannot rebuild the policy from its config: {exc}") from exc
-    state = {k[len("policy."):]: v for k, v in loaded.tensors.items() if k.startswith("policy.")}
-    inference_only = bool(cfg.get("inference_only", False))
     try:
         result = policy.load_state_dict(state, strict=not inference_only)
     except RuntimeError as exc:

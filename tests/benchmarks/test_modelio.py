@@ -187,3 +187,24 @@ def test_meta_shapes_cost_nothing_and_mismatches_are_named():
         modelio.check_state_shapes({"bias": (4,)}, {"bias": torch.zeros(4), "extra": torch.zeros(1)}, source="f")
     modelio.check_state_shapes({"bias": (4,), "critic": (2,)}, {"bias": torch.zeros(4)}, source="f",
                                may_be_missing=lambda k: k == "critic")
+
+
+@pytest.mark.parametrize("model", ["sac_s0", "ppo_s0"])
+def test_config_that_disagrees_with_its_tensors_is_refused_before_building(tmp_path, model):
+    """A published policy whose net_arch was edited to 200,000 x 200,000 (160 GB if built) is refused."""
+    import shutil
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[2] / "docs" / "results" / "racing" / "models" / model
+    shutil.copytree(src, tmp_path / model)
+    meta_path = tmp_path / model / "policy.json"
+    meta = json.loads(meta_path.read_text())
+    meta["config"]["policy_config"]["net_arch"] = [200000, 200000]
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(ModelFileError, match="meta_sha256"):  # a hand edit breaks the metadata checksum
+        sb3.load_policy(tmp_path / model)
+    meta["meta_sha256"] = modelio.meta_checksum(meta)  # a deliberate edit, checksum recomputed
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(ModelFileError, match=r"does not match the network its config describes.*200000"):
+        sb3.load_policy(tmp_path / model)
+    assert sb3.load_policy(src).algo in ("SAC", "PPO")  # the untouched model still loads
