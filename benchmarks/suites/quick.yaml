@@ -4,7 +4,7 @@
 # Measured 2026-12-16 with `/usr/bin/time drivebench run --suite quick --out DIR --quiet` (2 workers,
 # un-niced) on the 2-core development machine while it was shared (load average 6-7.6: a racing
 # training, a pip install, another sweep and a test run beside it): 734 s wall, 269 s of user CPU,
-# 24 cells (this file without the coil-* agents, published after): near-accident cells 248 s, racing 1,065 s
+# 24 cells (this file without coil-* and hrl-5, published after): near-accident cells 248 s, racing 1,065 s
 # of cell time. 269 s of CPU is at least 135 s of wall on 2 idle cores: above the 90 s aim
 # (a quarter of `quick-train`'s 343 s, its header, 2026-12-14). The 12 races are 81 % of it.
 # If a listed model is missing from its `models` directory the runner trains it at the
@@ -36,6 +36,7 @@ envs:
       - coil-normal
       - coil-aggressive
       - hrl
+      - hrl-5
       - ppo
   racing/Oval-v0:
     # Every published racing agent (docs/results/racing/models), seed 0's model, one 5-lap
