@@ -20,6 +20,9 @@ nav:
   - Environments:
       - Racing overview: racing.md
       - nearaccident/Intersection-v0: envs/nearaccident-intersection-v0.md
+      - Near-accident scenario family: nearaccident-family.md
+      - nearaccident/HiddenIntent-v0: envs/nearaccident-hiddenintent-v0.md
+      - nearaccident/CrossTraffic-v0: envs/nearaccident-crosstraffic-v0.md
       - racing/Oval-v0: envs/racing-oval-v0.md
       - racing/Circuit-v0: envs/racing-circuit-v0.md
       - Near-accident agents: nearaccident-agents.md

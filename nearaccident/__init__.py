@@ -1,7 +1,8 @@
 """The near-accident suite: an ego car crossing an intersection in front of a car that never yields.
 
-Importing this package registers ``nearaccident/Intersection-v0`` with Gymnasium
-(idempotently). Its agents register with :mod:`benchmarks.agents` when
+Importing this package registers ``nearaccident/Intersection-v0`` and every scenario
+of the family in ``nearaccident/scenarios/`` (:mod:`nearaccident.family`: one data file
+per env ID) with Gymnasium (idempotently). Its agents register with :mod:`benchmarks.agents` when
 :mod:`nearaccident.agents` is imported, which the registry does on demand.
 """
 
@@ -9,9 +10,14 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-ENV_IDS: tuple[str, ...] = ("nearaccident/Intersection-v0",)
+from nearaccident.family import FAMILY_ENV_IDS
 
-if "nearaccident/Intersection-v0" not in gym.registry:
-    gym.register(id="nearaccident/Intersection-v0", entry_point="nearaccident.env:NearAccidentEnv")
+SEED_ENV_ID = "nearaccident/Intersection-v0"
+"""The seed report's scenario, fully observed."""
 
-__all__ = ["ENV_IDS"]
+if SEED_ENV_ID not in gym.registry:
+    gym.register(id=SEED_ENV_ID, entry_point="nearaccident.env:NearAccidentEnv")
+
+ENV_IDS: tuple[str, ...] = (SEED_ENV_ID, *FAMILY_ENV_IDS)
+
+__all__ = ["ENV_IDS", "FAMILY_ENV_IDS", "SEED_ENV_ID"]

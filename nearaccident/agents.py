@@ -23,7 +23,9 @@ from nearaccident.env import scenario_config
 from nearaccident.experts import ExpertSwitch, TTCExpert
 from nearaccident.oracle import Oracle
 
-ENVS = "nearaccident/*"
+ENVS = "nearaccident/Intersection-v0"
+"""The seed scenario's agents read its 4-value observation; the family registers its own
+(:mod:`nearaccident.family.agents`, imported at the end of this module)."""
 
 
 class ConstantThrottle:
@@ -94,3 +96,5 @@ register("hrl-5", training.make_hrl, envs=ENVS, train=training.trainer("hrl-5"),
 register("hrl-scratch", training.make_hrl, envs=ENVS, train=training.trainer("hrl-scratch"),
          description="hrl whose low level is learned by RL without demonstrations, same total budget")
 register("ppo", training.make_ppo, envs=ENVS, train=training.trainer("ppo"))
+
+import nearaccident.family.agents  # noqa: E402, F401  (the family's agents, per family env ID)

@@ -13,6 +13,20 @@ envs:
       - oracle
       - coil-timid
       - hrl
+  nearaccident/HiddenIntent-v0:
+    # The scenario family (nearaccident/scenarios/): scripted agents only so far.
+    seeds: 1
+    episodes: 5
+    agents:
+      - switch-rule
+      - oracle
+  nearaccident/CrossTraffic-v0:
+    # The scenario family (nearaccident/scenarios/): scripted agents only so far.
+    seeds: 1
+    episodes: 5
+    agents:
+      - switch-rule
+      - oracle
   racing/Oval-v0:
     episodes: 2
     env_kwargs: {laps: 1, max_steps: 1200}

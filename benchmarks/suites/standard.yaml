@@ -31,6 +31,26 @@ envs:
       - hrl-5
       - hrl-scratch
       - ppo
+  nearaccident/HiddenIntent-v0:
+    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    seeds: 5
+    episodes: 200
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
+  nearaccident/CrossTraffic-v0:
+    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    seeds: 5
+    episodes: 200
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
   racing/Oval-v0:
     # The racing paper's Table I (docs/results/racing.md): 3 training seeds, 20 races of
     # 5 laps per seed, every car driven by the agent under test (opponents: self).

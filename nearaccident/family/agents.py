@@ -1,9 +1,9 @@
 """Registers the family's scripted agents with :mod:`benchmarks.agents`, per family env ID.
 
 Names are shared with the seed scenario's agents (``expert-timid``, ``oracle``, ...),
-which are registered for ``nearaccident/*``; the family's are registered for each
-family env ID exactly, and must be found before the seed's (see the module
-``nearaccident.family`` docs and docs/nearaccident-family.md).
+which are registered for ``nearaccident/Intersection-v0`` only; the family's are
+registered for each family env ID exactly, so every env ID has one spec per name
+(:mod:`nearaccident.agents` imports this module; docs/nearaccident-family.md).
 """
 
 from __future__ import annotations

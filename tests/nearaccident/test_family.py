@@ -173,9 +173,13 @@ def test_registry_builds_the_family_agents() -> None:
 
     assert isinstance(agents.make("switch-rule", CROSS), SwitchRule)
     assert "expert-switch" in agents.available(HIDDEN)
-    # Shared names are registered for each family env ID exactly (which of them the registry
-    # resolves first for a family ID depends on import order until the seed's agents stop
-    # claiming "nearaccident/*"; see docs/nearaccident-family.md).
+    # Shared names resolve to the family's agents on family IDs and to the seed's on Intersection-v0.
+    import nearaccident.agents  # noqa: F401  (the seed's agents, registered for Intersection-v0 only)
+    from nearaccident.oracle import Oracle
+
+    assert isinstance(agents.make("oracle", CROSS), FamilyOracle)
+    assert isinstance(agents.make("expert-timid", HIDDEN), ModeExpert)
+    assert isinstance(agents.make("oracle", "nearaccident/Intersection-v0"), Oracle)
     family_specs = {(s.name, s.envs): s for s in agents.specs() if s.envs in IDS}
     assert isinstance(family_specs[("oracle", CROSS)].factory(env_id=CROSS), FamilyOracle)
     assert isinstance(family_specs[("expert-timid", HIDDEN)].factory(env_id=HIDDEN), ModeExpert)
