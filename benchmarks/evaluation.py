@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -30,6 +31,7 @@ def evaluate(
     env_kwargs: Mapping[str, Any] | None = None,
     deterministic: bool = True,
     on_step: Callable[[Any], None] | None = None,
+    torch_threads: int | None = 1,
 ) -> list[dict[str, Any]]:
     """Run ``agent`` for ``episodes`` episodes of ``env_id`` and return one record each.
 
@@ -47,6 +49,11 @@ def evaluate(
         env_kwargs: passed to ``gymnasium.make``.
         deterministic: passed to ``predict``.
         on_step: called with the env after every step (used to record video).
+        torch_threads: torch's intra-op thread count while evaluating, restored after;
+            ``None`` leaves it alone. One thread is the default because a policy's
+            small per-step forward passes only lose to thread hand-offs (measured by the
+            issue that asked for it: one self-play race of the published ``sac`` took 149 s
+            with torch's default threads on a loaded 2-core machine, 13 s with one).
 
     Returns:
         One dict per episode with ``episode``, ``episode_seed``, ``outcome``,
@@ -55,6 +62,12 @@ def evaluate(
     """
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes!r}")
+    if torch_threads is not None and (not isinstance(torch_threads, int) or torch_threads < 1):
+        raise ValueError(f"torch_threads must be a positive int or None, got {torch_threads!r}")
+    torch = sys.modules.get("torch")  # only an agent that uses torch has imported it
+    previous_threads = torch.get_num_threads() if torch is not None and torch_threads is not None else None
+    if previous_threads is not None:
+        torch.set_num_threads(torch_threads)
     env = envs.make(env_id, **dict(env_kwargs or {}))
     if hasattr(env.unwrapped, "bind_agent"):
         # Multi-car envs whose other cars are driven by the agent under test (self-play).
@@ -93,6 +106,8 @@ def evaluate(
             records.append(record)
     finally:
         env.close()
+        if previous_threads is not None:
+            torch.set_num_threads(previous_threads)
     return records
 
 

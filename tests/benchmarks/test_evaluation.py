@@ -87,17 +87,21 @@ def test_perf_nearaccident_writes_the_figures_it_prints(tmp_path, capsys):
     assert datetime.datetime.fromisoformat(doc["date"]).tzinfo is not None
     assert doc["machine"]["cpus"] >= 1 and len(doc["machine"]["loadavg"]) == 3
     rows = {r["name"]: r for r in doc["rows"]}
-    assert set(rows) == {"ours", "stock"}
+    from nearaccident import FAMILY_ENV_IDS
+
+    assert set(rows) == {"ours", "stock", *FAMILY_ENV_IDS}  # every family scenario beside the seed env
     for row in rows.values():
         assert row["unit"] == "env-steps/s" and len(row["samples"]) == 3 and min(row["samples"]) > 0
         assert row["steps_per_s"] == statistics.median(row["samples"])
         assert f"{row['label']}" in printed and f"{row['steps_per_s']:.0f} env-steps/s" in printed
-    (ratio,) = doc["ratios"]
-    ours, stock = rows[ratio["numerator"]], rows[ratio["denominator"]]
-    assert (ours["name"], stock["name"]) == ("ours", "stock")
-    per_repeat = [a / b for a, b in zip(ours["samples"], stock["samples"], strict=True)]
-    assert ratio["per_repeat"] == pytest.approx(per_repeat, rel=1e-12)
-    assert ratio["median"] == pytest.approx(statistics.median(per_repeat), rel=1e-12)
+    ratios = {r["numerator"]: r for r in doc["ratios"]}
+    assert set(ratios) == set(rows) - {"stock"}
+    for ratio in ratios.values():
+        ours, stock = rows[ratio["numerator"]], rows[ratio["denominator"]]
+        assert stock["name"] == "stock"
+        per_repeat = [a / b for a, b in zip(ours["samples"], stock["samples"], strict=True)]
+        assert ratio["per_repeat"] == pytest.approx(per_repeat, rel=1e-12)
+        assert ratio["median"] == pytest.approx(statistics.median(per_repeat), rel=1e-12)
     assert f"{ratio['median']:.1f}x" in printed
     assert not list(path.parent.glob("*.tmp"))
 
@@ -117,3 +121,27 @@ def test_atomic_writes_get_normal_permissions(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_evaluate_runs_torch_on_one_thread_and_restores_it():
+    import torch
+
+    seen = []
+
+    class Probe:
+        def predict(self, observation, state=None, episode_start=None, deterministic=True):
+            seen.append(torch.get_num_threads())
+            return np.array([1.0], dtype=np.float32), state
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        evaluate(ENV_ID, Probe(), episodes=1, seed=0)
+        assert set(seen) == {1} and torch.get_num_threads() == 2
+        seen.clear()
+        evaluate(ENV_ID, Probe(), episodes=1, seed=0, torch_threads=None)
+        assert set(seen) == {2}
+        with pytest.raises(ValueError, match="torch_threads"):
+            evaluate(ENV_ID, Probe(), episodes=1, seed=0, torch_threads=0)
+    finally:
+        torch.set_num_threads(before)

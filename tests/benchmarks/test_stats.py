@@ -78,7 +78,8 @@ def test_run_metrics_near_accident_and_leaderboard_rows():
         {"outcome": "timeout", "return": 0.0, "time_s": 20.0, "mode_share_timid": 0.5},
     ]
     m = run_metrics(records, metrics_for("nearaccident/Intersection-v0"))
-    assert list(m) == ["success_rate", "collision_rate", "timeout_rate", "mean_time_s", "mean_return", "mode_share_timid"]
+    assert list(m) == ["success_rate", "collision_rate", "timeout_rate", "mean_time_s", "mean_return", "score", "mode_share_timid"]
+    assert math.isnan(m["score"])  # the seed scenario reports no score; the family's episodes do
     assert m["success_rate"] == 0.5 and m["collision_rate"] == 0.25 and m["timeout_rate"] == 0.25
     assert m["mean_time_s"] == 8.0 and m["mean_return"] == 0.5
     assert m["mode_share_timid"] == pytest.approx(0.5)  # NaN skipped
