@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.agents import BUDGETS
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
 from nearaccident.cache import ArtefactCache
@@ -50,7 +51,6 @@ from nearaccident.cache import resolve as resolve_cache
 from nearaccident.coil import CoILConfig
 from nearaccident.data import DataConfig
 
-BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
 PPO_STREAM = 0x9090  # seed tag of PPO's env/torch seeding: SeedSequence((seed, PPO_STREAM, k))
 CURVE_WINDOW = 20  # training episodes averaged into the curve's mean_return
 

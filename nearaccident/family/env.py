@@ -12,6 +12,7 @@ from highway_env.envs.common.action import ContinuousAction
 
 from nearaccident.env import (
     EGO_COLOR,
+    OUTCOMES,
     POS_SCALE,
     VEL_SCALE,
     NearAccidentEnv,
@@ -32,7 +33,6 @@ from nearaccident.family.observation import FRAME_SIZE
 from nearaccident.family.occlusion import box_corners, box_visible, polygon_edges
 from nearaccident.scenario import StraightPath, crossing_point
 
-OUTCOMES: tuple[str, ...] = ("success", "collision", "timeout")
 ADO_COLOR = (100, 200, 255)
 OCCLUDER_COLOR = (120, 110, 100)
 UNSEEN_COLOR = (230, 40, 40)
