@@ -1,12 +1,12 @@
 # quick: the default suite and what `make run` runs. No training: it evaluates the published
 # models (trained at the standard budget) beside the scripted agents, so every row is a real,
 # trained agent. `quick-train` runs the pipeline with training on quick budgets; `smoke` is CI's.
-# Measured 2026-12-16 with `/usr/bin/time drivebench run --suite quick --out DIR --quiet` (2 workers,
-# un-niced) on the 2-core development machine while it was shared (load average 6-7.6: a racing
-# training, a pip install, another sweep and a test run beside it): 734 s wall, 269 s of user CPU,
-# 24 cells (this file without coil-* and hrl-5, published after): near-accident cells 248 s, racing 1,065 s
-# of cell time. 269 s of CPU is at least 135 s of wall on 2 idle cores: above the 90 s aim
-# (a quarter of `quick-train`'s 343 s, its header, 2026-12-14). The 12 races are 81 % of it.
+# Measured 2026-12-16 20:21 UTC with `time drivebench run --suite quick --out DIR --quiet` (2 workers,
+# the default) on the idle 2-core development machine (load average ~1), this file as committed:
+# 95 s wall, 173 s of user CPU, 38 cells. A quarter of `quick-train`'s 343 s (its header,
+# 2026-12-14) would be 86 s. Most of it is the 12 self-play races: the gym view calls `predict`
+# once per car per step (batching the cars is issue 19's). On the same machine loaded to 6-7.6,
+# the file's first version (24 cells) took 734 s wall.
 # If a listed model is missing from its `models` directory the runner trains it at the
 # standard budget (minutes to hours): list only published (agent, seed) pairs here.
 # Add an agent: one line under its env's `agents`.
