@@ -37,7 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--repeats", type=int, default=5, help="interleaved timings per env; the median is reported")
 
 
-def _stepper(env: gym.Env, steps: int, seed: int) -> int:
+def random_steps(env: gym.Env, steps: int, seed: int) -> int:
+    """Step ``env`` ``steps`` times with seeded random throttles, resetting as episodes end; returns ``steps``."""
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1, 1, size=(steps, 1)).astype(np.float32)
     env.reset(seed=seed)
@@ -59,11 +60,11 @@ def measure(args: argparse.Namespace) -> PerfResult:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "intersection-v0 is out of date": v0 is the one measured
         stock = gym.make("intersection-v0", config=STOCK_CONFIG)
-    _stepper(ours, 50, 0), _stepper(stock, 50, 0)  # warm-up
+    random_steps(ours, 50, 0), random_steps(stock, 50, 0)  # warm-up
     rates = timed_repeats(
         {
-            "ours": lambda: _stepper(ours, args.steps, 1),
-            "stock": lambda: _stepper(stock, max(args.steps // 5, 100), 1),
+            "ours": lambda: random_steps(ours, args.steps, 1),
+            "stock": lambda: random_steps(stock, max(args.steps // 5, 100), 1),
             **family_perf.works(args.steps),
         },
         args.repeats,

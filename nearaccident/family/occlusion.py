@@ -7,7 +7,7 @@ segment lying wholly inside a polygon (an eye inside a building) is not blocked.
 
 Everything is vectorised numpy over segments x edges: one visibility test of 4 corners
 against a building's 4 edges is 16 orientation tests, a few microseconds, so occlusion
-never dominates a step (``nearaccident.family.perf`` measures it).
+never dominates a step (``drivebench perf nearaccident`` times every scenario).
 """
 
 from __future__ import annotations
