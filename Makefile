@@ -23,6 +23,7 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .   # line length 120, enforced
 	$(BIN)/python -m pytest -n 2   # the 2 cores: 4.0 min wall here, 9.5 min on one
 
 lint: $(STAMP)

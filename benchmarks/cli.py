@@ -70,7 +70,15 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
         # A fresh agent replays the first episodes of the evaluation above (same seeds).
         agent = agents.make(args.agent, args.env_id, model_dir=args.model, seed=args.seed, action_space=action_space)
-        video = record(args.env_id, agent, args.video, episodes=args.video_episodes, seed=args.seed, env_kwargs=env_kwargs, stride=args.video_stride)
+        video = record(
+            args.env_id,
+            agent,
+            args.video,
+            episodes=args.video_episodes,
+            seed=args.seed,
+            env_kwargs=env_kwargs,
+            stride=args.video_stride,
+        )
         print(f"\nwrote {video['path']} ({video['frames']} frames, {args.video_episodes} episode(s))")
     return 0
 
@@ -98,7 +106,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     text = (Path(args.out) / "leaderboard.md").read_text(encoding="utf-8")
     print(text)
     print(f"{len(result.ok)} cells run, {len(result.skipped)} already done, {len(result.failed)} failed")
-    print(f"wrote {args.out}/episodes.csv, runs.csv, leaderboard.csv, leaderboard.md, timing.csv, manifest.json, plots/")
+    print(
+        f"wrote {args.out}/episodes.csv, runs.csv, leaderboard.csv, leaderboard.md, timing.csv, manifest.json, plots/"
+    )
     for cell_id, error in result.failed:
         print(f"FAILED {cell_id}: {error}  (see {args.out}/cells/{cell_id}/error.json)", file=sys.stderr)
     if result.exit_code:
@@ -130,7 +140,13 @@ def _cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with TqdmProgress() as progress:
-        offered = {"env_id": args.env_id, "seed": args.seed, "budget": args.budget, "out_dir": out, "progress": progress}
+        offered = {
+            "env_id": args.env_id,
+            "seed": args.seed,
+            "budget": args.budget,
+            "out_dir": out,
+            "progress": progress,
+        }
         spec.train(**accepted_kwargs(spec.train, offered))
     print(f"trained {args.agent} on {args.env_id} (seed {args.seed}, budget {args.budget}) -> {out}")
     print(f"evaluate it with: drivebench eval {args.env_id} --agent {args.agent} --model {out}")
@@ -166,8 +182,13 @@ def _perf_parsers(perf_sub: argparse._SubParsersAction) -> None:
         perf = suite.load_perf()
         sp = perf_sub.add_parser(suite.name, help=(perf.__doc__ or suite.name).strip().splitlines()[0])
         perf.add_arguments(sp)
-        sp.add_argument("--out", type=Path, default=None, metavar="FILE",
-                        help="also write the figures as JSON (read by `drivebench report`)")
+        sp.add_argument(
+            "--out",
+            type=Path,
+            default=None,
+            metavar="FILE",
+            help="also write the figures as JSON (read by `drivebench report`)",
+        )
         sp.set_defaults(func=_cmd_perf, argv=None)
 
 
@@ -192,7 +213,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--model", type=Path, default=None, help="model directory written by `drivebench train`")
     p.add_argument("--config", default=None, help="env config overrides as a JSON object")
-    p.add_argument("--env-kwargs", default=None, help='keyword arguments of gymnasium.make as a JSON object, e.g. \'{"laps": 1}\'')
+    p.add_argument(
+        "--env-kwargs", default=None, help="keyword arguments of gymnasium.make as a JSON object, e.g. '{\"laps\": 1}'"
+    )
     p.add_argument("--out", type=Path, default=None, help="directory for episodes.csv")
     p.add_argument("--video", type=Path, default=None, metavar="PATH", help="record episodes to a .gif or .mp4")
     p.add_argument("--video-episodes", type=int, default=1, help="episodes to record with --video (default 1)")
@@ -202,11 +225,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run a benchmark suite: train, evaluate, leaderboard")
     p.add_argument("--suite", default="quick", help="smoke|quick|standard|paper, or a suite .yaml path (default quick)")
     p.add_argument("--envs", nargs="+", default=None, metavar="ID", help="only these env IDs")
-    p.add_argument("--agents", nargs="+", default=None, metavar="NAME", help="only (or also: any registered) these agents")
+    p.add_argument(
+        "--agents", nargs="+", default=None, metavar="NAME", help="only (or also: any registered) these agents"
+    )
     p.add_argument("--seeds", type=int, default=None, metavar="N", help="seeds 0..N-1 instead of the suite's")
     p.add_argument("--episodes", type=int, default=None, metavar="N", help="evaluation episodes per cell")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N", help="parallel cells (default: CPU count)")
-    p.add_argument("--backend", choices=("local", "ray"), default="local", help="local process pool, or Ray (honours RAY_ADDRESS)")
+    p.add_argument(
+        "--workers", type=int, default=os.cpu_count() or 1, metavar="N", help="parallel cells (default: CPU count)"
+    )
+    p.add_argument(
+        "--backend", choices=("local", "ray"), default="local", help="local process pool, or Ray (honours RAY_ADDRESS)"
+    )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="sweep directory; rerun to resume")
     p.add_argument("--no-plots", action="store_true", help="skip plots/")
     p.add_argument("--quiet", action="store_true", help="no progress display")
@@ -251,8 +280,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"drivebench: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("\ndrivebench: interrupted; finished cells are kept, rerun the same command to resume",
-              file=sys.stderr)
+        print("\ndrivebench: interrupted; finished cells are kept, rerun the same command to resume", file=sys.stderr)
         return 130
 
 

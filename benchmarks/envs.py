@@ -30,7 +30,5 @@ def make(env_id: str, **kwargs: Any) -> gym.Env:
     """
     ensure_registered(env_id)
     if env_id not in gym.registry:
-        raise UnknownEnvError(
-            f"unknown env {env_id!r}. Known drivebench envs: {', '.join(env_ids())}"
-        )
+        raise UnknownEnvError(f"unknown env {env_id!r}. Known drivebench envs: {', '.join(env_ids())}")
     return gym.make(env_id, **kwargs)

@@ -57,6 +57,5 @@ def missing_extra(package: str, extra: str) -> MissingExtraError:
         extra: the drivebench extra that installs it, e.g. ``"ray"``.
     """
     return MissingExtraError(
-        f"{package!r} is not installed, and this feature needs it. "
-        f"Install it with: pip install 'drivebench[{extra}]'"
+        f"{package!r} is not installed, and this feature needs it. Install it with: pip install 'drivebench[{extra}]'"
     )

@@ -111,9 +111,7 @@ def evaluate(
     return records
 
 
-def summarize(
-    records: list[dict[str, Any]], outcomes: tuple[str, ...] | None = None
-) -> dict[str, float]:
+def summarize(records: list[dict[str, Any]], outcomes: tuple[str, ...] | None = None) -> dict[str, float]:
     """Outcome rates and the mean of every numeric column of ``records``.
 
     Args:

@@ -162,9 +162,7 @@ class PerfResult:
             missing = [n for n in (num, den) if n not in by_name]
             if missing:
                 raise ConfigError(f"perf ratio {name!r} names unknown row(s) {missing}; rows: {list(by_name)}")
-            per_repeat = tuple(
-                a / b for a, b in zip(by_name[num].samples, by_name[den].samples, strict=True)
-            )
+            per_repeat = tuple(a / b for a, b in zip(by_name[num].samples, by_name[den].samples, strict=True))
             built.append(Ratio(name, label, num, den, per_repeat))
         return cls(tuple(title), repeats.pop(), tuple(rows), tuple(built))
 
@@ -187,13 +185,24 @@ class PerfResult:
             "machine": machine(),
             "repeats": self.repeats,
             "rows": [
-                {"name": r.name, "label": r.label, "steps_per_s": r.steps_per_s, "unit": r.unit,
-                 "samples": list(r.samples)}
+                {
+                    "name": r.name,
+                    "label": r.label,
+                    "steps_per_s": r.steps_per_s,
+                    "unit": r.unit,
+                    "samples": list(r.samples),
+                }
                 for r in self.rows
             ],
             "ratios": [
-                {"name": q.name, "label": q.label, "numerator": q.numerator,
-                 "denominator": q.denominator, "median": q.median, "per_repeat": list(q.per_repeat)}
+                {
+                    "name": q.name,
+                    "label": q.label,
+                    "numerator": q.numerator,
+                    "denominator": q.denominator,
+                    "median": q.median,
+                    "per_repeat": list(q.per_repeat),
+                }
                 for q in self.ratios
             ],
         }

@@ -109,7 +109,6 @@ class Suite:
         if self.agents_module is not None:
             importlib.import_module(self.agents_module)
 
-
     def load_perf(self) -> Any:
         """The object behind ``drivebench perf NAME`` (importing :attr:`perf` if it is a name).
 
@@ -148,9 +147,7 @@ def register_suite(suite: Suite, *, overwrite: bool = False) -> Suite:
             (and ``overwrite`` is false) or its env prefix.
     """
     if not isinstance(suite, Suite):
-        raise ConfigError(
-            f"register_suite needs a benchmarks.plugins.Suite, got {type(suite).__name__}: {suite!r}"
-        )
+        raise ConfigError(f"register_suite needs a benchmarks.plugins.Suite, got {type(suite).__name__}: {suite!r}")
     old = _SUITES.get(suite.name)
     if old == suite:
         return old

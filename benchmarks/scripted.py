@@ -27,4 +27,3 @@ class RandomAgent:
     ) -> tuple[Any, Any]:
         """Sample an action; ``deterministic`` is ignored (random is the point)."""
         return self.action_space.sample(), state
-

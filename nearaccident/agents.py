@@ -80,21 +80,50 @@ register("full-throttle", full_throttle, envs=ENVS)
 
 # Scripted: the TTC experts (margins 4 / 2 / 0.5 s), H-ReIL's Random baseline, the oracle.
 for _mode in ("timid", "normal", "aggressive"):
-    register(f"expert-{_mode}", expert_factory(_mode), envs=ENVS,
-             description=f"TTC expert held in {_mode} mode (sound law; docs/nearaccident-agents.md)")
-register("expert-switch", expert_switch, envs=ENVS, description="TTC experts, a uniformly random mode every step (H-ReIL Random)")
-register("oracle", oracle, envs=ENVS, description="Minimum-time collision-free planner over the exact env model (upper bound)")
+    register(
+        f"expert-{_mode}",
+        expert_factory(_mode),
+        envs=ENVS,
+        description=f"TTC expert held in {_mode} mode (sound law; docs/nearaccident-agents.md)",
+    )
+register(
+    "expert-switch",
+    expert_switch,
+    envs=ENVS,
+    description="TTC experts, a uniformly random mode every step (H-ReIL Random)",
+)
+register(
+    "oracle",
+    oracle,
+    envs=ENVS,
+    description="Minimum-time collision-free planner over the exact env model (upper bound)",
+)
 
 # Learned.
 register("bc", training.make_bc, envs=ENVS, train=training.trainer("bc"))
 for _mode in ("timid", "normal", "aggressive"):
     register(f"coil-{_mode}", training.coil_factory(_mode), envs=ENVS, train=training.trainer(f"coil-{_mode}"))
-register("hrl", training.make_hrl, envs=ENVS, train=training.trainer("hrl"),
-         description="Seed system: PPO picks a mode every step (0.1 s), frozen CoIL drives")
-register("hrl-5", training.make_hrl, envs=ENVS, train=training.trainer("hrl-5"),
-         description="hrl with H-ReIL's decision interval: a mode every 5 steps (0.5 s)")
-register("hrl-scratch", training.make_hrl, envs=ENVS, train=training.trainer("hrl-scratch"),
-         description="hrl whose low level is learned by RL without demonstrations, same total budget")
+register(
+    "hrl",
+    training.make_hrl,
+    envs=ENVS,
+    train=training.trainer("hrl"),
+    description="Seed system: PPO picks a mode every step (0.1 s), frozen CoIL drives",
+)
+register(
+    "hrl-5",
+    training.make_hrl,
+    envs=ENVS,
+    train=training.trainer("hrl-5"),
+    description="hrl with H-ReIL's decision interval: a mode every 5 steps (0.5 s)",
+)
+register(
+    "hrl-scratch",
+    training.make_hrl,
+    envs=ENVS,
+    train=training.trainer("hrl-scratch"),
+    description="hrl whose low level is learned by RL without demonstrations, same total budget",
+)
 register("ppo", training.make_ppo, envs=ENVS, train=training.trainer("ppo"))
 
 import nearaccident.family.agents  # noqa: E402, F401  (the family's agents, per family env ID)

@@ -52,7 +52,9 @@ def default_root() -> Path | None:
         if value.strip().lower() == DISABLED:
             return None
         if not value.strip():
-            raise ConfigError(f"{ENV_VAR} is set but empty; set it to a directory, or to {DISABLED!r} to disable the cache")
+            raise ConfigError(
+                f"{ENV_VAR} is set but empty; set it to a directory, or to {DISABLED!r} to disable the cache"
+            )
         return Path(value).expanduser()
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(base) / "drivebench"

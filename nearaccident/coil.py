@@ -93,14 +93,24 @@ class CoILNet(nn.Module):
 
     def arch(self) -> dict[str, int]:
         """The constructor arguments, as plain data."""
-        return {"n_modes": self.n_modes, "hidden": self.hidden, "branch_hidden": self.branch_hidden, "obs_dim": self.obs_dim}
+        return {
+            "n_modes": self.n_modes,
+            "hidden": self.hidden,
+            "branch_hidden": self.branch_hidden,
+            "obs_dim": self.obs_dim,
+        }
 
     def numpy_policy(self) -> Callable[[np.ndarray, int], float]:
         """A fast numpy forward ``policy(obs, mode) -> throttle`` for one observation (no torch overhead)."""
         sd = {k: v.detach().cpu().numpy().astype(np.float64) for k, v in self.state_dict().items()}
         w1, b1, w2, b2 = sd["trunk.0.weight"], sd["trunk.0.bias"], sd["trunk.2.weight"], sd["trunk.2.bias"]
         heads = [
-            (sd[f"branches.{i}.0.weight"], sd[f"branches.{i}.0.bias"], sd[f"branches.{i}.2.weight"], sd[f"branches.{i}.2.bias"])
+            (
+                sd[f"branches.{i}.0.weight"],
+                sd[f"branches.{i}.0.bias"],
+                sd[f"branches.{i}.2.weight"],
+                sd[f"branches.{i}.2.bias"],
+            )
             for i in range(self.n_modes)
         ]
 
@@ -113,13 +123,19 @@ class CoILNet(nn.Module):
         return policy
 
 
-def _tensors(dataset: Dataset, mask: np.ndarray, n_modes: int, relabel: bool) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+def _tensors(
+    dataset: Dataset, mask: np.ndarray, n_modes: int, relabel: bool
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     a = dataset.arrays
     obs = a["obs"][mask]
     if n_modes == 1:
         return torch.as_tensor(obs), torch.zeros(len(obs), dtype=torch.long), torch.as_tensor(a["action"][mask])
     if relabel:  # every branch's label at every state: targets (N, n_modes), modes unused
-        return torch.as_tensor(obs), torch.full((len(obs),), -1, dtype=torch.long), torch.as_tensor(a["actions_all"][mask])
+        return (
+            torch.as_tensor(obs),
+            torch.full((len(obs),), -1, dtype=torch.long),
+            torch.as_tensor(a["actions_all"][mask]),
+        )
     return torch.as_tensor(obs), torch.as_tensor(a["mode"][mask], dtype=torch.long), torch.as_tensor(a["action"][mask])
 
 
@@ -170,8 +186,15 @@ def train(
         net.eval()
         with torch.no_grad():
             val = float(torch.mean((net(x_va, m_va) - y_va) ** 2)) if len(x_va) else float("nan")
-        history.append({"epoch": epoch, "train_loss": total / len(order), "val_loss": val,
-                        "const_val_loss": const_val, "seconds": time.perf_counter() - start})
+        history.append(
+            {
+                "epoch": epoch,
+                "train_loss": total / len(order),
+                "val_loss": val,
+                "const_val_loss": const_val,
+                "seconds": time.perf_counter() - start,
+            }
+        )
         progress(epoch, config.max_epochs, "coil" if n_modes > 1 else "bc")
         if val < best - 1e-7:
             best, stale = val, 0
@@ -188,8 +211,13 @@ def train(
 
 def save(directory: str | Path, net: CoILNet, config: CoILConfig, name: str = "coil") -> Path:
     """Write the network weights-only (:mod:`benchmarks.learners.modelio`)."""
-    return save_model(directory, name, net.state_dict(), kind=KIND,
-                      config={"arch": net.arch(), "train": asdict(config), "modes": list(MODES) if net.n_modes > 1 else ["mixed"]})
+    return save_model(
+        directory,
+        name,
+        net.state_dict(),
+        kind=KIND,
+        config={"arch": net.arch(), "train": asdict(config), "modes": list(MODES) if net.n_modes > 1 else ["mixed"]},
+    )
 
 
 def load(directory: str | Path, name: str = "coil") -> CoILNet:
@@ -202,11 +230,15 @@ def load(directory: str | Path, name: str = "coil") -> CoILNet:
     try:
         arch = loaded.config["arch"]
         # Checked on torch's meta device first: an edited arch is refused before it is allocated.
-        check_state_shapes(meta_state_shapes(lambda: CoILNet(**arch)), loaded.tensors, source=f"{Path(directory) / name}.safetensors")
+        check_state_shapes(
+            meta_state_shapes(lambda: CoILNet(**arch)), loaded.tensors, source=f"{Path(directory) / name}.safetensors"
+        )
         net = CoILNet(**arch)
         net.load_state_dict(loaded.tensors, strict=True)
     except (KeyError, TypeError, RuntimeError) as exc:
-        raise ModelFileError(f"{Path(directory) / name}.safetensors does not fit its stored architecture: {exc}") from exc
+        raise ModelFileError(
+            f"{Path(directory) / name}.safetensors does not fit its stored architecture: {exc}"
+        ) from exc
     net.eval()
     return net
 
@@ -225,7 +257,9 @@ class CoILAgent:
         self.net = load(model_dir, name)
         self.mode = 0 if mode is None else mode_index(mode)
         if self.mode >= self.net.n_modes:
-            raise ModelFileError(f"{model_dir}/{name} has {self.net.n_modes} branch(es); mode {mode!r} does not exist in it")
+            raise ModelFileError(
+                f"{model_dir}/{name} has {self.net.n_modes} branch(es); mode {mode!r} does not exist in it"
+            )
         self._policy = self.net.numpy_policy()
 
     def predict(

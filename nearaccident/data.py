@@ -222,12 +222,14 @@ def _add_synthetic(
     lo_v, hi_v = scenario["ego_speed_range"]
     s_lo, s_hi = scenario["ado_speed_range"]
     crossing, success = scenario["crossing_pos"], scenario["success_pos"]
-    states = np.column_stack([
-        rng.uniform(scenario["ego_start_pos"], success, n) / POS_SCALE,
-        rng.uniform(lo_v, hi_v, n) / VEL_SCALE,
-        rng.uniform(crossing - 30.0, scenario["ado_pos_range"][1], n) / POS_SCALE,
-        rng.uniform(s_lo, s_hi, n) / VEL_SCALE,
-    ]).astype(np.float32)
+    states = np.column_stack(
+        [
+            rng.uniform(scenario["ego_start_pos"], success, n) / POS_SCALE,
+            rng.uniform(lo_v, hi_v, n) / VEL_SCALE,
+            rng.uniform(crossing - 30.0, scenario["ado_pos_range"][1], n) / POS_SCALE,
+            rng.uniform(s_lo, s_hi, n) / VEL_SCALE,
+        ]
+    ).astype(np.float32)
     for j, obs in enumerate(states):
         mode = j % len(MODES)
         labels = [expert_throttle(obs, m, config.rule, constants) for m in range(len(MODES))]

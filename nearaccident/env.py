@@ -250,9 +250,7 @@ class NearAccidentEnv(IntersectionEnv):
 
     def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ConfigError(
-                f"render_mode {render_mode!r} is not supported; use None, 'human' or 'rgb_array'"
-            )
+            raise ConfigError(f"render_mode {render_mode!r} is not supported; use None, 'human' or 'rgb_array'")
         # AbstractEnv.__init__ ends by calling reset(): set our attributes first.
         self._network: RoadNetwork | None = None
         self._frame: SeedFrame | None = None
@@ -269,17 +267,14 @@ class NearAccidentEnv(IntersectionEnv):
         unknown = sorted(set(config) - set(allowed))
         if unknown:
             raise ConfigError(
-                f"unknown config key(s) {unknown} for nearaccident/Intersection-v0. "
-                f"Allowed keys: {sorted(allowed)}"
+                f"unknown config key(s) {unknown} for nearaccident/Intersection-v0. Allowed keys: {sorted(allowed)}"
             )
         merged = {**self.config, **config}
         _validate(merged)
         self.config = merged
         if self.config["offscreen_rendering"] is None:
             self.config["offscreen_rendering"] = self.render_mode != "human"
-        self._frame = SeedFrame.build(
-            merged["ego_approach"], merged["ado_approach"], float(merged["crossing_pos"])
-        )
+        self._frame = SeedFrame.build(merged["ego_approach"], merged["ado_approach"], float(merged["crossing_pos"]))
 
     @property
     def dt(self) -> float:
@@ -312,7 +307,12 @@ class NearAccidentEnv(IntersectionEnv):
             dtype=np.float32,
         )
         high = np.array(
-            [(cfg["success_pos"] + v_hi * self.dt) / POS_SCALE + 0.01, v_hi / VEL_SCALE, a_hi / POS_SCALE, s_hi / VEL_SCALE],
+            [
+                (cfg["success_pos"] + v_hi * self.dt) / POS_SCALE + 0.01,
+                v_hi / VEL_SCALE,
+                a_hi / POS_SCALE,
+                s_hi / VEL_SCALE,
+            ],
             dtype=np.float32,
         )
         return spaces.Box(low=low, high=high, dtype=np.float32)
@@ -367,7 +367,9 @@ class NearAccidentEnv(IntersectionEnv):
             bind(dict(self.config))
 
     # ----------------------------------------------------------------- gym API
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode. ``options={"config": {...}}`` reconfigures first."""
         gym.Env.reset(self, seed=seed)
         if options and "config" in options:
@@ -431,8 +433,7 @@ class NearAccidentEnv(IntersectionEnv):
             array = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError) as exc:
             raise InvalidActionError(
-                f"action {action!r} is not numeric; expected a float array of shape (1,): "
-                "[throttle] in [-1, 1]"
+                f"action {action!r} is not numeric; expected a float array of shape (1,): [throttle] in [-1, 1]"
             ) from exc
         if array.shape != (1,):
             raise InvalidActionError(
@@ -518,7 +519,9 @@ def scenario_config(env_id: str | None = None, overrides: Mapping[str, Any] | No
     cfg = dict(SCENARIO_DEFAULTS)
     if env_id is not None:
         if env_id not in gym.registry:
-            raise UnknownEnvError(f"unknown env {env_id!r}; near-accident envs: {sorted(i for i in gym.registry if i.startswith('nearaccident/'))}")
+            raise UnknownEnvError(
+                f"unknown env {env_id!r}; near-accident envs: {sorted(i for i in gym.registry if i.startswith('nearaccident/'))}"
+            )
         registered = (gym.spec(env_id).kwargs or {}).get("config") or {}
         cfg.update({k: v for k, v in registered.items() if k in SCENARIO_DEFAULTS})
     cfg.update({k: v for k, v in (overrides or {}).items() if k in SCENARIO_DEFAULTS})
@@ -553,4 +556,6 @@ def _validate(cfg: dict[str, Any]) -> None:
             if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
                 raise ConfigError(f"config {key}={value!r} must be a finite number")
     if cfg["ego_speed_range"][0] < 0:
-        raise ConfigError(f"config ego_speed_range={cfg['ego_speed_range']!r}: the ego cannot reverse; low must be >= 0")
+        raise ConfigError(
+            f"config ego_speed_range={cfg['ego_speed_range']!r}: the ego cannot reverse; low must be >= 0"
+        )

@@ -35,8 +35,11 @@ REPORT_CLAIMS: tuple[Claim, ...] = (
     Claim("full system", "94 / 0 / 6, 6.42 s", "hrl", "the report, section 4.2 (100 evaluation episodes)"),
     Claim("without hierarchical structure", "68 / 22 / –", "ppo", "the report, section 4.4"),
     Claim("without expert pre-training", "45 / – / –", "hrl-scratch", "the report, section 4.4"),
-    Claim("one expert mode alone (the report's 1-D code, normal mode)", "94.8 / 5.2 / 0", "expert-normal",
-          "a re-run of the report's code, 2,000 episodes (docs/provenance.md)"),
+    Claim(
+        "one expert mode alone (the report's 1-D code, normal mode)",
+        "94.8 / 5.2 / 0",
+        "expert-normal",
+        "a re-run of the report's code, 2,000 episodes (docs/provenance.md)",
+    ),
 )
 """The report's figures, in the order the results page shows them."""
-

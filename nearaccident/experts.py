@@ -223,9 +223,7 @@ def unpack(obs: Any) -> tuple[float, float, float, float]:
     return o[0] * POS_SCALE, o[1] * VEL_SCALE, o[2] * POS_SCALE, o[3] * VEL_SCALE
 
 
-def expert_throttle(
-    obs: Any, mode: str | int, rule: str = "ttc", constants: ScenarioConstants | None = None
-) -> float:
+def expert_throttle(obs: Any, mode: str | int, rule: str = "ttc", constants: ScenarioConstants | None = None) -> float:
     """The expert's throttle in [-1, 1] for one observation.
 
     Args:
@@ -357,7 +355,9 @@ class ExpertSwitch(ModeSwitchingAgent):
     ``config`` and :meth:`bind_config` as in :class:`TTCExpert`.
     """
 
-    def __init__(self, seed: int = 0, interval: int = 1, rule: str = "ttc", config: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self, seed: int = 0, interval: int = 1, rule: str = "ttc", config: dict[str, Any] | None = None
+    ) -> None:
         self.rng = np.random.default_rng(seed)
         self.rule = rule
         self.bind_config(config)

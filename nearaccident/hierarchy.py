@@ -42,10 +42,14 @@ def action_to_mode(action: Any) -> int:
         InvalidActionError: not an integer in ``[0, len(MODES))``.
     """
     array = np.asarray(action)
-    if array.size != 1 or not np.issubdtype(array.dtype, np.integer) and not (
-        np.issubdtype(array.dtype, np.floating) and float(array.reshape(-1)[0]).is_integer()
+    if (
+        array.size != 1
+        or not np.issubdtype(array.dtype, np.integer)
+        and not (np.issubdtype(array.dtype, np.floating) and float(array.reshape(-1)[0]).is_integer())
     ):
-        raise InvalidActionError(f"mode action {action!r} must be one integer in 0-{len(MODES) - 1} ({', '.join(MODES)})")
+        raise InvalidActionError(
+            f"mode action {action!r} must be one integer in 0-{len(MODES) - 1} ({', '.join(MODES)})"
+        )
     k = int(array.reshape(-1)[0])
     if not 0 <= k < len(MODES):
         raise InvalidActionError(f"mode action {k} is out of range; expected 0-{len(MODES) - 1} ({', '.join(MODES)})")

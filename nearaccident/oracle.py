@@ -137,7 +137,9 @@ def rollout(
     return success, collided, states
 
 
-def plan(ego_pos: float, ego_speed: float, ado_pos: float, ado_speed: float, cfg: PlannerConfig, steps_left: int) -> Plan:
+def plan(
+    ego_pos: float, ego_speed: float, ado_pos: float, ado_speed: float, cfg: PlannerConfig, steps_left: int
+) -> Plan:
     """The minimum-time collision-free plan from a state, over the candidate family.
 
     Args:

@@ -33,7 +33,12 @@ STOCK_CONFIG = {
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """CLI options of this benchmark."""
-    parser.add_argument("--steps", type=int, default=2000, help="env steps of ours per timing (default 2000; the stock env runs a fifth)")
+    parser.add_argument(
+        "--steps",
+        type=int,
+        default=2000,
+        help="env steps of ours per timing (default 2000; the stock env runs a fifth)",
+    )
     parser.add_argument("--repeats", type=int, default=5, help="interleaved timings per env; the median is reported")
 
 

@@ -92,7 +92,10 @@ class PPOConfig:
     def policy_config(self) -> dict[str, Any]:
         """Plain SB3 policy config: one MLP backbone shared by actor and critic, linear heads."""
         return {
-            "features_extractor": {"name": "shared_mlp", "kwargs": {"hidden": list(self.backbone), "activation": self.activation}},
+            "features_extractor": {
+                "name": "shared_mlp",
+                "kwargs": {"hidden": list(self.backbone), "activation": self.activation},
+            },
             "share_features_extractor": True,
             "net_arch": {"pi": [], "vf": []},
         }
@@ -160,8 +163,14 @@ def _write_config(out: Path, env_id: str, seed: int, budget: str, r: Recipe) -> 
     from benchmarks.io import atomic_write_text
     from benchmarks.learners.modelio import code_version
 
-    doc = {"run": run_name(env_id, r.agent, seed), "env_id": env_id, "seed": seed, "budget": budget,
-           "code_version": code_version(), "recipe": _plain(asdict(r))}
+    doc = {
+        "run": run_name(env_id, r.agent, seed),
+        "env_id": env_id,
+        "seed": seed,
+        "budget": budget,
+        "code_version": code_version(),
+        "recipe": _plain(asdict(r)),
+    }
     atomic_write_text(out / "config.yaml", yaml.safe_dump(doc, sort_keys=False))
 
 
@@ -173,8 +182,18 @@ def _plain(x: Any) -> Any:
     return x
 
 
-def _stage_data_and_coil(env_id: str, seed: int, r: Recipe, out: Path, progress: Progress, timings: dict,
-                         cache: ArtefactCache | None, *, n_modes: int = 3, name: str = "coil") -> Any:
+def _stage_data_and_coil(
+    env_id: str,
+    seed: int,
+    r: Recipe,
+    out: Path,
+    progress: Progress,
+    timings: dict,
+    cache: ArtefactCache | None,
+    *,
+    n_modes: int = 3,
+    name: str = "coil",
+) -> Any:
     """Expert data, then the CoIL (``n_modes=3``) or BC net, into ``out``; each from ``cache`` when it has them."""
     import shutil
 
@@ -187,8 +206,11 @@ def _stage_data_and_coil(env_id: str, seed: int, r: Recipe, out: Path, progress:
         data.save(dataset, out)
         data_key = None
     else:
-        entry = cache.entry("expert_data", _data_key(env_id, seed, r.data),
-                            lambda d: data.save(data.collect(env_id, seed, r.data, progress=progress), d))
+        entry = cache.entry(
+            "expert_data",
+            _data_key(env_id, seed, r.data),
+            lambda d: data.save(data.collect(env_id, seed, r.data, progress=progress), d),
+        )
         for suffix in (".npz", ".json"):
             shutil.copy2(entry.path / f"expert_data{suffix}", out / f"expert_data{suffix}")
         dataset = data.load(entry.path)
@@ -202,6 +224,7 @@ def _stage_data_and_coil(env_id: str, seed: int, r: Recipe, out: Path, progress:
         coil.save(out, net, r.coil, name=name)
         write_csv(out / f"{name}_loss.csv", history)
     else:
+
         def build(d: Path) -> None:
             net, history = coil.train(dataset, r.coil, seed, n_modes=n_modes, progress=progress)
             coil.save(d, net, r.coil, name=name)
@@ -221,9 +244,14 @@ def _data_key(env_id: str, seed: int, cfg: DataConfig) -> dict[str, Any]:
     from nearaccident import data, env, experts, scenario
     from nearaccident.cache import library_versions, source_digest
 
-    return {"env_id": env_id, "env_config": _plain(env.scenario_config(env_id)), "seed": seed, "data": _plain(asdict(cfg)),
-            "code": source_digest(env, scenario, experts, data),
-            "libraries": library_versions("numpy", "highway-env", "gymnasium")}
+    return {
+        "env_id": env_id,
+        "env_config": _plain(env.scenario_config(env_id)),
+        "seed": seed,
+        "data": _plain(asdict(cfg)),
+        "code": source_digest(env, scenario, experts, data),
+        "libraries": library_versions("numpy", "highway-env", "gymnasium"),
+    }
 
 
 def _coil_key(data_key: str, cfg: CoILConfig, seed: int, n_modes: int) -> dict[str, Any]:
@@ -231,8 +259,14 @@ def _coil_key(data_key: str, cfg: CoILConfig, seed: int, n_modes: int) -> dict[s
     from nearaccident import coil
     from nearaccident.cache import library_versions, source_digest
 
-    return {"expert_data": data_key, "coil": _plain(asdict(cfg)), "seed": seed, "n_modes": n_modes,
-            "code": source_digest(coil), "libraries": library_versions("numpy", "torch")}
+    return {
+        "expert_data": data_key,
+        "coil": _plain(asdict(cfg)),
+        "seed": seed,
+        "n_modes": n_modes,
+        "code": source_digest(coil),
+        "libraries": library_versions("numpy", "torch"),
+    }
 
 
 class _CurveCallback:
@@ -254,10 +288,15 @@ class _CurveCallback:
                     if not done or "episode" not in info:
                         continue
                     ret = float(info["episode"]["r"])
-                    recent = [r["return"] for r in self.rows[-(CURVE_WINDOW - 1):]] + [ret]
-                    row = {"episode": len(self.rows) + 1, "timesteps": int(self.num_timesteps),
-                           "return": ret, "mean_return": float(np.mean(recent)),
-                           "length": int(info["episode"]["l"]), "outcome": info.get("outcome")}
+                    recent = [r["return"] for r in self.rows[-(CURVE_WINDOW - 1) :]] + [ret]
+                    row = {
+                        "episode": len(self.rows) + 1,
+                        "timesteps": int(self.num_timesteps),
+                        "return": ret,
+                        "mean_return": float(np.mean(recent)),
+                        "length": int(info["episode"]["l"]),
+                        "outcome": info.get("outcome"),
+                    }
                     counts = info.get("mode_counts")
                     if counts is not None:
                         total = max(int(np.sum(counts)), 1)
@@ -269,7 +308,9 @@ class _CurveCallback:
         return Curve()
 
 
-def _ppo(env: Any, cfg: PPOConfig, seed: int, k: int, progress: Progress, phase: str) -> tuple[Any, list[dict[str, Any]]]:
+def _ppo(
+    env: Any, cfg: PPOConfig, seed: int, k: int, progress: Progress, phase: str
+) -> tuple[Any, list[dict[str, Any]]]:
     """Train SB3 PPO on one (Monitor-wrapped) env for ``cfg.episodes`` episodes."""
     import torch
     from stable_baselines3.common.monitor import Monitor
@@ -281,9 +322,22 @@ def _ppo(env: Any, cfg: PPOConfig, seed: int, k: int, progress: Progress, phase:
     ppo_seed = int(np.random.SeedSequence((seed, PPO_STREAM, k)).generate_state(1)[0] % (2**31))
     vec = DummyVecEnv([lambda: Monitor(env)])
     model = make_model(
-        "PPO", vec, cfg.policy_config(), learning_rate=cfg.learning_rate, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda,
-        clip_range=cfg.clip_range, ent_coef=cfg.ent_coef, vf_coef=cfg.vf_coef, max_grad_norm=cfg.max_grad_norm,
-        n_steps=cfg.n_steps, batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, seed=ppo_seed, device="cpu", verbose=0,
+        "PPO",
+        vec,
+        cfg.policy_config(),
+        learning_rate=cfg.learning_rate,
+        gamma=cfg.gamma,
+        gae_lambda=cfg.gae_lambda,
+        clip_range=cfg.clip_range,
+        ent_coef=cfg.ent_coef,
+        vf_coef=cfg.vf_coef,
+        max_grad_norm=cfg.max_grad_norm,
+        n_steps=cfg.n_steps,
+        batch_size=cfg.batch_size,
+        n_epochs=cfg.n_epochs,
+        seed=ppo_seed,
+        device="cpu",
+        verbose=0,
     )
     curve = _CurveCallback.make(cfg.episodes, progress, phase)
     # An upper bound on steps; the callback stops at cfg.episodes episodes.
@@ -299,8 +353,16 @@ def _make_env(env_id: str) -> Any:
 
 
 # ----------------------------------------------------------------- trainers
-def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None,
-                *, cache_dir: str | Path | bool | None = None) -> dict[str, Any]:
+def train_agent(
+    agent: str,
+    env_id: str,
+    seed: int,
+    budget: str,
+    out_dir: str | Path,
+    progress: Progress | None = None,
+    *,
+    cache_dir: str | Path | bool | None = None,
+) -> dict[str, Any]:
     """Run ``agent``'s whole recipe at ``budget`` into ``out_dir``.
 
     Args:
@@ -344,7 +406,9 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         t0 = time.perf_counter()
         env = ModeSelectionEnv(_make_env(env_id), net.numpy_policy(), r.interval)
         model, rows = _ppo(env, r.ppo, seed, 0, progress, "ppo (modes)")
-        save_policy(out, model, r.ppo.policy_config(), extra={"interval": r.interval, "low_level": "coil", "agent": agent})
+        save_policy(
+            out, model, r.ppo.policy_config(), extra={"interval": r.interval, "low_level": "coil", "agent": agent}
+        )
         write_csv(out / "training_curve.csv", rows)
         timings["ppo_s"] = time.perf_counter() - t0
     elif agent == "ppo":
@@ -366,7 +430,9 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
         low = rl_low_level(load_policy(out, "low_level"))
         env = ModeSelectionEnv(_make_env(env_id), low, r.interval)
         model, rows = _ppo(env, r.ppo, seed, 0, progress, "ppo (modes)")
-        save_policy(out, model, r.ppo.policy_config(), extra={"interval": r.interval, "low_level": "rl", "agent": agent})
+        save_policy(
+            out, model, r.ppo.policy_config(), extra={"interval": r.interval, "low_level": "rl", "agent": agent}
+        )
         write_csv(out / "training_curve.csv", rows)
         timings["ppo_s"] = time.perf_counter() - t0
     else:
@@ -383,8 +449,14 @@ def trainer(agent: str) -> Callable[..., dict[str, Any]]:
     shared artefacts cached there; otherwise :func:`train_agent`'s default applies.
     """
 
-    def train(env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None,
-              cache_dir: str | Path | None = None) -> dict[str, Any]:
+    def train(
+        env_id: str,
+        seed: int,
+        budget: str,
+        out_dir: str | Path,
+        progress: Progress | None = None,
+        cache_dir: str | Path | None = None,
+    ) -> dict[str, Any]:
         return train_agent(agent, env_id, seed, budget, out_dir, progress, cache_dir=cache_dir)
 
     train.__name__ = "train_" + agent.replace("-", "_")

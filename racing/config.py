@@ -31,7 +31,9 @@ def check_order(name: str, value: Any, n: int, slots: int) -> np.ndarray:
     except (TypeError, ValueError):
         ok = False
     if not ok:
-        raise ConfigError(f"reset option {name}={value!r} must be {n} distinct slot indices in 0..{slots - 1}, one per car")
+        raise ConfigError(
+            f"reset option {name}={value!r} must be {n} distinct slot indices in 0..{slots - 1}, one per car"
+        )
     return order.astype(np.int64)
 
 
@@ -108,7 +110,11 @@ class RaceConfig:
             value = getattr(cfg, name)
             if not isinstance(value, int | float) or not value > 0 or not math.isfinite(value):
                 raise ConfigError(f"{name} must be a positive number, got {value!r}")
-        if not isinstance(cfg.start_jitter, int | float) or isinstance(cfg.start_jitter, bool) or not 0.0 <= cfg.start_jitter <= MAX_START_JITTER:
+        if (
+            not isinstance(cfg.start_jitter, int | float)
+            or isinstance(cfg.start_jitter, bool)
+            or not 0.0 <= cfg.start_jitter <= MAX_START_JITTER
+        ):
             raise ConfigError(f"start_jitter must be a number in [0, {MAX_START_JITTER}] m, got {cfg.start_jitter!r}")
         if cfg.lidar_backend not in ("numba", "pymunk"):
             raise ConfigError(f"lidar_backend must be 'numba' or 'pymunk', got {cfg.lidar_backend!r}")

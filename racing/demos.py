@@ -56,15 +56,19 @@ def expert_source(spec: str, seed: int) -> Path | None:
         ConfigError: ``spec`` is not a string, or the directory holds no ``policy.json``.
     """
     if not isinstance(spec, str) or not spec:
-        raise ConfigError(f"demos.expert must be 'heuristic' or a model directory such as "
-                          f"'docs/results/racing/models/sac_s{{seed}}', got {spec!r}")
+        raise ConfigError(
+            f"demos.expert must be 'heuristic' or a model directory such as "
+            f"'docs/results/racing/models/sac_s{{seed}}', got {spec!r}"
+        )
     if spec == "heuristic":
         return None
     path = Path(spec.replace("{seed}", str(seed)))
     path = path if path.is_absolute() else PROJECT_ROOT / path
     if not (path / "policy.json").is_file():
-        raise ConfigError(f"demos.expert {spec!r} (seed {seed}): no model at {path} (no policy.json); "
-                          f"train or publish that model, or set demos.expert to 'heuristic' or another model directory")
+        raise ConfigError(
+            f"demos.expert {spec!r} (seed {seed}): no model at {path} (no policy.json); "
+            f"train or publish that model, or set demos.expert to 'heuristic' or another model directory"
+        )
     return path
 
 
@@ -74,14 +78,18 @@ def _expert(model_dir: str | Path | None) -> tuple[Any, str]:
 
         return HeuristicDriver(), "heuristic"
     if not (Path(model_dir) / "policy.json").is_file():
-        raise ConfigError(f"no model to record demonstrations from at {model_dir} (no policy.json); "
-                          f"pass a trained model directory, or none for the heuristic")
+        raise ConfigError(
+            f"no model to record demonstrations from at {model_dir} (no policy.json); "
+            f"pass a trained model directory, or none for the heuristic"
+        )
     from benchmarks.learners.sb3 import load_policy
 
     return load_policy(model_dir), str(model_dir)
 
 
-def record(env_id: str, steps: int, *, seed: int = 0, model_dir: str | Path | None = None, laps: int = 2, max_steps: int = 2000) -> Demos:
+def record(
+    env_id: str, steps: int, *, seed: int = 0, model_dir: str | Path | None = None, laps: int = 2, max_steps: int = 2000
+) -> Demos:
     """Record at least ``steps`` car-steps of demonstrations on ``env_id``'s track.
 
     Args:
@@ -125,10 +133,22 @@ def record(env_id: str, steps: int, *, seed: int = 0, model_dir: str | Path | No
         races += 1
     env.close()
     meta = {
-        "format": FORMAT, "version": VERSION, "source": source, "env_id": env_id, "seed": seed,
-        "laps_per_race": laps, "races": races, "car_steps": n, "control_hz": 1.0 / env.dt,
-        "driving_time_car_s": n * env.dt, "race_time_s": race_time,
-        "varied": ["grid slots (per reset seed)", f"grid positions (start_jitter {START_JITTER} m)", "pit slots (permuted per race)"],
+        "format": FORMAT,
+        "version": VERSION,
+        "source": source,
+        "env_id": env_id,
+        "seed": seed,
+        "laps_per_race": laps,
+        "races": races,
+        "car_steps": n,
+        "control_hz": 1.0 / env.dt,
+        "driving_time_car_s": n * env.dt,
+        "race_time_s": race_time,
+        "varied": [
+            "grid slots (per reset seed)",
+            f"grid positions (start_jitter {START_JITTER} m)",
+            "pit slots (permuted per race)",
+        ],
     }
     return Demos(np.concatenate(obs_rows), np.concatenate(act_rows), np.concatenate(race_rows), meta)
 
@@ -156,7 +176,9 @@ def load(stem: str | Path) -> Demos:
     stem = Path(stem)
     meta = json.loads(stem.with_suffix(".json").read_text())
     if meta.get("format") != FORMAT or meta.get("version") != VERSION:
-        raise ConfigError(f"{stem}.json is not a {FORMAT} v{VERSION} file (got {meta.get('format')!r} v{meta.get('version')!r})")
+        raise ConfigError(
+            f"{stem}.json is not a {FORMAT} v{VERSION} file (got {meta.get('format')!r} v{meta.get('version')!r})"
+        )
     with np.load(stem.with_suffix(".npz"), allow_pickle=False) as z:
         return Demos(z["observations"], z["actions"], z["race"], meta)
 
@@ -169,7 +191,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--env", default="racing/Oval-v0")
     p.add_argument("--steps", type=int, default=100_000)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--expert", default="heuristic", help="'heuristic' or a model directory ({seed} is replaced by --seed)")
+    p.add_argument(
+        "--expert", default="heuristic", help="'heuristic' or a model directory ({seed} is replaced by --seed)"
+    )
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
     d = record(a.env, a.steps, seed=a.seed, model_dir=expert_source(a.expert, a.seed))

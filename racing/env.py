@@ -145,7 +145,12 @@ class RacingEnv(ParallelEnv):
         (44,)
     """
 
-    metadata = {"name": "racing_v0", "render_modes": ["human", "rgb_array"], "render_fps": 20, "is_parallelizable": True}
+    metadata = {
+        "name": "racing_v0",
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 20,
+        "is_parallelizable": True,
+    }
 
     laps = _race_attribute("laps", "Laps completed, per car.")
     passed = _race_attribute("passed", "Checkpoints passed in order this lap, per car.")
@@ -202,7 +207,9 @@ class RacingEnv(ParallelEnv):
         return len(self.possible_agents)
 
     # ------------------------------------------------------------------ reset
-    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
         """Start a new race on a fresh world.
 
         Cars take a random permutation of the grid slots, moved by up to
@@ -260,15 +267,21 @@ class RacingEnv(ParallelEnv):
         for agent, action in actions.items():
             if agent not in live:
                 known = "has finished and is parked" if agent in self._index else "is not an agent of this race"
-                raise InvalidActionError(f"action for {agent!r} with value {action!r}: {agent!r} {known}; live agents: {self.agents}")
+                raise InvalidActionError(
+                    f"action for {agent!r} with value {action!r}: {agent!r} {known}; live agents: {self.agents}"
+                )
             i = self._index[agent]
             steer[i], throttle[i] = check_action(agent, action)
         missing = live - set(actions)
         if missing:
-            raise InvalidActionError(f"no action for live agent(s) {sorted(missing)}; send one action per agent in env.agents")
+            raise InvalidActionError(
+                f"no action for live agent(s) {sorted(missing)}; send one action per agent in env.agents"
+            )
         return steer, throttle
 
-    def step(self, actions: dict[str, Any]) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict[str, Any]]]:
+    def step(
+        self, actions: dict[str, Any]
+    ) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict[str, Any]]]:
         """Advance the race by one control step (``substeps`` physics substeps)."""
         if self.world is None or not self.agents:
             raise RuntimeError("step() called before reset() or after every car finished; call reset()")
@@ -284,7 +297,9 @@ class RacingEnv(ParallelEnv):
         state = world.state()
         proj = self.track.project(state[:, :2])
         if rw.progress_per_m:
-            terms["progress"] += progress_term(proj[:, 0], self._proj[:, 0], self.track.length, world.active, rw.progress_per_m)
+            terms["progress"] += progress_term(
+                proj[:, 0], self._proj[:, 0], self.track.length, world.active, rw.progress_per_m
+            )
         self._proj = proj
         to_reset = race.tick(state, world, terms, self.dt)  # infield, spin-out and stuck timers
         if to_reset.any():  # spin-outs and stuck cars go back to their pit slot

@@ -53,8 +53,19 @@ from racing.catalogue import env_id
 
 TRACKS = ("oval", "circuit")  # the paper's protocol races these two; training is on the first
 ENV_ID = env_id(TRACKS[0])
-METRICS = ("border_collisions", "car_collisions", "race_time_s", "lap_time_s", "dnf", "return", "overtakes", "gap_m",
-           "resets", "border_collisions_per_lap", "races_not_finished")
+METRICS = (
+    "border_collisions",
+    "car_collisions",
+    "race_time_s",
+    "lap_time_s",
+    "dnf",
+    "return",
+    "overtakes",
+    "gap_m",
+    "resets",
+    "border_collisions_per_lap",
+    "races_not_finished",
+)
 PAPER_TABLE_I: dict[str, dict[str, float]] = {
     # The paper's Table I: average border collisions, car collisions and race time [s] per race.
     "ppo": {"border_collisions": 1, "car_collisions": 50, "race_time_s": 72.0},
@@ -107,7 +118,9 @@ def _pool_map(fn: Any, jobs: Sequence[Any], workers: int) -> list[Any]:
     return results
 
 
-def train_missing(agents: Sequence[str], seeds: Sequence[int], budget: str, models: str | Path, workers: int = 1) -> None:
+def train_missing(
+    agents: Sequence[str], seeds: Sequence[int], budget: str, models: str | Path, workers: int = 1
+) -> None:
     """Train every (agent, seed) without a finished model, ``workers`` at a time.
 
     Two waves: first every agent that needs no demonstrations (``sac``, ``ppo``), then
@@ -122,8 +135,11 @@ def train_missing(agents: Sequence[str], seeds: Sequence[int], budget: str, mode
     for wave in ([a for a in agents if a not in imitation], [a for a in agents if a in imitation]):
         jobs = [(a, s, budget, str(models)) for s in seeds for a in wave if todo(a, s)]
         if jobs:
-            print(f"{time.strftime('%H:%M:%S')} training {len(jobs)} model(s) on {workers} worker(s): "
-                  + ", ".join(f"{a}_s{s}" for a, s, *_ in jobs), flush=True)
+            print(
+                f"{time.strftime('%H:%M:%S')} training {len(jobs)} model(s) on {workers} worker(s): "
+                + ", ".join(f"{a}_s{s}" for a, s, *_ in jobs),
+                flush=True,
+            )
             _pool_map(_train_one, jobs, workers)
 
 
@@ -159,9 +175,16 @@ def _evaluate_one(job: tuple[str, str, int, str, int, int, int]) -> list[dict[st
     torch.set_num_threads(1)
     md = None if agent == "heuristic" else model_dir(models, agent, seed)
     weights = None if md is None else md / "policy.safetensors"
-    key = {"track": track, "races": races, "laps": laps, "max_steps": max_steps, "eval_seed": protocol.EVAL_SEED_OFFSET + seed,
-           "start_jitter": protocol.START_JITTER, "sim": _sim_version(),
-           "model_mtime": None if weights is None else weights.stat().st_mtime}
+    key = {
+        "track": track,
+        "races": races,
+        "laps": laps,
+        "max_steps": max_steps,
+        "eval_seed": protocol.EVAL_SEED_OFFSET + seed,
+        "start_jitter": protocol.START_JITTER,
+        "sim": _sim_version(),
+        "model_mtime": None if weights is None else weights.stat().st_mtime,
+    }
     cache = model_dir(models, agent, seed) / f"protocol_{track}.json"
     if cache.is_file():
         doc = json.loads(cache.read_text())
@@ -169,21 +192,37 @@ def _evaluate_one(job: tuple[str, str, int, str, int, int, int]) -> list[dict[st
             return doc["rows"]
     track_env_id = env_id(track)
     policy = registry.make(agent, track_env_id, model_dir=md, seed=seed)
-    rows = [{"track": track, "agent": agent, "seed": seed, **r}
-            for r in protocol.evaluate(policy, track, races=races, laps=laps, seed=protocol.EVAL_SEED_OFFSET + seed, max_steps=max_steps)]
+    rows = [
+        {"track": track, "agent": agent, "seed": seed, **r}
+        for r in protocol.evaluate(
+            policy, track, races=races, laps=laps, seed=protocol.EVAL_SEED_OFFSET + seed, max_steps=max_steps
+        )
+    ]
     atomic_write_json(cache, {"key": key, "rows": rows})
     return rows
 
 
-def evaluate_all(agents: Sequence[str], seeds: Sequence[int], models: str | Path, races: int, laps: int,
-                 workers: int = 1, max_steps: int = 10_000) -> list[dict[str, Any]]:
+def evaluate_all(
+    agents: Sequence[str],
+    seeds: Sequence[int],
+    models: str | Path,
+    races: int,
+    laps: int,
+    workers: int = 1,
+    max_steps: int = 10_000,
+) -> list[dict[str, Any]]:
     """Protocol rows of every (track, agent, seed) with a model; ``heuristic`` needs none.
 
     A model's rows are cached in its directory and reused while the model file and the
     protocol settings are unchanged, so rerunning after training more models is cheap.
     """
-    jobs = [(track, agent, seed, str(models), races, laps, max_steps) for track in TRACKS for agent in agents for seed in seeds
-            if agent == "heuristic" or (model_dir(models, agent, seed) / "policy.json").is_file()]
+    jobs = [
+        (track, agent, seed, str(models), races, laps, max_steps)
+        for track in TRACKS
+        for agent in agents
+        for seed in seeds
+        if agent == "heuristic" or (model_dir(models, agent, seed) / "policy.json").is_file()
+    ]
     return [row for rows in _pool_map(_evaluate_one, jobs, workers) for row in rows]
 
 
@@ -194,8 +233,11 @@ def per_seed(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     keys = sorted({(r["track"], r["agent"], r["seed"]) for r in rows}, key=lambda k: (TRACKS.index(k[0]), k[1], k[2]))
     out = []
     for track, agent, seed in keys:
-        races = [{k: v for k, v in r.items() if k not in ("track", "agent", "seed")} for r in rows
-                 if (r["track"], r["agent"], r["seed"]) == (track, agent, seed)]
+        races = [
+            {k: v for k, v in r.items() if k not in ("track", "agent", "seed")}
+            for r in rows
+            if (r["track"], r["agent"], r["seed"]) == (track, agent, seed)
+        ]
         s = summarize(races)
         out.append({"track": track, "agent": agent, "seed": seed, "races": s["races"], **{m: s[m] for m in METRICS}})
     return out
@@ -219,13 +261,25 @@ def ratios(seed_rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for track in TRACKS:
         by = {(r["agent"], r["seed"]): r["race_time_s"] for r in seed_rows if r["track"] == track}
-        seeds = sorted(s for a, s in by if a == "sac" and math.isfinite(by[("sac", s)]) and math.isfinite(by.get(("ppo", s), math.nan)))
+        seeds = sorted(
+            s
+            for a, s in by
+            if a == "sac" and math.isfinite(by[("sac", s)]) and math.isfinite(by.get(("ppo", s), math.nan))
+        )
         values = [by[("sac", s)] / by[("ppo", s)] for s in seeds]
         for s, v in zip(seeds, values, strict=True):
             out.append({"track": track, "seed": s, "sac_ppo_race_time_ratio": v})
         if values:
             mean, ci = t_interval(values)
-            out.append({"track": track, "seed": "mean", "sac_ppo_race_time_ratio": mean, "ci95": ci, "paper": PAPER_SAC_PPO_RATIO})
+            out.append(
+                {
+                    "track": track,
+                    "seed": "mean",
+                    "sac_ppo_race_time_ratio": mean,
+                    "ci95": ci,
+                    "paper": PAPER_SAC_PPO_RATIO,
+                }
+            )
     return out
 
 
@@ -242,9 +296,12 @@ def markdown(rows: Sequence[dict[str, Any]]) -> str:
         rs = [r for r in rows if r["track"] == track]
         if not rs:
             continue
-        lines += [f"### {track}", "",
-                  "| model | seeds | border coll./race | car coll./race | race time [s] | lap time [s] | DNF cars/race | races not finished | return | overtakes/race | gap [m] | paper: border / car / time |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        lines += [
+            f"### {track}",
+            "",
+            "| model | seeds | border coll./race | car coll./race | race time [s] | lap time [s] | DNF cars/race | races not finished | return | overtakes/race | gap [m] | paper: border / car / time |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
         for r in rs:
             p = PAPER_TABLE_I.get(r["agent"]) if track == "oval" else None
             paper = f"{p['border_collisions']} / {p['car_collisions']} / {p['race_time_s']} s" if p else "-"
@@ -253,7 +310,8 @@ def markdown(rows: Sequence[dict[str, Any]]) -> str:
                 f"| {_fmt(r['car_collisions'], r['car_collisions_ci95'])} | {_fmt(r['race_time_s'], r['race_time_s_ci95'], 1)} "
                 f"| {_fmt(r['lap_time_s'], r['lap_time_s_ci95'], 1)} | {_fmt(r['dnf'], r['dnf_ci95'])} "
                 f"| {_fmt(r['races_not_finished'], r['races_not_finished_ci95'], 1)} | {_fmt(r['return'], r['return_ci95'], 1)} "
-                f"| {_fmt(r['overtakes'], r['overtakes_ci95'], 1)} | {_fmt(r['gap_m'], r['gap_m_ci95'], 1)} | {paper} |")
+                f"| {_fmt(r['overtakes'], r['overtakes_ci95'], 1)} | {_fmt(r['gap_m'], r['gap_m_ci95'], 1)} | {paper} |"
+            )
         lines.append("")
     return "\n".join(lines)
 
@@ -268,8 +326,11 @@ def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: P
     import matplotlib.pyplot as plt
 
     written = []
-    for column, name in (("mean_return", "fig6_return.png"), ("mean_episode_length", "fig6_episode_length.png"),
-                         ("mean_laps", "fig6_laps.png")):
+    for column, name in (
+        ("mean_return", "fig6_return.png"),
+        ("mean_episode_length", "fig6_episode_length.png"),
+        ("mean_laps", "fig6_laps.png"),
+    ):
         fig, ax = plt.subplots(figsize=(7, 4))
         for agent in agents:
             curves = []
@@ -278,7 +339,9 @@ def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: P
                 if f.is_file():
                     with f.open() as fh:
                         rs = [r for r in csv.DictReader(fh) if r.get(column) not in (None, "", "nan")]
-                    curves.append((np.array([float(r["timesteps"]) for r in rs]), np.array([float(r[column]) for r in rs])))
+                    curves.append(
+                        (np.array([float(r["timesteps"]) for r in rs]), np.array([float(r[column]) for r in rs]))
+                    )
             curves = [c for c in curves if len(c[0])]
             if not curves:
                 continue
@@ -319,7 +382,11 @@ def curve_phases(agents: Sequence[str], seeds: Sequence[int], models: str | Path
             row: dict[str, Any] = {"agent": agent, "seed": seed, "timesteps": int(end)}
             for phase, mask in (("early", t <= end / 3), ("late", t >= 0.8 * end)):
                 for col, name in (("mean_return", "return"), ("mean_laps", "laps")):
-                    vals = [float(r[col]) for r, m in zip(rows, mask, strict=True) if m and r.get(col) not in (None, "", "nan")]
+                    vals = [
+                        float(r[col])
+                        for r, m in zip(rows, mask, strict=True)
+                        if m and r.get(col) not in (None, "", "nan")
+                    ]
                     row[f"{phase}_{name}"] = float(np.mean(vals)) if vals else float("nan")
             out.append(row)
     return out
@@ -343,11 +410,19 @@ def training_table(agents: Sequence[str], seeds: Sequence[int], models: str | Pa
                 continue
             t = json.loads(f.read_text())
             minutes = {k: round(t[f"{k}_s"] / 60, 2) if f"{k}_s" in t else "" for k in ("learn", "select", "total")}
-            out.append({"agent": agent, "seed": seed, "timesteps": t.get("timesteps", ""),
-                        "learn_min": minutes["learn"], "select_min": minutes["select"], "total_min": minutes["total"],
-                        "selected_timesteps": t.get("selected_timesteps", ""),
-                        "transitions_per_s": round(t["transitions_per_s"], 1) if "transitions_per_s" in t else "",
-                        "adopted_from": (t.get("adopted_from") or {}).get("run", "")})
+            out.append(
+                {
+                    "agent": agent,
+                    "seed": seed,
+                    "timesteps": t.get("timesteps", ""),
+                    "learn_min": minutes["learn"],
+                    "select_min": minutes["select"],
+                    "total_min": minutes["total"],
+                    "selected_timesteps": t.get("selected_timesteps", ""),
+                    "transitions_per_s": round(t["transitions_per_s"], 1) if "transitions_per_s" in t else "",
+                    "adopted_from": (t.get("adopted_from") or {}).get("run", ""),
+                }
+            )
     return out
 
 

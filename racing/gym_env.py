@@ -109,11 +109,15 @@ class RacingGymEnv(gym.Env):
         if self.self_play:
             self._opponent = agent
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start a new race."""
         super().reset(seed=seed)
         if self._opponent is None:
-            raise RuntimeError("opponents='self' needs the agent under test: call env.unwrapped.bind_agent(agent) first")
+            raise RuntimeError(
+                "opponents='self' needs the agent under test: call env.unwrapped.bind_agent(agent) first"
+            )
         if seed is None and not hasattr(self, "_seeded"):
             seed = int(self.np_random.integers(2**31))
         self._seeded = True

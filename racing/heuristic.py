@@ -39,8 +39,13 @@ class HeuristicDriver:
             (default: the oval's; use :meth:`for_track` for another track).
     """
 
-    def __init__(self, lateral_accel: float = 7.0, max_speed: float = 36.0, brake_accel: float = 8.0,
-                 half_width: float | None = None) -> None:
+    def __init__(
+        self,
+        lateral_accel: float = 7.0,
+        max_speed: float = 36.0,
+        brake_accel: float = 8.0,
+        half_width: float | None = None,
+    ) -> None:
         self.lateral_accel = lateral_accel
         self.max_speed = max_speed
         self.brake_accel = brake_accel

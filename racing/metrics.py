@@ -19,9 +19,14 @@ def info_lists(env: Any) -> dict[str, list[Any]]:
     """The per-car arrays behind ``info``, as Python lists (converted once per step)."""
     w, race = env.world, env.race_state
     return {
-        "begins": w.contact_begins.tolist(), "laps": race.laps.tolist(), "dist": race.dist.tolist(),
-        "contact_time": w.contact_time.tolist(), "infield_time": race.infield_time.tolist(),
-        "resets": race.resets.tolist(), "overtakes": race.overtakes.tolist(), "ranks": race.ranks.tolist(),
+        "begins": w.contact_begins.tolist(),
+        "laps": race.laps.tolist(),
+        "dist": race.dist.tolist(),
+        "contact_time": w.contact_time.tolist(),
+        "infield_time": race.infield_time.tolist(),
+        "resets": race.resets.tolist(),
+        "overtakes": race.overtakes.tolist(),
+        "ranks": race.ranks.tolist(),
     }
 
 
@@ -58,21 +63,23 @@ def episode_metrics(env: Any, cars: list[int]) -> dict[str, float]:
     for i in cars:
         b = w.contact_begins[i]
         laps = race.lap_times[i]
-        per_car.append({
-            "race_time_s": float(race.race_time[i]),
-            "lap_time_s": float(np.mean(laps)) if laps else float("nan"),
-            "best_lap_s": float(np.min(laps)) if laps else float("nan"),
-            "laps": float(race.laps[i]),
-            "dnf": float(not race.finished[i]),
-            "border_collisions": float(b[OUTER] + b[INNER]),
-            "outer_border_collisions": float(b[OUTER]),
-            "inner_border_collisions": float(b[INNER]),
-            "car_collisions": float(b[CAR]),
-            "building_collisions": float(b[BUILDING]),
-            "infield_time_s": float(race.infield_time[i]),
-            "resets": float(race.resets[i]),
-            "overtakes": float(race.overtakes[i]),
-        })
+        per_car.append(
+            {
+                "race_time_s": float(race.race_time[i]),
+                "lap_time_s": float(np.mean(laps)) if laps else float("nan"),
+                "best_lap_s": float(np.min(laps)) if laps else float("nan"),
+                "laps": float(race.laps[i]),
+                "dnf": float(not race.finished[i]),
+                "border_collisions": float(b[OUTER] + b[INNER]),
+                "outer_border_collisions": float(b[OUTER]),
+                "inner_border_collisions": float(b[INNER]),
+                "car_collisions": float(b[CAR]),
+                "building_collisions": float(b[BUILDING]),
+                "infield_time_s": float(race.infield_time[i]),
+                "resets": float(race.resets[i]),
+                "overtakes": float(race.overtakes[i]),
+            }
+        )
     out: dict[str, float] = {}
     for key in per_car[0]:
         values = np.array([m[key] for m in per_car])

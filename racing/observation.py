@@ -42,7 +42,9 @@ def observation_space() -> spaces.Box:
 def _vector_obs(state, proj, s_at, headings, length, lookahead, start_xy, start_heading, pos_scale, bound):  # noqa: ANN001, ANN202
     """Observation values 34-43 of every car (see :class:`racing.env.RacingEnv`), clipped to +-bound."""
     n = state.shape[0]
-    turn = heading_at(s_at, headings, length, proj[:, 0] + lookahead) - heading_at(s_at, headings, length, proj[:, 0].copy())
+    turn = heading_at(s_at, headings, length, proj[:, 0] + lookahead) - heading_at(
+        s_at, headings, length, proj[:, 0].copy()
+    )
     out = np.empty((n, 10), dtype=np.float32)
     cs, ss = math.cos(start_heading), math.sin(start_heading)
     for i in range(n):
@@ -52,10 +54,16 @@ def _vector_obs(state, proj, s_at, headings, length, lookahead, start_xy, start_
         dx, dy = state[i, 0] - start_xy[0], state[i, 1] - start_xy[1]
         err = (h - proj[i, 2] + math.pi) % (2 * math.pi) - math.pi
         values = (
-            (vx * c + vy * s) / SPEED_SCALE, (-vx * s + vy * c) / SPEED_SCALE, state[i, 5] / YAW_SCALE,
-            math.sin(h - start_heading), math.cos(h - start_heading),
-            (dx * cs + dy * ss) / pos_scale, (-dx * ss + dy * cs) / pos_scale,
-            err / math.pi, proj[i, 1] / proj[i, 3], turn[i] / (math.pi / 2),
+            (vx * c + vy * s) / SPEED_SCALE,
+            (-vx * s + vy * c) / SPEED_SCALE,
+            state[i, 5] / YAW_SCALE,
+            math.sin(h - start_heading),
+            math.cos(h - start_heading),
+            (dx * cs + dy * ss) / pos_scale,
+            (-dx * ss + dy * cs) / pos_scale,
+            err / math.pi,
+            proj[i, 1] / proj[i, 3],
+            turn[i] / (math.pi / 2),
         )
         for k in range(10):
             out[i, k] = min(max(values[k], -bound[k]), bound[k])
@@ -95,22 +103,51 @@ class Observer:
         cfg = self.config
         if cfg.lidar_backend == "numba":
             rays = lidar(
-                state[:, :3], self._static_segments, self.car.length, self.car.width, world.active,
-                cfg.obstacle_range, cfg.car_range, rng, cfg.ray_noise_std,
+                state[:, :3],
+                self._static_segments,
+                self.car.length,
+                self.car.width,
+                world.active,
+                cfg.obstacle_range,
+                cfg.car_range,
+                rng,
+                cfg.ray_noise_std,
             )
         else:
             rays = pymunk_lidar(
-                world.space, state[:, :3], world.active, cfg.obstacle_range, cfg.car_range,
-                self._obstacle_filter, self._car_filters,
+                world.space,
+                state[:, :3],
+                world.active,
+                cfg.obstacle_range,
+                cfg.car_range,
+                self._obstacle_filter,
+                self._car_filters,
             )
             if cfg.ray_noise_std > 0.0:
                 rays = np.clip(rays + rng.normal(0.0, cfg.ray_noise_std, rays.shape), 0.0, 1.0).astype(np.float32)
         t = self.track
         vec = _vector_obs(
-            state, proj, t.s, t.headings, t.length, LOOKAHEAD, self._start_xy, self._start_heading,
-            self._pos_scale, self._bound,
+            state,
+            proj,
+            t.s,
+            t.headings,
+            t.length,
+            LOOKAHEAD,
+            self._start_xy,
+            self._start_heading,
+            self._pos_scale,
+            self._bound,
         )
         return np.concatenate([rays, vec], axis=1)
 
 
-__all__ = ["LOOKAHEAD", "N_RAYS", "OBS_SIZE", "SPEED_SCALE", "VECTOR_BOUND", "YAW_SCALE", "Observer", "observation_space"]
+__all__ = [
+    "LOOKAHEAD",
+    "N_RAYS",
+    "OBS_SIZE",
+    "SPEED_SCALE",
+    "VECTOR_BOUND",
+    "YAW_SCALE",
+    "Observer",
+    "observation_space",
+]

@@ -23,8 +23,15 @@ UNIT = "agent-steps/s"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """CLI options of this benchmark."""
-    parser.add_argument("--steps", type=int, default=2000, help="env steps of ours per timing (default 2000; the per-ray variants run a quarter)")
-    parser.add_argument("--repeats", type=int, default=5, help="interleaved timings per variant; the median is reported")
+    parser.add_argument(
+        "--steps",
+        type=int,
+        default=2000,
+        help="env steps of ours per timing (default 2000; the per-ray variants run a quarter)",
+    )
+    parser.add_argument(
+        "--repeats", type=int, default=5, help="interleaved timings per variant; the median is reported"
+    )
     parser.add_argument("--track", default="oval", choices=("oval", "circuit"))
 
 

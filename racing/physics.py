@@ -183,8 +183,21 @@ def tyre_kernel(state: np.ndarray, steer: np.ndarray, throttle: np.ndarray, p: n
 def pack_params(p: CarParams) -> np.ndarray:
     """The parameters :func:`tyre_kernel` reads, as one float array."""
     return np.array(
-        [p.mass, p.moment, p.axle_offset, p.max_steer, p.max_drive_force, p.max_power, p.brake_force,
-         p.reverse_force, p.max_reverse_speed, p.drag, p.rolling, p.grip, p.angular_damping],
+        [
+            p.mass,
+            p.moment,
+            p.axle_offset,
+            p.max_steer,
+            p.max_drive_force,
+            p.max_power,
+            p.brake_force,
+            p.reverse_force,
+            p.max_reverse_speed,
+            p.drag,
+            p.rolling,
+            p.grip,
+            p.angular_damping,
+        ],
         dtype=np.float64,
     )
 
@@ -218,7 +231,9 @@ class World:
         substeps: physics substeps per control step.
     """
 
-    def __init__(self, track: Track, n_cars: int, car: CarParams | None = None, dt: float = 0.05, substeps: int = 3) -> None:
+    def __init__(
+        self, track: Track, n_cars: int, car: CarParams | None = None, dt: float = 0.05, substeps: int = 3
+    ) -> None:
         self.track = track
         self.n_cars = n_cars
         self.car = car or CarParams()
@@ -298,8 +313,20 @@ class World:
         for kind, column in _COLUMN_OF.items():
             on(CollisionType.CAR, kind, begin=self._contact_begin, separate=self._contact_end, data={"column": column})
         on(CollisionType.CAR, CollisionType.CHECKPOINT, begin=self._checkpoint_enter, separate=self._checkpoint_exit)
-        on(CollisionType.CAR, CollisionType.INFIELD, begin=self._zone_enter, separate=self._zone_exit, data={"count": self.infield_count})
-        on(CollisionType.CAR, CollisionType.PIT, begin=self._zone_enter, separate=self._zone_exit, data={"count": self.pit_count})
+        on(
+            CollisionType.CAR,
+            CollisionType.INFIELD,
+            begin=self._zone_enter,
+            separate=self._zone_exit,
+            data={"count": self.infield_count},
+        )
+        on(
+            CollisionType.CAR,
+            CollisionType.PIT,
+            begin=self._zone_enter,
+            separate=self._zone_exit,
+            data={"count": self.pit_count},
+        )
 
     # ------------------------------------------------------------------ handlers
     def _contact_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:

@@ -49,8 +49,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     import pygame  # the renderer imports it lazily too; here we need its key state
 
     env = RacingEnv(
-        track=args.track, laps=args.laps, num_agents=args.num_agents, max_steps=args.max_steps,
-        render_mode="human", render_rays=args.rays,
+        track=args.track,
+        laps=args.laps,
+        num_agents=args.num_agents,
+        max_steps=args.max_steps,
+        render_mode="human",
+        render_rays=args.rays,
     )
     opponent = agents.make(args.opponents, env_id(args.track), seed=args.seed, action_space=env.action_space("car_0"))
     obs, _ = env.reset(seed=args.seed)
@@ -73,7 +77,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             you_done = True
             info = infos["car_0"]
             laps = ", ".join(f"{t:.2f}" for t in info["lap_times"])
-            print(f"you: {info['laps']} laps ({laps} s), position {info['position']}, race time {info.get('race_time', float('nan')):.2f} s")
+            print(
+                f"you: {info['laps']} laps ({laps} s), position {info['position']}, race time {info.get('race_time', float('nan')):.2f} s"
+            )
     env.close()
     return 0
 

@@ -62,9 +62,18 @@ def _along_track_gap(dist: np.ndarray, racing: np.ndarray, length: float) -> lis
     return diff.min(axis=1).tolist()
 
 
-def run_race(agent: Any, track: str, seed: int, *, laps: int = LAPS, max_steps: int = 10_000, num_agents: int = 5,
-             start_jitter: float = START_JITTER, after_reset: Callable[[Any], None] | None = None,
-             **env_kwargs: Any) -> dict[str, float]:
+def run_race(
+    agent: Any,
+    track: str,
+    seed: int,
+    *,
+    laps: int = LAPS,
+    max_steps: int = 10_000,
+    num_agents: int = 5,
+    start_jitter: float = START_JITTER,
+    after_reset: Callable[[Any], None] | None = None,
+    **env_kwargs: Any,
+) -> dict[str, float]:
     """One race with every car driven by ``agent``; returns its row (see the module table).
 
     ``after_reset(env)``, if given, runs once after the reset and before the first
@@ -72,7 +81,9 @@ def run_race(agent: Any, track: str, seed: int, *, laps: int = LAPS, max_steps: 
     """
     import racing
 
-    env = racing.parallel_env(track=track, laps=laps, max_steps=max_steps, num_agents=num_agents, start_jitter=start_jitter, **env_kwargs)
+    env = racing.parallel_env(
+        track=track, laps=laps, max_steps=max_steps, num_agents=num_agents, start_jitter=start_jitter, **env_kwargs
+    )
     obs, infos = env.reset(seed=seed)
     if after_reset is not None:
         after_reset(env)
@@ -116,7 +127,9 @@ def run_race(agent: Any, track: str, seed: int, *, laps: int = LAPS, max_steps: 
     return row
 
 
-def evaluate(agent: Any, track: str = "oval", *, races: int = RACES, laps: int = LAPS, seed: int = 0, **env_kwargs: Any) -> list[dict[str, float]]:
+def evaluate(
+    agent: Any, track: str = "oval", *, races: int = RACES, laps: int = LAPS, seed: int = 0, **env_kwargs: Any
+) -> list[dict[str, float]]:
     """The protocol: ``races`` races of ``laps`` laps, 5 copies of ``agent``; one row per race."""
     return [{"race": k, **run_race(agent, track, _seed(seed, k), laps=laps, **env_kwargs)} for k in range(races)]
 
@@ -136,7 +149,9 @@ def summarize(rows: Sequence[dict[str, float]]) -> dict[str, Any]:
         out[key], out[f"{key}_ci95"] = t_interval([r[key] for r in rows])
     out["races_not_finished"] = int(sum(r["dnf"] > 0 for r in rows))
     car_laps = sum(r["laps"] for r in rows)
-    out["border_collisions_per_lap"] = float(sum(r["border_collisions"] for r in rows) / car_laps) if car_laps else float("nan")
+    out["border_collisions_per_lap"] = (
+        float(sum(r["border_collisions"] for r in rows) / car_laps) if car_laps else float("nan")
+    )
     return out
 
 
@@ -154,7 +169,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--races", type=int, default=RACES)
     p.add_argument("--laps", type=int, default=LAPS)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--max-steps", type=int, default=10_000, help="steps before every car still racing is cut (10,000 = 500 s)")
+    p.add_argument(
+        "--max-steps", type=int, default=10_000, help="steps before every car still racing is cut (10,000 = 500 s)"
+    )
     p.add_argument("--csv", default=None, help="write the per-race rows here")
     a = p.parse_args(argv)
     import torch

@@ -26,7 +26,7 @@ _OUTER, _INNER, _BUILDING = int(Contact.OUTER_BORDER), int(Contact.INNER_BORDER)
 
 
 @njit(cache=True)
-def _timers(state, active, infield_count, in_infield, contact_active, spin, stuck, infield_time, infield_reward, dt, spin_rate, spin_time, stuck_speed, stuck_time, infield_w, infield_rate):  # noqa: ANN001, ANN202
+def _timers(state, active, infield_count, in_infield, contact_active, spin, stuck, infield_time, infield_reward, dt, spin_rate, spin_time, stuck_speed, stuck_time, infield_w, infield_rate):  # noqa: ANN001, ANN202  # fmt: skip
     """Infield reward and time, spin and stuck timers (updated in place); returns (in_infield, to_reset)."""
     n = state.shape[0]
     inside_now = np.zeros(n, dtype=np.bool_)
@@ -50,7 +50,7 @@ def _timers(state, active, infield_count, in_infield, contact_active, spin, stuc
 
 
 @njit(cache=True)
-def _race_order(s, laps, started, passed, finished, finish_rank, length, n_laps, ahead, active, was_reset, overtakes):  # noqa: ANN001, ANN202
+def _race_order(s, laps, started, passed, finished, finish_rank, length, n_laps, ahead, active, was_reset, overtakes):  # noqa: ANN001, ANN202  # fmt: skip
     """Race distance [m] and position of every car; counts overtakes in place.
 
     A car's race distance is laps x length plus its arc length (negative before the
@@ -138,7 +138,14 @@ class RaceState:
 
     # ------------------------------------------------------------------ events
     def _snapshot(self, i: int) -> tuple[Any, ...]:
-        return (int(self.passed[i]), int(self.laps[i]), bool(self.started[i]), float(self.lap_start[i]), len(self.lap_times[i]), bool(self.finished[i]))
+        return (
+            int(self.passed[i]),
+            int(self.laps[i]),
+            bool(self.started[i]),
+            float(self.lap_start[i]),
+            len(self.lap_times[i]),
+            bool(self.finished[i]),
+        )
 
     def _restore(self, i: int, snap: tuple[Any, ...]) -> None:
         self.passed[i], self.laps[i], self.started[i], self.lap_start[i], n_laps, self.finished[i] = snap
@@ -207,15 +214,38 @@ class RaceState:
         """Infield term and time, spin and stuck timers after one step; which cars go to the pit."""
         cfg, rw = self.config, self.weights
         self._in_infield, to_reset = _timers(
-            state, world.active, world.infield_count, self._in_infield, world.contact_active, self._spin,
-            self._stuck, self.infield_time, terms["infield"], dt, cfg.spin_yaw_rate, cfg.spin_time,
-            cfg.stuck_speed, cfg.stuck_time, rw.infield, rw.infield_per_s,
+            state,
+            world.active,
+            world.infield_count,
+            self._in_infield,
+            world.contact_active,
+            self._spin,
+            self._stuck,
+            self.infield_time,
+            terms["infield"],
+            dt,
+            cfg.spin_yaw_rate,
+            cfg.spin_time,
+            cfg.stuck_speed,
+            cfg.stuck_time,
+            rw.infield,
+            rw.infield_per_s,
         )
         return to_reset
 
     def update_order(self, s: np.ndarray, active: np.ndarray, was_reset: np.ndarray) -> None:
         """Race distances, positions and overtakes from the cars' arc lengths ``s`` (see :func:`_race_order`)."""
         self.dist, self.ranks = _race_order(
-            s, self.laps, self.started, self.passed, self.finished, self.finish_rank,
-            self.track.length, self.config.laps, self._ahead, active, was_reset, self.overtakes,
+            s,
+            self.laps,
+            self.started,
+            self.passed,
+            self.finished,
+            self.finish_rank,
+            self.track.length,
+            self.config.laps,
+            self._ahead,
+            active,
+            was_reset,
+            self.overtakes,
         )

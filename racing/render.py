@@ -86,7 +86,13 @@ class Renderer:
         for cp in t.checkpoints:
             c = cp.corners()
             colour = (255, 255, 255) if cp.index == 0 else (200, 200, 90)
-            pg.draw.line(bg, colour, tuple(self.to_px((c[0] + c[1]) / 2)[0]), tuple(self.to_px((c[2] + c[3]) / 2)[0]), 3 if cp.index == 0 else 1)
+            pg.draw.line(
+                bg,
+                colour,
+                tuple(self.to_px((c[0] + c[1]) / 2)[0]),
+                tuple(self.to_px((c[2] + c[3]) / 2)[0]),
+                3 if cp.index == 0 else 1,
+            )
         return bg
 
     def draw(self, env: Any) -> np.ndarray | None:
@@ -109,7 +115,14 @@ class Renderer:
                         end = np.array([x + d * np.cos(h + a), y + d * np.sin(h + a)])
                         pg.draw.line(surf, colour, tuple(self.to_px(np.array([x, y]))[0]), tuple(self.to_px(end)[0]), 1)
         car = env.car
-        local = np.array([[car.length / 2, car.width / 2], [-car.length / 2, car.width / 2], [-car.length / 2, -car.width / 2], [car.length / 2, -car.width / 2]])
+        local = np.array(
+            [
+                [car.length / 2, car.width / 2],
+                [-car.length / 2, car.width / 2],
+                [-car.length / 2, -car.width / 2],
+                [car.length / 2, -car.width / 2],
+            ]
+        )
         for i in range(env.config.num_agents):
             if not env.world.active[i]:
                 continue
@@ -122,7 +135,11 @@ class Renderer:
         pg.draw.rect(surf, (20, 20, 20), (0, 0, self.size[0], 40))
         x = 8
         for i in range(env.config.num_agents):
-            label = f"car_{i}: lap {min(env.laps[i] + 1, env.config.laps)}/{env.config.laps}" if not env.finished[i] else f"car_{i}: P{env.finish_rank[i]}"
+            label = (
+                f"car_{i}: lap {min(env.laps[i] + 1, env.config.laps)}/{env.config.laps}"
+                if not env.finished[i]
+                else f"car_{i}: P{env.finish_rank[i]}"
+            )
             text = self.font.render(label, True, CAR_COLOURS[i % len(CAR_COLOURS)])
             surf.blit(text, (x, 12))
             x += text.get_width() + 18

@@ -30,7 +30,9 @@ PER_RACE = Path(__file__).resolve().parents[1] / "docs" / "results" / "racing" /
 """The committed protocol rows of the published racing models."""
 
 
-def committed_row(agent: str, seed: int, race: int, track: str = "oval", path: str | Path = PER_RACE) -> dict[str, float]:
+def committed_row(
+    agent: str, seed: int, race: int, track: str = "oval", path: str | Path = PER_RACE
+) -> dict[str, float]:
     """The committed row of (``track``, ``agent``, ``seed``, ``race``), numbers as floats.
 
     Raises:
@@ -40,7 +42,9 @@ def committed_row(agent: str, seed: int, race: int, track: str = "oval", path: s
         for row in csv.DictReader(f):
             if (row["track"], row["agent"], int(row["seed"]), int(row["race"])) == (track, agent, seed, race):
                 return {k: float(v) for k, v in row.items() if k not in ("track", "agent", "seed", "race")}
-    raise ConfigError(f"no row track={track!r} agent={agent!r} seed={seed} race={race} in {path}; see its columns for what exists")
+    raise ConfigError(
+        f"no row track={track!r} agent={agent!r} seed={seed} race={race} in {path}; see its columns for what exists"
+    )
 
 
 def make_agent(agent: str, track: str = "oval", model: str | Path | None = None, seed: int = 0) -> Any:
@@ -63,6 +67,7 @@ def replay(agent: Any, row: dict[str, float], track: str = "oval", after_reset: 
 
 def differences(new: dict[str, float], old: dict[str, float]) -> dict[str, tuple[float, float]]:
     """Columns whose values are not identical (NaN equals NaN): ``{column: (new, old)}``."""
+
     def same(a: float, b: float) -> bool:
         return a == b or (math.isnan(a) and math.isnan(b))
 
@@ -110,6 +115,7 @@ def _nudge32(value: np.float32, ulps: int) -> np.float32:
 
 def nudger(ulps: int, car: int = 0) -> Any:
     """An ``after_reset`` hook moving car ``car``'s start x by ``ulps`` units in the last place."""
+
     def nudge_start(env: Any) -> None:
         body = env.world.bodies[car]
         x, y = body.position
@@ -128,14 +134,20 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("mode", choices=["replay", "nudge"])
     p.add_argument("agent")
-    p.add_argument("--model", default=None, help="model directory (a published model: docs/results/racing/models/AGENT_sSEED)")
+    p.add_argument(
+        "--model", default=None, help="model directory (a published model: docs/results/racing/models/AGENT_sSEED)"
+    )
     p.add_argument("--track", default="oval")
     p.add_argument("--seed", type=int, default=0, help="the row's seed column (the model's training seed)")
     p.add_argument("--races", type=int, nargs="+", default=[0], help="the rows' race column")
     p.add_argument("--ulps", type=int, nargs="+", default=[1, -1], help="nudge sizes (nudge mode)")
-    p.add_argument("--what", choices=["action", "actions", "x"], default="action",
-                   help="nudge car 0's first steering action, every car's steering every step (float32 ulps),"
-                        " or car 0's start x (float64 ulps)")
+    p.add_argument(
+        "--what",
+        choices=["action", "actions", "x"],
+        default="action",
+        help="nudge car 0's first steering action, every car's steering every step (float32 ulps),"
+        " or car 0's start x (float64 ulps)",
+    )
     a = p.parse_args(argv)
     policy = make_agent(a.agent, a.track, a.model, a.seed)
     for race in a.races:
@@ -144,17 +156,23 @@ def main(argv: list[str] | None = None) -> None:
         new = replay(policy, old, a.track)
         took = time.perf_counter() - t0
         diff = differences(new, old)
-        print(f"race {race}: steps {new['steps']} vs {old['steps']:.0f}, race_time_s {new['race_time_s']!r} vs {old['race_time_s']!r},"
-              f" {'identical' if not diff else f'{len(diff)} columns differ'} ({took:.1f} s)", flush=True)
+        print(
+            f"race {race}: steps {new['steps']} vs {old['steps']:.0f}, race_time_s {new['race_time_s']!r} vs {old['race_time_s']!r},"
+            f" {'identical' if not diff else f'{len(diff)} columns differ'} ({took:.1f} s)",
+            flush=True,
+        )
         if a.mode == "nudge":
             for ulps in a.ulps:
                 if a.what in ("action", "actions"):
                     moved = replay(NudgedActions(policy, ulps, every_step=a.what == "actions"), old, a.track)
                 else:
                     moved = replay(policy, old, a.track, after_reset=nudger(ulps))
-                print(f"  {a.what} nudged {ulps:+d} ulp: steps {moved['steps'] - new['steps']:+d}, race_time_s"
-                      f" {moved['race_time_s'] - new['race_time_s']:+.3e} s, return {moved['return'] - new['return']:+.3e},"
-                      f" car_collisions {moved['car_collisions']} vs {new['car_collisions']}", flush=True)
+                print(
+                    f"  {a.what} nudged {ulps:+d} ulp: steps {moved['steps'] - new['steps']:+d}, race_time_s"
+                    f" {moved['race_time_s'] - new['race_time_s']:+.3e} s, return {moved['return'] - new['return']:+.3e},"
+                    f" car_collisions {moved['car_collisions']} vs {new['car_collisions']}",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":

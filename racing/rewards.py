@@ -78,7 +78,9 @@ class RewardConfig:
             raise ConfigError(f"unknown reward key(s) {unknown}; allowed reward keys: {allowed}")
         for key, value in values.items():
             if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
-                raise ConfigError(f"reward {key!r} must be a finite number, got {value!r}; pass e.g. rewards={{{key!r}: -1.0}}")
+                raise ConfigError(
+                    f"reward {key!r} must be a finite number, got {value!r}; pass e.g. rewards={{{key!r}: -1.0}}"
+                )
         return cls(**{k: float(v) for k, v in values.items()})
 
 

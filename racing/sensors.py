@@ -32,7 +32,9 @@ import numpy as np
 import pymunk
 from numba import njit
 
-OBSTACLE_RAY_ANGLES = np.radians(np.concatenate([[0.0], np.repeat(np.arange(1, 9) * 360.0 / 17.0, 2) * np.tile([1.0, -1.0], 8)]))
+OBSTACLE_RAY_ANGLES = np.radians(
+    np.concatenate([[0.0], np.repeat(np.arange(1, 9) * 360.0 / 17.0, 2) * np.tile([1.0, -1.0], 8)])
+)
 """The obstacle sensor's 17 ray directions relative to the heading [rad]: 0, then
 +-21.18 deg, +-42.35 deg, ... +-169.4 deg (360/17 apart, covering the full circle)."""
 
@@ -107,7 +109,7 @@ def cast_rays(
 
 
 @njit(cache=True)
-def _box_segments(poses, length, width, visible):  # noqa: ANN001, ANN202
+def _box_segments(poses, length, width, visible):  # noqa: ANN001, ANN202  # fmt: skip
     n = poses.shape[0]
     segs = np.empty((4 * n, 4))
     owners = np.empty(4 * n, dtype=np.int64)
@@ -129,7 +131,7 @@ def _box_segments(poses, length, width, visible):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _sense(poses, static_segments, static_owners, length, width, active, obstacle_range, car_range, obstacle_angles, car_angles):  # noqa: ANN001, ANN202
+def _sense(poses, static_segments, static_owners, length, width, active, obstacle_range, car_range, obstacle_angles, car_angles):  # noqa: ANN001, ANN202  # fmt: skip
     n = poses.shape[0]
     origins = np.ascontiguousarray(poses[:, :2])
     headings = np.ascontiguousarray(poses[:, 2])
@@ -158,7 +160,9 @@ def car_segments(poses: np.ndarray, length: float, width: float, visible: np.nda
     Returns:
         ``(segments, owners)``: shape (4V, 4) and (4V,), for :func:`cast_rays`.
     """
-    return _box_segments(np.ascontiguousarray(poses, dtype=np.float64), float(length), float(width), np.asarray(visible, dtype=bool))
+    return _box_segments(
+        np.ascontiguousarray(poses, dtype=np.float64), float(length), float(width), np.asarray(visible, dtype=bool)
+    )
 
 
 def lidar(
@@ -191,9 +195,16 @@ def lidar(
     static_segments = np.ascontiguousarray(static_segments, dtype=np.float64).reshape(-1, 4)
     owners = _static_owners(len(static_segments))
     out = _sense(
-        np.ascontiguousarray(poses[:, :3], dtype=np.float64), static_segments, owners, float(car_length),
-        float(car_width), np.asarray(active, dtype=bool), float(obstacle_range), float(car_range),
-        OBSTACLE_RAY_ANGLES, CAR_RAY_ANGLES,
+        np.ascontiguousarray(poses[:, :3], dtype=np.float64),
+        static_segments,
+        owners,
+        float(car_length),
+        float(car_width),
+        np.asarray(active, dtype=bool),
+        float(obstacle_range),
+        float(car_range),
+        OBSTACLE_RAY_ANGLES,
+        CAR_RAY_ANGLES,
     )
     if noise_std > 0.0 and rng is not None:
         out = np.clip(out + rng.normal(0.0, noise_std, size=out.shape), 0.0, 1.0).astype(np.float32)

@@ -37,8 +37,20 @@ CENTRELINE_DECIMALS = 4
 """A track file's centreline is its recipe's points rounded to this many decimals [m]."""
 
 _TRACK_KEYS = {
-    "name", "description", "recipe", "centreline", "half_width", "outer_margin", "inner_margin",
-    "inner_border", "pit", "buildings", "checkpoints", "grid", "lap_time_ref", "speed_ref",
+    "name",
+    "description",
+    "recipe",
+    "centreline",
+    "half_width",
+    "outer_margin",
+    "inner_margin",
+    "inner_border",
+    "pit",
+    "buildings",
+    "checkpoints",
+    "grid",
+    "lap_time_ref",
+    "speed_ref",
 }
 
 
@@ -187,7 +199,14 @@ class Track:
             Shape (N, 4): ``s`` [m], lateral offset [m] (left positive), tangent
             heading [rad] and half width [m] at the projection.
         """
-        return _project(np.ascontiguousarray(points, dtype=np.float64), self.centreline, self.s, self.length, self.headings, self.half_width)
+        return _project(
+            np.ascontiguousarray(points, dtype=np.float64),
+            self.centreline,
+            self.s,
+            self.length,
+            self.headings,
+            self.half_width,
+        )
 
 
 @njit(cache=True)
@@ -325,10 +344,22 @@ def build_track(data: dict[str, Any]) -> Track:
             inner_borders.append(inner_line[idx])
 
     track_stub = Track(
-        name=data["name"], centreline=pts, half_width=hw, s=s, length=length, headings=headings,
-        outer_border=outer, inner_borders=tuple(inner_borders), infield=infield, buildings=(),
-        checkpoints=(), pit_zone=(), pit_slots=np.zeros((0, 3)), grid_slots=np.zeros((0, 3)),
-        lap_time_ref=float(data["lap_time_ref"]), speed_ref=float(data["speed_ref"]),
+        name=data["name"],
+        centreline=pts,
+        half_width=hw,
+        s=s,
+        length=length,
+        headings=headings,
+        outer_border=outer,
+        inner_borders=tuple(inner_borders),
+        infield=infield,
+        buildings=(),
+        checkpoints=(),
+        pit_zone=(),
+        pit_slots=np.zeros((0, 3)),
+        grid_slots=np.zeros((0, 3)),
+        lap_time_ref=float(data["lap_time_ref"]),
+        speed_ref=float(data["speed_ref"]),
     )
     n_cp = int(data["checkpoints"])
     depth = 1.0
@@ -337,7 +368,11 @@ def build_track(data: dict[str, Any]) -> Track:
         sk = length * k / n_cp
         x, y, h = track_stub.pose_at(sk)
         i = int(np.searchsorted(s, sk, side="right") - 1)
-        span_out = hw[i] + float(data["outer_margin"]) + pit_w * float(_ramp(np.array([sk]), length, pit["from_s"], pit["to_s"], pit.get("ramp", 15.0))[0])
+        span_out = (
+            hw[i]
+            + float(data["outer_margin"])
+            + pit_w * float(_ramp(np.array([sk]), length, pit["from_s"], pit["to_s"], pit.get("ramp", 15.0))[0])
+        )
         span_in = hw[i]
         half_span = (span_out + span_in) / 2.0
         f = np.array([math.cos(h), math.sin(h)])
@@ -369,11 +404,23 @@ def build_track(data: dict[str, Any]) -> Track:
         for b in data["buildings"]
     )
     return Track(
-        name=data["name"], centreline=pts, half_width=hw, s=s, length=length, headings=headings,
-        outer_border=outer, inner_borders=tuple(inner_borders), infield=infield, buildings=buildings,
-        checkpoints=tuple(checkpoints), pit_zone=tuple(pit_zone), pit_slots=np.array(pit_slots),
-        grid_slots=np.array(grid_slots), lap_time_ref=float(data["lap_time_ref"]),
-        speed_ref=float(data["speed_ref"]), description=data.get("description", ""),
+        name=data["name"],
+        centreline=pts,
+        half_width=hw,
+        s=s,
+        length=length,
+        headings=headings,
+        outer_border=outer,
+        inner_borders=tuple(inner_borders),
+        infield=infield,
+        buildings=buildings,
+        checkpoints=tuple(checkpoints),
+        pit_zone=tuple(pit_zone),
+        pit_slots=np.array(pit_slots),
+        grid_slots=np.array(grid_slots),
+        lap_time_ref=float(data["lap_time_ref"]),
+        speed_ref=float(data["speed_ref"]),
+        description=data.get("description", ""),
     )
 
 
@@ -448,8 +495,12 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m racing.track --rebuild NAME|PATH ... [--check]``: centrelines from recipes."""
     import argparse
 
-    p = argparse.ArgumentParser(prog="python -m racing.track", description="Rewrite a track file's centreline from its recipe.")
-    p.add_argument("--rebuild", nargs="+", metavar="TRACK", required=True, help="track names or paths to track JSON files")
+    p = argparse.ArgumentParser(
+        prog="python -m racing.track", description="Rewrite a track file's centreline from its recipe."
+    )
+    p.add_argument(
+        "--rebuild", nargs="+", metavar="TRACK", required=True, help="track names or paths to track JSON files"
+    )
     p.add_argument("--check", action="store_true", help="only report files whose centreline differs from their recipe")
     a = p.parse_args(argv)
     stale = [t for t in a.rebuild if not rebuild(t, check=a.check)]

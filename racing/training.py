@@ -50,8 +50,22 @@ from benchmarks.progress import Progress, null_progress
 from racing import ENV_IDS as TRACKS
 
 CONFIG_DIR = Path(__file__).parent / "configs"
-_TOP_KEYS = ("algo", "total_timesteps", "num_races", "env", "normalize", "policy", "hyperparams", "gail", "demos", "bc", "log_every",
-             "checkpoint_every", "select", "reward_offset")
+_TOP_KEYS = (
+    "algo",
+    "total_timesteps",
+    "num_races",
+    "env",
+    "normalize",
+    "policy",
+    "hyperparams",
+    "gail",
+    "demos",
+    "bc",
+    "log_every",
+    "checkpoint_every",
+    "select",
+    "reward_offset",
+)
 DEMOS_KEYS = ("steps", "expert")
 BC_KEYS = ("strength", "fraction", "every", "gradient_steps", "batch_size")
 SELECT_KEYS = ("from_timesteps", "races", "laps", "max_steps")
@@ -65,7 +79,11 @@ SELECT_SEED_OFFSET = 20_000
 def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     out = copy.deepcopy(base)
     for key, value in (over or {}).items():
-        out[key] = _merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else copy.deepcopy(value)
+        out[key] = (
+            _merge(out[key], value)
+            if isinstance(value, dict) and isinstance(out.get(key), dict)
+            else copy.deepcopy(value)
+        )
     return out
 
 
@@ -88,8 +106,19 @@ def load_config(agent: str, budget: str) -> dict[str, Any]:
     if not path.exists():
         raise ConfigError(f"no racing config for agent {agent!r}; configs exist for {agents()}")
     doc = yaml.safe_load(path.read_text())
-    base = load_config(doc["inherit"], budget) if "inherit" in doc else {"gail": None, "demos": None, "bc": None, "log_every": 5000, "checkpoint_every": 0,
-                                                                         "select": None, "reward_offset": 0.0}
+    base = (
+        load_config(doc["inherit"], budget)
+        if "inherit" in doc
+        else {
+            "gail": None,
+            "demos": None,
+            "bc": None,
+            "log_every": 5000,
+            "checkpoint_every": 0,
+            "select": None,
+            "reward_offset": 0.0,
+        }
+    )
     cfg = _merge(_merge(base, doc.get("defaults", {})), (doc.get("budgets") or {}).get(budget, {}))
     if "algo" in doc:
         cfg["algo"] = doc["algo"]
@@ -118,10 +147,14 @@ def _check_imitation(cfg: dict[str, Any], where: str) -> None:
         if cfg[key] and sorted(cfg[key]) != sorted(allowed):
             raise ConfigError(f"{where}: {key} must set exactly {list(allowed)}, got {sorted(cfg[key])}")
     if (cfg["gail"] or cfg["bc"]) and not cfg["demos"]:
-        raise ConfigError(f"{where}: GAIL and BC need demos: {{steps: N, expert: docs/results/racing/models/sac_s{{seed}} | heuristic}}")
+        raise ConfigError(
+            f"{where}: GAIL and BC need demos: {{steps: N, expert: docs/results/racing/models/sac_s{{seed}} | heuristic}}"
+        )
     if cfg["demos"] and (not isinstance(cfg["demos"]["expert"], str) or cfg["demos"]["expert"] == "auto"):
-        raise ConfigError(f"{where}: demos.expert must name its source: a model directory such as "
-                          f"'docs/results/racing/models/sac_s{{seed}}', or 'heuristic'; got {cfg['demos']['expert']!r}")
+        raise ConfigError(
+            f"{where}: demos.expert must name its source: a model directory such as "
+            f"'docs/results/racing/models/sac_s{{seed}}', or 'heuristic'; got {cfg['demos']['expert']!r}"
+        )
 
 
 def _check_select(cfg: dict[str, Any], where: str) -> None:
@@ -131,14 +164,18 @@ def _check_select(cfg: dict[str, Any], where: str) -> None:
     if not isinstance(sel, dict) or sorted(sel) != sorted(SELECT_KEYS):
         raise ConfigError(f"{where}: select must set exactly {list(SELECT_KEYS)}, got {sel!r}")
     if not int(cfg.get("checkpoint_every") or 0) > 0:
-        raise ConfigError(f"{where}: select races the checkpoints, so checkpoint_every must be > 0, got {cfg.get('checkpoint_every')!r}")
+        raise ConfigError(
+            f"{where}: select races the checkpoints, so checkpoint_every must be > 0, got {cfg.get('checkpoint_every')!r}"
+        )
     for key in ("races", "laps", "max_steps"):
         if isinstance(sel[key], bool) or not isinstance(sel[key], int) or sel[key] < 1:
             raise ConfigError(f"{where}: select.{key} must be a positive integer, got {sel[key]!r}")
     start, total = sel["from_timesteps"], int(cfg["total_timesteps"])
     if isinstance(start, bool) or not isinstance(start, int) or not 0 <= start <= total:
-        raise ConfigError(f"{where}: select.from_timesteps must be an integer in [0, total_timesteps={total}] "
-                          f"(a checkpoint must exist at or after it), got {start!r}")
+        raise ConfigError(
+            f"{where}: select.from_timesteps must be an integer in [0, total_timesteps={total}] "
+            f"(a checkpoint must exist at or after it), got {start!r}"
+        )
 
 
 def _linear(start: float) -> Callable[[float], float]:
@@ -158,8 +195,12 @@ def algo_kwargs(cfg: dict[str, Any], n_slots: int, seed: int) -> dict[str, Any]:
     """
     hp = dict(cfg["hyperparams"])
     lr = float(hp.pop("learning_rate"))
-    kw: dict[str, Any] = {"learning_rate": _linear(lr) if hp.pop("learning_rate_schedule", "constant") == "linear" else lr,
-                          "seed": seed, "device": "cpu", "verbose": 0}
+    kw: dict[str, Any] = {
+        "learning_rate": _linear(lr) if hp.pop("learning_rate_schedule", "constant") == "linear" else lr,
+        "seed": seed,
+        "device": "cpu",
+        "verbose": 0,
+    }
     if cfg["algo"] == "SAC":
         per_update = float(hp.pop("steps_per_update"))
         if n_slots >= per_update:
@@ -170,14 +211,22 @@ def algo_kwargs(cfg: dict[str, Any], n_slots: int, seed: int) -> dict[str, Any]:
         buffer = int(hp.pop("buffer_size"))
         kw["n_steps"] = max(1, buffer // n_slots)
         if kw["n_steps"] * n_slots % int(hp["batch_size"]):
-            raise ConfigError(f"PPO buffer {kw['n_steps'] * n_slots} is not a multiple of batch_size {hp['batch_size']}")
+            raise ConfigError(
+                f"PPO buffer {kw['n_steps'] * n_slots} is not a multiple of batch_size {hp['batch_size']}"
+            )
     kw.update(hp)
     return kw
 
 
 # ------------------------------------------------------------------ curve
-def _curve_callback(total: int, log_every: int, progress: Progress, checkpoint: Callable[[int], None] | None = None,
-                    checkpoint_every: int = 0, diagnostics: Callable[[], dict[str, float]] | None = None) -> Any:
+def _curve_callback(
+    total: int,
+    log_every: int,
+    progress: Progress,
+    checkpoint: Callable[[int], None] | None = None,
+    checkpoint_every: int = 0,
+    diagnostics: Callable[[], dict[str, float]] | None = None,
+) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
 
     class Curve(BaseCallback):
@@ -212,16 +261,18 @@ def _curve_callback(total: int, log_every: int, progress: Progress, checkpoint: 
             return True
 
         def flush(self) -> None:
-            self.rows.append({
-                "timesteps": int(self.num_timesteps),
-                "mean_return": float(np.mean(self._returns)) if self._returns else float("nan"),
-                "mean_episode_length": float(np.mean(self._lengths)) if self._lengths else float("nan"),
-                "mean_laps": float(np.mean(self._laps)) if self._laps else float("nan"),
-                "episodes": len(self._returns),
-                "mean_gail_reward": float(np.mean(self._gail)) if self._gail else float("nan"),
-                **(diagnostics() if diagnostics is not None else {}),
-                "wall_time_s": time.perf_counter() - self._t0,
-            })
+            self.rows.append(
+                {
+                    "timesteps": int(self.num_timesteps),
+                    "mean_return": float(np.mean(self._returns)) if self._returns else float("nan"),
+                    "mean_episode_length": float(np.mean(self._lengths)) if self._lengths else float("nan"),
+                    "mean_laps": float(np.mean(self._laps)) if self._laps else float("nan"),
+                    "episodes": len(self._returns),
+                    "mean_gail_reward": float(np.mean(self._gail)) if self._gail else float("nan"),
+                    **(diagnostics() if diagnostics is not None else {}),
+                    "wall_time_s": time.perf_counter() - self._t0,
+                }
+            )
             self._returns, self._lengths, self._laps, self._gail = [], [], [], []
 
     return Curve()
@@ -232,8 +283,11 @@ def selection_score(summary: dict[str, Any]) -> tuple[float, float, float]:
     """Lower is better: races with an unfinished car, then border contacts per car-lap, then race time."""
     race_time = summary["race_time_s"]
     per_lap = summary["border_collisions_per_lap"]
-    return (float(summary["races_not_finished"]), per_lap if np.isfinite(per_lap) else np.inf,
-            race_time if np.isfinite(race_time) else np.inf)
+    return (
+        float(summary["races_not_finished"]),
+        per_lap if np.isfinite(per_lap) else np.inf,
+        race_time if np.isfinite(race_time) else np.inf,
+    )
 
 
 def select_checkpoint(env_id: str, seed: int, out_dir: str | Path, select: dict[str, Any]) -> dict[str, Any]:
@@ -261,19 +315,41 @@ def select_checkpoint(env_id: str, seed: int, out_dir: str | Path, select: dict[
     rows = []
     for ck in cks:
         policy = make_policy(ck)
-        s = protocol.summarize(protocol.evaluate(policy, TRACKS[env_id], races=int(select["races"]), laps=int(select["laps"]),
-                                                 seed=SELECT_SEED_OFFSET + seed, max_steps=int(select["max_steps"])))
-        rows.append({"timesteps": int(ck.name), "score": list(selection_score(s)),
-                     **{k: s[k] for k in ("races_not_finished", "border_collisions_per_lap", "race_time_s", "car_collisions", "dnf")}})
+        s = protocol.summarize(
+            protocol.evaluate(
+                policy,
+                TRACKS[env_id],
+                races=int(select["races"]),
+                laps=int(select["laps"]),
+                seed=SELECT_SEED_OFFSET + seed,
+                max_steps=int(select["max_steps"]),
+            )
+        )
+        rows.append(
+            {
+                "timesteps": int(ck.name),
+                "score": list(selection_score(s)),
+                **{
+                    k: s[k]
+                    for k in ("races_not_finished", "border_collisions_per_lap", "race_time_s", "car_collisions", "dnf")
+                },
+            }
+        )
     best = min(range(len(cks)), key=lambda i: tuple(rows[i]["score"]))
     for f in ("policy.safetensors", "policy.json"):
         shutil.copy2(cks[best] / f, out / f)
-    doc = {"eval_seed": SELECT_SEED_OFFSET + seed, **select, "selected_timesteps": rows[best]["timesteps"], "checkpoints": rows}
+    doc = {
+        "eval_seed": SELECT_SEED_OFFSET + seed,
+        **select,
+        "selected_timesteps": rows[best]["timesteps"],
+        "checkpoints": rows,
+    }
     atomic_write_json(out / "selection.json", doc)
     return doc
 
 
 # ------------------------------------------------------------------ trainer
+
 
 @dataclass
 class Run:
@@ -327,13 +403,28 @@ def build(cfg: dict[str, Any], env_id: str, seed: int, demos: Any = None) -> Run
 
         b = dict(cfg["bc"])
         until = int(int(cfg["total_timesteps"]) * float(b.pop("fraction")))
-        bc_cb = BehaviourCloningCallback(demos.observations, demos.actions, until_timesteps=until, seed=seed,
-                                         learning_rate=float(cfg["hyperparams"]["learning_rate"]), **b)
+        bc_cb = BehaviourCloningCallback(
+            demos.observations,
+            demos.actions,
+            until_timesteps=until,
+            seed=seed,
+            learning_rate=float(cfg["hyperparams"]["learning_rate"]),
+            **b,
+        )
     return Run(model, norm, kwargs, gail_wrapper, bc_cb)
 
 
-def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Progress | None = None,
-                *, demo_model: str | Path | None = None, threads: int = 1) -> dict[str, Any]:
+def train_agent(
+    agent: str,
+    env_id: str,
+    seed: int,
+    budget: str,
+    out_dir: str | Path,
+    progress: Progress | None = None,
+    *,
+    demo_model: str | Path | None = None,
+    threads: int = 1,
+) -> dict[str, Any]:
     """Train ``agent`` on ``env_id`` at ``budget`` into ``out_dir`` (see the module table).
 
     Args:
@@ -389,15 +480,35 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
     run = build(cfg, env_id, seed, demos)
     model, norm, kwargs, gail_wrapper, bc_cb = run.model, run.norm, run.sb3_kwargs, run.gail, run.bc
     total = int(cfg["total_timesteps"])
+
     def checkpoint(t: int) -> None:  # weights-only snapshots, so a long run can be evaluated before it ends
-        save_policy(out / "checkpoints" / f"{t:09d}", model, cfg["policy"], vec_normalize=norm, extra={"agent": agent, "timesteps": t})
+        save_policy(
+            out / "checkpoints" / f"{t:09d}",
+            model,
+            cfg["policy"],
+            vec_normalize=norm,
+            extra={"agent": agent, "timesteps": t},
+        )
         write_csv(out / "training_curve.csv", curve.rows)  # the curve so far, readable while the run goes on
 
-    curve = _curve_callback(total, int(cfg["log_every"]), progress, checkpoint, int(cfg["checkpoint_every"]),
-                            gail_wrapper.diagnostics if gail_wrapper is not None else None)
+    curve = _curve_callback(
+        total,
+        int(cfg["log_every"]),
+        progress,
+        checkpoint,
+        int(cfg["checkpoint_every"]),
+        gail_wrapper.diagnostics if gail_wrapper is not None else None,
+    )
     callbacks = [curve] + ([bc_cb] if bc_cb is not None else [])
-    doc = {"agent": agent, "env_id": env_id, "seed": seed, "budget": budget, "code_version": code_version(),
-           "sb3_kwargs": {k: (v if not callable(v) else "linear") for k, v in kwargs.items()}, "config": cfg}
+    doc = {
+        "agent": agent,
+        "env_id": env_id,
+        "seed": seed,
+        "budget": budget,
+        "code_version": code_version(),
+        "sb3_kwargs": {k: (v if not callable(v) else "linear") for k, v in kwargs.items()},
+        "config": cfg,
+    }
     atomic_write_text(out / "config.yaml", yaml.safe_dump(doc, sort_keys=False))
 
     # --- learn
@@ -408,13 +519,22 @@ def train_agent(agent: str, env_id: str, seed: int, budget: str, out_dir: str | 
     norm.training = False
 
     # --- files
-    save_policy(out, model, cfg["policy"], vec_normalize=norm, extra={"agent": agent, "env_id": env_id, "budget": budget})
+    save_policy(
+        out, model, cfg["policy"], vec_normalize=norm, extra={"agent": agent, "env_id": env_id, "budget": budget}
+    )
     write_csv(out / "training_curve.csv", curve.rows)
     grad_steps = int(getattr(model, "_n_updates", 0))
     if cfg["algo"] == "PPO":
         grad_steps = grad_steps * (model.n_steps * norm.num_envs // model.batch_size)
-    timings.update({"learn_s": learn_s, "timesteps": int(model.num_timesteps), "transitions_per_s": model.num_timesteps / learn_s,
-                    "gradient_steps": grad_steps, "gradient_steps_per_s": grad_steps / learn_s})
+    timings.update(
+        {
+            "learn_s": learn_s,
+            "timesteps": int(model.num_timesteps),
+            "transitions_per_s": model.num_timesteps / learn_s,
+            "gradient_steps": grad_steps,
+            "gradient_steps_per_s": grad_steps / learn_s,
+        }
+    )
     if bc_cb is not None:
         timings["bc_losses"] = bc_cb.losses
         timings["bc_learning_rates"] = bc_cb.learning_rates
@@ -463,22 +583,33 @@ def finish_selection(out_dir: str | Path) -> dict[str, Any]:
         raise ConfigError(f"{out}: its config does not select a checkpoint; nothing to finish")
     cks = [int(c.name) for c in (out / "checkpoints").glob("*") if c.is_dir()]
     if not (out / "policy.json").is_file() or not cks or max(cks) < int(cfg["total_timesteps"]):
-        raise ConfigError(f"{out}: learning did not finish (no final policy.json or no checkpoint at "
-                          f"{cfg['total_timesteps']}); train the run again")
+        raise ConfigError(
+            f"{out}: learning did not finish (no final policy.json or no checkpoint at "
+            f"{cfg['total_timesteps']}); train the run again"
+        )
     partial = out / PARTIAL_TIMINGS
     if partial.is_file():
         timings = json.loads(partial.read_text())
     else:
         with (out / "training_curve.csv").open() as f:
             rows = list(csv.DictReader(f))
-        timings = {"learn_s": float(rows[-1]["wall_time_s"]), "timesteps": max(cks),
-                   "learn_s_source": "training_curve.csv wall_time_s (selection was interrupted)"}
+        timings = {
+            "learn_s": float(rows[-1]["wall_time_s"]),
+            "timesteps": max(cks),
+            "learn_s_source": "training_curve.csv wall_time_s (selection was interrupted)",
+        }
         timings["total_s"] = timings["learn_s"]
     t0 = time.perf_counter()
     chosen = select_checkpoint(doc["env_id"], int(doc["seed"]), out, cfg["select"])
     select_s = time.perf_counter() - t0
-    timings.update({"select_s": select_s, "selected_timesteps": chosen["selected_timesteps"],
-                    "total_s": float(timings["total_s"]) + select_s, "selection_resumed": True})
+    timings.update(
+        {
+            "select_s": select_s,
+            "selected_timesteps": chosen["selected_timesteps"],
+            "total_s": float(timings["total_s"]) + select_s,
+            "selection_resumed": True,
+        }
+    )
     atomic_write_json(out / "timings.json", timings)
     partial.unlink(missing_ok=True)
     return timings
@@ -507,7 +638,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)
     p.add_argument("--threads", type=int, default=1, help="torch threads (2 for one training alone on 2 cores)")
-    p.add_argument("--finish-selection", action="store_true", help="only run the checkpoint selection of --out (learning done)")
+    p.add_argument(
+        "--finish-selection", action="store_true", help="only run the checkpoint selection of --out (learning done)"
+    )
     a = p.parse_args(argv)
     if a.finish_selection:
         import torch

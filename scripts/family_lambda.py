@@ -34,8 +34,10 @@ def main() -> None:
             stats[mode] = (np.mean([r["time_s"] for r in records]), np.mean([r["collision"] for r in records]))
         (tt, ct), (ta, ca) = stats["timid"], stats["aggressive"]
         star = (tt - ta) / max(ca - ct, 1e-9)
-        print(f"{env_id}: timid {tt:.2f} s / {ct:.3f} collisions, aggressive {ta:.2f} s / {ca:.3f}; "
-              f"break-even lambda {star:.2f} s -> collision_cost_s {round(star)}")
+        print(
+            f"{env_id}: timid {tt:.2f} s / {ct:.3f} collisions, aggressive {ta:.2f} s / {ca:.3f}; "
+            f"break-even lambda {star:.2f} s -> collision_cost_s {round(star)}"
+        )
 
 
 if __name__ == "__main__":

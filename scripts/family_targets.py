@@ -29,7 +29,9 @@ def main() -> int:
                 score, ci = float(row["score"]), float(row["score_ci"])
                 modes[(row["env_id"], factor)][row["agent"]] = (score - ci, score + ci)
             if factor == 1.0:
-                cells[row["env_id"]][row["agent"]] = {k: (float(v) if k not in ("env_id", "agent") else v) for k, v in row.items()}
+                cells[row["env_id"]][row["agent"]] = {
+                    k: (float(v) if k not in ("env_id", "agent") else v) for k, v in row.items()
+                }
     ok_all = True
     for env_id, a in cells.items():
         t, g, r, o = (a.get(k) for k in ("expert-timid", "expert-aggressive", "switch-rule", "oracle"))
@@ -43,16 +45,20 @@ def main() -> int:
         checks = {
             f"timid collisions {t['collision_rate']:.3f} <= 0.01": t["collision_rate"] <= 0.01,
             f"aggressive collisions {g['collision_rate']:.3f} >= 0.15": g["collision_rate"] >= 0.15,
-            f"aggressive time {g['mean_time_s']:.2f} <= 0.8 x timid {t['mean_time_s']:.2f}": g["mean_time_s"] <= 0.8 * t["mean_time_s"],
+            f"aggressive time {g['mean_time_s']:.2f} <= 0.8 x timid {t['mean_time_s']:.2f}": g["mean_time_s"]
+            <= 0.8 * t["mean_time_s"],
             f"switch-rule score CI low {lo['switch-rule']:.2f} > timid high {hi['expert-timid']:.2f} "
-            f"and aggressive high {hi['expert-aggressive']:.2f}": lo["switch-rule"] > max(hi["expert-timid"], hi["expert-aggressive"]),
+            f"and aggressive high {hi['expert-aggressive']:.2f}": lo["switch-rule"]
+            > max(hi["expert-timid"], hi["expert-aggressive"]),
             f"oracle collisions {o['collision_rate']:.3f} == 0": o["collision_rate"] == 0.0,
             f"oracle score {o['score']:.2f} is the best": o["score"] >= max(v["score"] for v in a.values()),
-            f"oracle time {o['mean_time_s']:.2f} lowest of the collision-free": o["mean_time_s"] <= min(v["mean_time_s"] for v in safe),
+            f"oracle time {o['mean_time_s']:.2f} lowest of the collision-free": o["mean_time_s"]
+            <= min(v["mean_time_s"] for v in safe),
         }
         (t_lo, t_hi), (g_lo, g_hi) = (modes[(env_id, 1.0)][k] for k in ("expert-timid", "expert-aggressive"))
-        checks[f"neither mode best at lambda: timid [{t_lo:.2f}, {t_hi:.2f}] and aggressive [{g_lo:.2f}, {g_hi:.2f}] overlap"] = (
-            t_lo <= g_hi and g_lo <= t_hi)
+        checks[
+            f"neither mode best at lambda: timid [{t_lo:.2f}, {t_hi:.2f}] and aggressive [{g_lo:.2f}, {g_hi:.2f}] overlap"
+        ] = t_lo <= g_hi and g_lo <= t_hi
         for text, ok in checks.items():
             print(f"{env_id:30s} {'met   ' if ok else 'MISSED'} {text}")
             ok_all &= ok

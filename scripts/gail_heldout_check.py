@@ -25,8 +25,16 @@ from racing import demos, training
 
 ENV = "racing/Oval-v0"
 VARIANTS = {  # name: gail overrides on the production config
-    "old: zero-centred on the logit, weight 10, with actions": {"penalty": "logit-zero-centred", "gradient_penalty": 10.0, "use_actions": True},
-    "zero-centred on the logit, weight 0.1, with actions": {"penalty": "logit-zero-centred", "gradient_penalty": 0.1, "use_actions": True},
+    "old: zero-centred on the logit, weight 10, with actions": {
+        "penalty": "logit-zero-centred",
+        "gradient_penalty": 10.0,
+        "use_actions": True,
+    },
+    "zero-centred on the logit, weight 0.1, with actions": {
+        "penalty": "logit-zero-centred",
+        "gradient_penalty": 0.1,
+        "use_actions": True,
+    },
     "new: one-centred on sigma(D), weight 10, states only (production)": {},
     "one-centred on sigma(D), weight 10, with actions": {"use_actions": True},
 }
@@ -62,7 +70,10 @@ def main() -> None:
     d = demos.record(ENV, a.demo_steps, seed=a.seed, model_dir=demos.expert_source(a.expert, a.seed))
     po, pa = policy_samples(a.demo_steps, a.seed)
     cut = len(po) - len(po) // 10  # the policy's held-out tenth
-    print(f"data: {len(d.observations)} demo and {len(po)} policy car-steps in {time.perf_counter() - t0:.0f} s", flush=True)
+    print(
+        f"data: {len(d.observations)} demo and {len(po)} policy car-steps in {time.perf_counter() - t0:.0f} s",
+        flush=True,
+    )
     prod = training.load_config("ppo-gail-0.1", "standard")["gail"]
     results = []
     for name, over in VARIANTS.items():
@@ -77,8 +88,10 @@ def main() -> None:
     print("\n| variant | final loss (mean of last 50) | reward on expert | reward on policy | accuracy | logit gap |")
     print("|---|---|---|---|---|---|")
     for r in results:
-        print(f"| {r['variant']} | {r['final_loss']:.3f} | {r['heldout_expert_reward']:.3f} | {r['heldout_policy_reward']:.3f} "
-              f"| {r['heldout_accuracy']:.3f} | {r['heldout_logit_gap']:.2f} |")
+        print(
+            f"| {r['variant']} | {r['final_loss']:.3f} | {r['heldout_expert_reward']:.3f} | {r['heldout_policy_reward']:.3f} "
+            f"| {r['heldout_accuracy']:.3f} | {r['heldout_logit_gap']:.2f} |"
+        )
     if a.out:
         with open(a.out, "w") as f:
             json.dump({"args": vars(a), "results": results}, f, indent=1)

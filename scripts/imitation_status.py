@@ -13,12 +13,23 @@ import json
 import sys
 from pathlib import Path
 
-KEYS = ("gail_expert_d", "gail_policy_d", "gail_heldout_accuracy", "gail_heldout_logit_gap", "gail_heldout_expert_reward",
-        "gail_heldout_policy_reward", "gail_updates")
+KEYS = (
+    "gail_expert_d",
+    "gail_policy_d",
+    "gail_heldout_accuracy",
+    "gail_heldout_logit_gap",
+    "gail_heldout_expert_reward",
+    "gail_heldout_policy_reward",
+    "gail_updates",
+)
 
 
 def main(root: str = "runs/imitation-v2") -> None:
-    print("| run | state | timesteps | learn min | total min | selected | " + " | ".join(k.removeprefix("gail_") for k in KEYS) + " |")
+    print(
+        "| run | state | timesteps | learn min | total min | selected | "
+        + " | ".join(k.removeprefix("gail_") for k in KEYS)
+        + " |"
+    )
     print("|---" * (6 + len(KEYS)) + "|")
     for d in sorted(p for p in Path(root).glob("*_s*") if p.is_dir()):
         t = json.loads((d / "timings.json").read_text()) if (d / "timings.json").is_file() else None
@@ -33,8 +44,18 @@ def main(root: str = "runs/imitation-v2") -> None:
 
         state = "finished" if t is not None else "running/unfinished"
         ts = t["timesteps"] if t else (rows[-1]["timesteps"] if rows else "-")
-        mins = (f"{t['learn_s'] / 60:.1f}", f"{t['total_s'] / 60:.1f}", str(t.get("selected_timesteps", "-"))) if t else ("-", "-", "-")
-        print(f"| {d.name} | {state} | {ts} | " + " | ".join(mins) + " | " + " | ".join(fmt(last.get(k)) for k in KEYS) + " |")
+        mins = (
+            (f"{t['learn_s'] / 60:.1f}", f"{t['total_s'] / 60:.1f}", str(t.get("selected_timesteps", "-")))
+            if t
+            else ("-", "-", "-")
+        )
+        print(
+            f"| {d.name} | {state} | {ts} | "
+            + " | ".join(mins)
+            + " | "
+            + " | ".join(fmt(last.get(k)) for k in KEYS)
+            + " |"
+        )
 
 
 if __name__ == "__main__":

@@ -78,9 +78,13 @@ class BehaviourCloningCallback(BaseCallback):
     ) -> None:
         super().__init__()
         if not strength >= 0 or not learning_rate > 0:
-            raise ConfigError(f"bc strength must be >= 0 and the learning rate > 0, got {strength!r} and {learning_rate!r}")
+            raise ConfigError(
+                f"bc strength must be >= 0 and the learning rate > 0, got {strength!r} and {learning_rate!r}"
+            )
         if until_timesteps < 1:
-            raise ConfigError(f"bc until_timesteps must be >= 1 (the steps its learning rate decays over), got {until_timesteps!r}")
+            raise ConfigError(
+                f"bc until_timesteps must be >= 1 (the steps its learning rate decays over), got {until_timesteps!r}"
+            )
         self.observations = np.asarray(observations, dtype=np.float32)
         self.actions = np.asarray(actions, dtype=np.float32)
         self.strength = strength

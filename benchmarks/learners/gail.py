@@ -132,7 +132,9 @@ class GailConfig:
 class Discriminator(nn.Module):
     """``state (, action) -> logit`` that the sample came from the demonstrations."""
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: tuple[int, ...] = (128, 128), use_actions: bool = False) -> None:
+    def __init__(
+        self, obs_dim: int, act_dim: int, hidden: tuple[int, ...] = (128, 128), use_actions: bool = False
+    ) -> None:
         super().__init__()
         self.use_actions = use_actions
         layers: list[nn.Module] = []
@@ -220,8 +222,10 @@ class GailTrainer:
             e = self.rng.integers(0, len(self.expert_obs), cfg.batch_size)
             p = self.rng.integers(0, len(policy_obs), cfg.batch_size)
             x_e = disc.inputs(torch.as_tensor(self.expert_obs[e]), torch.as_tensor(self.expert_act[e]))
-            x_p = disc.inputs(torch.as_tensor(policy_obs[p], dtype=torch.float32),
-                              torch.as_tensor(policy_act[p], dtype=torch.float32).reshape(cfg.batch_size, -1))
+            x_p = disc.inputs(
+                torch.as_tensor(policy_obs[p], dtype=torch.float32),
+                torch.as_tensor(policy_act[p], dtype=torch.float32).reshape(cfg.batch_size, -1),
+            )
             d_e, d_p = disc(x_e), disc(x_p)
             loss = bce(d_e, torch.ones_like(d_e)) + bce(d_p, torch.zeros_like(d_p))
             if cfg.gradient_penalty > 0:
@@ -231,7 +235,9 @@ class GailTrainer:
             self.optimizer.step()
             self.updates += 1
             losses.append(float(loss.detach()))
-            self._since.append((losses[-1], float(torch.sigmoid(d_e.detach()).mean()), float(torch.sigmoid(d_p.detach()).mean())))
+            self._since.append(
+                (losses[-1], float(torch.sigmoid(d_e.detach()).mean()), float(torch.sigmoid(d_p.detach()).mean()))
+            )
         self.last_loss = float(np.mean(losses))
         return self.last_loss
 
@@ -388,8 +394,15 @@ class GailReplayBuffer(ReplayBuffer):
         self.roles = np.full((self.buffer_size, self.n_envs), PARKED, dtype=np.int8)
         self.samples_drawn = 0
 
-    def add(self, obs: np.ndarray, next_obs: np.ndarray, action: np.ndarray, reward: np.ndarray, done: np.ndarray,
-            infos: list[dict[str, Any]]) -> None:
+    def add(
+        self,
+        obs: np.ndarray,
+        next_obs: np.ndarray,
+        action: np.ndarray,
+        reward: np.ndarray,
+        done: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
         self.roles[self.pos] = [info.get("gail_role", PARKED if info.get("parked", False) else TRAIN) for info in infos]
         super().add(obs, next_obs, action, reward, done, infos)
 

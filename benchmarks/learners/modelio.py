@@ -80,11 +80,18 @@ def code_version() -> str:
     root = Path(__file__).resolve().parents[2]
     try:
         commit = subprocess.run(
-            ["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5, check=True
+            ["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
         ).stdout.strip()
         dirty = subprocess.run(
             ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True, text=True, timeout=5, check=True,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
         ).stdout.strip()
         return f"drivebench {version}+g{commit}{'-dirty' if dirty else ''}"
     except (OSError, subprocess.SubprocessError):
@@ -285,8 +292,11 @@ def check_state_shapes(
         if k in tensors and tuple(tensors[k].shape) != tuple(expected[k])
     ]
     if missing or unexpected or wrong:
-        parts = [f"{label} {items[:4]}{' ...' if len(items) > 4 else ''}"
-                 for label, items in (("shape mismatches", wrong), ("missing", missing), ("unexpected", unexpected)) if items]
+        parts = [
+            f"{label} {items[:4]}{' ...' if len(items) > 4 else ''}"
+            for label, items in (("shape mismatches", wrong), ("missing", missing), ("unexpected", unexpected))
+            if items
+        ]
         raise ModelFileError(
             f"{source} does not match the network its config describes ({'; '.join(parts)}). "
             "The config or the weights were edited, or belong to different models; use the "

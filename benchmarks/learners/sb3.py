@@ -54,7 +54,9 @@ class SharedMlpExtractor(BaseFeaturesExtractor):
         activation: a key of :data:`ACTIVATIONS`.
     """
 
-    def __init__(self, observation_space: gym.spaces.Box, hidden: tuple[int, ...] = (64, 64), activation: str = "tanh") -> None:
+    def __init__(
+        self, observation_space: gym.spaces.Box, hidden: tuple[int, ...] = (64, 64), activation: str = "tanh"
+    ) -> None:
         hidden = tuple(int(h) for h in hidden)
         super().__init__(observation_space, features_dim=hidden[-1])
         layers: list[nn.Module] = []
@@ -80,15 +82,22 @@ def space_to_config(space: gym.Space) -> dict[str, Any]:
         ModelFileError: the space type is not supported.
     """
     if isinstance(space, gym.spaces.Box):
-        return {"type": "Box", "low": space.low.tolist(), "high": space.high.tolist(),
-                "shape": list(space.shape), "dtype": str(space.dtype)}
+        return {
+            "type": "Box",
+            "low": space.low.tolist(),
+            "high": space.high.tolist(),
+            "shape": list(space.shape),
+            "dtype": str(space.dtype),
+        }
     if isinstance(space, gym.spaces.Discrete):
         return {"type": "Discrete", "n": int(space.n), "start": int(space.start)}
     if isinstance(space, gym.spaces.MultiDiscrete):
         return {"type": "MultiDiscrete", "nvec": space.nvec.tolist()}
     if isinstance(space, gym.spaces.MultiBinary):
         return {"type": "MultiBinary", "n": space.n if isinstance(space.n, int) else list(space.n)}
-    raise ModelFileError(f"cannot store a policy for space {space!r}; supported: Box, Discrete, MultiDiscrete, MultiBinary")
+    raise ModelFileError(
+        f"cannot store a policy for space {space!r}; supported: Box, Discrete, MultiDiscrete, MultiBinary"
+    )
 
 
 def space_from_config(cfg: Mapping[str, Any]) -> gym.Space:
@@ -113,7 +122,9 @@ def space_from_config(cfg: Mapping[str, Any]) -> gym.Space:
             return gym.spaces.MultiBinary(cfg["n"])
     except (KeyError, TypeError, ValueError) as exc:
         raise ModelFileError(f"malformed space config {dict(cfg)!r}: {exc}") from exc
-    raise ModelFileError(f"unknown space type {cfg.get('type')!r}; expected Box, Discrete, MultiDiscrete or MultiBinary")
+    raise ModelFileError(
+        f"unknown space type {cfg.get('type')!r}; expected Box, Discrete, MultiDiscrete or MultiBinary"
+    )
 
 
 # --------------------------------------------------------- policy kwargs
@@ -233,7 +244,9 @@ def export_inference(src: str | Path, dst: str | Path, name: str = "policy") -> 
     loaded = load_model(src, name, kind=KIND)
     algo = loaded.config.get("algo")
     if algo not in INFERENCE_PREFIXES:
-        raise ModelFileError(f"{src}/{name}.json: unknown algorithm {algo!r}; expected one of {sorted(INFERENCE_PREFIXES)}")
+        raise ModelFileError(
+            f"{src}/{name}.json: unknown algorithm {algo!r}; expected one of {sorted(INFERENCE_PREFIXES)}"
+        )
     keep = tuple(f"policy.{p}" for p in INFERENCE_PREFIXES[algo])
     tensors = {k: v for k, v in loaded.tensors.items() if k.startswith(keep) or not k.startswith("policy.")}
     return save_model(dst, name, tensors, kind=KIND, config={**loaded.config, "inference_only": True})
@@ -248,7 +261,9 @@ class SB3Predictor:
         config: the stored config (spaces, policy config, extra, VecNormalize settings).
     """
 
-    def __init__(self, policy: Any, algo: str, config: dict[str, Any], obs_mean: np.ndarray | None, obs_var: np.ndarray | None) -> None:
+    def __init__(
+        self, policy: Any, algo: str, config: dict[str, Any], obs_mean: np.ndarray | None, obs_var: np.ndarray | None
+    ) -> None:
         self.policy = policy
         self.algo = algo
         self.config = config
@@ -262,7 +277,9 @@ class SB3Predictor:
         obs = np.asarray(observation, dtype=np.float32)
         if self._obs_mean is None:
             return obs
-        return np.clip((obs - self._obs_mean) / np.sqrt(self._obs_var + self._eps), -self._clip, self._clip).astype(np.float32)
+        return np.clip((obs - self._obs_mean) / np.sqrt(self._obs_var + self._eps), -self._clip, self._clip).astype(
+            np.float32
+        )
 
     def predict(
         self,
@@ -306,7 +323,7 @@ def load_policy(directory: str | Path, name: str = "policy") -> SB3Predictor:
     algo = cfg.get("algo")
     if algo not in algos:
         raise ModelFileError(f"{directory}/{name}.json: unknown algorithm {algo!r}; expected one of {sorted(algos)}")
-    state = {k[len("policy."):]: v for k, v in loaded.tensors.items() if k.startswith("policy.")}
+    state = {k[len("policy.") :]: v for k, v in loaded.tensors.items() if k.startswith("policy.")}
     inference_only = bool(cfg.get("inference_only", False))
     try:
         obs_space = space_from_config(cfg["observation_space"])
@@ -315,10 +332,14 @@ def load_policy(directory: str | Path, name: str = "policy") -> SB3Predictor:
         policy_cls = algos[algo].policy_aliases["MlpPolicy"]
         # The config is checked against the stored tensors on torch's meta device first, so
         # an edited config (say net_arch [200000, 200000]) is refused before anything is allocated.
-        meta_cls = type(f"Meta{policy_cls.__name__}", (policy_cls,), {"device": property(lambda self: torch.device("meta"))})
+        meta_cls = type(
+            f"Meta{policy_cls.__name__}", (policy_cls,), {"device": property(lambda self: torch.device("meta"))}
+        )
         expected = meta_state_shapes(lambda: meta_cls(obs_space, act_space, lambda _: 0.0, **kwargs))
         check_state_shapes(
-            expected, state, source=f"{directory}/{name}.safetensors",
+            expected,
+            state,
+            source=f"{directory}/{name}.safetensors",
             may_be_missing=(lambda k: not k.startswith(INFERENCE_PREFIXES[algo])) if inference_only else None,
         )
         policy = policy_cls(obs_space, act_space, lambda _: 0.0, **kwargs)
@@ -339,7 +360,9 @@ def load_policy(directory: str | Path, name: str = "policy") -> SB3Predictor:
     mean = loaded.tensors.get("vecnorm.obs_mean")
     var = loaded.tensors.get("vecnorm.obs_var")
     return SB3Predictor(
-        policy, algo, cfg,
+        policy,
+        algo,
+        cfg,
         None if mean is None else mean.numpy(),
         None if var is None else var.numpy(),
     )

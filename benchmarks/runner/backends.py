@@ -79,8 +79,9 @@ def run_local(cells: Sequence[Cell], out: str | Path, workers: int, event: CellE
     todo = list(cells)
     while todo:
         events = ctx.Queue()
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
-                                   initializer=_init_worker, initargs=(events,))
+        pool = ProcessPoolExecutor(
+            max_workers=min(workers, len(todo)), mp_context=ctx, initializer=_init_worker, initargs=(events,)
+        )
         futures = {pool.submit(_pool_cell, cell, str(out)): cell for cell in todo}
         todo = []
         try:
@@ -97,7 +98,13 @@ def run_local(cells: Sequence[Cell], out: str | Path, workers: int, event: CellE
                         if attempts[cell.id] < MAX_ATTEMPTS:
                             todo.append(cell)
                         else:
-                            on_result(CellResult(cell.id, "failed", "BrokenProcessPool: a worker process died (killed or crashed) while this cell was queued or running"))
+                            on_result(
+                                CellResult(
+                                    cell.id,
+                                    "failed",
+                                    "BrokenProcessPool: a worker process died (killed or crashed) while this cell was queued or running",
+                                )
+                            )
             _drain(events, event)
         except BaseException:
             # Ctrl-C or an error in the driver: stop now. Cells that were running
@@ -202,7 +209,9 @@ def run_ray(cells: Sequence[Cell], out: str | Path, workers: int, event: CellEve
             ray.shutdown()
 
 
-def run_backend(name: str, cells: Sequence[Cell], out: str | Path, workers: int, event: CellEvent, on_result: OnResult) -> None:
+def run_backend(
+    name: str, cells: Sequence[Cell], out: str | Path, workers: int, event: CellEvent, on_result: OnResult
+) -> None:
     """Dispatch to :func:`run_local` or :func:`run_ray`."""
     if name == "local":
         run_local(cells, out, workers, event, on_result)

@@ -139,9 +139,7 @@ def _evaluate(cell: Cell, spec: Any, model_dir: Path | None) -> list[dict[str, A
     probe = envs.make(cell.env_id, **dict(cell.env_kwargs))
     action_space = probe.action_space
     probe.close()
-    agent = agents.make(
-        cell.agent, cell.env_id, model_dir=model_dir, seed=cell.seed, action_space=action_space
-    )
+    agent = agents.make(cell.agent, cell.env_id, model_dir=model_dir, seed=cell.seed, action_space=action_space)
     records = evaluate(cell.env_id, agent, cell.episodes, cell.eval_seed, env_kwargs=cell.env_kwargs)
     return [{"env": cell.env_id, "agent": cell.agent, "seed": cell.seed, **r} for r in records]
 
@@ -252,6 +250,11 @@ def read_cell(out: str | Path, cell: Cell) -> dict[str, Any] | None:
         }
     if (d / "error.json").is_file():
         err = json.loads((d / "error.json").read_text())
-        return {"status": "failed", "metrics": {}, "episodes": [], "timing": timing,
-                "error": f"{err['type']}: {err['message']}"}
+        return {
+            "status": "failed",
+            "metrics": {},
+            "episodes": [],
+            "timing": timing,
+            "error": f"{err['type']}: {err['message']}",
+        }
     return None

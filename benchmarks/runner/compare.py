@@ -78,8 +78,18 @@ def compare(dir_a: str | Path, dir_b: str | Path) -> list[dict[str, Any]]:
     for env, agent, metric in keys:
         a, b = va[(env, agent, metric)], vb[(env, agent, metric)]
         direction = higher_is_better(metrics_for(env), metric)
-        row: dict[str, Any] = dict(env=env, agent=agent, metric=metric, a=iqm(a), b=iqm(b),
-                                   n_a=len(a), n_b=len(b), p_improvement="", p_low="", p_high="")
+        row: dict[str, Any] = dict(
+            env=env,
+            agent=agent,
+            metric=metric,
+            a=iqm(a),
+            b=iqm(b),
+            n_a=len(a),
+            n_b=len(b),
+            p_improvement="",
+            p_low="",
+            p_high="",
+        )
         if direction is not None:
             sa, sb = (a, b) if direction else ([-v for v in a], [-v for v in b])
             row["p_improvement"] = probability_of_improvement(sb, sa)

@@ -22,7 +22,9 @@ TIMING_COLUMNS = ("env", "agent", "seed", "train_s", "eval_s")
 BOOTSTRAP_SEED = 0
 
 
-def collect(out: str | Path, cells: Sequence[Cell]) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]]]:
+def collect(
+    out: str | Path, cells: Sequence[Cell]
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]]]:
     """Read every cell's files: ``(episode rows, run rows, timing rows)`` in cell order.
 
     Cells never run (e.g. the sweep was interrupted) are left out; failed cells get a
@@ -87,12 +89,18 @@ def leaderboard(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
             values = [_float(m.get(metric)) for m in members]
             values = [v for v in values if not math.isnan(v)]
             if not values:
-                rows.append(dict(env=env, agent=agent, metric=metric, value=math.nan,
-                                 ci_low=math.nan, ci_high=math.nan, n_runs=0))
+                rows.append(
+                    dict(
+                        env=env, agent=agent, metric=metric, value=math.nan, ci_low=math.nan, ci_high=math.nan, n_runs=0
+                    )
+                )
                 continue
             low, high = stratified_bootstrap_ci(values, iqm, seed=BOOTSTRAP_SEED)
-            rows.append(dict(env=env, agent=agent, metric=metric, value=iqm(values),
-                             ci_low=low, ci_high=high, n_runs=len(values)))
+            rows.append(
+                dict(
+                    env=env, agent=agent, metric=metric, value=iqm(values), ci_low=low, ci_high=high, n_runs=len(values)
+                )
+            )
     return rows
 
 
@@ -126,7 +134,9 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
                     cells.append("")
                     continue
                 v, lo, hi = (_float(r["value"]), _float(r["ci_low"]), _float(r["ci_high"]))
-                cells.append(_fmt(v, metric) if math.isnan(lo) else f"{_fmt(v, metric)} [{_fmt(lo, metric)}, {_fmt(hi, metric)}]")
+                cells.append(
+                    _fmt(v, metric) if math.isnan(lo) else f"{_fmt(v, metric)} [{_fmt(lo, metric)}, {_fmt(hi, metric)}]"
+                )
             runs = max(int(r["n_runs"]) for r in per.values())
             parts.append(f"| {agent} | {runs} | " + " | ".join(cells) + " |")
         parts.append("")

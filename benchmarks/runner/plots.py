@@ -64,7 +64,9 @@ def read_curve(path: str | Path, window: int = ROLLING_WINDOW) -> tuple[np.ndarr
     return (x[keep], y[keep]) if keep.any() else None
 
 
-def curve_band(curves: Sequence[tuple[np.ndarray, np.ndarray]], points: int = 50, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def curve_band(
+    curves: Sequence[tuple[np.ndarray, np.ndarray]], points: int = 50, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Mean over seeds of curves interpolated on a common grid, with a bootstrap 95 % band.
 
     The grid spans the timesteps every curve covers. With one curve the band is the curve.
@@ -160,14 +162,18 @@ def _mode_usage(plt: Any, plots: Path, env_id: str, rows: Sequence[Mapping[str, 
     if not shares:
         return []
     agents = list(dict.fromkeys(str(r["agent"]) for r in shares))
-    modes = list(dict.fromkeys(str(r["metric"])[len("mode_share_"):] for r in shares))
+    modes = list(dict.fromkeys(str(r["metric"])[len("mode_share_") :] for r in shares))
     fig, ax = plt.subplots(figsize=(max(4.0, 1.2 * len(agents) + 2), 4))
     bottom = np.zeros(len(agents))
     for mode in modes:
-        vals = np.array([
-            next((float(r["value"]) for r in shares if r["agent"] == a and r["metric"] == f"mode_share_{mode}"), 0.0)
-            for a in agents
-        ])
+        vals = np.array(
+            [
+                next(
+                    (float(r["value"]) for r in shares if r["agent"] == a and r["metric"] == f"mode_share_{mode}"), 0.0
+                )
+                for a in agents
+            ]
+        )
         vals = np.nan_to_num(vals)
         ax.bar(agents, vals, bottom=bottom, label=mode)
         bottom += vals

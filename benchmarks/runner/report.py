@@ -72,8 +72,10 @@ def section(name: str, *, argument: bool = False) -> Callable[[Section], Section
     def register(fn: Section) -> Section:
         registry = _GENERIC if _target is None else _target
         if name in registry and registry[name][0] is not fn:
-            raise ReportError(f"report section {name!r} is defined twice ({registry[name][0].__module__} and "
-                              f"{fn.__module__}); rename one")
+            raise ReportError(
+                f"report section {name!r} is defined twice ({registry[name][0].__module__} and "
+                f"{fn.__module__}); rename one"
+            )
         registry[name] = (fn, argument)
         return fn
 
@@ -106,8 +108,14 @@ def compute(registry: Mapping[str, tuple[Section, bool]], name: str, sources: So
     base, _, arg = name.partition(":")
     fn, takes_argument = registry[base]
     if takes_argument != bool(arg):
-        raise ReportError(f"section {base!r} " + ("needs an argument: <!-- report:" + base + ":ARG -->"
-                                                  if takes_argument else "takes no argument; remove ':" + arg + "'"))
+        raise ReportError(
+            f"section {base!r} "
+            + (
+                "needs an argument: <!-- report:" + base + ":ARG -->"
+                if takes_argument
+                else "takes no argument; remove ':" + arg + "'"
+            )
+        )
     return fn(sources, arg) if takes_argument else fn(sources)
 
 
@@ -122,8 +130,10 @@ class Sources:
         """``root / relative``; a missing file is a :class:`ReportError` naming it."""
         p = self.root / relative
         if not p.exists():
-            raise ReportError(f"{relative} does not exist under {self.root}: the block needs it (commit the output, "
-                              "or remove the block)")
+            raise ReportError(
+                f"{relative} does not exist under {self.root}: the block needs it (commit the output, "
+                "or remove the block)"
+            )
         return p
 
     def csv(self, relative: str) -> list[dict[str, str]]:
@@ -170,8 +180,9 @@ class Problem:
         return f"{self.path}:{self.line}: {self.message}"
 
 
-def parse(lines: Sequence[str], path: Path, registry: Mapping[str, object] | None = None
-          ) -> tuple[list[Block], list[Problem]]:
+def parse(
+    lines: Sequence[str], path: Path, registry: Mapping[str, object] | None = None
+) -> tuple[list[Block], list[Problem]]:
     """The blocks of a page's ``lines``, and the marker problems found (unclosed, mismatched, nested, unknown).
 
     Markers inside fenced code blocks (between lines starting with three backticks) are
@@ -191,35 +202,60 @@ def parse(lines: Sequence[str], path: Path, registry: Mapping[str, object] | Non
         opened, closed = OPEN.match(text), CLOSE.match(text)
         if opened is None and closed is None:
             if ANY_MARKER.search(text):
-                problems.append(Problem(path, i + 1, f"malformed report marker {text.strip()!r}; a marker is a line of "
-                                                     "its own: '<!-- report:NAME -->' or '<!-- /report:NAME -->'"))
+                problems.append(
+                    Problem(
+                        path,
+                        i + 1,
+                        f"malformed report marker {text.strip()!r}; a marker is a line of "
+                        "its own: '<!-- report:NAME -->' or '<!-- /report:NAME -->'",
+                    )
+                )
             continue
         if opened is not None:
             if current is not None:
-                problems.append(Problem(path, current[1] + 1, f"report block {current[0]!r} is not closed before the "
-                                                              f"next block opens on line {i + 1}; add "
-                                                              f"'<!-- /report:{current[0]} -->'"))
+                problems.append(
+                    Problem(
+                        path,
+                        current[1] + 1,
+                        f"report block {current[0]!r} is not closed before the "
+                        f"next block opens on line {i + 1}; add "
+                        f"'<!-- /report:{current[0]} -->'",
+                    )
+                )
             current = (opened["name"], i)
             continue
         assert closed is not None
         if current is None:
-            problems.append(Problem(path, i + 1, f"closing marker of report block {closed['name']!r} without an "
-                                                 "opening marker"))
+            problems.append(
+                Problem(path, i + 1, f"closing marker of report block {closed['name']!r} without an opening marker")
+            )
         elif closed["name"] != current[0]:
-            problems.append(Problem(path, i + 1, f"closing marker names {closed['name']!r} but the open block (line "
-                                                 f"{current[1] + 1}) is {current[0]!r}"))
+            problems.append(
+                Problem(
+                    path,
+                    i + 1,
+                    f"closing marker names {closed['name']!r} but the open block (line "
+                    f"{current[1] + 1}) is {current[0]!r}",
+                )
+            )
             current = None
         else:
             blocks.append(Block(current[0], current[1] + 1, current[1] + 1, i))
             current = None
     if current is not None:
-        problems.append(Problem(path, current[1] + 1, f"report block {current[0]!r} is not closed; add "
-                                                      f"'<!-- /report:{current[0]} -->'"))
+        problems.append(
+            Problem(
+                path, current[1] + 1, f"report block {current[0]!r} is not closed; add '<!-- /report:{current[0]} -->'"
+            )
+        )
     if registry is not None:
         for b in blocks:
             if b.name.partition(":")[0] not in registry:
-                problems.append(Problem(path, b.open_line, f"unknown report section {b.name!r}; known: "
-                                                           + ", ".join(sorted(registry))))
+                problems.append(
+                    Problem(
+                        path, b.open_line, f"unknown report section {b.name!r}; known: " + ", ".join(sorted(registry))
+                    )
+                )
     return blocks, problems
 
 
@@ -259,14 +295,21 @@ def run(root: str | Path, check: bool) -> list[Problem]:
                 problems.append(Problem(rel, b.open_line, f"report block {b.name!r} cannot be computed: {new}"))
                 continue
             new_lines = new.split("\n")
-            old_lines = lines[b.start:b.end]
+            old_lines = lines[b.start : b.end]
             if old_lines != new_lines:
-                first = next((k for k, (o, n) in enumerate(zip(old_lines, new_lines, strict=False)) if o != n),
-                             min(len(old_lines), len(new_lines)))
-                problems.append(Problem(rel, b.start + first + 1,
-                                        f"report block {b.name!r} differs from what the committed outputs give "
-                                        "(run `drivebench report` to regenerate it; edit the section, not the block)"))
-                out[b.start:b.end] = new_lines
+                first = next(
+                    (k for k, (o, n) in enumerate(zip(old_lines, new_lines, strict=False)) if o != n),
+                    min(len(old_lines), len(new_lines)),
+                )
+                problems.append(
+                    Problem(
+                        rel,
+                        b.start + first + 1,
+                        f"report block {b.name!r} differs from what the committed outputs give "
+                        "(run `drivebench report` to regenerate it; edit the section, not the block)",
+                    )
+                )
+                out[b.start : b.end] = new_lines
         new_text = "\n".join(out)
         if new_text != text:
             rewrites[page] = new_text
@@ -282,8 +325,11 @@ def run(root: str | Path, check: bool) -> list[Problem]:
 def main(argv: Sequence[str] | None = None) -> int:
     """``drivebench report [--check] [--root DIR]``; returns the exit code."""
     p = argparse.ArgumentParser(prog="drivebench report", description=__doc__.splitlines()[0])
-    p.add_argument("--check", action="store_true",
-                   help="rewrite nothing; exit 1 naming FILE:LINE of every block that differs from the committed outputs")
+    p.add_argument(
+        "--check",
+        action="store_true",
+        help="rewrite nothing; exit 1 naming FILE:LINE of every block that differs from the committed outputs",
+    )
     p.add_argument("--root", type=Path, default=Path.cwd(), help="the repository root (default: the current directory)")
     args = p.parse_args(list(argv) if argv is not None else None)
     problems = run(args.root, check=args.check)
@@ -300,5 +346,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"drivebench report: nothing written; fix the {len(fatal)} problem(s) above")
         return 1
     changed = len(problems)
-    print(f"drivebench report: {changed} block(s) regenerated" if changed else "drivebench report: every block was up to date")
+    print(
+        f"drivebench report: {changed} block(s) regenerated"
+        if changed
+        else "drivebench report: every block was up to date"
+    )
     return 0

@@ -142,8 +142,11 @@ def leaderboard(src: Sources) -> str:
         if r["metric"].startswith("mode_share_"):
             continue
         envs.setdefault(r["env"], {}).setdefault(r["agent"], {})[r["metric"]] = r
-    lines = ["Values are interquartile means (IQM) over runs (training seeds), with stratified-bootstrap 95 % "
-             "confidence intervals in brackets (`docs/statistics.md`); `runs` is the number of seeds.", ""]
+    lines = [
+        "Values are interquartile means (IQM) over runs (training seeds), with stratified-bootstrap 95 % "
+        "confidence intervals in brackets (`docs/statistics.md`); `runs` is the number of seeds.",
+        "",
+    ]
     for env, per_agent in envs.items():
         episodes = sorted({r["episodes"] for r in runs(src, env)})
         lines += [f"**{env}** ({'/'.join(episodes)} evaluation episodes per run)", ""]
@@ -173,17 +176,31 @@ def perf_block(src: Sources, suite: str) -> str:
         rows, ratios, command = doc["rows"], doc.get("ratios", []), doc["command"]  # type: ignore[index]
         date, repeats, machine = doc.get("date", ""), doc.get("repeats", ""), doc.get("machine", {})  # type: ignore[union-attr]
         body = [[f"{r['label']}", _rate(float(r["steps_per_s"])), str(r["unit"])] for r in rows]
-        body += [[f"{q.get('label', 'ratio')}: {q['numerator']} / {q['denominator']}", f"**{float(q['median']):.1f}x**",
-                  "per repeat " + ", ".join(f"{float(x):.1f}" for x in q.get("per_repeat", []))] for q in ratios]
+        body += [
+            [
+                f"{q.get('label', 'ratio')}: {q['numerator']} / {q['denominator']}",
+                f"**{float(q['median']):.1f}x**",
+                "per repeat " + ", ".join(f"{float(x):.1f}" for x in q.get("per_repeat", [])),
+            ]
+            for q in ratios
+        ]
     except (KeyError, TypeError, ValueError) as exc:
-        raise ReportError(f"{rel} does not have the perf schema (rows with label, steps_per_s, unit; ratios with "
-                          f"name, numerator, denominator, median): {exc!r}; rewrite it with `drivebench perf {suite} "
-                          f"--out {rel}`") from exc
-    where = "; ".join(f"{k} {' / '.join(map(str, v)) if isinstance(v, list) else v}" for k, v in machine.items()) \
-        if isinstance(machine, dict) else str(machine)
-    lines = [*table(["measured", "median", "unit"], body), "",
-             f"Median of {repeats} repeats, measured {str(date)[:10]} ({where or 'machine not recorded'}) by "
-             f"`{command}`. Source: `{rel}`."]
+        raise ReportError(
+            f"{rel} does not have the perf schema (rows with label, steps_per_s, unit; ratios with "
+            f"name, numerator, denominator, median): {exc!r}; rewrite it with `drivebench perf {suite} "
+            f"--out {rel}`"
+        ) from exc
+    where = (
+        "; ".join(f"{k} {' / '.join(map(str, v)) if isinstance(v, list) else v}" for k, v in machine.items())
+        if isinstance(machine, dict)
+        else str(machine)
+    )
+    lines = [
+        *table(["measured", "median", "unit"], body),
+        "",
+        f"Median of {repeats} repeats, measured {str(date)[:10]} ({where or 'machine not recorded'}) by "
+        f"`{command}`. Source: `{rel}`.",
+    ]
     return "\n".join(lines)
 
 

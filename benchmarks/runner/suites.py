@@ -111,9 +111,7 @@ class Suite:
                         f"{', '.join(by_id)}); name its agents with --agents"
                     )
                 else:
-                    entries.append(
-                        EnvEntry(env_id, (), template.seeds, template.episodes, template.budget)
-                    )
+                    entries.append(EnvEntry(env_id, (), template.seeds, template.episodes, template.budget))
         out: list[Cell] = []
         used_agents: set[str] = set()
         for e in entries:
@@ -163,8 +161,7 @@ def suite_path(name: str) -> Path:
     path = Path(str(resources.files("benchmarks") / "suites" / f"{name}.yaml"))
     if not path.exists():
         raise ConfigError(
-            f"unknown suite {name!r}: built-in suites are {', '.join(suite_names())}, "
-            "or pass the path of a .yaml file"
+            f"unknown suite {name!r}: built-in suites are {', '.join(suite_names())}, or pass the path of a .yaml file"
         )
     return path
 

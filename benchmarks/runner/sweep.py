@@ -45,7 +45,9 @@ class SweepResult:
     def exit_code(self) -> int:
         """0 if every cell of this invocation is done, 1 if any failed."""
         mine = set(self.cells)
-        failed_runs = [r for r in self.runs if r.get("status") == "failed" and (r["env"], r["agent"], r["seed"]) in mine]
+        failed_runs = [
+            r for r in self.runs if r.get("status") == "failed" and (r["env"], r["agent"], r["seed"]) in mine
+        ]
         return 1 if (self.failed or failed_runs) else 0
 
 
@@ -158,7 +160,10 @@ def run_sweep(
 
                 write_plots(out, reported, result.leaderboard)
             invocation.update(
-                end=mf.now(), ran=len(todo), ok=len(result.ok), failed=len(result.failed),
+                end=mf.now(),
+                ran=len(todo),
+                ok=len(result.ok),
+                failed=len(result.failed),
                 skipped=len(result.skipped),
             )
             atomic_write_json(manifest_path, manifest)

@@ -33,7 +33,9 @@ NEAR = "nearaccident/Intersection-v0"
 
 def _same_runs(a: Sequence[Mapping[str, str]], b: Sequence[Mapping[str, str]], metrics: Sequence[str]) -> bool:
     return len(a) == len(b) and all(
-        ra["seed"] == rb["seed"] and all(number(ra[m]) == number(rb[m]) for m in metrics) for ra, rb in zip(a, b, strict=True))
+        ra["seed"] == rb["seed"] and all(number(ra[m]) == number(rb[m]) for m in metrics)
+        for ra, rb in zip(a, b, strict=True)
+    )
 
 
 NEAR_METRICS = ("success_rate", "collision_rate", "timeout_rate", "mean_time_s", "mean_return")
@@ -46,13 +48,18 @@ def nearaccident_hrl(src: Sources) -> str:
     hrl, aggressive = by_agent(rows, "hrl"), by_agent(rows, "coil-aggressive")
     share = mean(column(hrl, "mode_share_aggressive"))
     same = _same_runs(hrl, aggressive, NEAR_METRICS)
-    verdict = (f"`hrl` equals `coil-aggressive`: on all {len(hrl)} seeds its success, collision and timeout rates, "
-               "mean time and mean return are identical to `coil-aggressive`'s"
-               if same else "`hrl` differs from `coil-aggressive` on at least one seed")
-    return (f"On {NEAR}, {verdict}; its PPO high level chose the aggressive mode in {pct(share)} of steps "
-            f"(mean over seeds). Leaderboard mean time (IQM): `hrl` {iqm(src, NEAR, 'hrl', 'mean_time_s'):.2f} s, "
-            f"`coil-aggressive` {iqm(src, NEAR, 'coil-aggressive', 'mean_time_s'):.2f} s, `oracle` "
-            f"{iqm(src, NEAR, 'oracle', 'mean_time_s'):.2f} s. {source_line(src, f'`{STANDARD}/runs.csv`')}")
+    verdict = (
+        f"`hrl` equals `coil-aggressive`: on all {len(hrl)} seeds its success, collision and timeout rates, "
+        "mean time and mean return are identical to `coil-aggressive`'s"
+        if same
+        else "`hrl` differs from `coil-aggressive` on at least one seed"
+    )
+    return (
+        f"On {NEAR}, {verdict}; its PPO high level chose the aggressive mode in {pct(share)} of steps "
+        f"(mean over seeds). Leaderboard mean time (IQM): `hrl` {iqm(src, NEAR, 'hrl', 'mean_time_s'):.2f} s, "
+        f"`coil-aggressive` {iqm(src, NEAR, 'coil-aggressive', 'mean_time_s'):.2f} s, `oracle` "
+        f"{iqm(src, NEAR, 'oracle', 'mean_time_s'):.2f} s. {source_line(src, f'`{STANDARD}/runs.csv`')}"
+    )
 
 
 def _counts(rows: Sequence[Mapping[str, str]]) -> tuple[int, int, int, int]:
@@ -82,24 +89,47 @@ def nearaccident_seeds(src: Sources) -> str:
         rs = by_agent(rows, agent)
         n, s, c, t = _counts(rs)
         shares = [mean(column(rs, f"mode_share_{m}")) for m in ("timid", "normal", "aggressive")]
-        body.append([
-            agent, str(len(rs)),
-            pm(column(rs, "success_rate"), 1, 100), pm(column(rs, "collision_rate"), 1, 100),
-            pm(column(rs, "timeout_rate"), 1, 100), f"{n} ({s}/{c}/{t})",
-            f"{100 * min(column(rs, 'success_rate')):.1f} / {100 * max(column(rs, 'collision_rate')):.1f}",
-            pm(column(rs, "mean_time_s")), pm(time_ratios(rows, agent)), pm(column(rs, "mean_return")),
-            "–" if all(math.isnan(x) for x in shares) else "/".join(f"{x:.2f}" for x in shares),
-        ])
+        body.append(
+            [
+                agent,
+                str(len(rs)),
+                pm(column(rs, "success_rate"), 1, 100),
+                pm(column(rs, "collision_rate"), 1, 100),
+                pm(column(rs, "timeout_rate"), 1, 100),
+                f"{n} ({s}/{c}/{t})",
+                f"{100 * min(column(rs, 'success_rate')):.1f} / {100 * max(column(rs, 'collision_rate')):.1f}",
+                pm(column(rs, "mean_time_s")),
+                pm(time_ratios(rows, agent)),
+                pm(column(rs, "mean_return")),
+                "–" if all(math.isnan(x) for x in shares) else "/".join(f"{x:.2f}" for x in shares),
+            ]
+        )
     lines = [
         "Columns 3-5 and 8-10: mean over seeds ± half-width of the 95 % Student-t interval (t with seeds - 1 "
-        "degrees of freedom; \"± 0.0\" means every seed gave the same value). \"episodes\": pooled over seeds "
-        "(successes/collisions/timeouts). \"worst seed\": the lowest success and highest collision rate of one "
+        'degrees of freedom; "± 0.0" means every seed gave the same value). "episodes": pooled over seeds '
+        '(successes/collisions/timeouts). "worst seed": the lowest success and highest collision rate of one '
         "seed. \"time / oracle\": per seed, the agent's mean time over the oracle's mean time on the same start "
         "states (all episodes). Mode shares: mean fraction of steps in timid/normal/aggressive. The leaderboard's "
-        "headline figures are IQMs of the same runs.", "",
-        *table(["agent", "seeds", "success %", "collision %", "timeout %", "episodes (succ/coll/timeout)",
-                "worst seed succ % / coll %", "mean time s", "time / oracle", "return", "mode shares T/N/A"], body),
-        "", source_line(src, f"`{STANDARD}/runs.csv`"),
+        "headline figures are IQMs of the same runs.",
+        "",
+        *table(
+            [
+                "agent",
+                "seeds",
+                "success %",
+                "collision %",
+                "timeout %",
+                "episodes (succ/coll/timeout)",
+                "worst seed succ % / coll %",
+                "mean time s",
+                "time / oracle",
+                "return",
+                "mode shares T/N/A",
+            ],
+            body,
+        ),
+        "",
+        source_line(src, f"`{STANDARD}/runs.csv`"),
     ]
     return "\n".join(lines)
 
@@ -133,8 +163,14 @@ def nearaccident_targets(src: Sources) -> str:
         f"(mean ± 95 % t half-width {pm(ratios)}; target {HRL_TIME_RATIO_TARGET}).",
     ]
     hrl5 = by_agent(rows, "hrl-5")
-    lines.append("- `hrl-5` (H-ReIL's 0.5 s interval) gives " + (
-        "the same numbers on every seed." if _same_runs(hrl, hrl5, NEAR_METRICS) else "different numbers: see the table."))
+    lines.append(
+        "- `hrl-5` (H-ReIL's 0.5 s interval) gives "
+        + (
+            "the same numbers on every seed."
+            if _same_runs(hrl, hrl5, NEAR_METRICS)
+            else "different numbers: see the table."
+        )
+    )
     lines += ["", source_line(src, f"`{STANDARD}/runs.csv`")]
     return "\n".join(lines)
 
@@ -150,13 +186,30 @@ def nearaccident_vs_report(src: Sources) -> str:
         rs = by_agent(rows, claim.agent)
         n, s, c, t = _counts(rs)
         ours = "/".join(f"{100 * mean(column(rs, k)):.1f}" for k in ("success_rate", "collision_rate", "timeout_rate"))
-        body.append([claim.system, claim.claim, f"`{claim.agent}` {ours} ({s}/{c}/{t} of {n})",
-                     f"{mean(column(rs, 'mean_time_s')):.2f}"])
-    lines = ["The report's figures are its own claims (one run of 100 episodes; see `docs/provenance.md`); ours are "
-             "means over seeds of the standard run, with pooled episode counts.", "",
-             *table(["system", "report: success / collision / timeout %", "ours: success / collision / timeout % "
-                     "(episodes)", "ours: mean time s"], body),
-             "", source_line(src, f"`{STANDARD}/runs.csv`")]
+        body.append(
+            [
+                claim.system,
+                claim.claim,
+                f"`{claim.agent}` {ours} ({s}/{c}/{t} of {n})",
+                f"{mean(column(rs, 'mean_time_s')):.2f}",
+            ]
+        )
+    lines = [
+        "The report's figures are its own claims (one run of 100 episodes; see `docs/provenance.md`); ours are "
+        "means over seeds of the standard run, with pooled episode counts.",
+        "",
+        *table(
+            [
+                "system",
+                "report: success / collision / timeout %",
+                "ours: success / collision / timeout % (episodes)",
+                "ours: mean time s",
+            ],
+            body,
+        ),
+        "",
+        source_line(src, f"`{STANDARD}/runs.csv`"),
+    ]
     return "\n".join(lines)
 
 
@@ -170,8 +223,11 @@ def nearaccident_findings(src: Sources) -> str:
 
     ppo_is_ft = _same_runs(by_agent(rows, "ppo"), by_agent(rows, "full-throttle"), NEAR_METRICS)
     scratch, ft = by_agent(rows, "hrl-scratch"), by_agent(rows, "full-throttle")
-    same_outcomes = sum(number(a["success_rate"]) == number(b["success_rate"]) and number(a["collision_rate"]) == number(b["collision_rate"])
-                        for a, b in zip(scratch, ft, strict=True))
+    same_outcomes = sum(
+        number(a["success_rate"]) == number(b["success_rate"])
+        and number(a["collision_rate"]) == number(b["collision_rate"])
+        for a, b in zip(scratch, ft, strict=True)
+    )
     n, s, _, _ = _counts(by_agent(rows, "oracle"))
     from nearaccident.experiments import REPORT_CLAIMS
 
@@ -188,7 +244,8 @@ def nearaccident_findings(src: Sources) -> str:
         f"{pct(m('hrl-scratch', 'mode_share_timid'))} of steps.",
         f"- `oracle`: {s} of {n} episodes succeed, {m('oracle', 'mean_time_s'):.2f} s; `full-throttle`: "
         f"{pct(m('full-throttle', 'success_rate'))} success, {m('full-throttle', 'mean_time_s'):.2f} s.",
-        "", source_line(src, f"`{STANDARD}/runs.csv`"),
+        "",
+        source_line(src, f"`{STANDARD}/runs.csv`"),
     ]
     return "\n".join(lines)
 
@@ -201,8 +258,10 @@ def nearaccident_expert_data(src: Sources) -> str:
     """Per seed: the expert data and the CoIL fit of the published ``hrl`` models."""
     import re
 
-    models = sorted((p for p in src.path(NEAR_MODELS).glob("hrl_s*") if re.fullmatch(r"hrl_s\d+", p.name)),
-                    key=lambda p: int(p.name[5:]))
+    models = sorted(
+        (p for p in src.path(NEAR_MODELS).glob("hrl_s*") if re.fullmatch(r"hrl_s\d+", p.name)),
+        key=lambda p: int(p.name[5:]),
+    )
     if not models:
         raise ReportError(f"{NEAR_MODELS} has no hrl_s<seed> model directory")
     body = []
@@ -214,15 +273,39 @@ def nearaccident_expert_data(src: Sources) -> str:
             raise ReportError(f"{rel}: expert_data.json must be an object and coil_loss.csv have rows")
         outcomes = data.get("rollout_outcomes", {})
         best = min(losses, key=lambda r: number(r["val_loss"]))
-        body.append([model.name[5:], str(data["episodes"]), f"{data['episode_samples']:,}",
-                     f"{data.get('synthetic_samples', 0):,}", f"{data['samples']:,}",
-                     "/".join(str(outcomes.get(k, 0)) for k in ("success", "collision", "timeout")),
-                     str(len(losses)), f"{number(best['val_loss']):.3f} (epoch {best['epoch']})",
-                     f"{number(best['const_val_loss']):.3f}"])
-    lines = ["Per seed, from each published `hrl` model's `expert_data.json` and `coil_loss.csv` (every seed "
-             "published so far):", "",
-             *table(["seed", "episodes", "episode samples", "synthetic samples", "samples", "rollouts succ/coll/timeout",
-                     "CoIL epochs", "best validation MSE", "constant predictor's MSE"], body), "",
-             f"Source: `{NEAR_MODELS}/hrl_s*/`, trained by the standard near-accident sweep and published by "
-             f"`python -m nearaccident.publish runs/na-std {NEAR_MODELS}` (commands in `{NEAR_MODELS}/README.md`)."]
+        body.append(
+            [
+                model.name[5:],
+                str(data["episodes"]),
+                f"{data['episode_samples']:,}",
+                f"{data.get('synthetic_samples', 0):,}",
+                f"{data['samples']:,}",
+                "/".join(str(outcomes.get(k, 0)) for k in ("success", "collision", "timeout")),
+                str(len(losses)),
+                f"{number(best['val_loss']):.3f} (epoch {best['epoch']})",
+                f"{number(best['const_val_loss']):.3f}",
+            ]
+        )
+    lines = [
+        "Per seed, from each published `hrl` model's `expert_data.json` and `coil_loss.csv` (every seed "
+        "published so far):",
+        "",
+        *table(
+            [
+                "seed",
+                "episodes",
+                "episode samples",
+                "synthetic samples",
+                "samples",
+                "rollouts succ/coll/timeout",
+                "CoIL epochs",
+                "best validation MSE",
+                "constant predictor's MSE",
+            ],
+            body,
+        ),
+        "",
+        f"Source: `{NEAR_MODELS}/hrl_s*/`, trained by the standard near-accident sweep and published by "
+        f"`python -m nearaccident.publish runs/na-std {NEAR_MODELS}` (commands in `{NEAR_MODELS}/README.md`).",
+    ]
     return "\n".join(lines)

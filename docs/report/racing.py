@@ -32,8 +32,10 @@ from benchmarks.stats import t_interval
 
 RACING_MODELS = "docs/results/racing/models"
 RACING_OLD = "docs/results/racing"
-RACING_OLD_COMMAND = ("python -m racing.experiments --seeds 0 1 2 --budget standard --models runs/racing-selected "
-                      "--out docs/results/racing --workers 2 --publish docs/results/racing/models")
+RACING_OLD_COMMAND = (
+    "python -m racing.experiments --seeds 0 1 2 --budget standard --models runs/racing-selected "
+    "--out docs/results/racing --workers 2 --publish docs/results/racing/models"
+)
 """The command that wrote docs/results/racing/*.csv and the published models (2026-12-16, commit 6021cc1)."""
 OVAL = "racing/Oval-v0"
 IMITATION_BC = ("sac-gail-bc-0.1", "sac-gail-bc-0.5", "ppo-gail-bc-0.1", "ppo-gail-bc-0.5")
@@ -53,19 +55,43 @@ def racing_table_i(src: Sources) -> str:
     body = []
     for agent in agents_of(rows):
         rs = by_agent(rows, agent)
-        body.append([agent, str(len(rs)), pm(column(rs, "border_collisions")), pm(column(rs, "car_collisions")),
-                     pm(column(rs, "race_time_s"), 1), pm(column(rs, "lap_time_s"), 1),
-                     pm(column(rs, "dnf_rate"), 1, 100), pm(column(rs, "mean_return"), 1), _paper(agent)])
+        body.append(
+            [
+                agent,
+                str(len(rs)),
+                pm(column(rs, "border_collisions")),
+                pm(column(rs, "car_collisions")),
+                pm(column(rs, "race_time_s"), 1),
+                pm(column(rs, "lap_time_s"), 1),
+                pm(column(rs, "dnf_rate"), 1, 100),
+                pm(column(rs, "mean_return"), 1),
+                _paper(agent),
+            ]
+        )
     episodes = "/".join(sorted({r["episodes"] for r in rows}))
     lines = [
         f"Mean over training seeds ± half-width of the 95 % Student-t interval; each seed's value is its mean over "
         f"{episodes} races of 5 laps, every car driven by the model. Collisions are per car per race. Race and lap "
         "time are means over the seeds where a car finished (a value without ± is one seed; n/a: no car finished). "
-        "DNF %: cars that did not finish. With 3 seeds the mean equals the leaderboard's IQM. \"paper\": the racing "
-        "paper's Table I (border / car collisions / race time, on its own track; `docs/provenance.md`).", "",
-        *table(["model", "seeds", "border coll./race", "car coll./race", "race time [s]", "lap time [s]", "DNF %",
-                "return", "paper: border / car / time"], body),
-        "", source_line(src, f"`{STANDARD}/runs.csv`"),
+        'DNF %: cars that did not finish. With 3 seeds the mean equals the leaderboard\'s IQM. "paper": the racing '
+        "paper's Table I (border / car collisions / race time, on its own track; `docs/provenance.md`).",
+        "",
+        *table(
+            [
+                "model",
+                "seeds",
+                "border coll./race",
+                "car coll./race",
+                "race time [s]",
+                "lap time [s]",
+                "DNF %",
+                "return",
+                "paper: border / car / time",
+            ],
+            body,
+        ),
+        "",
+        source_line(src, f"`{STANDARD}/runs.csv`"),
     ]
     return "\n".join(lines)
 
@@ -90,10 +116,15 @@ def racing_ratio(src: Sources) -> str:
     body.append(["mean ± 95 % t half-width", f"**{m:.3f} ± {half:.3f}** (paper: {PAPER_SAC_PPO_RATIO:.3f})"])
     includes_one = m - half <= 1 <= m + half
     paper_in = m - half <= PAPER_SAC_PPO_RATIO <= m + half
-    lines = [*table(["seed", "SAC / PPO race time"], body), "",
-             f"The interval ({m - half:.3f}-{m + half:.3f}) {'includes' if includes_one else 'excludes'} 1 and "
-             f"{'includes' if paper_in else 'excludes'} the paper's {PAPER_SAC_PPO_RATIO:.3f}. Each seed's value is "
-             "`sac` seed t's mean race time over `ppo` seed t's.", "", source_line(src, f"`{STANDARD}/runs.csv`")]
+    lines = [
+        *table(["seed", "SAC / PPO race time"], body),
+        "",
+        f"The interval ({m - half:.3f}-{m + half:.3f}) {'includes' if includes_one else 'excludes'} 1 and "
+        f"{'includes' if paper_in else 'excludes'} the paper's {PAPER_SAC_PPO_RATIO:.3f}. Each seed's value is "
+        "`sac` seed t's mean race time over `ppo` seed t's.",
+        "",
+        source_line(src, f"`{STANDARD}/runs.csv`"),
+    ]
     return "\n".join(lines)
 
 
@@ -128,7 +159,8 @@ def racing_sac_bar(src: Sources) -> str:
         f"mean {mean(per_lap):.3f}; {clean} of {len(per_lap)} seeds at or under 0.1.",
         f"- Training time (`timings.json` of the published models), per seed: learning {per_seed(learn, '{:.1f}')} "
         f"min, checkpoint selection {per_seed(select, '{:.1f}')} min as recorded (contended: see below).",
-        "", source_line(src, f"`{STANDARD}/runs.csv` and `{RACING_MODELS}/sac_s*/timings.json`"),
+        "",
+        source_line(src, f"`{STANDARD}/runs.csv` and `{RACING_MODELS}/sac_s*/timings.json`"),
     ]
     return "\n".join(lines)
 
@@ -146,13 +178,24 @@ def racing_training(src: Sources) -> str:
         learn = [t.get("learn_s", math.nan) / 60 for t in ts]
         select = [t.get("select_s", math.nan) / 60 for t in ts]
         kept = " / ".join(f"{int(t['selected_timesteps']):,}" if t.get("selected_timesteps") else "final" for t in ts)
-        body.append([f"`{agent}`", f"{int(ts[0].get('timesteps', 0)):,}", per_seed(learn, "{:.1f}"),
-                     per_seed(select, "{:.1f}"), kept])
-    lines = ["Per run, seeds 0 / 1 / 2, minutes as recorded by `racing.training.train_agent` in each published "
-             "model's `timings.json` (learn = `model.learn`, select = racing the candidate checkpoints; trained two "
-             "at a time on the shared 2-core machine, so the times are contended).", "",
-             *table(["agent", "transitions", "learn [min]", "select [min]", "checkpoint kept"], body), "",
-             f"Source: `{RACING_MODELS}/*/timings.json`, written by `{RACING_OLD_COMMAND}`."]
+        body.append(
+            [
+                f"`{agent}`",
+                f"{int(ts[0].get('timesteps', 0)):,}",
+                per_seed(learn, "{:.1f}"),
+                per_seed(select, "{:.1f}"),
+                kept,
+            ]
+        )
+    lines = [
+        "Per run, seeds 0 / 1 / 2, minutes as recorded by `racing.training.train_agent` in each published "
+        "model's `timings.json` (learn = `model.learn`, select = racing the candidate checkpoints; trained two "
+        "at a time on the shared 2-core machine, so the times are contended).",
+        "",
+        *table(["agent", "transitions", "learn [min]", "select [min]", "checkpoint kept"], body),
+        "",
+        f"Source: `{RACING_MODELS}/*/timings.json`, written by `{RACING_OLD_COMMAND}`.",
+    ]
     return "\n".join(lines)
 
 
@@ -169,14 +212,24 @@ def racing_curve_phases(src: Sources) -> str:
         phases = curve_phases([agent], _racing_seeds(src, agent), src.path(RACING_MODELS))
         if not phases:
             raise ReportError(f"{RACING_MODELS}/{agent}_s*/training_curve.csv: no training curve")
-        body.append([f"`{agent}`", str(len(phases)),
-                     f"{mean([p['early_return'] for p in phases]):.1f}", f"{mean([p['late_return'] for p in phases]):.1f}",
-                     per_seed([p["early_return"] for p in phases], "{:.1f}"),
-                     per_seed([p["late_return"] for p in phases], "{:.1f}")])
-    lines = ["Training return per car-episode (extrinsic reward only) in the first third and the last fifth of each "
-             "run (`racing.experiments.curve_phases`), mean over seeds and per seed.", "",
-             *table(["agent", "seeds", "early", "late", "early per seed", "late per seed"], body), "",
-             f"Source: `{RACING_MODELS}/*/training_curve.csv`, written by `{RACING_OLD_COMMAND}`."]
+        body.append(
+            [
+                f"`{agent}`",
+                str(len(phases)),
+                f"{mean([p['early_return'] for p in phases]):.1f}",
+                f"{mean([p['late_return'] for p in phases]):.1f}",
+                per_seed([p["early_return"] for p in phases], "{:.1f}"),
+                per_seed([p["late_return"] for p in phases], "{:.1f}"),
+            ]
+        )
+    lines = [
+        "Training return per car-episode (extrinsic reward only) in the first third and the last fifth of each "
+        "run (`racing.experiments.curve_phases`), mean over seeds and per seed.",
+        "",
+        *table(["agent", "seeds", "early", "late", "early per seed", "late per seed"], body),
+        "",
+        f"Source: `{RACING_MODELS}/*/training_curve.csv`, written by `{RACING_OLD_COMMAND}`.",
+    ]
     return "\n".join(lines)
 
 
@@ -194,10 +247,14 @@ def racing_bc_losses(src: Sources) -> str:
                 raise ReportError(f"{RACING_MODELS}/{agent}_s{s}/timings.json has no bc_losses")
             cells.append(f"{losses[0]:.2f} -> {losses[-1]:.2f}")
         body.append(cells)
-    lines = ["Imitation loss on the demonstrations (nats per action), first -> last BC round, from each published "
-             "model's `timings.json` `bc_losses`:", "",
-             *table(["seed", *(f"`{a}`" for a in IMITATION_BC)], body), "",
-             f"Source: `{RACING_MODELS}/*/timings.json`, written by `{RACING_OLD_COMMAND}`."]
+    lines = [
+        "Imitation loss on the demonstrations (nats per action), first -> last BC round, from each published "
+        "model's `timings.json` `bc_losses`:",
+        "",
+        *table(["seed", *(f"`{a}`" for a in IMITATION_BC)], body),
+        "",
+        f"Source: `{RACING_MODELS}/*/timings.json`, written by `{RACING_OLD_COMMAND}`.",
+    ]
     return "\n".join(lines)
 
 
@@ -215,20 +272,35 @@ def _old(r: Mapping[str, str], name: str, digits: int = 2) -> str:
     return f"{m:.{digits}f}" if math.isnan(h) else f"{m:.{digits}f} ± {h:.{digits}f}"
 
 
-HISTORICAL = ("**Historical, from the older protocol pipeline**: `racing.protocol` on the same published models, run "
-              f"by `{RACING_OLD_COMMAND}` (2026-12-16, commit `6021cc1`), which records what the runner does not. "
-              "Mean over training seeds ± 95 % t half-width. Its headline columns (race times, collisions) are not "
-              "repeated here: those are Table I above, from the standard run.")
+HISTORICAL = (
+    "**Historical, from the older protocol pipeline**: `racing.protocol` on the same published models, run "
+    f"by `{RACING_OLD_COMMAND}` (2026-12-16, commit `6021cc1`), which records what the runner does not. "
+    "Mean over training seeds ± 95 % t half-width. Its headline columns (race times, collisions) are not "
+    "repeated here: those are Table I above, from the standard run."
+)
 
 
 @section("racing-protocol-extras")
 def racing_protocol_extras(src: Sources) -> str:
     """Gap, overtakes and races with an unfinished car on the oval, from the older protocol run."""
-    body = [[r["agent"], r["seeds"], _old(r, "races_not_finished", 1), _old(r, "border_collisions_per_lap", 3),
-             _old(r, "overtakes", 1), _old(r, "gap_m", 1)] for r in _old_summary(src, "oval")]
-    lines = [HISTORICAL, "",
-             *table(["model", "seeds", "races not finished (of 20)", "border/lap", "overtakes/race", "gap [m]"], body),
-             "", f"Source: `{RACING_OLD}/summary.csv`."]
+    body = [
+        [
+            r["agent"],
+            r["seeds"],
+            _old(r, "races_not_finished", 1),
+            _old(r, "border_collisions_per_lap", 3),
+            _old(r, "overtakes", 1),
+            _old(r, "gap_m", 1),
+        ]
+        for r in _old_summary(src, "oval")
+    ]
+    lines = [
+        HISTORICAL,
+        "",
+        *table(["model", "seeds", "races not finished (of 20)", "border/lap", "overtakes/race", "gap [m]"], body),
+        "",
+        f"Source: `{RACING_OLD}/summary.csv`.",
+    ]
     return "\n".join(lines)
 
 
@@ -236,15 +308,44 @@ def racing_protocol_extras(src: Sources) -> str:
 def racing_circuit(src: Sources) -> str:
     """The oval-trained models raced on the circuit, from the older protocol run (the runner races only scripted agents there)."""
     rows = [r for r in _old_summary(src, "circuit") if r["agent"] != "heuristic"]
-    body = [[r["agent"], r["seeds"], _old(r, "border_collisions"), _old(r, "car_collisions"), _old(r, "dnf"),
-             _old(r, "races_not_finished", 1), _old(r, "lap_time_s", 1)] for r in rows]
+    body = [
+        [
+            r["agent"],
+            r["seeds"],
+            _old(r, "border_collisions"),
+            _old(r, "car_collisions"),
+            _old(r, "dnf"),
+            _old(r, "races_not_finished", 1),
+            _old(r, "lap_time_s", 1),
+        ]
+        for r in rows
+    ]
     finished = [r["agent"] for r in rows if number(r["dnf"]) < 5]
-    verdict = ("No oval-trained model finishes a race on the circuit: every car of every model is a DNF in every race."
-               if not finished else f"Models with a finishing car: {', '.join(finished)}.")
-    lines = [HISTORICAL.replace("Table I above", "the leaderboard"), "",
-             *table(["model", "seeds", "border coll./race", "car coll./race", "DNF cars/race (of 5)",
-                     "races not finished (of 20)", "lap time [s]"], body),
-             "", verdict, "", f"Source: `{RACING_OLD}/summary.csv`."]
+    verdict = (
+        "No oval-trained model finishes a race on the circuit: every car of every model is a DNF in every race."
+        if not finished
+        else f"Models with a finishing car: {', '.join(finished)}."
+    )
+    lines = [
+        HISTORICAL.replace("Table I above", "the leaderboard"),
+        "",
+        *table(
+            [
+                "model",
+                "seeds",
+                "border coll./race",
+                "car coll./race",
+                "DNF cars/race (of 5)",
+                "races not finished (of 20)",
+                "lap time [s]",
+            ],
+            body,
+        ),
+        "",
+        verdict,
+        "",
+        f"Source: `{RACING_OLD}/summary.csv`.",
+    ]
     return "\n".join(lines)
 
 
@@ -270,7 +371,8 @@ def racing_readme(src: Sources) -> str:
         f"{v('ppo', 'car_collisions'):.2f}.",
         f"- Fastest model (lowest race-time IQM): `{min(agents_of(rows), key=lambda a: _nan_last(v(a, 'race_time_s')))}`. "
         f"No car finished a race on any seed: {', '.join(f'`{a}`' for a in never)}.",
-        "", source_line(src, f"`{STANDARD}/leaderboard.csv` and `runs.csv`"),
+        "",
+        source_line(src, f"`{STANDARD}/leaderboard.csv` and `runs.csv`"),
     ]
     return "\n".join(lines)
 

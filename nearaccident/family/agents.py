@@ -37,7 +37,10 @@ def oracle(env_id: str) -> FamilyOracle:
 
 
 AGENTS = {
-    "expert-timid": (partial(expert, "timid"), "family timid mode: every hidden hazard is real (docs/nearaccident-family.md)"),
+    "expert-timid": (
+        partial(expert, "timid"),
+        "family timid mode: every hidden hazard is real (docs/nearaccident-family.md)",
+    ),
     "expert-aggressive": (partial(expert, "aggressive"), "family aggressive mode: no hidden hazard is real"),
     "expert-switch": (random_switch, "H-ReIL Random: a uniformly random family mode every 0.5 s"),
     "switch-rule": (switch_rule, "aggressive, timid while an unresolved hazard is near (observation only)"),

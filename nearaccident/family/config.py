@@ -61,8 +61,15 @@ _RANGE_KEYS = ("ego_speed_range", "ado_speed_range", "ado_arrival_offset_s")
 _INT_KEYS = ("max_steps", "simulation_frequency", "policy_frequency", "history")
 _STRING_KEYS = ("ego_approach", "ado_approach")
 _NONNEG_KEYS = ("noise_position_m", "noise_speed_mps", "collision_cost_s", "ego_start_speed")
-_POSITIVE_KEYS = ("ego_start_distance", "throttle_accel", "success_distance", "ado_arrival_speed",
-                  "ado_stop_distance", "ado_yield_decel", "sensor_range")
+_POSITIVE_KEYS = (
+    "ego_start_distance",
+    "throttle_accel",
+    "success_distance",
+    "ado_arrival_speed",
+    "ado_stop_distance",
+    "ado_yield_decel",
+    "sensor_range",
+)
 _SPECIAL_KEYS = ("ado_behaviours", "occluders")
 _FILE_KEYS = ("id", "description", "config")
 
@@ -96,7 +103,9 @@ def validate(cfg: dict[str, Any]) -> None:
         )
     for key in _RANGE_KEYS:
         value = cfg[key]
-        if not (isinstance(value, list | tuple) and len(value) == 2 and all(map(_finite, value)) and value[0] <= value[1]):
+        if not (
+            isinstance(value, list | tuple) and len(value) == 2 and all(map(_finite, value)) and value[0] <= value[1]
+        ):
             raise ConfigError(f"config {key}={value!r} must be a (low, high) pair of finite numbers with low <= high")
     for key in _INT_KEYS:
         if not isinstance(cfg[key], int) or isinstance(cfg[key], bool) or cfg[key] < 1:
@@ -130,8 +139,10 @@ def validate(cfg: dict[str, Any]) -> None:
     if not isinstance(occluders, list | tuple):
         raise ConfigError(f"config occluders={occluders!r} must be a list of polygons ([[x, y], ...])")
     for i, poly in enumerate(occluders):
-        ok = isinstance(poly, list | tuple) and len(poly) >= 3 and all(
-            isinstance(v, list | tuple) and len(v) == 2 and all(map(_finite, v)) for v in poly
+        ok = (
+            isinstance(poly, list | tuple)
+            and len(poly) >= 3
+            and all(isinstance(v, list | tuple) and len(v) == 2 and all(map(_finite, v)) for v in poly)
         )
         if not ok:
             raise ConfigError(f"config occluders[{i}]={poly!r} must be a polygon: a list of >= 3 [x, y] vertices [m]")
@@ -192,7 +203,9 @@ def env_config(env_id: str, overrides: dict[str, Any] | None = None) -> dict[str
     spec = gym.registry.get(env_id)
     scenario = (spec.kwargs or {}).get("scenario") if spec is not None else None
     if scenario is None:
-        raise ConfigError(f"{env_id!r} is not a registered near-accident family scenario; import nearaccident.family first")
+        raise ConfigError(
+            f"{env_id!r} is not a registered near-accident family scenario; import nearaccident.family first"
+        )
     overrides = dict(overrides or {})
     check_keys(overrides, env_id)
     cfg = {**allowed_keys(), **load_scenario(scenario).config, **overrides}

@@ -45,8 +45,9 @@ class _Ado(_RouteVehicle):
         self.params = params
         self._dir = path.direction
         self._crossing = crossing
-        super().__init__(road, crossing + params.start * path.direction, heading=path.heading,
-                         speed=params.speed, route=path.route)
+        super().__init__(
+            road, crossing + params.start * path.direction, heading=path.heading, speed=params.speed, route=path.route
+        )
 
     @property
     def along(self) -> float:
@@ -142,8 +143,9 @@ class FamilyEnv(NearAccidentEnv):
     def default_config(cls) -> dict[str, Any]:
         return allowed_keys()
 
-    def __init__(self, scenario: str | None = None, config: dict[str, Any] | None = None,
-                 render_mode: str | None = None) -> None:
+    def __init__(
+        self, scenario: str | None = None, config: dict[str, Any] | None = None, render_mode: str | None = None
+    ) -> None:
         self.scenario = load_scenario(scenario) if scenario is not None else None
         self.env_name = self.scenario.env_id if self.scenario else "the family env"
         self._paths: tuple[StraightPath, StraightPath] | None = None
@@ -163,7 +165,10 @@ class FamilyEnv(NearAccidentEnv):
         self.config = merged
         if self.config["offscreen_rendering"] is None:
             self.config["offscreen_rendering"] = self.render_mode != "human"
-        ego, ado = StraightPath.from_approach(merged["ego_approach"]), StraightPath.from_approach(merged["ado_approach"])
+        ego, ado = (
+            StraightPath.from_approach(merged["ego_approach"]),
+            StraightPath.from_approach(merged["ado_approach"]),
+        )
         self._paths = (ego, ado)
         self._crossing = crossing_point(ego, ado)
         self._edges = polygon_edges(merged["occluders"])
@@ -172,16 +177,29 @@ class FamilyEnv(NearAccidentEnv):
     def define_spaces(self) -> None:
         cfg = self.config
         self.action_type = ContinuousAction(
-            self, acceleration_range=(-cfg["throttle_accel"], cfg["throttle_accel"]),
-            longitudinal=True, lateral=False, clip=True,
+            self,
+            acceleration_range=(-cfg["throttle_accel"], cfg["throttle_accel"]),
+            longitudinal=True,
+            lateral=False,
+            clip=True,
         )
         self.action_space = self.action_type.space()
         low = np.array([-(cfg["success_distance"] + 2.0) / POS_SCALE, 0.0, 0.0, -2.0, -2.0, -2.0, -2.0])
-        high = np.array([(cfg["ego_start_distance"] + 1.0) / POS_SCALE, cfg["ego_speed_range"][1] / VEL_SCALE,
-                         1.0, 2.0, 2.0, 2.0, 2.0])
+        high = np.array(
+            [
+                (cfg["ego_start_distance"] + 1.0) / POS_SCALE,
+                cfg["ego_speed_range"][1] / VEL_SCALE,
+                1.0,
+                2.0,
+                2.0,
+                2.0,
+                2.0,
+            ]
+        )
         h = cfg["history"]
-        self.observation_space = spaces.Box(np.tile(low, h).astype(np.float32), np.tile(high, h).astype(np.float32),
-                                            dtype=np.float32)
+        self.observation_space = spaces.Box(
+            np.tile(low, h).astype(np.float32), np.tile(high, h).astype(np.float32), dtype=np.float32
+        )
         self.observation_type = None
 
     # ------------------------------------------------------------------ scene
@@ -192,18 +210,27 @@ class FamilyEnv(NearAccidentEnv):
         behaviour = names[int(rng.choice(len(names), p=probs / probs.sum()))]
         speed = float(rng.uniform(*cfg["ado_speed_range"]))
         offset = float(rng.uniform(*cfg["ado_arrival_offset_s"]))
-        t_ref = travel_time(cfg["ego_start_distance"], cfg["ego_start_speed"],
-                            min(cfg["ado_arrival_speed"], cfg["ego_speed_range"][1]), cfg["throttle_accel"])
+        t_ref = travel_time(
+            cfg["ego_start_distance"],
+            cfg["ego_start_speed"],
+            min(cfg["ado_arrival_speed"], cfg["ego_speed_range"][1]),
+            cfg["throttle_accel"],
+        )
         arrival = max(t_ref + offset, 0.5)
-        return AdoParams(behaviour, -speed * arrival, speed, -float(cfg["ado_stop_distance"]),
-                         float(cfg["ado_yield_decel"]))
+        return AdoParams(
+            behaviour, -speed * arrival, speed, -float(cfg["ado_stop_distance"]), float(cfg["ado_yield_decel"])
+        )
 
     def _make_vehicles(self, n_vehicles: int = 2) -> None:
         cfg = self.config
         ego_path, ado_path = self._paths
         ego = _EgoVehicle(
-            self.road, self._crossing - cfg["ego_start_distance"] * ego_path.direction, heading=ego_path.heading,
-            speed=float(cfg["ego_start_speed"]), route=ego_path.route, speed_range=tuple(cfg["ego_speed_range"]),
+            self.road,
+            self._crossing - cfg["ego_start_distance"] * ego_path.direction,
+            heading=ego_path.heading,
+            speed=float(cfg["ego_start_speed"]),
+            route=ego_path.route,
+            speed_range=tuple(cfg["ego_speed_range"]),
         )
         ego.color = EGO_COLOR
         self.road.vehicles.append(ego)
@@ -216,7 +243,9 @@ class FamilyEnv(NearAccidentEnv):
             self.road.vehicles.append(self.ado)
 
     # ----------------------------------------------------------------- gym API
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode. ``options={"config": {...}}`` reconfigures first."""
         gym.Env.reset(self, seed=seed)
         if options and "config" in options:
@@ -236,7 +265,9 @@ class FamilyEnv(NearAccidentEnv):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply one throttle for one policy step."""
         if self._outcome is not None:
-            raise RuntimeError(f"step() called after the episode ended with outcome {self._outcome!r}; call reset() first")
+            raise RuntimeError(
+                f"step() called after the episode ended with outcome {self._outcome!r}; call reset() first"
+            )
         throttle = self._check_action(action)
         cfg = self.config
         self._t += 1
@@ -327,8 +358,12 @@ class FamilyEnv(NearAccidentEnv):
             ``(distance before the crossing centre, speed)``; ``step``: steps taken.
         """
         ado_state = None if self.ado is None else (self.ado.along, float(self.ado.speed))
-        return {"ado": self.ado_params, "ado_state": ado_state,
-                "ego_state": (self.ego_distance(), float(self.vehicle.speed)), "step": self._t}
+        return {
+            "ado": self.ado_params,
+            "ado_state": ado_state,
+            "ego_state": (self.ego_distance(), float(self.vehicle.speed)),
+            "step": self._t,
+        }
 
     def bind_agent(self, agent: Any) -> None:
         """Called by :func:`benchmarks.evaluation.evaluate`: give :meth:`hidden_state` to agents that ask for it."""

@@ -79,7 +79,10 @@ class Scene:
 
     def __init__(self, config: dict[str, Any]) -> None:
         self.config = config
-        ego, ado = StraightPath.from_approach(config["ego_approach"]), StraightPath.from_approach(config["ado_approach"])
+        ego, ado = (
+            StraightPath.from_approach(config["ego_approach"]),
+            StraightPath.from_approach(config["ado_approach"]),
+        )
         self.crossing = crossing_point(ego, ado)
         self.ado_dir = ado.direction
         self.ego_dir = ego.direction
@@ -190,8 +193,9 @@ class _FamilyAgent:
     def throttle(self, observation: Any) -> float:
         raise NotImplementedError
 
-    def predict(self, observation: Any, state: Any = None, episode_start: np.ndarray | None = None,
-                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: np.ndarray | None = None, deterministic: bool = True
+    ) -> tuple[np.ndarray, Any]:
         """Return the throttle as a ``(1,)`` float32 array."""
         if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
             self.reset()

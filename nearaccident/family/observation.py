@@ -46,7 +46,9 @@ def frames(obs: Any) -> np.ndarray:
 
 def ado_along(f: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each frame's ado ``(a, v)`` along its route ``direction``: signed distance past the crossing centre [m], speed [m/s]."""
-    return f[:, ADO_X] * direction[0] + f[:, ADO_Y] * direction[1], f[:, ADO_VX] * direction[0] + f[:, ADO_VY] * direction[1]
+    return f[:, ADO_X] * direction[0] + f[:, ADO_Y] * direction[1], f[:, ADO_VX] * direction[0] + f[
+        :, ADO_VY
+    ] * direction[1]
 
 
 def ado_acceleration(speeds: np.ndarray, visible: np.ndarray, dt: float) -> float:

@@ -34,7 +34,9 @@ THROTTLE_GRID = 41
 class FamilyOracle:
     """``oracle``: plans on the hidden state (needs ``bind_hidden_state``, done by ``evaluate``)."""
 
-    def __init__(self, env_id: str | None = None, config: dict[str, Any] | None = None, tolerance: float = 1e-3) -> None:
+    def __init__(
+        self, env_id: str | None = None, config: dict[str, Any] | None = None, tolerance: float = 1e-3
+    ) -> None:
         cfg = config if config is not None else env_config(env_id)
         self.accel = float(cfg["throttle_accel"])
         self.speed_range = (float(cfg["ego_speed_range"][0]), float(cfg["ego_speed_range"][1]))
@@ -57,7 +59,9 @@ class FamilyOracle:
         self._states: np.ndarray | None = None
         self._i = 0
 
-    def rollout(self, throttles: np.ndarray, d: float, v: float, ado: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def rollout(
+        self, throttles: np.ndarray, d: float, v: float, ado: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Simulate plans ``(n, steps)`` from ego ``(d, v)`` against the ado's ``(steps * substeps, 2)`` future.
 
         Returns:
@@ -90,7 +94,7 @@ class FamilyOracle:
             success[won] = t + 1
             done |= won
             if done.all():
-                states[t + 1:] = states[t]
+                states[t + 1 :] = states[t]
                 break
         return success, collided, states
 
@@ -120,8 +124,9 @@ class FamilyOracle:
         best = best[np.lexsort((kk[best], -uu[best]))][0]
         return throttles[best], states[:, best]
 
-    def predict(self, observation: Any, state: Any = None, episode_start: np.ndarray | None = None,
-                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: np.ndarray | None = None, deterministic: bool = True
+    ) -> tuple[np.ndarray, Any]:
         """The planned throttle for this step, as a ``(1,)`` float32 array."""
         if self._hidden is None:
             raise ConfigError(

@@ -31,9 +31,14 @@ def works(steps: int) -> dict[str, Callable[[], int]]:
     return out
 
 
-def family_rows(rates: dict[str, list[float]], stock: str = "stock") -> tuple[list[Row], list[tuple[str, str, str, str]]]:
+def family_rows(
+    rates: dict[str, list[float]], stock: str = "stock"
+) -> tuple[list[Row], list[tuple[str, str, str, str]]]:
     """Rows of the scenarios in ``rates`` (from ``timed_repeats`` over :func:`works`) and their ratios to row ``stock``."""
     names = [env_id for env_id in family.FAMILY_ENV_IDS if env_id in rates]
     timed = [Row(env_id, env_id, UNIT, tuple(rates[env_id])) for env_id in names]
-    ratios = [(f"{env_id.split('/')[-1]}_over_stock", "ratio (median of the per-repeat ratios)", env_id, stock) for env_id in names]
+    ratios = [
+        (f"{env_id.split('/')[-1]}_over_stock", "ratio (median of the per-repeat ratios)", env_id, stock)
+        for env_id in names
+    ]
     return timed, ratios

@@ -108,9 +108,14 @@ def adopt(agent: str, seed: int, src: Path, *, timings_from: Path, demos_source:
     doc = {**old, "code_version": code_version(), "config": cfg}
     atomic_write_text(dst / "config.yaml", yaml.safe_dump(doc, sort_keys=False))
     timings = json.loads((timings_from / "timings.json").read_text())
-    timings.update({"select_s": select_s, "selected_timesteps": chosen["selected_timesteps"],
-                    "total_s": timings["total_s"] + select_s,
-                    "adopted_from": {"run": str(src), "training_timings": str(timings_from / "timings.json")}})
+    timings.update(
+        {
+            "select_s": select_s,
+            "selected_timesteps": chosen["selected_timesteps"],
+            "total_s": timings["total_s"] + select_s,
+            "adopted_from": {"run": str(src), "training_timings": str(timings_from / "timings.json")},
+        }
+    )
     atomic_write_json(dst / "timings.json", timings)
     print(f"{dst}: selected {chosen['selected_timesteps']} in {select_s:.0f} s", flush=True)
 
@@ -120,7 +125,9 @@ def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     for seed in (0, 1, 2):
         src = OUT / f"sac_s{seed}" if (OUT / f"sac_s{seed}").is_dir() else SACSEL / f"sac_s{seed}"
-        if not _same_tensors(src / "checkpoints" / "000300000" / "policy.safetensors", TABLE1 / f"sac_s{seed}" / "policy.safetensors"):
+        if not _same_tensors(
+            src / "checkpoints" / "000300000" / "policy.safetensors", TABLE1 / f"sac_s{seed}" / "policy.safetensors"
+        ):
             sys.exit(f"{src}: its 300 k checkpoint is not Table I's sac model")
         adopt("sac", seed, src, timings_from=TABLE1 / f"sac_s{seed}")
     for seed in (0, 1, 2):  # runs/sacsel's retrains have the checkpoints; Table I's ppo runs kept none
@@ -139,7 +146,13 @@ def main() -> None:
             if not (np.array_equal(old.observations, new.observations) and np.array_equal(old.actions, new.actions)):
                 print(f"{agent}_s{seed}: demonstrations differ; left for the pipeline to retrain", flush=True)
                 continue
-            adopt(agent, seed, TABLE1 / f"{agent}_s{seed}", timings_from=TABLE1 / f"{agent}_s{seed}", demos_source=str(sac))
+            adopt(
+                agent,
+                seed,
+                TABLE1 / f"{agent}_s{seed}",
+                timings_from=TABLE1 / f"{agent}_s{seed}",
+                demos_source=str(sac),
+            )
 
 
 if __name__ == "__main__":

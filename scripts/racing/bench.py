@@ -16,5 +16,8 @@ run = T.build(cfg, "racing/Oval-v0", 0)
 t0 = time.perf_counter()
 run.model.learn(total_timesteps=total)
 dt = time.perf_counter() - t0
-print(f"threads={threads} total={total} {dt:.1f} s  {total / dt:.0f} transitions/s; "
-      f"after learning_starts {(total - cfg['hyperparams']['learning_starts']) / dt:.0f}", flush=True)
+print(
+    f"threads={threads} total={total} {dt:.1f} s  {total / dt:.0f} transitions/s; "
+    f"after learning_starts {(total - cfg['hyperparams']['learning_starts']) / dt:.0f}",
+    flush=True,
+)

@@ -38,16 +38,35 @@ def main() -> None:
     a = p.parse_args()
     torch.set_num_threads(1)
     t0 = time.perf_counter()
-    sel = training.select_checkpoint(ENV, a.seed, a.run_dir,
-                               {"from_timesteps": a.start, "races": a.races, "laps": 5, "max_steps": 6_000})
+    sel = training.select_checkpoint(
+        ENV, a.seed, a.run_dir, {"from_timesteps": a.start, "races": a.races, "laps": 5, "max_steps": 6_000}
+    )
     select_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     policy = agents.make(a.agent, ENV, model_dir=str(a.run_dir), seed=a.seed)
-    s = protocol.summarize(protocol.evaluate(policy, "oval", races=protocol.RACES, laps=protocol.LAPS, seed=10_000 + a.seed,
-                                             max_steps=10_000))
-    keys = ("border_collisions_per_lap", "races_not_finished", "dnf", "race_time_s", "race_time_s_ci95", "car_collisions", "laps")
-    rec = {"run": str(a.run_dir), "agent": a.agent, "seed": a.seed, "select_s": round(select_s, 1), "selection": sel,
-           "protocol": {k: s[k] for k in keys}, "protocol_s": round(time.perf_counter() - t0, 1)}
+    s = protocol.summarize(
+        protocol.evaluate(
+            policy, "oval", races=protocol.RACES, laps=protocol.LAPS, seed=10_000 + a.seed, max_steps=10_000
+        )
+    )
+    keys = (
+        "border_collisions_per_lap",
+        "races_not_finished",
+        "dnf",
+        "race_time_s",
+        "race_time_s_ci95",
+        "car_collisions",
+        "laps",
+    )
+    rec = {
+        "run": str(a.run_dir),
+        "agent": a.agent,
+        "seed": a.seed,
+        "select_s": round(select_s, 1),
+        "selection": sel,
+        "protocol": {k: s[k] for k in keys},
+        "protocol_s": round(time.perf_counter() - t0, 1),
+    }
     a.out.parent.mkdir(parents=True, exist_ok=True)
     with a.out.open("a") as f:
         f.write(json.dumps(rec) + "\n")

@@ -7,6 +7,7 @@ running:
 
     .venv/bin/python scripts/racing/time_selection.py runs/racing-selected/sac_s2
 """
+
 from __future__ import annotations
 
 import argparse
@@ -35,8 +36,17 @@ def main() -> None:
         record = select_checkpoint(doc["env_id"], int(doc["seed"]), scratch, doc["config"]["select"])
         seconds = time.perf_counter() - t0
     recorded = json.loads((a.run / "selection.json").read_text())
-    print(json.dumps({"run": str(a.run), "select_s": round(seconds, 1), "selected_timesteps": record["selected_timesteps"],
-                      "candidates": len(record["checkpoints"]), "same_as_recorded": record == recorded}))
+    print(
+        json.dumps(
+            {
+                "run": str(a.run),
+                "select_s": round(seconds, 1),
+                "selected_timesteps": record["selected_timesteps"],
+                "candidates": len(record["checkpoints"]),
+                "same_as_recorded": record == recorded,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -29,8 +29,17 @@ while env.agents:
     proj = env.track.project(state[:, :2])
     for i in np.nonzero(new[:, 1] + new[:, 2])[0]:
         speed = float(np.hypot(state[i, 3], state[i, 4]))
-        events.append((env.steps, int(i), int(new[i, 1]), int(new[i, 2]), round(float(proj[i, 0]), 1),
-                       round(float(proj[i, 1]), 2), round(speed, 1)))
+        events.append(
+            (
+                env.steps,
+                int(i),
+                int(new[i, 1]),
+                int(new[i, 2]),
+                round(float(proj[i, 0]), 1),
+                round(float(proj[i, 1]), 2),
+                round(speed, 1),
+            )
+        )
 print("events", len(events), "outer", sum(e[2] for e in events), "inner", sum(e[3] for e in events))
 for e in events[:40]:
     print(e)

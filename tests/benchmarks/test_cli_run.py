@@ -33,8 +33,13 @@ def test_run_smoke_suite_from_the_cli(tmp_path, capsys):
 
 
 # Directions known independently of the code: time and collisions are better lower.
-HIGHER_IS_BETTER = {"success_rate": True, "collision_rate": False, "timeout_rate": False,
-                    "mean_time_s": False, "mean_return": True}
+HIGHER_IS_BETTER = {
+    "success_rate": True,
+    "collision_rate": False,
+    "timeout_rate": False,
+    "mean_time_s": False,
+    "mean_return": True,
+}
 
 
 def _swap_runs(src, dst, agent, donor):

@@ -58,7 +58,10 @@ def test_mkdocs_build_strict(tmp_path):
     mkdocs = str(Path(sys.executable).parent / "mkdocs")
     proc = subprocess.run(
         [mkdocs, "build", "--strict", "--site-dir", str(tmp_path / "site")],
-        cwd=ROOT, capture_output=True, text=True, timeout=300,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     page = (tmp_path / "site" / "envs" / "nearaccident-intersection-v0" / "index.html").read_text()
@@ -85,15 +88,25 @@ def python_blocks_in(text: str) -> list[str]:
     return re.findall(r"```python\n(.*?)```", text, flags=re.S)
 
 
-PROVENANCE_SECTIONS = ["Near-accident report's code", "H-ReIL", "highway-env", "Racing paper and pymunk", "Libraries",
-                       "ML-Agents GAIL and BC"]
+PROVENANCE_SECTIONS = [
+    "Near-accident report's code",
+    "H-ReIL",
+    "highway-env",
+    "Racing paper and pymunk",
+    "Libraries",
+    "ML-Agents GAIL and BC",
+]
 
 
 def test_no_page_cites_the_teams_private_notes():
     """A user's clone has no shared/: README and docs cite docs/provenance.md instead."""
     pages = [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]
-    offenders = [f"{p.relative_to(ROOT)}:{i}" for p in pages
-                 for i, line in enumerate(p.read_text().split("\n"), 1) if re.search(r"\bshared/(notes|seeds)\b", line)]
+    offenders = [
+        f"{p.relative_to(ROOT)}:{i}"
+        for p in pages
+        for i, line in enumerate(p.read_text().split("\n"), 1)
+        if re.search(r"\bshared/(notes|seeds)\b", line)
+    ]
     assert offenders == [], "cite docs/provenance.md instead of shared/: " + ", ".join(offenders)
 
 

@@ -48,7 +48,10 @@ def test_summarize_reports_every_outcome():
 
 
 def test_cli_eval_writes_episodes_csv(tmp_path, capsys):
-    assert main(["eval", ENV_ID, "--agent", "full-throttle", "--episodes", "6", "--seed", "1", "--out", str(tmp_path)]) == 0
+    assert (
+        main(["eval", ENV_ID, "--agent", "full-throttle", "--episodes", "6", "--seed", "1", "--out", str(tmp_path)])
+        == 0
+    )
     out = capsys.readouterr().out
     assert "success_rate" in out and "collision_rate" in out and "timeout_rate" in out
     rows = list(csv.DictReader(open(tmp_path / "episodes.csv")))

@@ -71,7 +71,9 @@ def test_gail_config_rejects_unknown_keys_and_values():
 def test_gail_reward_reaches_the_learner_with_its_strength(strength):
     venv = DummyVecEnv([lambda: gym.make("Pendulum-v1")] * 2)
     obs, act, _ = toy_data(500, 0)
-    trainer = GailTrainer(np.zeros((500, 3), np.float32), act, GailConfig(strength=strength, batch_size=32, update_every=8))
+    trainer = GailTrainer(
+        np.zeros((500, 3), np.float32), act, GailConfig(strength=strength, batch_size=32, update_every=8)
+    )
     wrapped = GailRewardWrapper(venv, trainer)
     wrapped.seed(0)
     prev = wrapped.reset()
@@ -119,8 +121,17 @@ def test_parked_slots_get_no_gail_reward_or_offset_and_never_reach_the_discrimin
 
 def _sac_with_gail_buffer(trainer, n_envs=2):
     venv = GailRewardWrapper(_Parks(DummyVecEnv([lambda: gym.make("Pendulum-v1")] * n_envs)), trainer, relabel=True)
-    return SAC("MlpPolicy", venv, seed=0, device="cpu", learning_starts=50, batch_size=16, buffer_size=2000,
-               replay_buffer_class=GailReplayBuffer, replay_buffer_kwargs={"gail": trainer})
+    return SAC(
+        "MlpPolicy",
+        venv,
+        seed=0,
+        device="cpu",
+        learning_starts=50,
+        batch_size=16,
+        buffer_size=2000,
+        replay_buffer_class=GailReplayBuffer,
+        replay_buffer_kwargs={"gail": trainer},
+    )
 
 
 def test_sac_buffer_keeps_extrinsic_rewards_and_relabels_with_the_current_discriminator():
@@ -140,20 +151,28 @@ def test_sac_buffer_keeps_extrinsic_rewards_and_relabels_with_the_current_discri
     assert trainer.updates == buf.samples_drawn > 0  # one discriminator update per sampled minibatch
     r, ext = (np.array(x) for x in zip(*seen, strict=True))
     np.testing.assert_array_equal(r, ext)  # the env step's reward is extrinsic only
-    np.testing.assert_allclose(np.sort(buf.rewards[: buf.pos].ravel()), np.sort(ext), rtol=1e-6)  # and so is what is stored
+    np.testing.assert_allclose(
+        np.sort(buf.rewards[: buf.pos].ravel()), np.sort(ext), rtol=1e-6
+    )  # and so is what is stored
     assert (buf.roles[: buf.pos, 1] == PARKED).all() and set(buf.roles[: buf.pos, 0]) == {TRAIN, HELDOUT}
 
     inds, envs = np.arange(buf.pos), np.zeros(buf.pos, dtype=int)
     before = buf.relabelled(inds, envs).rewards.numpy().ravel()
     raw = buf.observations[inds, 0]
-    np.testing.assert_allclose(before, buf.rewards[inds, 0] + 0.5 * trainer.reward(raw, buf.actions[inds, 0]), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(
+        before, buf.rewards[inds, 0] + 0.5 * trainer.reward(raw, buf.actions[inds, 0]), rtol=1e-5, atol=1e-6
+    )
     for _ in range(20):
         trainer.update(obs[:100], random_act[:100], rounds=1)
     after = buf.relabelled(inds, envs)
     np.testing.assert_array_equal(after.observations.numpy(), raw)  # the same stored transitions (no VecNormalize here)
     assert np.abs(after.rewards.numpy().ravel() - before).max() > 1e-3  # ... relabelled by the changed discriminator
-    np.testing.assert_allclose(after.rewards.numpy().ravel(), buf.rewards[inds, 0] + 0.5 * trainer.reward(raw, buf.actions[inds, 0]),
-                               rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(
+        after.rewards.numpy().ravel(),
+        buf.rewards[inds, 0] + 0.5 * trainer.reward(raw, buf.actions[inds, 0]),
+        rtol=1e-5,
+        atol=1e-6,
+    )
     parked = buf.relabelled(inds, np.ones(buf.pos, dtype=int)).rewards.numpy().ravel()
     np.testing.assert_array_equal(parked, buf.rewards[inds, 1])  # parked slot: no GAIL reward
 
@@ -169,7 +188,9 @@ def test_bc_lowers_the_imitation_loss(algo):
     venv = VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")]), norm_reward=False)
     model = algo("MlpPolicy", venv, seed=0, device="cpu")
     obs, act = demos()
-    callback = BehaviourCloningCallback(obs, act, strength=1.0, until_timesteps=10**9, learning_rate=3e-4, gradient_steps=60, batch_size=128)
+    callback = BehaviourCloningCallback(
+        obs, act, strength=1.0, until_timesteps=10**9, learning_rate=3e-4, gradient_steps=60, batch_size=128
+    )
     callback.init_callback(model)
     normalizer = venv
 
@@ -188,7 +209,9 @@ def _bc_update(algo, strength):
     venv = DummyVecEnv([lambda: gym.make("Pendulum-v1")])
     model = algo("MlpPolicy", venv, seed=0, device="cpu")
     obs, act = demos()
-    callback = BehaviourCloningCallback(obs, act, strength=strength, until_timesteps=1000, learning_rate=3e-4, gradient_steps=5, batch_size=64)
+    callback = BehaviourCloningCallback(
+        obs, act, strength=strength, until_timesteps=1000, learning_rate=3e-4, gradient_steps=5, batch_size=64
+    )
     callback.init_callback(model)
     start = [p.detach().clone() for p in model.policy.parameters()]
     callback.bc_round()
@@ -207,7 +230,9 @@ def test_bc_learning_rate_decays_linearly_to_zero_and_bc_stops():
     venv = DummyVecEnv([lambda: gym.make("Pendulum-v1")])
     model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
     obs, act = demos(256)
-    callback = BehaviourCloningCallback(obs, act, strength=0.5, until_timesteps=128, learning_rate=2e-4, every=32, gradient_steps=1, batch_size=32)
+    callback = BehaviourCloningCallback(
+        obs, act, strength=0.5, until_timesteps=128, learning_rate=2e-4, every=32, gradient_steps=1, batch_size=32
+    )
     model.learn(256, callback=callback)
     assert len(callback.losses) == 4  # rounds at 32, 64, 96, 128; none after
     np.testing.assert_allclose(callback.learning_rates, [1e-4 * (1 - t / 128) for t in (32, 64, 96, 128)], rtol=1e-9)

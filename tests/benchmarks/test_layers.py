@@ -35,7 +35,8 @@ def imported_modules(path: Path) -> list[tuple[int, str]]:
             found.append((node.lineno, base))
             found += [(node.lineno, f"{base}.{alias.name}") for alias in node.names]
         elif isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", "")) in (
-            "import_module", "__import__"
+            "import_module",
+            "__import__",
         ):
             if node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str):
                 found.append((node.lineno, node.args[0].value))
@@ -52,7 +53,9 @@ def violations(package: str, forbidden: tuple[str, ...]) -> list[str]:
         rel = str(path.relative_to(ROOT))
         if rel in ALLOWED:
             continue
-        out += [f"{rel}:{line} imports {module}" for line, module in imported_modules(path) if within(module, forbidden)]
+        out += [
+            f"{rel}:{line} imports {module}" for line, module in imported_modules(path) if within(module, forbidden)
+        ]
     return out
 
 

@@ -94,11 +94,16 @@ def test_sb3_policy_with_vecnormalize_round_trip(tmp_path, algo):
 
     torch.set_num_threads(1)
     venv = VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")]), gamma=0.9)
-    config = {"features_extractor": {"name": "shared_mlp", "kwargs": {"hidden": [16, 16]}},
-              "share_features_extractor": algo == "PPO", "net_arch": {"pi": [8], "vf": [8], "qf": [8]}}
+    config = {
+        "features_extractor": {"name": "shared_mlp", "kwargs": {"hidden": [16, 16]}},
+        "share_features_extractor": algo == "PPO",
+        "net_arch": {"pi": [8], "vf": [8], "qf": [8]},
+    }
     if algo == "SAC":
         config["net_arch"] = {"pi": [8], "qf": [8]}
-    kwargs = {"n_steps": 64, "batch_size": 32, "n_epochs": 1} if algo == "PPO" else {"learning_starts": 32, "batch_size": 32}
+    kwargs = (
+        {"n_steps": 64, "batch_size": 32, "n_epochs": 1} if algo == "PPO" else {"learning_starts": 32, "batch_size": 32}
+    )
     model = sb3.make_model(algo, venv, config, seed=0, device="cpu", **kwargs)
     model.learn(128)
     sb3.save_policy(tmp_path, model, config, vec_normalize=venv, extra={"note": "x"})
@@ -121,7 +126,9 @@ def test_sb3_policy_with_vecnormalize_round_trip(tmp_path, algo):
     sb3.export_inference(tmp_path, tmp_path / "small")
     small = sb3.load_policy(tmp_path / "small")
     assert small.config["inference_only"] is True
-    assert (tmp_path / "small" / "policy.safetensors").stat().st_size < 0.8 * (tmp_path / "policy.safetensors").stat().st_size
+    assert (tmp_path / "small" / "policy.safetensors").stat().st_size < 0.8 * (
+        tmp_path / "policy.safetensors"
+    ).stat().st_size
     for _ in range(10):
         raw = rng.uniform(-1, 1, size=3).astype(np.float32)
         np.testing.assert_array_equal(small.predict(raw)[0], loaded.predict(raw)[0])
@@ -185,8 +192,9 @@ def test_meta_shapes_cost_nothing_and_mismatches_are_named():
         modelio.check_state_shapes(big, {"weight": torch.zeros(200_000, 200_000, device="meta")}, source="f")
     with pytest.raises(ModelFileError, match="unexpected \\['extra'\\]"):
         modelio.check_state_shapes({"bias": (4,)}, {"bias": torch.zeros(4), "extra": torch.zeros(1)}, source="f")
-    modelio.check_state_shapes({"bias": (4,), "critic": (2,)}, {"bias": torch.zeros(4)}, source="f",
-                               may_be_missing=lambda k: k == "critic")
+    modelio.check_state_shapes(
+        {"bias": (4,), "critic": (2,)}, {"bias": torch.zeros(4)}, source="f", may_be_missing=lambda k: k == "critic"
+    )
 
 
 @pytest.mark.parametrize("model", ["sac_s0", "ppo_s0"])

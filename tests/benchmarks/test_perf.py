@@ -57,7 +57,12 @@ def test_a_ratio_is_the_median_of_the_per_repeat_ratios_not_the_ratio_of_medians
         (lambda: timed_repeats({"a": lambda: 0}, 1), "steps"),
         (lambda: Row("a", "a", "steps/s", (1.0,)), "unit"),
         (lambda: PerfResult.build(("t",), (Row("a", "a", "env-steps/s", (1.0,)),), (("r", "r", "a", "b"),)), "'b'"),
-        (lambda: PerfResult.build(("t",), (Row("a", "a", "env-steps/s", (1.0,)), Row("b", "b", "env-steps/s", (1.0, 2.0)))), "repeats"),
+        (
+            lambda: PerfResult.build(
+                ("t",), (Row("a", "a", "env-steps/s", (1.0,)), Row("b", "b", "env-steps/s", (1.0, 2.0)))
+            ),
+            "repeats",
+        ),
     ],
 )
 def test_bad_perf_input_is_a_typed_error(build, match):
@@ -74,9 +79,13 @@ def test_perf_racing_writes_every_variant_and_both_ratios(tmp_path, capsys):
     assert set(rows) == {"race_numba", "race_pymunk", "rays_numba", "rays_pymunk", "physics"}
     assert all(r["unit"] == "agent-steps/s" and len(r["samples"]) == 2 for r in rows.values())
     assert {(q["numerator"], q["denominator"]) for q in doc["ratios"]} == {
-        ("race_numba", "race_pymunk"), ("rays_numba", "rays_pymunk")}
+        ("race_numba", "race_pymunk"),
+        ("rays_numba", "rays_pymunk"),
+    }
     for q in doc["ratios"]:
-        per_repeat = [a / b for a, b in zip(rows[q["numerator"]]["samples"], rows[q["denominator"]]["samples"], strict=True)]
+        per_repeat = [
+            a / b for a, b in zip(rows[q["numerator"]]["samples"], rows[q["denominator"]]["samples"], strict=True)
+        ]
         assert q["median"] == pytest.approx(statistics.median(per_repeat), rel=1e-12)
         assert f"{q['median']:.1f}x" in printed
     assert "'oval'" in printed

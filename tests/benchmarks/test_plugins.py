@@ -83,7 +83,10 @@ def test_a_broken_entry_point_names_itself(monkeypatch):
 
     broken = metadata.EntryPoint(name="ghost", value="no_such_package.suite:SUITE", group=plugins.ENTRY_POINT_GROUP)
     wrong = metadata.EntryPoint(name="wrong", value="benchmarks.errors:ConfigError", group=plugins.ENTRY_POINT_GROUP)
-    for entry_point, match in ((broken, "ghost = 'no_such_package.suite:SUITE'.*failed to load"), (wrong, "must name a")):
+    for entry_point, match in (
+        (broken, "ghost = 'no_such_package.suite:SUITE'.*failed to load"),
+        (wrong, "must name a"),
+    ):
         monkeypatch.setattr(plugins.metadata, "entry_points", lambda group, ep=entry_point: [ep])
         monkeypatch.setattr(plugins, "_discovered", False)
         with pytest.raises(ConfigError, match=match):

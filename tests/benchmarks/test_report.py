@@ -29,14 +29,18 @@ def repo(tmp_path):
     for name in ("leaderboard.csv", "runs.csv", "manifest.json"):
         shutil.copy(ROOT / STANDARD / name, tmp_path / STANDARD / name)
     (tmp_path / "docs").mkdir(exist_ok=True)
-    (tmp_path / "README.md").write_text("# title\n\ntext\n\n<!-- report:leaderboard -->\n<!-- /report:leaderboard -->\n\nend\n")
+    (tmp_path / "README.md").write_text(
+        "# title\n\ntext\n\n<!-- report:leaderboard -->\n<!-- /report:leaderboard -->\n\nend\n"
+    )
     assert main(["--root", str(tmp_path)]) == 0
     return tmp_path
 
 
 def test_generate_then_check_passes_and_the_block_states_its_command(repo, capsys):
     text = (repo / "README.md").read_text()
-    assert text.startswith("# title\n\ntext\n\n<!-- report:leaderboard -->\n") and text.endswith("<!-- /report:leaderboard -->\n\nend\n")
+    assert text.startswith("# title\n\ntext\n\n<!-- report:leaderboard -->\n") and text.endswith(
+        "<!-- /report:leaderboard -->\n\nend\n"
+    )
     assert "| hrl | 5 |" in text
     assert "`drivebench run --suite standard --out runs/std --workers 2`" in text  # from manifest.json
     assert main(["--check", "--root", str(repo)]) == 0
@@ -60,9 +64,11 @@ def test_a_hand_edit_inside_a_block_fails_check_naming_file_and_line(repo, capsy
 
 def test_unknown_sections_and_unclosed_or_mismatched_markers_are_named(repo, capsys):
     page = repo / "docs" / "page.md"
-    page.write_text("a\n<!-- report:no-such-section -->\n<!-- /report:no-such-section -->\n"
-                    "<!-- report:leaderboard -->\nx\n<!-- /report:nearaccident-hrl -->\n"
-                    "<!-- report:leaderboard -->\nnever closed\n")
+    page.write_text(
+        "a\n<!-- report:no-such-section -->\n<!-- /report:no-such-section -->\n"
+        "<!-- report:leaderboard -->\nx\n<!-- /report:nearaccident-hrl -->\n"
+        "<!-- report:leaderboard -->\nnever closed\n"
+    )
     capsys.readouterr()
     assert main(["--check", "--root", str(repo)]) == 1
     out = capsys.readouterr().out
@@ -81,16 +87,45 @@ def test_generate_writes_nothing_when_any_block_cannot_be_computed(repo, capsys)
     capsys.readouterr()
     assert main(["--root", str(repo)]) == 1
     out = capsys.readouterr().out
-    assert "docs/perf.md:1: report block 'perf:racing' cannot be computed: docs/results/perf/racing.json does not exist" in out
+    assert (
+        "docs/perf.md:1: report block 'perf:racing' cannot be computed: docs/results/perf/racing.json does not exist"
+        in out
+    )
     assert readme.read_text() == stale  # the stale README was not rewritten either
 
 
 PERF = {
-    "suite": "racing", "command": "drivebench perf racing --repeats 3 --out docs/results/perf/racing.json",
-    "date": "2026-12-16T19:00:00+00:00", "machine": {"cpu_count": 2, "loadavg": [6.2, 7.8]}, "repeats": 3,
-    "rows": [{"name": "numba", "label": "batched numba lidar", "steps_per_s": 30412.6, "unit": "agent-steps/s", "samples": [1, 2, 3]},
-             {"name": "pymunk", "label": "one query per ray", "steps_per_s": 6026.0, "unit": "agent-steps/s", "samples": [1, 2, 3]}],
-    "ratios": [{"name": "numba_over_pymunk", "label": "lidar speed-up", "numerator": "numba", "denominator": "pymunk", "median": 5.047, "per_repeat": [5.0, 5.1, 4.9]}],
+    "suite": "racing",
+    "command": "drivebench perf racing --repeats 3 --out docs/results/perf/racing.json",
+    "date": "2026-12-16T19:00:00+00:00",
+    "machine": {"cpu_count": 2, "loadavg": [6.2, 7.8]},
+    "repeats": 3,
+    "rows": [
+        {
+            "name": "numba",
+            "label": "batched numba lidar",
+            "steps_per_s": 30412.6,
+            "unit": "agent-steps/s",
+            "samples": [1, 2, 3],
+        },
+        {
+            "name": "pymunk",
+            "label": "one query per ray",
+            "steps_per_s": 6026.0,
+            "unit": "agent-steps/s",
+            "samples": [1, 2, 3],
+        },
+    ],
+    "ratios": [
+        {
+            "name": "numba_over_pymunk",
+            "label": "lidar speed-up",
+            "numerator": "numba",
+            "denominator": "pymunk",
+            "median": 5.047,
+            "per_repeat": [5.0, 5.1, 4.9],
+        }
+    ],
 }
 
 
@@ -115,12 +150,23 @@ def test_seed_table_is_the_t_interval_of_runs_csv(repo):
     from benchmarks.io import write_csv
 
     def row(agent, seed, success, time_s):
-        return {"env": "nearaccident/Intersection-v0", "agent": agent, "seed": seed, "episodes": 100, "status": "ok",
-                "success_rate": success, "collision_rate": 1 - success, "timeout_rate": 0.0, "mean_time_s": time_s,
-                "mean_return": 1.0}
+        return {
+            "env": "nearaccident/Intersection-v0",
+            "agent": agent,
+            "seed": seed,
+            "episodes": 100,
+            "status": "ok",
+            "success_rate": success,
+            "collision_rate": 1 - success,
+            "timeout_rate": 0.0,
+            "mean_time_s": time_s,
+            "mean_return": 1.0,
+        }
 
-    write_csv(repo / STANDARD / "runs.csv", [row("oracle", 0, 1.0, 2.0), row("oracle", 1, 1.0, 4.0),
-                                             row("a", 0, 1.0, 3.0), row("a", 1, 0.75, 5.0)])
+    write_csv(
+        repo / STANDARD / "runs.csv",
+        [row("oracle", 0, 1.0, 2.0), row("oracle", 1, 1.0, 4.0), row("a", 0, 1.0, 3.0), row("a", 1, 0.75, 5.0)],
+    )
     text = report.compute(report.load_sections(ROOT), "nearaccident-seeds", report.Sources(repo))
     (line,) = [x for x in text.split("\n") if x.startswith("| a |")]
     cells = [c.strip() for c in line.strip("|").split("|")]
@@ -135,11 +181,26 @@ def test_sac_ppo_ratio_is_per_seed_race_time_over_the_same_seed(repo):
     from benchmarks.io import write_csv
 
     def row(agent, seed, race_time):
-        return {"env": "racing/Oval-v0", "agent": agent, "seed": seed, "episodes": 20, "status": "ok",
-                "race_time_s": race_time}
+        return {
+            "env": "racing/Oval-v0",
+            "agent": agent,
+            "seed": seed,
+            "episodes": 20,
+            "status": "ok",
+            "race_time_s": race_time,
+        }
 
-    write_csv(repo / STANDARD / "runs.csv", [row("sac", 0, 100.0), row("sac", 1, 110.0), row("sac", 2, float("nan")),
-                                             row("ppo", 0, 125.0), row("ppo", 1, 100.0), row("ppo", 2, 120.0)])
+    write_csv(
+        repo / STANDARD / "runs.csv",
+        [
+            row("sac", 0, 100.0),
+            row("sac", 1, 110.0),
+            row("sac", 2, float("nan")),
+            row("ppo", 0, 125.0),
+            row("ppo", 1, 100.0),
+            row("ppo", 2, 120.0),
+        ],
+    )
     text = report.compute(report.load_sections(ROOT), "racing-ratio", report.Sources(repo))
     assert "| 0 | 0.800 |" in text and "| 1 | 1.100 |" in text and "| 2 |" not in text  # seed 2: no sac race finished
     half = 12.7062 * (0.3 / math.sqrt(2)) / math.sqrt(2)
@@ -154,9 +215,12 @@ def test_a_page_section_in_docs_report_is_loaded_by_path(repo):
         "@section('runs-of', argument=True)\n"
         "def runs_of(src, agent):\n"
         "    rows = [r for r in src.csv('docs/results/standard/runs.csv') if r['agent'] == agent]\n"
-        "    return f'{agent}: {len(rows)} runs'\n")
+        "    return f'{agent}: {len(rows)} runs'\n"
+    )
     page = repo / "docs" / "mine.md"
-    page.write_text("<!-- report:runs-of:hrl -->\n<!-- /report:runs-of:hrl -->\n<!-- report:perf -->\n<!-- /report:perf -->\n")
+    page.write_text(
+        "<!-- report:runs-of:hrl -->\n<!-- /report:runs-of:hrl -->\n<!-- report:perf -->\n<!-- /report:perf -->\n"
+    )
     (problem,) = [p for p in run(repo, check=True) if "cannot be computed" in p.message]
     assert problem.line == 3 and "needs an argument" in problem.message
     page.write_text("<!-- report:runs-of:hrl -->\n<!-- /report:runs-of:hrl -->\n")

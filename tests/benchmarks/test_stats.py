@@ -78,14 +78,22 @@ def test_run_metrics_near_accident_and_leaderboard_rows():
         {"outcome": "timeout", "return": 0.0, "time_s": 20.0, "mode_share_timid": 0.5},
     ]
     m = run_metrics(records, metrics_for("nearaccident/Intersection-v0"))
-    assert list(m) == ["success_rate", "collision_rate", "timeout_rate", "mean_time_s", "mean_return", "score", "mode_share_timid"]
+    assert list(m) == [
+        "success_rate",
+        "collision_rate",
+        "timeout_rate",
+        "mean_time_s",
+        "mean_return",
+        "score",
+        "mode_share_timid",
+    ]
     assert math.isnan(m["score"])  # the seed scenario reports no score; the family's episodes do
     assert m["success_rate"] == 0.5 and m["collision_rate"] == 0.25 and m["timeout_rate"] == 0.25
     assert m["mean_time_s"] == 8.0 and m["mean_return"] == 0.5
     assert m["mode_share_timid"] == pytest.approx(0.5)  # NaN skipped
-    runs = [
-        {"env": "e/E-v0", "agent": "a", "status": "ok", "score": v} for v in (1.0, 2.0, 3.0, 100.0)
-    ] + [{"env": "e/E-v0", "agent": "a", "status": "failed", "score": ""}]
+    runs = [{"env": "e/E-v0", "agent": "a", "status": "ok", "score": v} for v in (1.0, 2.0, 3.0, 100.0)] + [
+        {"env": "e/E-v0", "agent": "a", "status": "failed", "score": ""}
+    ]
     (row,) = leaderboard(runs)
     assert (row["metric"], row["value"], row["n_runs"]) == ("score", 2.5, 4)
     assert row["ci_low"] <= 2.5 <= row["ci_high"]
@@ -93,14 +101,34 @@ def test_run_metrics_near_accident_and_leaderboard_rows():
 
 def test_racing_metrics_count_dnf_as_a_rate():
     records = [
-        {"outcome": "finished", "return": 1.0, "border_collisions": 2, "car_collisions": 0,
-         "race_time_s": 80.0, "lap_time_s": 16.0, "dnf": False},
-        {"outcome": "dnf", "return": 0.0, "border_collisions": 4, "car_collisions": 1,
-         "race_time_s": float("nan"), "lap_time_s": float("nan"), "dnf": True},
+        {
+            "outcome": "finished",
+            "return": 1.0,
+            "border_collisions": 2,
+            "car_collisions": 0,
+            "race_time_s": 80.0,
+            "lap_time_s": 16.0,
+            "dnf": False,
+        },
+        {
+            "outcome": "dnf",
+            "return": 0.0,
+            "border_collisions": 4,
+            "car_collisions": 1,
+            "race_time_s": float("nan"),
+            "lap_time_s": float("nan"),
+            "dnf": True,
+        },
     ]
     m = run_metrics(records, metrics_for("racing/Oval-v0"))
-    assert m == {"border_collisions": 3.0, "car_collisions": 0.5, "race_time_s": 80.0,
-                 "lap_time_s": 16.0, "dnf_rate": 0.5, "mean_return": 0.5}
+    assert m == {
+        "border_collisions": 3.0,
+        "car_collisions": 0.5,
+        "race_time_s": 80.0,
+        "lap_time_s": 16.0,
+        "dnf_rate": 0.5,
+        "mean_return": 0.5,
+    }
 
 
 def test_training_curve_reader_accepts_mean_return_or_per_episode_return(tmp_path):
@@ -114,7 +142,8 @@ def test_training_curve_reader_accepts_mean_return_or_per_episode_return(tmp_pat
     x, y = read_curve(tmp_path / "b.csv", window=2)
     assert list(y) == [0.0, 1.0, 3.0]  # running mean over the last 2 rows
     assert read_curve(tmp_path / "missing.csv") is None
-    grid, mean, low, high = curve_band([(np.array([0.0, 10.0]), np.array([0.0, 10.0])),
-                                        (np.array([0.0, 10.0]), np.array([2.0, 12.0]))], points=3)
+    grid, mean, low, high = curve_band(
+        [(np.array([0.0, 10.0]), np.array([0.0, 10.0])), (np.array([0.0, 10.0]), np.array([2.0, 12.0]))], points=3
+    )
     assert list(grid) == [0.0, 5.0, 10.0] and list(mean) == [1.0, 6.0, 11.0]
     assert all(low <= mean) and all(mean <= high)

@@ -42,10 +42,17 @@ BASE = {"budget": "smoke", "seeds": 2, "episodes": 3, "envs": {"nearaccident/Int
 
 
 def test_adding_an_agent_is_one_line_and_cells_are_ordered():
-    data = {**BASE, "envs": {"nearaccident/Intersection-v0": {"agents": ["coast", {"name": "random", "budget": "quick"}]}}}
+    data = {
+        **BASE,
+        "envs": {"nearaccident/Intersection-v0": {"agents": ["coast", {"name": "random", "budget": "quick"}]}},
+    }
     cells = parse_suite(data).cells()
     assert [(c.agent, c.seed, c.budget) for c in cells] == [
-        ("coast", 0, "smoke"), ("coast", 1, "smoke"), ("random", 0, "quick"), ("random", 1, "quick")]
+        ("coast", 0, "smoke"),
+        ("coast", 1, "smoke"),
+        ("random", 0, "quick"),
+        ("random", 1, "quick"),
+    ]
     assert cells[0].id == "nearaccident-Intersection-v0__coast__0"
     assert cells[0].episodes == 3
 

@@ -102,14 +102,9 @@ def test_failed_cell_is_recorded_and_the_sweep_goes_on(tmp_path):
 
 def test_resume_after_sigkill_mid_cell(tmp_path):
     suite_file = tmp_path / "kill.yaml"
-    suite_file.write_text(
-        f"budget: smoke\nseeds: 2\nepisodes: 3\nenvs:\n  {ENV}:\n    agents: [coast, test-slow]\n"
-    )
+    suite_file.write_text(f"budget: smoke\nseeds: 2\nepisodes: 3\nenvs:\n  {ENV}:\n    agents: [coast, test-slow]\n")
     out, marker = tmp_path / "out", tmp_path / "slow-started"
-    code = (
-        "import sys, tests.benchmarks.runner_agents; from benchmarks.cli import main; "
-        "sys.exit(main(sys.argv[1:]))"
-    )
+    code = "import sys, tests.benchmarks.runner_agents; from benchmarks.cli import main; sys.exit(main(sys.argv[1:]))"
     args = ["run", "--suite", str(suite_file), "--out", str(out), "--workers", "1", "--no-plots", "--quiet"]
     env = {**os.environ, "DRIVEBENCH_TEST_SLOW": str(marker), "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen([sys.executable, "-c", code, *args], cwd=ROOT, env=env)
@@ -165,7 +160,12 @@ def test_a_cell_evaluates_a_published_model_instead_of_training(tmp_path):
     models = tmp_path / "published"
     (models / "test-search_s0").mkdir(parents=True)
     (models / "test-search_s0" / "params.json").write_text(_json.dumps({"throttle": 0.0}))
-    data = {"budget": "smoke", "seeds": 2, "episodes": 2, "envs": {ENV: {"agents": ["test-search"], "models": str(models)}}}
+    data = {
+        "budget": "smoke",
+        "seeds": 2,
+        "episodes": 2,
+        "envs": {ENV: {"agents": ["test-search"], "models": str(models)}},
+    }
     cells = parse_suite(data).cells()
     result = run_sweep(cells, tmp_path / "sweep", display=False)
     assert result.exit_code == 0
@@ -173,4 +173,7 @@ def test_a_cell_evaluates_a_published_model_instead_of_training(tmp_path):
     assert published["model_source"] == str(models / "test-search_s0") and published["train_s"] == 0.0
     assert not (cell_dir(tmp_path / "sweep", cells[0]) / "model" / "training_curve.csv").exists()  # copied, not trained
     trained = _json.loads((cell_dir(tmp_path / "sweep", cells[1]) / "timing.json").read_text())
-    assert "model_source" not in trained and (cell_dir(tmp_path / "sweep", cells[1]) / "model" / "training_curve.csv").is_file()
+    assert (
+        "model_source" not in trained
+        and (cell_dir(tmp_path / "sweep", cells[1]) / "model" / "training_curve.csv").is_file()
+    )

@@ -44,7 +44,9 @@ def data_hashes() -> dict[str, str]:
     """Hashes of a small expert dataset's arrays."""
     from nearaccident import data
 
-    dataset = data.collect(ENV, DATA["seed"], data.DataConfig(episodes=DATA["episodes"], synthetic_states=DATA["synthetic_states"]))
+    dataset = data.collect(
+        ENV, DATA["seed"], data.DataConfig(episodes=DATA["episodes"], synthetic_states=DATA["synthetic_states"])
+    )
     return array_hashes(dataset.arrays)
 
 
@@ -53,7 +55,9 @@ def weights_hash(path: Path) -> str:
     from safetensors.numpy import load_file
 
     tensors = load_file(str(path))
-    return hashlib.sha256(b"".join(k.encode() + np.ascontiguousarray(tensors[k]).tobytes() for k in sorted(tensors))).hexdigest()
+    return hashlib.sha256(
+        b"".join(k.encode() + np.ascontiguousarray(tensors[k]).tobytes() for k in sorted(tensors))
+    ).hexdigest()
 
 
 def model_hashes(model_dir: Path) -> dict[str, str]:
@@ -78,11 +82,17 @@ def record() -> dict[str, Any]:
     from benchmarks.learners.modelio import code_version
 
     return {
-        "code_version": code_version(), "env": ENV, "eval_seed": EVAL_SEED, "episodes": EPISODES,
+        "code_version": code_version(),
+        "env": ENV,
+        "eval_seed": EVAL_SEED,
+        "episodes": EPISODES,
         "agents": {name: scripted_records(name) for name in SCRIPTED},
         "data": {**DATA, "sha256": data_hashes()},
-        "smoke_models": {"seed": SMOKE["seed"], "budget": SMOKE["budget"],
-                         "sha256": {a: smoke_model_hashes(a) for a in SMOKE["agents"]}},
+        "smoke_models": {
+            "seed": SMOKE["seed"],
+            "budget": SMOKE["budget"],
+            "sha256": {a: smoke_model_hashes(a) for a in SMOKE["agents"]},
+        },
     }
 
 

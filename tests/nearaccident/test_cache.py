@@ -17,7 +17,11 @@ RECORDED = json.loads((Path(__file__).parent / "data" / "reference_records.json"
 
 
 def _entries(root, kind):
-    return sorted(p.name for p in (root / kind).iterdir() if p.is_dir() and (p / "done").is_file()) if (root / kind).is_dir() else []
+    return (
+        sorted(p.name for p in (root / kind).iterdir() if p.is_dir() and (p / "done").is_file())
+        if (root / kind).is_dir()
+        else []
+    )
 
 
 def test_cells_of_one_seed_share_data_and_coil_and_stay_bit_identical(tmp_path):
@@ -39,7 +43,9 @@ def test_cells_of_one_seed_share_data_and_coil_and_stay_bit_identical(tmp_path):
     assert timings["bc"]["expert_data_cache"].startswith("reused")
     assert timings["bc"]["bc_cache"].startswith("built")
     # Another seed is another artefact.
-    train_agent("coil-timid", reference.ENV, RECORDED["seed"] + 1, RECORDED["budget"], tmp_path / "other", cache_dir=root)
+    train_agent(
+        "coil-timid", reference.ENV, RECORDED["seed"] + 1, RECORDED["budget"], tmp_path / "other", cache_dir=root
+    )
     assert len(_entries(root, "expert_data")) == 2
 
 

@@ -189,8 +189,14 @@ def test_unknown_config_key_is_named():
 
 @pytest.mark.parametrize(
     "config",
-    [{"ado_pos_range": [100, 60]}, {"max_steps": 0}, {"ado_approach": "up"}, {"ado_approach": "north"},
-     {"collision_reward": float("nan")}, {"simulation_frequency": 15}],
+    [
+        {"ado_pos_range": [100, 60]},
+        {"max_steps": 0},
+        {"ado_approach": "up"},
+        {"ado_approach": "north"},
+        {"collision_reward": float("nan")},
+        {"simulation_frequency": 15},
+    ],
 )
 def test_bad_config_values_raise(config):
     with pytest.raises((ConfigError, ValueError)):

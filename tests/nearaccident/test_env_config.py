@@ -22,7 +22,12 @@ ENV = "nearaccident/Intersection-v0"
 SCRIPTED = ("oracle", "expert-timid", "expert-normal", "expert-aggressive", "expert-switch")
 CONFIGS = {
     # weaker car, faster start, faster ados that may start closer or further
-    "FASTER_ADO": {"throttle_accel": 3.0, "ego_start_speed": 12.0, "ado_speed_range": (5.0, 10.0), "ado_pos_range": (58.0, 110.0)},
+    "FASTER_ADO": {
+        "throttle_accel": 3.0,
+        "ego_start_speed": 12.0,
+        "ado_speed_range": (5.0, 10.0),
+        "ado_pos_range": (58.0, 110.0),
+    },
     "SLOW_CAR": {"throttle_accel": 2.0, "ego_start_speed": 8.0},
     "SHIFTED": {"crossing_pos": 40.0, "success_pos": 50.0, "ado_pos_range": (50.0, 90.0)},
 }
@@ -42,14 +47,22 @@ def test_the_env_binds_its_actual_config_into_the_agent():
     evaluate(ENV, oracle, 1, seed=0, env_kwargs={"config": {"throttle_accel": 3.0, "simulation_frequency": 20}})
     assert oracle.cfg.throttle_accel == 3.0 and oracle.cfg.substeps == 2
     expert = agents.make("expert-normal", ENV)
-    evaluate(ENV, expert, 1, seed=0, env_kwargs={"config": {"crossing_pos": 40.0, "success_pos": 50.0, "ado_pos_range": (50.0, 90.0)}})
+    evaluate(
+        ENV,
+        expert,
+        1,
+        seed=0,
+        env_kwargs={"config": {"crossing_pos": 40.0, "success_pos": 50.0, "ado_pos_range": (50.0, 90.0)}},
+    )
     assert expert.constants.crossing_pos == 40.0
 
 
 def test_conflict_zone_follows_speeds_and_substeps():
     assert CONFLICT_HALF_WIDTH == conflict_half_width(SCENARIO_DEFAULTS) == 4.0  # 3.5 m + 20 m/s / 40 Hz
     assert ScenarioConstants.from_config({"simulation_frequency": 20}).conflict_half_width == pytest.approx(4.5)
-    assert ScenarioConstants.from_config({"ado_speed_range": (4.0, 30.0)}).conflict_half_width == pytest.approx(3.5 + 30 / 40)
+    assert ScenarioConstants.from_config({"ado_speed_range": (4.0, 30.0)}).conflict_half_width == pytest.approx(
+        3.5 + 30 / 40
+    )
 
 
 def test_scenario_config_of_an_env_id():
@@ -63,7 +76,13 @@ def test_scenario_config_of_an_env_id():
 
 
 def test_synthetic_states_cover_the_env_config_box():
-    config = {"crossing_pos": 40.0, "success_pos": 50.0, "ado_pos_range": (50.0, 90.0), "ego_speed_range": (0.0, 15.0), "ado_speed_range": (2.0, 5.0)}
+    config = {
+        "crossing_pos": 40.0,
+        "success_pos": 50.0,
+        "ado_pos_range": (50.0, 90.0),
+        "ego_speed_range": (0.0, 15.0),
+        "ado_speed_range": (2.0, 5.0),
+    }
     ds = data.collect(ENV, 0, data.DataConfig(episodes=3, synthetic_states=2000), env_config=config)
     synthetic = ds.arrays["obs"][ds.arrays["episode"] < 0].astype(np.float64) * [100, 20, 100, 20]
     assert synthetic[:, 0].min() >= 0.0 and synthetic[:, 0].max() <= 50.0

@@ -73,8 +73,14 @@ def test_unknown_config_key_names_it_and_lists_allowed() -> None:
 
 @pytest.mark.parametrize(
     ("key", "value"),
-    [("ado_behaviours", {"run": 0.5, "swerve": 0.5}), ("ado_behaviours", {"run": 0.7}),
-     ("occluders", [[[0, 0], [1, 1]]]), ("ado_approach", "north"), ("history", 0), ("noise_speed_mps", -1.0)],
+    [
+        ("ado_behaviours", {"run": 0.5, "swerve": 0.5}),
+        ("ado_behaviours", {"run": 0.7}),
+        ("occluders", [[[0, 0], [1, 1]]]),
+        ("ado_approach", "north"),
+        ("history", 0),
+        ("noise_speed_mps", -1.0),
+    ],
 )
 def test_bad_config_value_is_a_typed_error(key: str, value: object) -> None:
     with pytest.raises(ConfigError, match=key):
@@ -164,7 +170,10 @@ def test_ado_behaviour_model_is_what_the_env_integrates() -> None:
     for t in range(40):
         env.step(np.array([-1.0]))
         a, v = env.hidden_state()["ado_state"]
-        assert abs(a - predicted[(t + 1) * substeps - 1, 0]) < 1e-6 and abs(v - predicted[(t + 1) * substeps - 1, 1]) < 1e-6
+        assert (
+            abs(a - predicted[(t + 1) * substeps - 1, 0]) < 1e-6
+            and abs(v - predicted[(t + 1) * substeps - 1, 1]) < 1e-6
+        )
     assert v == 0.0 and abs(a - hidden["ado"].stop_at) < 0.3  # stopped at its line
 
 
@@ -213,8 +222,11 @@ def test_targets_on_a_small_sample(env_id: str) -> None:
 
     def run(agent: object) -> tuple[float, float, np.ndarray]:
         recs = evaluate(env_id, agent, n, 7)
-        return (np.mean([r["collision"] for r in recs]), np.mean([r["time_s"] for r in recs]),
-                np.array([r["score"] for r in recs]))
+        return (
+            np.mean([r["collision"] for r in recs]),
+            np.mean([r["time_s"] for r in recs]),
+            np.array([r["score"] for r in recs]),
+        )
 
     timid, aggressive = run(ModeExpert("timid", env_id)), run(ModeExpert("aggressive", env_id))
     rule, oracle = run(SwitchRule(env_id)), run(FamilyOracle(env_id))

@@ -37,7 +37,7 @@ def test_mode_action_drives_that_mode_for_interval_steps(interval):
     obs, reward, term, trunc, info = env.step(np.int64(0))  # timid: throttle -0.5 for `interval` steps
     assert low.calls == [0] * interval and info["mode"] == "timid" and info["low_level_steps"] == interval
     assert obs[1] * 20 == pytest.approx(speed0 - 2.5 * 0.1 * interval, abs=1e-4)
-    obs, *_ , info = env.step(np.array([2]))
+    obs, *_, info = env.step(np.array([2]))
     assert low.calls[interval:] == [2] * interval and info["mode"] == "aggressive"
     for bad in (3, -1, 1.5, np.array([0, 1])):
         with pytest.raises(InvalidActionError):
@@ -91,8 +91,15 @@ def test_tiny_hrl_train_runs_end_to_end(tmp_path):
     spec = agents.get("hrl", ENV)
     calls = []
     spec.train(env_id=ENV, seed=0, budget="smoke", out_dir=tmp_path, progress=lambda d, t, p: calls.append(p))
-    for f in ("config.yaml", "expert_data.npz", "coil.safetensors", "coil_loss.csv", "policy.safetensors",
-              "training_curve.csv", "timings.json"):
+    for f in (
+        "config.yaml",
+        "expert_data.npz",
+        "coil.safetensors",
+        "coil_loss.csv",
+        "policy.safetensors",
+        "training_curve.csv",
+        "timings.json",
+    ):
         assert (tmp_path / f).is_file(), f
     cfg = yaml.safe_load((tmp_path / "config.yaml").read_text())
     assert cfg["budget"] == "smoke" and cfg["recipe"]["ppo"]["gae_lambda"] == 0.95

@@ -16,8 +16,20 @@ from racing import demos, protocol, training
 
 torch.set_num_threads(1)
 ENV = "racing/Oval-v0"
-EXPECTED = {"ppo", "sac", "sac-gail-0.1", "sac-gail-0.5", "ppo-gail-0.1", "ppo-gail-0.5",
-            "ppo-gail-bc-0.1", "ppo-gail-bc-0.5", "sac-gail-bc-0.1", "sac-gail-bc-0.5", "ppo-offset-0.1", "ppo-offset-0.5"}
+EXPECTED = {
+    "ppo",
+    "sac",
+    "sac-gail-0.1",
+    "sac-gail-0.5",
+    "ppo-gail-0.1",
+    "ppo-gail-0.5",
+    "ppo-gail-bc-0.1",
+    "ppo-gail-bc-0.5",
+    "sac-gail-bc-0.1",
+    "sac-gail-bc-0.5",
+    "ppo-offset-0.1",
+    "ppo-offset-0.5",
+}
 
 
 def test_every_agent_of_the_issue_is_registered_and_trainable():
@@ -37,7 +49,10 @@ def test_configs_resolve_with_budget_overrides_and_inheritance():
     # The ML-Agents knob (agent steps per gradient step; ours 4, the paper's 20), whatever the number of cars.
     assert training.algo_kwargs(training.load_config("sac", "standard"), 20, 0)["gradient_steps"] == 5
     assert training.algo_kwargs(training.load_config("sac", "standard"), 40, 0)["gradient_steps"] == 10
-    paper_knob = {**training.load_config("sac", "standard"), "hyperparams": {**training.load_config("sac", "standard")["hyperparams"], "steps_per_update": 20}}
+    paper_knob = {
+        **training.load_config("sac", "standard"),
+        "hyperparams": {**training.load_config("sac", "standard")["hyperparams"], "steps_per_update": 20},
+    }
     assert training.algo_kwargs(paper_knob, 5, 0)["train_freq"] == (4, "step")  # 5 slots: every 4th vector step
     assert training.algo_kwargs(training.load_config("ppo", "standard"), 20, 0)["n_steps"] * 20 == 20480
     with pytest.raises(Exception, match="budget"):
@@ -71,11 +86,20 @@ def _with(tmp_path, monkeypatch, **keys):
 
 
 def test_select_keeps_the_best_checkpoint_on_held_out_races(tmp_path, monkeypatch):
-    _with(tmp_path, monkeypatch, checkpoint_every=100, select={"from_timesteps": 300, "races": 1, "laps": 1, "max_steps": 60})
+    _with(
+        tmp_path,
+        monkeypatch,
+        checkpoint_every=100,
+        select={"from_timesteps": 300, "races": 1, "laps": 1, "max_steps": 60},
+    )
     out = tmp_path / "sac"
     timings = training.train_agent("sac", ENV, 3, "smoke", out)
     doc = json.loads((out / "selection.json").read_text())
-    assert [r["timesteps"] for r in doc["checkpoints"]] == [300, 400] == [int(c.name) for c in sorted((out / "checkpoints").glob("*"))][2:]
+    assert (
+        [r["timesteps"] for r in doc["checkpoints"]]
+        == [300, 400]
+        == [int(c.name) for c in sorted((out / "checkpoints").glob("*"))][2:]
+    )
     assert doc["eval_seed"] == 20_003 and timings["selected_timesteps"] == doc["selected_timesteps"]
     assert timings["select_s"] > 0 and timings["total_s"] >= timings["learn_s"] + timings["select_s"]
     assert not (out / training.PARTIAL_TIMINGS).exists()
@@ -87,7 +111,9 @@ def test_select_keeps_the_best_checkpoint_on_held_out_races(tmp_path, monkeypatc
     (out / "timings.json").unlink()
     resumed = training.finish_selection(out)
     assert resumed["selected_timesteps"] == timings["selected_timesteps"] and resumed["selection_resumed"]
-    assert (out / "policy.safetensors").read_bytes() == selected and json.loads((out / "selection.json").read_text()) == doc
+    assert (out / "policy.safetensors").read_bytes() == selected and json.loads(
+        (out / "selection.json").read_text()
+    ) == doc
     # An independent answer: the published sac model as one candidate, beside the untrained final model.
     # It finishes its lap and the untrained one does not, so it must be kept, whatever the order.
     published = demos.PROJECT_ROOT / "docs" / "results" / "racing" / "models" / "sac_s0"
@@ -102,12 +128,24 @@ def test_select_keeps_the_best_checkpoint_on_held_out_races(tmp_path, monkeypatc
     agents.make("sac", ENV, model_dir=out).predict(np.zeros((2, 44), np.float32))
 
 
-@pytest.mark.parametrize(("keys", "match"), [
-    ({"checkpoint_every": 0, "select": {"from_timesteps": 0, "races": 1, "laps": 1, "max_steps": 60}}, "checkpoint_every must be > 0"),
-    ({"checkpoint_every": 100, "select": {"races": 1}}, "select must set exactly"),
-    ({"checkpoint_every": 100, "select": {"from_timesteps": 10**9, "races": 1, "laps": 1, "max_steps": 60}}, "from_timesteps must be"),
-    ({"checkpoint_every": 100, "select": {"from_timesteps": 0, "races": 0, "laps": 1, "max_steps": 60}}, "select.races must be"),
-])
+@pytest.mark.parametrize(
+    ("keys", "match"),
+    [
+        (
+            {"checkpoint_every": 0, "select": {"from_timesteps": 0, "races": 1, "laps": 1, "max_steps": 60}},
+            "checkpoint_every must be > 0",
+        ),
+        ({"checkpoint_every": 100, "select": {"races": 1}}, "select must set exactly"),
+        (
+            {"checkpoint_every": 100, "select": {"from_timesteps": 10**9, "races": 1, "laps": 1, "max_steps": 60}},
+            "from_timesteps must be",
+        ),
+        (
+            {"checkpoint_every": 100, "select": {"from_timesteps": 0, "races": 0, "laps": 1, "max_steps": 60}},
+            "select.races must be",
+        ),
+    ],
+)
 def test_select_config_errors_name_the_fix(tmp_path, monkeypatch, keys, match):
     _with(tmp_path, monkeypatch, **keys)
     with pytest.raises(training.ConfigError, match=match):
@@ -118,7 +156,8 @@ def test_select_config_errors_name_the_fix(tmp_path, monkeypatch, keys, match):
 def same_rows(a, b):
     """Equal protocol rows, NaN equal to NaN."""
     return len(a) == len(b) and all(
-        x.keys() == y.keys() and all(np.array_equal(x[k], y[k], equal_nan=True) for k in x) for x, y in zip(a, b, strict=True)
+        x.keys() == y.keys() and all(np.array_equal(x[k], y[k], equal_nan=True) for k in x)
+        for x, y in zip(a, b, strict=True)
     )
 
 
@@ -215,7 +254,9 @@ def test_parked_car_gets_no_gail_reward_and_stays_out_of_the_discriminator():
     venv = racing.vec_env(num_races=1, on_finish="park", laps=1, max_steps=900, start_jitter=0.5)
     venv.seed(0)
     d = demos.record(ENV, 300, seed=0)
-    wrapper = GailRewardWrapper(venv, GailTrainer(d.observations, d.actions, GailConfig(batch_size=32, update_every=20), seed=0))
+    wrapper = GailRewardWrapper(
+        venv, GailTrainer(d.observations, d.actions, GailConfig(batch_size=32, update_every=20), seed=0)
+    )
     driver, obs = HeuristicDriver(), wrapper.reset()
     parked = live = 0
     for _ in range(900):
@@ -254,13 +295,17 @@ def test_ppo_offset_adds_its_constant_to_live_car_steps_only():
 
     cfg = training.load_config("ppo-offset-0.5", "smoke")
     assert cfg["reward_offset"] == pytest.approx(0.5 * 0.660) and not cfg["gail"] and not cfg["demos"]
-    assert {k: v for k, v in cfg.items() if k != "reward_offset"} == {k: v for k, v in training.load_config("ppo", "smoke").items() if k != "reward_offset"}
+    assert {k: v for k, v in cfg.items() if k != "reward_offset"} == {
+        k: v for k, v in training.load_config("ppo", "smoke").items() if k != "reward_offset"
+    }
     run = training.build(cfg, ENV, 0)
     seen = []
 
     class Check(BaseCallback):
         def _on_step(self):
-            seen.extend((r, i["extrinsic_reward"]) for r, i in zip(self.locals["rewards"], self.locals["infos"], strict=True))
+            seen.extend(
+                (r, i["extrinsic_reward"]) for r, i in zip(self.locals["rewards"], self.locals["infos"], strict=True)
+            )
             return True
 
     run.model.learn(total_timesteps=100, callback=Check())
@@ -279,7 +324,10 @@ def test_bc_lowers_the_imitation_loss_on_racing_demos(name):
     first = run.bc.bc_round()
     for _ in range(10):
         last = run.bc.bc_round()
-    assert last < first - 0.3, (first, last)  # nats per action; measured over 10 rounds: PPO 2.01 -> 1.48, SAC 2.32 -> -1.19
+    assert last < first - 0.3, (
+        first,
+        last,
+    )  # nats per action; measured over 10 rounds: PPO 2.01 -> 1.48, SAC 2.32 -> -1.19
 
 
 def test_demonstrations_vary_starts_and_round_trip(tmp_path):
@@ -298,8 +346,13 @@ def test_demonstrations_vary_starts_and_round_trip(tmp_path):
 def test_demonstration_source_is_named_by_the_config(tmp_path, monkeypatch):
     assert demos.expert_source("heuristic", 4) is None
     published = demos.expert_source("docs/results/racing/models/sac_s{seed}", 2)
-    assert published == demos.PROJECT_ROOT / "docs/results/racing/models/sac_s2" and (published / "policy.json").is_file()
-    assert training.load_config("sac-gail-bc-0.5", "standard")["demos"]["expert"] == "docs/results/racing/models/sac_s{seed}"
+    assert (
+        published == demos.PROJECT_ROOT / "docs/results/racing/models/sac_s2" and (published / "policy.json").is_file()
+    )
+    assert (
+        training.load_config("sac-gail-bc-0.5", "standard")["demos"]["expert"]
+        == "docs/results/racing/models/sac_s{seed}"
+    )
     with pytest.raises(training.ConfigError, match="no model at .*sac_s7.*set demos.expert to 'heuristic'"):
         demos.expert_source("docs/results/racing/models/sac_s{seed}", 7)
     doc = yaml.safe_load((training.CONFIG_DIR / "sac-gail-0.1.yaml").read_text())

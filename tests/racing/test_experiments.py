@@ -78,7 +78,9 @@ def test_training_table_reads_times_and_the_kept_checkpoint(models, tmp_path):
     (sac, ppo) = experiments.training_table(["sac", "ppo", "sac-gail-0.1"], [0], models)  # no sac-gail run: left out
     timings = json.loads((experiments.model_dir(models, "sac", 0) / "timings.json").read_text())
     assert sac["agent"] == "sac" and sac["timesteps"] == timings["timesteps"]
-    assert sac["learn_min"] == round(timings["learn_s"] / 60, 2) and sac["selected_timesteps"] == sac["adopted_from"] == ""
+    assert (
+        sac["learn_min"] == round(timings["learn_s"] / 60, 2) and sac["selected_timesteps"] == sac["adopted_from"] == ""
+    )
     selected = experiments.model_dir(tmp_path, "ppo", 0)
     shutil.copytree(experiments.model_dir(models, "ppo", 0), selected)
     doc = json.loads((selected / "timings.json").read_text())

@@ -39,7 +39,9 @@ def test_reward_is_learnable_heuristic_clearly_beats_random():
     kwargs = {"laps": 1, "max_steps": 700}
     heuristic = evaluate("racing/Oval-v0", agents.make("heuristic", "racing/Oval-v0"), 1, 0, env_kwargs=kwargs)
     space = gym.make("racing/Oval-v0").action_space
-    rand = evaluate("racing/Oval-v0", agents.make("random", "racing/Oval-v0", action_space=space), 2, 0, env_kwargs=kwargs)
+    rand = evaluate(
+        "racing/Oval-v0", agents.make("random", "racing/Oval-v0", action_space=space), 2, 0, env_kwargs=kwargs
+    )
     assert heuristic[0]["outcome"] == "finished"
     assert heuristic[0]["return"] > 25.0
     assert max(r["return"] for r in rand) < 5.0

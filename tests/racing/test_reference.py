@@ -86,8 +86,15 @@ def _parallel(track: str, seed: int, driver: str, **kwargs: Any) -> _Trace:
             actions = dict(zip(live, batch, strict=True))
         obs, rew, terms, truncs, infos = env.step(actions)
         full_obs = np.stack([obs.get(a, np.full(44, np.nan, dtype=np.float32)) for a in agents])
-        trace.add(full_obs, np.array([rew.get(a, np.nan) for a in agents]), terms, truncs, infos,
-                  env.race_distance, env.world.state())
+        trace.add(
+            full_obs,
+            np.array([rew.get(a, np.nan) for a in agents]),
+            terms,
+            truncs,
+            infos,
+            env.race_distance,
+            env.world.state(),
+        )
     return trace
 
 
@@ -132,8 +139,9 @@ def _vec(on_finish: str, steps: int, **kwargs: Any) -> _Trace:
 
 def _rollouts() -> dict[str, Any]:
     return {
-        "oval_random": lambda: _parallel("oval", 3, "random", max_steps=300, start_jitter=0.5, ray_noise_std=0.02,
-                                         rewards={"progress_per_m": 0.05}),
+        "oval_random": lambda: _parallel(
+            "oval", 3, "random", max_steps=300, start_jitter=0.5, ray_noise_std=0.02, rewards={"progress_per_m": 0.05}
+        ),
         "circuit_random": lambda: _parallel("circuit", 4, "random", max_steps=300, lidar_backend="pymunk"),
         "oval_heuristic": lambda: _parallel("oval", 0, "heuristic", laps=1, max_steps=900, start_jitter=0.5),
         "circuit_heuristic": lambda: _parallel("circuit", 1, "heuristic", laps=1, max_steps=1400, start_jitter=0.5),

@@ -39,7 +39,9 @@ def test_lidar_golden_distances_on_a_hand_built_world():
     step = math.radians(360 / 17)
     assert out[2] == pytest.approx(10.0 / math.cos(step) / 50.0, abs=1e-6)  # first ray right: the front wall, 10.72 m
     assert out[4] == pytest.approx(4.0 / math.sin(2 * step) / 50.0, abs=1e-6)  # second ray right: the floor, 5.94 m
-    assert out[1] == pytest.approx(10.0 / math.cos(step) / 50.0, abs=1e-6)  # first ray left: symmetric on the front wall
+    assert out[1] == pytest.approx(
+        10.0 / math.cos(step) / 50.0, abs=1e-6
+    )  # first ray left: symmetric on the front wall
     assert np.all(out[17:] == 1.0)  # no other car: the car sensor reads "nothing in range"
 
 

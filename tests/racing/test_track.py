@@ -46,7 +46,9 @@ def test_circuit_has_varied_curvature():
     turn = np.abs(np.diff(np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))))
     radius = lengths[1:] / np.maximum(turn, 1e-9)
     assert radius.min() < 20  # hairpins
-    assert np.any(np.diff(np.sign(np.diff(np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))))) != 0)  # turns both ways (chicane)
+    assert np.any(
+        np.diff(np.sign(np.diff(np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))))) != 0
+    )  # turns both ways (chicane)
     best = run = 0.0
     for k in range(2 * len(turn)):  # longest straight, wrapping round the start line
         run = run + lengths[k % len(turn) + 1] if turn[k % len(turn)] < 1e-6 else 0.0

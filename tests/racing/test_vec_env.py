@@ -110,4 +110,3 @@ def test_sb3_ppo_trains_on_it():
     model.learn(total_timesteps=320)
     action, _ = model.predict(venv.reset(), deterministic=True)
     assert action.shape == (5, 2)
-
