@@ -24,7 +24,7 @@ run: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .   # line length 120, enforced
-	$(BIN)/python -m pytest -n 2   # the 2 cores: 4.0 min wall here, 9.5 min on one
+	$(BIN)/python -m pytest -n 2   # both cores: 404 tests in 5.4 min on a fresh clone, 9.5 min in one process
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .
