@@ -8,11 +8,16 @@
 #     mkdir -p runs/imitation-v2
 #     nohup nice -n 10 scripts/retrain_imitation.sh > runs/imitation-v2/chain.log 2>&1 &
 #
-# OUT (default runs/imitation-v2) holds <agent>_s<seed>/ model directories and logs/<agent>_s<seed>.log.
+# OUT (default runs/imitation-v2) holds <agent>_s<seed>/ run directories and logs/<agent>_s<seed>.log.
+# A finished run's publishable files (the inference-only policy, its config, selection, timings and curves,
+# under 1 MB) are copied to KEEP (default results-artefacts/racing/imitation-v2/<agent>_s<seed>/), which is
+# committed: runs/ does not outlive a session, so a run kept there counts as finished in the next one.
 set -u
 cd "$(dirname "$0")/.."
 OUT=${OUT:-runs/imitation-v2}
+KEEP=${KEEP:-results-artefacts/racing/imitation-v2}
 PY=${PY:-.venv/bin/python}
+KEPT_FILES=(config.yaml policy.json policy.safetensors selection.json timings.json training_curve.csv)
 mkdir -p "$OUT/logs"
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 
@@ -24,18 +29,32 @@ done_run() {
     [[ -f $d/policy.safetensors && -f $d/policy.json && -f $d/selection.json && -f $d/timings.json ]]
 }
 
+keep_run() {  # copy a finished run's publishable files to KEEP
+    local run=$1 f
+    mkdir -p "$KEEP/$run"
+    for f in "${KEPT_FILES[@]}"; do
+        [[ -f $OUT/$run/$f ]] && cp "$OUT/$run/$f" "$KEEP/$run/$f"
+    done
+}
+
 failed=0
 for seed in 0 1 2; do
     for agent in "${ORDER[@]}"; do
         run=${agent}_s${seed}
         dir=$OUT/$run
+        if done_run "$KEEP/$run"; then
+            echo "$(date -u +%FT%TZ) skip $run (finished, kept in $KEEP)"
+            continue
+        fi
         if done_run "$dir"; then
+            keep_run "$run"
             echo "$(date -u +%FT%TZ) skip $run (finished)"
             continue
         fi
         if [[ -f $dir/policy.json && ! -f $dir/selection.json ]]; then  # interrupted after learning?
             echo "$(date -u +%FT%TZ) finish selection of $run"
             if "$PY" -m racing.training "$agent" --out "$dir" --finish-selection --threads 1 >> "$OUT/logs/$run.log" 2>&1; then
+                keep_run "$run"
                 echo "$(date -u +%FT%TZ) done $run (selection resumed)"
                 continue
             fi
