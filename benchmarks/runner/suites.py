@@ -17,6 +17,8 @@ A suite file looks like this (adding an agent is one line under ``agents``)::
       racing/Oval-v0:
         models: docs/results/racing/models   # optional: take <agent>_s<seed>/ from here
         agents: [sac]                        # instead of training it (see Cell.models)
+        train: false       # optional (suite or env level, default true): a learned agent
+                           # whose model is not in `models` is an error, never trained
 
 The built-in suites live in ``benchmarks/suites/`` and are shipped as package data.
 Any other YAML file can be passed by path. Unknown keys are errors.
@@ -36,8 +38,8 @@ from benchmarks.agents import BUDGETS
 from benchmarks.errors import ConfigError
 from benchmarks.runner.cells import Cell
 
-_SUITE_KEYS = {"description", "budget", "seeds", "episodes", "envs"}
-_ENV_KEYS = {"agents", "seeds", "episodes", "budget", "env_kwargs", "models"}
+_SUITE_KEYS = {"description", "budget", "seeds", "episodes", "envs", "train"}
+_ENV_KEYS = {"agents", "seeds", "episodes", "budget", "env_kwargs", "models", "train"}
 _AGENT_KEYS = {"name", "budget"}
 
 
@@ -60,6 +62,8 @@ class EnvEntry:
     budget: str
     env_kwargs: Mapping[str, Any] = field(default_factory=dict)
     models: str | None = None
+    train: bool = True
+    """False: every learned agent's model must be in ``models``; the suite never trains."""
 
 
 @dataclass(frozen=True)
@@ -93,7 +97,8 @@ class Suite:
             episodes: use this many evaluation episodes everywhere.
 
         Raises:
-            ConfigError: a requested env or agent is in no cell.
+            ConfigError: a requested env or agent is in no cell, or an env with
+                ``train: false`` has a learned agent whose model is not in its ``models``.
         """
         from benchmarks import agents as registry
 
@@ -144,7 +149,30 @@ class Suite:
                 )
         if not out:
             raise ConfigError(f"suite {self.name!r} with these filters has no cells")
+        _check_no_training(self.name, entries, out)
         return out
+
+
+def _check_no_training(suite: str, entries: Sequence[EnvEntry], cells: Sequence[Cell]) -> None:
+    """Refuse the cells of ``train: false`` envs that would train: a learned agent with no published model."""
+    from benchmarks import agents as registry
+
+    no_train = {e.env_id for e in entries if not e.train}
+    missing = [
+        c
+        for c in cells
+        if c.env_id in no_train
+        and registry.get(c.agent, c.env_id).trainable
+        and not (c.models is not None and (Path(c.models) / f"{c.agent}_s{c.seed}").is_dir())
+    ]
+    if missing:
+        where = missing[0].models or "(no models directory)"
+        names = ", ".join(f"{c.env_id} {c.agent}_s{c.seed}" for c in missing[:6])
+        more = f" and {len(missing) - 6} more" if len(missing) > 6 else ""
+        raise ConfigError(
+            f"suite {suite!r} has train: false, but {len(missing)} learned cell(s) have no model in {where}: "
+            f"{names}{more}; publish those models there, drop the agents or seeds, or set train: true to train them"
+        )
 
 
 def suite_names() -> list[str]:
@@ -199,6 +227,12 @@ def _episodes(value: Any, where: str) -> int:
     return value
 
 
+def _flag(value: Any, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise ConfigError(f"{where} must be true or false, got {value!r}")
+    return value
+
+
 def _check_keys(data: Mapping[str, Any], allowed: Iterable[str], where: str) -> None:
     unknown = sorted(set(data) - set(allowed))
     if unknown:
@@ -221,6 +255,7 @@ def parse_suite(data: Any, name: str = "custom") -> Suite:
         if key not in data:
             raise ConfigError(f"suite {name!r} is missing the key {key!r}")
     budget = _budget(data["budget"], f"suite {name!r}")
+    train = _flag(data.get("train", True), f"suite {name!r}: train")
     seeds = _seeds(data["seeds"], f"suite {name!r}")
     episodes = _episodes(data["episodes"], f"suite {name!r}")
     if not isinstance(data["envs"], Mapping) or not data["envs"]:
@@ -264,6 +299,7 @@ def parse_suite(data: Any, name: str = "custom") -> Suite:
                 budget=_budget(env_data["budget"], where) if "budget" in env_data else budget,
                 env_kwargs=dict(env_kwargs),
                 models=models,
+                train=_flag(env_data["train"], f"{where}: train") if "train" in env_data else train,
             )
         )
     return Suite(name=name, description=str(data.get("description", "")), envs=tuple(entries))

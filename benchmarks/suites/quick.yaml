@@ -7,11 +7,12 @@
 # 2026-12-14) would be 86 s. Most of it is the 12 self-play races: the gym view calls `predict`
 # once per car per step (batching the cars is issue 19's). On the same machine loaded to 6-7.6,
 # the file's first version (24 cells) took 734 s wall.
-# If a listed model is missing from its `models` directory the runner trains it at the
-# standard budget (minutes to hours): list only published (agent, seed) pairs here.
+# `train: false`: a learned (agent, seed) whose model is missing from its `models` directory is
+# refused before anything runs (it would otherwise be trained at the standard budget).
 # Add an agent: one line under its env's `agents`.
 description: Published models of both suites and the scripted agents, evaluated only; no training.
 budget: standard
+train: false
 seeds: [0]
 episodes: 1
 envs:

@@ -80,3 +80,33 @@ def test_cli_overrides_and_unknown_names():
 def test_bad_suites_name_the_key(change, match):
     with pytest.raises(ConfigError, match=match):
         parse_suite({**BASE, **change})
+
+
+def _no_train_suite(models, train=False):
+    return parse_suite(
+        {
+            "budget": "smoke",
+            "seeds": 2,
+            "episodes": 1,
+            "train": train,
+            "envs": {"nearaccident/Intersection-v0": {"models": str(models), "agents": ["coast", "ppo"]}},
+        }
+    )
+
+
+def test_train_false_refuses_a_learned_cell_without_its_model(tmp_path):
+    (tmp_path / "ppo_s0").mkdir()
+    with pytest.raises(ConfigError, match=r"train: false.*ppo_s1.*publish"):
+        _no_train_suite(tmp_path).cells()
+    assert len(_no_train_suite(tmp_path).cells(seeds=1)) == 2  # coast is scripted, ppo_s0 is published
+    assert len(_no_train_suite(tmp_path, train=True).cells()) == 4  # train: true trains ppo_s1
+    (tmp_path / "ppo_s1").mkdir()
+    assert [c.agent for c in _no_train_suite(tmp_path).cells()] == ["coast", "coast", "ppo", "ppo"]
+
+
+def test_train_must_be_a_bool_and_quick_never_trains():
+    with pytest.raises(ConfigError, match="train must be true or false"):
+        _no_train_suite("x", train="no")
+    quick = load_suite("quick")
+    assert all(not e.train for e in quick.envs)
+    quick.cells()  # every learned cell of the main job has its published model
