@@ -138,7 +138,9 @@ def save_model(
             continue
         seen[key] = k
         flat[k] = t.contiguous().clone() if not t.is_contiguous() else t
-    blob = save(flat, metadata={"format": FORMAT, "format_version": str(FORMAT_VERSION), "kind": kind})
+    blob = _canonical_header(
+        save(flat, metadata={"format": FORMAT, "format_version": str(FORMAT_VERSION), "kind": kind})
+    )
     atomic_write_bytes(weights_path, blob)
     meta = {
         "format": FORMAT,
@@ -152,6 +154,23 @@ def save_model(
     }
     meta["meta_sha256"] = meta_checksum(meta)  # also fails here, not at load time, on non-plain config
     return atomic_write_json(meta_path, meta)
+
+
+def _canonical_header(blob: bytes) -> bytes:
+    """``blob`` with its safetensors header's ``__metadata__`` keys sorted.
+
+    The safetensors writer serialises the metadata from a hash map, so the same model
+    saved twice gave files that differed in that order (and in their sha256). The header
+    is rewritten in place: same keys, same compact JSON, so the same length and offsets.
+    """
+    n = int.from_bytes(blob[:8], "little")
+    header = json.loads(blob[8 : 8 + n])
+    if "__metadata__" in header:
+        header["__metadata__"] = dict(sorted(header["__metadata__"].items()))
+    text = json.dumps(header, separators=(",", ":")).encode("utf-8")
+    if len(text) > n:  # cannot happen for a header safetensors wrote itself; keep its bytes then
+        return blob
+    return blob[:8] + text.ljust(n, b" ") + blob[8 + n :]
 
 
 def meta_checksum(meta: Mapping[str, Any]) -> str:

@@ -216,3 +216,14 @@ def test_config_that_disagrees_with_its_tensors_is_refused_before_building(tmp_p
     with pytest.raises(ModelFileError, match=r"does not match the network its config describes.*200000"):
         sb3.load_policy(tmp_path / model)
     assert sb3.load_policy(src).algo in ("SAC", "PPO")  # the untouched model still loads
+
+
+def test_the_same_model_saved_twice_gives_the_same_bytes(tmp_path):
+    tensors = {"w": torch.arange(6.0).reshape(2, 3), "b": torch.ones(3)}
+    files = set()
+    for i in range(12):  # the safetensors writer's metadata order varied from save to save
+        modelio.save_model(tmp_path / str(i), "m", tensors, kind="test", config={"n": 3})
+        files.add((tmp_path / str(i) / "m.safetensors").read_bytes())
+    assert len(files) == 1
+    loaded = modelio.load_model(tmp_path / "0", "m", kind="test")
+    assert torch.equal(loaded.tensors["w"], tensors["w"])
