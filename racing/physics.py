@@ -37,12 +37,22 @@ from typing import Any
 import numpy as np
 import pymunk
 from numba import njit
-from pymunk._chipmunk import lib as _lib
+from pymunk import batch
+from pymunk._chipmunk_cffi import lib as _lib
 from pymunk.autogeometry import convex_decomposition
 
+from racing.batch import BodyBatch
 from racing.track import Track, Wall
 
 GRAVITY = 9.81  # [m/s^2]
+
+_F = batch.BodyFields
+_TYRE_IN = _F.BODY_ID | _F.ANGLE | _F.VELOCITY | _F.ANGULAR_VELOCITY
+"""What a substep reads of every body: float rows ``angle, vx, vy, yaw rate`` (:func:`tyre_rows`)."""
+_TYRE_OUT = _F.VELOCITY | _F.ANGULAR_VELOCITY
+"""What a substep writes back: float rows ``vx, vy, yaw rate``."""
+_STATE = _F.BODY_ID | _F.ANGLE | _F.POSITION | _F.VELOCITY | _F.ANGULAR_VELOCITY
+"""What :meth:`World.state` reads: float rows ``angle, x, y, vx, vy, yaw rate``."""
 
 
 class CollisionType(IntEnum):
@@ -122,6 +132,47 @@ class CarParams:
         return float(pymunk.moment_for_box(self.mass, (self.length, self.width)))
 
 
+@njit(cache=True, inline="always")
+def _tyre_car(angle, vx, vy, w, steer, throttle, p, h):  # noqa: ANN001, ANN202  # fmt: skip
+    """One car's ``vx, vy, yaw rate`` after one substep of tyre and engine forces (see :func:`tyre_kernel`)."""
+    mass, inertia, axle, max_steer = p[0], p[1], p[2], p[3]
+    f_max, power, f_brake, f_rev, v_rev = p[4], p[5], p[6], p[7], p[8]
+    drag, rolling, grip, ang_damp = p[9], p[10], p[11], p[12]
+    j_max = grip * mass * GRAVITY * 0.5 * h
+    c, s = math.cos(angle), math.sin(angle)
+    vf = vx * c + vy * s
+    t = throttle
+    if t >= 0.0:
+        force = t * min(f_max, power / max(abs(vf), 1.0))
+    elif vf > 0.5:
+        force = t * f_brake
+    elif vf > -v_rev:
+        force = t * f_rev
+    else:
+        force = 0.0
+    force -= drag * vf * abs(vf)
+    force -= rolling * mass * GRAVITY * min(max(vf / 0.5, -1.0), 1.0)
+    vx += c * force / mass * h
+    vy += s * force / mass * h
+    delta = steer * max_steer
+    for axle_sign in (-1.0, 1.0):  # rear, then front
+        rx, ry = axle_sign * axle * c, axle_sign * axle * s
+        if axle_sign > 0:
+            nx, ny = -math.sin(angle + delta), math.cos(angle + delta)
+        else:
+            nx, ny = -s, c
+        px, py = vx - w * ry, vy + w * rx
+        u = px * nx + py * ny
+        rn = rx * ny - ry * nx
+        k = 1.0 / mass + rn * rn / inertia
+        j = min(max(-u / k, -j_max), j_max)
+        vx += j * nx / mass
+        vy += j * ny / mass
+        w += rn * j / inertia
+    w *= 1.0 - ang_damp * h
+    return vx, vy, w
+
+
 @njit(cache=True)
 def tyre_kernel(state: np.ndarray, steer: np.ndarray, throttle: np.ndarray, p: np.ndarray, h: float) -> np.ndarray:
     """Advance the velocities of cars by one substep of tyre and engine forces.
@@ -136,48 +187,53 @@ def tyre_kernel(state: np.ndarray, steer: np.ndarray, throttle: np.ndarray, p: n
     Returns:
         Flat array of the new ``vx, vy, yaw rate`` per car, shape (3 M,).
     """
-    mass, inertia, axle, max_steer = p[0], p[1], p[2], p[3]
-    f_max, power, f_brake, f_rev, v_rev = p[4], p[5], p[6], p[7], p[8]
-    drag, rolling, grip, ang_damp = p[9], p[10], p[11], p[12]
     m = steer.shape[0]
     out = np.empty(3 * m)
-    j_max = grip * mass * GRAVITY * 0.5 * h
     for i in range(m):
-        angle = state[4 * i]
-        vx, vy, w = state[4 * i + 1], state[4 * i + 2], state[4 * i + 3]
-        c, s = math.cos(angle), math.sin(angle)
-        vf = vx * c + vy * s
-        t = throttle[i]
-        if t >= 0.0:
-            force = t * min(f_max, power / max(abs(vf), 1.0))
-        elif vf > 0.5:
-            force = t * f_brake
-        elif vf > -v_rev:
-            force = t * f_rev
-        else:
-            force = 0.0
-        force -= drag * vf * abs(vf)
-        force -= rolling * mass * GRAVITY * min(max(vf / 0.5, -1.0), 1.0)
-        vx += c * force / mass * h
-        vy += s * force / mass * h
-        delta = steer[i] * max_steer
-        for axle_sign in (-1.0, 1.0):  # rear, then front
-            rx, ry = axle_sign * axle * c, axle_sign * axle * s
-            if axle_sign > 0:
-                nx, ny = -math.sin(angle + delta), math.cos(angle + delta)
-            else:
-                nx, ny = -s, c
-            px, py = vx - w * ry, vy + w * rx
-            u = px * nx + py * ny
-            rn = rx * ny - ry * nx
-            k = 1.0 / mass + rn * rn / inertia
-            j = min(max(-u / k, -j_max), j_max)
-            vx += j * nx / mass
-            vy += j * ny / mass
-            w += rn * j / inertia
-        w *= 1.0 - ang_damp * h
+        vx, vy, w = _tyre_car(state[4 * i], state[4 * i + 1], state[4 * i + 2], state[4 * i + 3], steer[i], throttle[i], p, h)  # fmt: skip
         out[3 * i], out[3 * i + 1], out[3 * i + 2] = vx, vy, w
     return out
+
+
+@njit(cache=True)
+def tyre_rows(rows: np.ndarray, car_of_row: np.ndarray, steer: np.ndarray, throttle: np.ndarray, p: np.ndarray, h: float, out: np.ndarray) -> None:  # noqa: E501  # fmt: skip
+    """:func:`tyre_kernel` on the rows of a :mod:`pymunk.batch` read, written into ``out`` in place.
+
+    Args:
+        rows: flat ``angle, vx, vy, yaw rate`` per body of the space, in the space's
+            order (``BodyFields.ANGLE | VELOCITY | ANGULAR_VELOCITY``), shape (4 R,).
+        car_of_row: shape (R,): the car index of each row, or -1 for a body that is not
+            a car (the space's static body), whose velocities are copied unchanged.
+        steer, throttle: shape (N,) per car, in [-1, 1].
+        p: packed :class:`CarParams`.
+        h: substep [s].
+        out: shape (3 R,): the new ``vx, vy, yaw rate`` per row (``VELOCITY | ANGULAR_VELOCITY``).
+    """
+    for r in range(car_of_row.shape[0]):
+        i = car_of_row[r]
+        vx, vy, w = rows[4 * r + 1], rows[4 * r + 2], rows[4 * r + 3]
+        if i >= 0:
+            vx, vy, w = _tyre_car(rows[4 * r], vx, vy, w, steer[i], throttle[i], p, h)
+        out[3 * r], out[3 * r + 1], out[3 * r + 2] = vx, vy, w
+
+
+@njit(cache=True)
+def _state_of_rows(rows: np.ndarray, car_of_row: np.ndarray, out: np.ndarray) -> None:
+    """Rows ``angle, x, y, vx, vy, yaw rate`` of a :data:`_STATE` read into ``out[car]`` = ``x, y, angle, vx, vy, yaw rate``."""
+    for r in range(car_of_row.shape[0]):
+        i = car_of_row[r]
+        if i >= 0:
+            out[i, 0], out[i, 1], out[i, 2] = rows[6 * r + 1], rows[6 * r + 2], rows[6 * r]
+            out[i, 3], out[i, 4], out[i, 5] = rows[6 * r + 3], rows[6 * r + 4], rows[6 * r + 5]
+
+
+@njit(cache=True)
+def _add_contact_time(active: np.ndarray, time: np.ndarray, h: float) -> None:
+    """``time += h`` where ``active > 0`` (both of shape (N, 4)), in place."""
+    for i in range(active.shape[0]):
+        for j in range(active.shape[1]):
+            if active[i, j] > 0:
+                time[i, j] += h
 
 
 def pack_params(p: CarParams) -> np.ndarray:
@@ -271,7 +327,13 @@ class World:
             self.bodies.append(body)
             self.shapes.append(shape)
             self._car_index[shape] = i
-        self._ptrs = [b._body for b in self.bodies]  # chipmunk body pointers, for step()
+        self._car_of_id = {b.id: i for i, b in enumerate(self.bodies)}
+        capacity = n_cars + 1  # the cars and the space's static body
+        self._tyre_batch = BodyBatch(self.space, _TYRE_IN, _TYRE_OUT, capacity)
+        self._state_batch = BodyBatch(self.space, _STATE, _F(0), capacity)
+        self._car_of_row = np.zeros(0, dtype=np.int64)  # the car of each batch row (-1: the static body)
+        self._rows_changed = True  # bodies were added or removed since _car_of_row was mapped
+        self.n_parked = 0  # cars parked (out of the space)
         self._register_handlers()
 
     # ------------------------------------------------------------------ building
@@ -406,45 +468,68 @@ class World:
         if self.active[i]:
             self.active[i] = False
             self.space.remove(self.bodies[i], self.shapes[i])
+            self._rows_changed = True
+            self.n_parked += 1
             self.n_touching -= int(self.contact_active[i].sum())
             self.contact_active[i] = 0
             self.infield_count[i] = 0
             self.pit_count[i] = 0
 
+    def _map_rows(self, ids: np.ndarray) -> None:
+        """:attr:`_car_of_row` from the ``Body.id`` of each batch row (rows come in the space's order)."""
+        self._car_of_row = np.array([self._car_of_id.get(int(b), -1) for b in ids], dtype=np.int64)
+        self._rows_changed = False
+
+    def _step_space(self, h: float) -> None:
+        """``space.step(h)``; straight to chipmunk when pymunk has nothing queued to do around the step."""
+        space = self.space
+        if space._bodies_to_check or space._add_later or space._remove_later or space._post_step_callbacks:
+            space.step(h)
+            return
+        space._locked = True
+        try:
+            _lib.cpSpaceStep(space._space, h)
+            space._removed_shapes.clear()
+        finally:
+            space._locked = False
+
     def step(self, steer: np.ndarray, throttle: np.ndarray) -> None:
         """Hold ``steer`` and ``throttle`` (shape (N,), in [-1, 1]) for one control step.
 
-        Body state is read and written through chipmunk's C functions directly
-        (``pymunk._chipmunk.lib``) and passed to the kernel as one flat array:
-        pymunk's property setters and numpy element access cost more than the
-        physics itself (profiled).
+        Every substep reads the angle and velocities of all bodies in one
+        :mod:`pymunk.batch` call (:class:`racing.batch.BodyBatch`), computes the tyre and
+        drive forces of all cars in one numba call (:func:`tyre_rows`) and writes the
+        new velocities back in one call: no Python work per body (pymunk's property
+        setters cost more than the physics itself, profiled). Parked cars are not in
+        the space, so they are not moved.
         """
-        lib, h, space = _lib, self.h, self.space
-        live = np.nonzero(self.active)[0]
-        ptrs = [self._ptrs[i] for i in live]
-        steer = np.ascontiguousarray(np.asarray(steer, dtype=np.float64)[live])
-        throttle = np.ascontiguousarray(np.asarray(throttle, dtype=np.float64)[live])
-        params = self._params
+        h, params, tyres = self.h, self._params, self._tyre_batch
+        steer = np.ascontiguousarray(steer, dtype=np.float64)
+        throttle = np.ascontiguousarray(throttle, dtype=np.float64)
         for _ in range(self.substeps):
-            buf: list[float] = []
-            for p in ptrs:
-                v = lib.cpBodyGetVelocity(p)
-                buf += (lib.cpBodyGetAngle(p), v.x, v.y, lib.cpBodyGetAngularVelocity(p))
-            out = tyre_kernel(np.array(buf), steer, throttle, params, h).tolist()
-            for k, p in enumerate(ptrs):
-                lib.cpBodySetVelocity(p, (out[3 * k], out[3 * k + 1]))
-                lib.cpBodySetAngularVelocity(p, out[3 * k + 2])
-            space.step(h)
+            rows = tyres.read()
+            if self._rows_changed:
+                self._map_rows(tyres.ids())
+            tyre_rows(rows, self._car_of_row, steer, throttle, params, h, tyres.out)
+            tyres.write()
+            self._step_space(h)
             self.time += h
             if self.n_touching:
-                self.contact_time += (self.contact_active > 0) * h
+                _add_contact_time(self.contact_active, self.contact_time, h)
 
     def state(self) -> np.ndarray:
-        """Shape (N, 6): x, y, heading [m, m, rad], vx, vy [m/s], yaw rate [rad/s] (world frame)."""
+        """Shape (N, 6): x, y, heading [m, m, rad], vx, vy [m/s], yaw rate [rad/s] (world frame).
+
+        The cars in the space are read in one :mod:`pymunk.batch` call; a parked car
+        (out of the space) is read from its body.
+        """
+        rows = self._state_batch.read()
+        if self._rows_changed:
+            self._map_rows(self._state_batch.ids())
         out = np.empty((self.n_cars, 6))
-        lib = _lib
-        for i, p in enumerate(self._ptrs):
-            pos = lib.cpBodyGetPosition(p)
-            v = lib.cpBodyGetVelocity(p)
-            out[i] = (pos.x, pos.y, lib.cpBodyGetAngle(p), v.x, v.y, lib.cpBodyGetAngularVelocity(p))
+        _state_of_rows(rows, self._car_of_row, out)
+        if self.n_parked:
+            for i in np.nonzero(~self.active)[0]:
+                b = self.bodies[i]
+                out[i] = (*b.position, b.angle, *b.velocity, b.angular_velocity)
         return out
