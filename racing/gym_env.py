@@ -61,7 +61,17 @@ class RacingGymEnv(gym.Env):
 
     ## Arguments
 
-    ``opponents`` (default ``"heuristic"``) and every keyword of :class:`RaceConfig`.
+    ``opponents`` (default ``"heuristic"``), ``batch_opponents`` (default ``False``)
+    and every keyword of :class:`RaceConfig`.
+
+    ``batch_opponents=True`` asks the opponents' ``predict`` once per step for all of
+    them (one batch of rows), instead of once per car. It is several times faster
+    for a learned policy, but not bit-identical: a torch policy's batched forward
+    pass rounds differently from its one-row pass (on this machine about 2 actions in
+    3 differ in the last bits), so trajectories drift apart. The default keeps the
+    published leaderboard's evaluations reproducible. The racing protocol
+    (:mod:`racing.protocol`) always asks one ``predict`` per step for every car.
+    The heuristic is always batched (it is row-independent, so exactly the same).
 
     ## Version History
 
@@ -78,7 +88,12 @@ class RacingGymEnv(gym.Env):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
 
-    def __init__(self, opponents: Any = "heuristic", render_mode: str | None = None, **kwargs: Any) -> None:
+    def __init__(
+        self, opponents: Any = "heuristic", render_mode: str | None = None, batch_opponents: bool = False, **kwargs: Any
+    ) -> None:
+        if not isinstance(batch_opponents, bool):
+            raise ConfigError(f"batch_opponents must be True or False, got {batch_opponents!r}")
+        self.batch_opponents = batch_opponents
         self.race = RacingEnv(render_mode=render_mode, **kwargs)
         self.render_mode = render_mode
         self.observation_space = self.race.observation_space("car_0")
@@ -128,9 +143,9 @@ class RacingGymEnv(gym.Env):
         others = [a for a in self.race.agents if a != "car_0"]
         if not others:
             return {}
-        if isinstance(self._opponent, HeuristicDriver):
-            batch, _ = self._opponent.predict(np.stack([self._obs[a] for a in others]))
-            return dict(zip(others, batch, strict=True))
+        if self.batch_opponents or isinstance(self._opponent, HeuristicDriver):
+            batch, _ = self._opponent.predict(np.stack([self._obs[a] for a in others]), deterministic=True)
+            return dict(zip(others, np.asarray(batch).reshape(len(others), 2), strict=True))
         return {a: self._opponent.predict(self._obs[a], deterministic=True)[0] for a in others}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:

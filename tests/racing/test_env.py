@@ -396,3 +396,39 @@ def test_race_distance_is_public_and_grows_as_cars_drive():
     assert env.race_distance[0] > before[0] + 5.0
     env.race_distance[0] = -1e9  # a copy
     assert env.race_distance[0] > -1e9
+
+
+class _CountingDriver:
+    """The heuristic behind an SB3-shaped predict that is not the HeuristicDriver class: counts calls and rows."""
+
+    def __init__(self):
+        from racing.heuristic import HeuristicDriver
+
+        self.driver, self.calls, self.rows = HeuristicDriver(), 0, 0
+
+    def predict(self, obs, deterministic=True):
+        self.calls += 1
+        self.rows += len(np.atleast_2d(obs))
+        return self.driver.predict(obs, deterministic=deterministic)
+
+
+def _self_play_race(batch_opponents):
+    env = gym.make("racing/Oval-v0", opponents="self", laps=1, start_jitter=0.5, batch_opponents=batch_opponents)
+    agent = _CountingDriver()
+    env.unwrapped.bind_agent(agent)
+    obs, _ = env.reset(seed=3)
+    steps, done = 0, False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(agent.driver.predict(obs)[0])
+        steps, done = steps + 1, terminated or truncated
+    return agent, steps, info["episode_metrics"], env.unwrapped.race.steps
+
+
+def test_batched_opponents_ask_one_predict_per_step_and_race_the_same_with_a_row_independent_driver():
+    per_car, steps, metrics, race_steps = _self_play_race(False)
+    batched, steps_b, metrics_b, race_steps_b = _self_play_race(True)
+    assert (steps, race_steps, metrics) == (steps_b, race_steps_b, metrics_b)  # the heuristic is row-independent
+    assert batched.rows == per_car.rows
+    assert batched.calls <= race_steps < 3 * race_steps < per_car.calls == per_car.rows  # at most one call a step
+    with pytest.raises(ConfigError, match="batch_opponents"):
+        gym.make("racing/Oval-v0", batch_opponents="yes")
