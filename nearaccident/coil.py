@@ -11,6 +11,11 @@ lead to -- the states a mode-switching high level visits.
 
 ``bc`` (H-ReIL's IL baseline) is the same network with a single branch, trained on
 the mixed-mode labels with no mode input.
+
+The input size and the modes are the data's: the seed scenario's 4-value observation
+and its three modes (:data:`nearaccident.experts.MODES`), or the family's 35-value
+stacked frames and two modes (:mod:`nearaccident.family.learned`). The model file
+names its modes; :func:`load` gives them back as ``net.modes``.
 """
 
 from __future__ import annotations
@@ -76,6 +81,7 @@ class CoILNet(nn.Module):
     def __init__(self, n_modes: int = len(MODES), hidden: int = 128, branch_hidden: int = 64, obs_dim: int = 4) -> None:
         super().__init__()
         self.n_modes, self.hidden, self.branch_hidden, self.obs_dim = n_modes, hidden, branch_hidden, obs_dim
+        self.modes: tuple[str, ...] = ()  # the branches' mode names: set by load, from the model file
         self.trunk = nn.Sequential(nn.Linear(obs_dim, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
         self.branches = nn.ModuleList(
             nn.Sequential(nn.Linear(hidden, branch_hidden), nn.ReLU(), nn.Linear(branch_hidden, 1))
@@ -209,14 +215,30 @@ def train(
     return net, history
 
 
-def save(directory: str | Path, net: CoILNet, config: CoILConfig, name: str = "coil") -> Path:
-    """Write the network weights-only (:mod:`benchmarks.learners.modelio`)."""
+def save(
+    directory: str | Path, net: CoILNet, config: CoILConfig, name: str = "coil", modes: tuple[str, ...] | None = None
+) -> Path:
+    """Write the network weights-only (:mod:`benchmarks.learners.modelio`).
+
+    Args:
+        modes: the branches' mode names, in branch order (default: the seed's
+            :data:`~nearaccident.experts.MODES`; a single-branch net is ``["mixed"]``).
+
+    Raises:
+        ModelFileError: ``modes`` does not name one mode per branch.
+    """
+    if net.n_modes == 1:
+        names = ["mixed"]
+    else:
+        names = list(MODES if modes is None else modes)
+        if len(names) != net.n_modes:
+            raise ModelFileError(f"a CoIL net with {net.n_modes} branches needs {net.n_modes} mode names, got {names}")
     return save_model(
         directory,
         name,
         net.state_dict(),
         kind=KIND,
-        config={"arch": net.arch(), "train": asdict(config), "modes": list(MODES) if net.n_modes > 1 else ["mixed"]},
+        config={"arch": net.arch(), "train": asdict(config), "modes": names},
     )
 
 
@@ -235,6 +257,10 @@ def load(directory: str | Path, name: str = "coil") -> CoILNet:
         )
         net = CoILNet(**arch)
         net.load_state_dict(loaded.tensors, strict=True)
+        modes = [str(m) for m in loaded.config.get("modes", MODES)]
+        if net.n_modes > 1 and len(modes) != net.n_modes:
+            raise KeyError(f"'modes' names {len(modes)} modes for {net.n_modes} branches")
+        net.modes = tuple(modes) if net.n_modes > 1 else ()
     except (KeyError, TypeError, RuntimeError) as exc:
         raise ModelFileError(
             f"{Path(directory) / name}.safetensors does not fit its stored architecture: {exc}"
@@ -255,7 +281,18 @@ class CoILAgent:
 
     def __init__(self, model_dir: str | Path, mode: str | int | None, name: str = "coil") -> None:
         self.net = load(model_dir, name)
-        self.mode = 0 if mode is None else mode_index(mode)
+        if mode is None:
+            self.mode = 0
+        elif self.net.modes == tuple(MODES):
+            self.mode = mode_index(mode)
+        elif mode in self.net.modes:
+            self.mode = self.net.modes.index(mode)
+        elif isinstance(mode, int | np.integer) and not isinstance(mode, bool) and 0 <= int(mode) < self.net.n_modes:
+            self.mode = int(mode)
+        else:
+            raise ModelFileError(
+                f"{model_dir}/{name} has modes {list(self.net.modes)}; mode {mode!r} is not one of them"
+            )
         if self.mode >= self.net.n_modes:
             raise ModelFileError(
                 f"{model_dir}/{name} has {self.net.n_modes} branch(es); mode {mode!r} does not exist in it"
@@ -276,6 +313,8 @@ class CoILAgent:
         """Mode shares (all in the held mode) for CoIL; nothing for BC."""
         if self.net.n_modes == 1:
             return {}
-        counts = np.zeros(len(MODES))
-        counts[self.mode] = 1
-        return mode_shares(counts)
+        if self.net.modes == tuple(MODES):
+            counts = np.zeros(len(MODES))
+            counts[self.mode] = 1
+            return mode_shares(counts)
+        return {f"mode_share_{m}": float(i == self.mode) for i, m in enumerate(self.net.modes)}

@@ -6,10 +6,10 @@ A dataset is two files side by side:
 
   | array | shape | dtype | meaning |
   |---|---|---|---|
-  | obs | (N, 4) | float32 | seed observation before the action |
-  | mode | (N,) | int8 | index in :data:`nearaccident.experts.MODES` of the episode's expert |
+  | obs | (N, obs_dim) | float32 | observation before the action (the seed's 4 values; the family's 35) |
+  | mode | (N,) | int8 | index in the meta's ``modes`` of the episode's expert |
   | action | (N,) | float32 | that expert's throttle (the label) |
-  | actions_all | (N, 3) | float32 | every mode's expert throttle at this state |
+  | actions_all | (N, n_modes) | float32 | every mode's expert throttle at this state |
   | executed | (N,) | float32 | throttle actually applied (driving mode's label + noise) |
   | behaviour_mode | (N,) | int8 | mode whose expert drove this step |
   | episode | (N,) | int32 | episode index (-1: a synthetic state, see ``DataConfig``) |
@@ -21,7 +21,9 @@ A dataset is two files side by side:
   rule, noise, code version, counts, outcome counts, and the train/validation
   episode lists.
 
-Episodes are balanced across modes (episode ``i`` is labelled with mode ``i % 3``).
+This module collects the seed scenario's (modes :data:`nearaccident.experts.MODES`);
+:mod:`nearaccident.family.learned_data` collects the family's in the same format.
+Episodes are balanced across modes (episode ``i`` is labelled with mode ``i % n_modes``).
 The executed throttle carries Gaussian noise, and with probability ``switch_prob`` per
 step the driving mode is redrawn (DART-style: labels stay the clean experts'), so the
 data covers the states a learner or a switching high level drifts into; the clean experts' own success
@@ -53,7 +55,7 @@ DATA_STREAM = 0xDA7A
 never equal to evaluation's SeedSequence((seed, i))."""
 
 _SPLIT_STREAM = 1
-_NOISE_STREAM = 2
+NOISE_STREAM = 2  # the exploration noise: SeedSequence((seed, DATA_STREAM, NOISE_STREAM))
 _SAMPLE_ARRAYS = ("obs", "mode", "action", "actions_all", "executed", "behaviour_mode", "episode", "step")
 
 
@@ -102,20 +104,23 @@ class Dataset:
         return ~val, val
 
 
-def _episode_seed(seed: int, i: int) -> int:
+def episode_seed(seed: int, i: int) -> int:
+    """The reset seed of data episode ``i`` of a run seeded ``seed``: ``SeedSequence((seed, DATA_STREAM, i))``."""
     return int(np.random.SeedSequence((seed, DATA_STREAM, i)).generate_state(1)[0])
 
 
-def split_episodes(episodes: int, val_fraction: float, seed: int) -> tuple[list[int], list[int]]:
+def split_episodes(
+    episodes: int, val_fraction: float, seed: int, n_modes: int = len(MODES)
+) -> tuple[list[int], list[int]]:
     """A seeded split of episode indices into train and validation, stratified by mode.
 
-    Each mode's episodes (``i % 3``) are shuffled and ``val_fraction`` of them held out.
+    Each mode's episodes (``i % n_modes``) are shuffled and ``val_fraction`` of them held out.
     """
     rng = np.random.default_rng(np.random.SeedSequence((seed, DATA_STREAM, _SPLIT_STREAM)))
     train: list[int] = []
     val: list[int] = []
-    for m in range(len(MODES)):
-        ids = np.arange(m, episodes, len(MODES))
+    for m in range(n_modes):
+        ids = np.arange(m, episodes, n_modes)
         rng.shuffle(ids)
         n_val = int(round(val_fraction * len(ids)))
         val += ids[:n_val].tolist()
@@ -143,13 +148,13 @@ def collect(
     progress = progress or null_progress
     env = envs.make(env_id, **({"config": env_config} if env_config else {}))
     constants = _constants(env)
-    rng = np.random.default_rng(np.random.SeedSequence((seed, DATA_STREAM, _NOISE_STREAM)))
+    rng = np.random.default_rng(np.random.SeedSequence((seed, DATA_STREAM, NOISE_STREAM)))
     rows: dict[str, list] = {k: [] for k in _SAMPLE_ARRAYS}
     ep_mode, ep_outcome, ep_seed = [], [], []
     try:
         for i in range(config.episodes):
             mode = i % len(MODES)
-            s = _episode_seed(seed, i)
+            s = episode_seed(seed, i)
             obs, info = env.reset(seed=s)
             t, done, driver = 0, False, mode
             while not done:
@@ -270,7 +275,7 @@ def expert_success(
     try:
         for i in range(episodes):
             mode = modes[i % len(modes)]
-            obs, info = env.reset(seed=_episode_seed(seed, i))
+            obs, info = env.reset(seed=episode_seed(seed, i))
             done = False
             while not done:
                 u = expert_throttle(obs, mode, rule, constants)

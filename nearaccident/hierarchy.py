@@ -1,9 +1,10 @@
 """The hierarchy: a high-level policy picks a driving mode, a frozen low level drives it.
 
-- :class:`ModeSelectionEnv` turns the near-accident env into a ``Discrete(3)`` mode
-  choice: action ``k`` runs the low-level policy in mode ``MODES[k]`` for ``interval``
+- :class:`ModeSelectionEnv` turns the near-accident env into a ``Discrete(len(modes))``
+  mode choice: action ``k`` runs the low-level policy in mode ``modes[k]`` for ``interval``
   env steps (1 = the seed's every 0.1 s; 5 = H-ReIL's 0.5 s) and returns the summed
-  reward. The low level is any ``policy(obs, mode_index) -> throttle``.
+  reward. The low level is any ``policy(obs, mode_index) -> throttle``. ``modes`` are
+  the seed's three (:data:`nearaccident.experts.MODES`) unless given (the family has two).
 - :class:`HRLAgent` is the trained system (``hrl``, ``hrl-5``, ``hrl-scratch``): an SB3
   policy over modes plus its low level, with mode-usage shares per episode.
 - :class:`ModeConditionedEnv` is the low level's training env for ``hrl-scratch``
@@ -35,11 +36,11 @@ LowLevel = Callable[[np.ndarray, int], float]
 """``policy(obs, mode_index) -> throttle`` in [-1, 1]."""
 
 
-def action_to_mode(action: Any) -> int:
-    """The mode index of a ``Discrete(3)`` action (int, numpy scalar or 1-element array).
+def action_to_mode(action: Any, modes: tuple[str, ...] = MODES) -> int:
+    """The mode index of a ``Discrete(len(modes))`` action (int, numpy scalar or 1-element array).
 
     Raises:
-        InvalidActionError: not an integer in ``[0, len(MODES))``.
+        InvalidActionError: not an integer in ``[0, len(modes))``.
     """
     array = np.asarray(action)
     if (
@@ -48,11 +49,11 @@ def action_to_mode(action: Any) -> int:
         and not (np.issubdtype(array.dtype, np.floating) and float(array.reshape(-1)[0]).is_integer())
     ):
         raise InvalidActionError(
-            f"mode action {action!r} must be one integer in 0-{len(MODES) - 1} ({', '.join(MODES)})"
+            f"mode action {action!r} must be one integer in 0-{len(modes) - 1} ({', '.join(modes)})"
         )
     k = int(array.reshape(-1)[0])
-    if not 0 <= k < len(MODES):
-        raise InvalidActionError(f"mode action {k} is out of range; expected 0-{len(MODES) - 1} ({', '.join(MODES)})")
+    if not 0 <= k < len(modes):
+        raise InvalidActionError(f"mode action {k} is out of range; expected 0-{len(modes) - 1} ({', '.join(modes)})")
     return k
 
 
@@ -63,20 +64,22 @@ class ModeSelectionEnv(gym.Wrapper):
         env: a near-accident env (Box(1,) throttle action).
         low_level: ``policy(obs, mode_index) -> throttle``.
         interval: env steps per mode decision (>= 1).
+        modes: the low level's mode names, in index order.
 
     ``info`` of each step adds ``mode`` (the name), ``low_level_steps`` and, on the
     last step, ``mode_counts`` (env steps driven in each mode this episode).
     """
 
-    def __init__(self, env: gym.Env, low_level: LowLevel, interval: int = 1) -> None:
+    def __init__(self, env: gym.Env, low_level: LowLevel, interval: int = 1, modes: tuple[str, ...] = MODES) -> None:
         super().__init__(env)
         if not isinstance(interval, int) or interval < 1:
             raise ConfigError(f"interval must be a positive integer number of env steps, got {interval!r}")
         self.low_level = low_level
         self.interval = interval
-        self.action_space = spaces.Discrete(len(MODES))
+        self.modes = tuple(modes)
+        self.action_space = spaces.Discrete(len(self.modes))
         self._obs: np.ndarray | None = None
-        self._counts = np.zeros(len(MODES), dtype=np.int64)
+        self._counts = np.zeros(len(self.modes), dtype=np.int64)
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset the env and the mode counts."""
@@ -86,7 +89,7 @@ class ModeSelectionEnv(gym.Wrapper):
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Drive ``interval`` env steps in the chosen mode; rewards are summed."""
-        mode = action_to_mode(action)
+        mode = action_to_mode(action, self.modes)
         total, terminated, truncated, info, n = 0.0, False, False, {}, 0
         obs = self._obs
         for _ in range(self.interval):
@@ -98,7 +101,7 @@ class ModeSelectionEnv(gym.Wrapper):
             if terminated or truncated:
                 break
         self._obs = obs
-        info = dict(info, mode=MODES[mode], low_level_steps=n)
+        info = dict(info, mode=self.modes[mode], low_level_steps=n)
         if terminated or truncated:
             info["mode_counts"] = self._counts.copy()
         return obs, total, terminated, truncated, info
@@ -111,16 +114,31 @@ class HRLAgent(ModeSwitchingAgent):
         mode_policy: anything with SB3's ``predict`` returning a mode index.
         low_level: ``policy(obs, mode_index) -> throttle``.
         interval: env steps per mode decision.
+        modes: the low level's mode names, in index order.
     """
 
-    def __init__(self, mode_policy: Any, low_level: LowLevel, interval: int = 1) -> None:
-        self.mode_policy, self.low_level = mode_policy, low_level
+    def __init__(
+        self, mode_policy: Any, low_level: LowLevel, interval: int = 1, modes: tuple[str, ...] = MODES
+    ) -> None:
+        self.mode_policy, self.low_level, self.modes = mode_policy, low_level, tuple(modes)
         super().__init__(interval)
+
+    def reset(self) -> None:
+        """Start an episode: forget the step count and mode counts."""
+        super().reset()
+        self._counts = np.zeros(len(self.modes), dtype=np.int64)
+
+    def episode_metrics(self) -> dict[str, float]:
+        """Share of env steps driven in each mode this episode (``mode_share_<mode>``)."""
+        if self.modes == tuple(MODES):
+            return super().episode_metrics()
+        total = max(int(self._counts.sum()), 1)
+        return {f"mode_share_{m}": float(self._counts[i]) / total for i, m in enumerate(self.modes)}
 
     def choose_mode(self, observation: Any, deterministic: bool) -> int:
         """The mode policy's choice."""
         action, _ = self.mode_policy.predict(np.asarray(observation, dtype=np.float32), deterministic=deterministic)
-        return action_to_mode(action)
+        return action_to_mode(action, self.modes)
 
     def throttle(self, observation: Any, mode: int) -> float:
         """The low level's throttle in ``mode``."""
@@ -132,7 +150,12 @@ def load_hrl(model_dir: str | Path, policy_name: str = "policy") -> HRLAgent:
 
     The directory holds ``policy`` (the SB3 mode policy; its stored ``extra`` gives the
     interval and the low level's kind) and either ``coil`` (demonstration-trained
-    low level) or ``low_level`` (``hrl-scratch``'s RL-trained low level).
+    low level, whose file names its modes) or ``low_level`` (``hrl-scratch``'s
+    RL-trained low level, in the seed's modes).
+
+    Raises:
+        ModelFileError: an unknown low level, or a mode policy whose number of actions is
+            not the low level's number of modes.
     """
     from benchmarks.learners.sb3 import load_policy
     from nearaccident import coil
@@ -141,13 +164,20 @@ def load_hrl(model_dir: str | Path, policy_name: str = "policy") -> HRLAgent:
     extra = policy.config.get("extra", {})
     interval = int(extra.get("interval", 1))
     kind = extra.get("low_level", "coil")
+    modes = MODES
     if kind == "coil":
-        low = coil.load(model_dir).numpy_policy()
+        net = coil.load(model_dir)
+        low, modes = net.numpy_policy(), net.modes or MODES
     elif kind == "rl":
         low = rl_low_level(load_policy(model_dir, "low_level"))
     else:
         raise ModelFileError(f"{model_dir}/{policy_name}.json: unknown low level {kind!r}; expected 'coil' or 'rl'")
-    return HRLAgent(policy, low, interval)
+    n_actions = getattr(policy.policy.action_space, "n", len(modes))
+    if int(n_actions) != len(modes):
+        raise ModelFileError(
+            f"{model_dir}/{policy_name} chooses among {n_actions} modes but its low level has {len(modes)} ({modes})"
+        )
+    return HRLAgent(policy, low, interval, modes)
 
 
 def rl_low_level(predictor: Any) -> LowLevel:

@@ -25,6 +25,10 @@ Budgets (``smoke`` takes seconds, for tests; ``standard`` is the seed report's):
 Flat ``ppo`` gets the hierarchy's whole interaction budget (expert episodes + PPO
 episodes), and ``hrl-scratch`` spends the expert episodes on RL for its low level.
 
+The family's scenarios (:mod:`nearaccident.family`) have their own budgets and
+recipes in :mod:`nearaccident.family.learned`, built from this module's stages
+(:func:`stage_data_and_coil`, :func:`train_ppo`).
+
 Shared artefacts are built once: the expert data of one (env config, seed, budget) and
 the CoIL (or BC) net trained on it come from a content-addressed cache
 (:mod:`nearaccident.cache`), so the ``coil-*``, ``bc``, ``hrl`` and ``hrl-5`` runs of a
@@ -157,7 +161,8 @@ def run_name(env_id: str, agent: str, seed: int) -> str:
 
 
 # ------------------------------------------------------------------ helpers
-def _write_config(out: Path, env_id: str, seed: int, budget: str, r: Recipe) -> None:
+def write_config(out: Path, env_id: str, seed: int, budget: str, r: Any) -> None:
+    """Write ``config.yaml``: the run name, env, seed, budget, code version and the recipe ``r`` (a dataclass)."""
     import yaml
 
     from benchmarks.io import atomic_write_text
@@ -182,7 +187,7 @@ def _plain(x: Any) -> Any:
     return x
 
 
-def _stage_data_and_coil(
+def stage_data_and_coil(
     env_id: str,
     seed: int,
     r: Recipe,
@@ -193,23 +198,36 @@ def _stage_data_and_coil(
     *,
     n_modes: int = 3,
     name: str = "coil",
+    collect: Callable[[], Any] | None = None,
+    data_key_doc: dict[str, Any] | None = None,
+    modes: tuple[str, ...] | None = None,
 ) -> Any:
-    """Expert data, then the CoIL (``n_modes=3``) or BC net, into ``out``; each from ``cache`` when it has them."""
+    """Expert data, then the CoIL (``n_modes`` branches) or BC net, into ``out``; each from ``cache`` when it has them.
+
+    ``collect()`` returns the dataset and ``data_key_doc`` is what it depends on (the
+    cache key document); both default to the seed scenario's (:mod:`nearaccident.data`).
+    ``modes`` names the branches in the model file (default: the seed's).
+    """
     import shutil
 
     from benchmarks.io import write_csv
     from nearaccident import coil, data
 
+    if collect is None:
+
+        def collect() -> Any:
+            return data.collect(env_id, seed, r.data, progress=progress)
+
     t0 = time.perf_counter()
     if cache is None:
-        dataset = data.collect(env_id, seed, r.data, progress=progress)
+        dataset = collect()
         data.save(dataset, out)
         data_key = None
     else:
         entry = cache.entry(
             "expert_data",
-            _data_key(env_id, seed, r.data),
-            lambda d: data.save(data.collect(env_id, seed, r.data, progress=progress), d),
+            _data_key(env_id, seed, r.data) if data_key_doc is None else data_key_doc,
+            lambda d: data.save(collect(), d),
         )
         for suffix in (".npz", ".json"):
             shutil.copy2(entry.path / f"expert_data{suffix}", out / f"expert_data{suffix}")
@@ -221,13 +239,13 @@ def _stage_data_and_coil(
     files = (f"{name}.safetensors", f"{name}.json", f"{name}_loss.csv")
     if cache is None:
         net, history = coil.train(dataset, r.coil, seed, n_modes=n_modes, progress=progress)
-        coil.save(out, net, r.coil, name=name)
+        coil.save(out, net, r.coil, name=name, modes=modes)
         write_csv(out / f"{name}_loss.csv", history)
     else:
 
         def build(d: Path) -> None:
             net, history = coil.train(dataset, r.coil, seed, n_modes=n_modes, progress=progress)
-            coil.save(d, net, r.coil, name=name)
+            coil.save(d, net, r.coil, name=name, modes=modes)
             write_csv(d / f"{name}_loss.csv", history)
 
         entry = cache.entry(name, _coil_key(data_key, r.coil, seed, n_modes), build)
@@ -273,10 +291,12 @@ class _CurveCallback:
     """Builds the SB3 callback that logs one row per finished episode and stops at ``episodes``."""
 
     @staticmethod
-    def make(episodes: int, progress: Progress, phase: str) -> Any:
+    def make(episodes: int, progress: Progress, phase: str, modes: tuple[str, ...] | None = None) -> Any:
         from stable_baselines3.common.callbacks import BaseCallback
 
         from nearaccident.experts import MODES
+
+        names = MODES if modes is None else modes
 
         class Curve(BaseCallback):
             def __init__(self) -> None:
@@ -300,7 +320,7 @@ class _CurveCallback:
                     counts = info.get("mode_counts")
                     if counts is not None:
                         total = max(int(np.sum(counts)), 1)
-                        row.update({f"mode_share_{m}": float(counts[i]) / total for i, m in enumerate(MODES)})
+                        row.update({f"mode_share_{m}": float(counts[i]) / total for i, m in enumerate(names)})
                     self.rows.append(row)
                     progress(len(self.rows), episodes, phase)
                 return len(self.rows) < episodes
@@ -308,19 +328,39 @@ class _CurveCallback:
         return Curve()
 
 
-def _ppo(
-    env: Any, cfg: PPOConfig, seed: int, k: int, progress: Progress, phase: str
+def ppo_seed(seed: int, k: int) -> int:
+    """SB3's seed of the ``k``-th PPO of a run seeded ``seed`` (its env's first reset seed, torch's seed)."""
+    return int(np.random.SeedSequence((seed, PPO_STREAM, k)).generate_state(1)[0] % (2**31))
+
+
+def train_ppo(
+    env: Any,
+    cfg: PPOConfig,
+    seed: int,
+    k: int,
+    progress: Progress,
+    phase: str,
+    modes: tuple[str, ...] | None = None,
+    *,
+    normalize_obs: bool = False,
 ) -> tuple[Any, list[dict[str, Any]]]:
-    """Train SB3 PPO on one (Monitor-wrapped) env for ``cfg.episodes`` episodes."""
+    """Train SB3 PPO on one (Monitor-wrapped) env for ``cfg.episodes`` episodes.
+
+    Args:
+        modes: the curve's mode names (default: the seed's).
+        normalize_obs: wrap the env in SB3's ``VecNormalize`` (observations only; the
+            statistics are ``model.get_vec_normalize_env()``, saved with the policy).
+    """
     import torch
     from stable_baselines3.common.monitor import Monitor
-    from stable_baselines3.common.vec_env import DummyVecEnv
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from benchmarks.learners.sb3 import make_model
 
     torch.set_num_threads(1)
-    ppo_seed = int(np.random.SeedSequence((seed, PPO_STREAM, k)).generate_state(1)[0] % (2**31))
     vec = DummyVecEnv([lambda: Monitor(env)])
+    if normalize_obs:
+        vec = VecNormalize(vec, norm_obs=True, norm_reward=False)
     model = make_model(
         "PPO",
         vec,
@@ -335,11 +375,11 @@ def _ppo(
         n_steps=cfg.n_steps,
         batch_size=cfg.batch_size,
         n_epochs=cfg.n_epochs,
-        seed=ppo_seed,
+        seed=ppo_seed(seed, k),
         device="cpu",
         verbose=0,
     )
-    curve = _CurveCallback.make(cfg.episodes, progress, phase)
+    curve = _CurveCallback.make(cfg.episodes, progress, phase, modes)
     # An upper bound on steps; the callback stops at cfg.episodes episodes.
     model.learn(total_timesteps=cfg.episodes * 200 + cfg.n_steps, callback=curve)
     vec.close()
@@ -393,19 +433,19 @@ def train_agent(
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     cache = resolve_cache(cache_dir)
-    _write_config(out, env_id, seed, budget, r)
+    write_config(out, env_id, seed, budget, r)
     timings: dict[str, Any] = {}
     t_start = time.perf_counter()
 
     if agent == "bc":
-        _stage_data_and_coil(env_id, seed, r, out, progress, timings, cache, n_modes=1, name="bc")
+        stage_data_and_coil(env_id, seed, r, out, progress, timings, cache, n_modes=1, name="bc")
     elif agent.startswith("coil-"):
-        _stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
+        stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
     elif agent in ("hrl", "hrl-5"):
-        net = _stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
+        net = stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
         t0 = time.perf_counter()
         env = ModeSelectionEnv(_make_env(env_id), net.numpy_policy(), r.interval)
-        model, rows = _ppo(env, r.ppo, seed, 0, progress, "ppo (modes)")
+        model, rows = train_ppo(env, r.ppo, seed, 0, progress, "ppo (modes)")
         save_policy(
             out, model, r.ppo.policy_config(), extra={"interval": r.interval, "low_level": "coil", "agent": agent}
         )
@@ -413,14 +453,14 @@ def train_agent(
         timings["ppo_s"] = time.perf_counter() - t0
     elif agent == "ppo":
         t0 = time.perf_counter()
-        model, rows = _ppo(_make_env(env_id), r.ppo, seed, 0, progress, "ppo (throttle)")
+        model, rows = train_ppo(_make_env(env_id), r.ppo, seed, 0, progress, "ppo (throttle)")
         save_policy(out, model, r.ppo.policy_config(), extra={"agent": agent})
         write_csv(out / "training_curve.csv", rows)
         timings["ppo_s"] = time.perf_counter() - t0
     elif agent == "hrl-scratch":
         t0 = time.perf_counter()
         low_env = ModeConditionedEnv(_make_env(env_id), r.margin_penalty)
-        low_model, low_rows = _ppo(low_env, r.low_level_ppo, seed, 1, progress, "ppo (low level, no demos)")
+        low_model, low_rows = train_ppo(low_env, r.low_level_ppo, seed, 1, progress, "ppo (low level, no demos)")
         save_policy(out, low_model, r.low_level_ppo.policy_config(), name="low_level", extra={"agent": agent})
         write_csv(out / "low_level_curve.csv", low_rows)
         timings["low_level_ppo_s"] = time.perf_counter() - t0
@@ -429,7 +469,7 @@ def train_agent(
         t0 = time.perf_counter()
         low = rl_low_level(load_policy(out, "low_level"))
         env = ModeSelectionEnv(_make_env(env_id), low, r.interval)
-        model, rows = _ppo(env, r.ppo, seed, 0, progress, "ppo (modes)")
+        model, rows = train_ppo(env, r.ppo, seed, 0, progress, "ppo (modes)")
         save_policy(
             out, model, r.ppo.policy_config(), extra={"interval": r.interval, "low_level": "rl", "agent": agent}
         )

@@ -1,0 +1,28 @@
+# family: the seed report's and H-ReIL's learned agents on the near-accident scenario family
+# (issue 17; docs/results/family-learned.md), beside the family's scripted agents.
+# 5 training seeds x 200 evaluation episodes per scenario, at the family's standard budget
+# (nearaccident/family/learned.py). Run it niced, in the background; rerunning resumes:
+#   DRIVEBENCH_CACHE_DIR=runs/family-learned/cache nice -n 10 drivebench run \
+#     --suite nearaccident/suites/family.yaml --out runs/family-learned --workers 2 --quiet
+# A scenario added to nearaccident/scenarios/ gets the learned agents by registration;
+# list it here to measure it.
+description: Learned (coil-*, bc, hrl, hrl-1, ppo) and scripted agents on the scenario family; 5 seeds x 200 episodes.
+budget: standard
+seeds: 5
+episodes: 200
+envs:
+  nearaccident/HiddenIntent-v0:
+    agents: &family_agents
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
+      - coil-timid
+      - coil-aggressive
+      - bc
+      - hrl
+      - hrl-1
+      - ppo
+  nearaccident/CrossTraffic-v0:
+    agents: *family_agents
