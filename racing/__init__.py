@@ -1,8 +1,10 @@
 """The racing suite: five cars on a top-down pymunk track, the racing paper's Unity racer in 2-D.
 
-Importing this package registers one Gymnasium env ID per track file in
-``racing/tracks/`` (``racing/Oval-v0``, ``racing/Circuit-v0``; idempotently, see
-:mod:`racing.catalogue`). The multi-agent race is :func:`parallel_env` (PettingZoo),
+Importing this package registers Gymnasium env IDs for every track file in
+``racing/tracks/``, one per observation version (``racing/Oval-v0``,
+``racing/Circuit-v0``, ``racing/Oval-v1``, ``racing/Circuit-v1``; idempotently, see
+:mod:`racing.catalogue`), and ``racing/Procedural-v1``, a new generated track at
+every reset. :func:`generate_track` draws a procedural track (:mod:`racing.trackgen`). The multi-agent race is :func:`parallel_env` (PettingZoo),
 the SB3 adapter with one slot per car is :func:`vec_env`. The ``heuristic`` agent
 registers with :mod:`benchmarks.agents` when :mod:`racing.agents` is imported, which
 the registry does on demand.
@@ -21,31 +23,53 @@ from typing import Any
 
 import gymnasium as gym
 
-from racing.catalogue import ENV_IDS, TRACKS, TRACKS_DIR, env_id, track_names
+from racing.catalogue import (
+    ENV_IDS,
+    OBSERVATIONS,
+    PROCEDURAL_ENV_ID,
+    TRACKS,
+    TRACKS_DIR,
+    V1_ENV_IDS,
+    env_id,
+    track_names,
+)
 
 GYM_ENTRY_POINT = "racing.gym_env:RacingGymEnv"
+PROCEDURAL_ENTRY_POINT = "racing.trackgen_env:ProceduralGymEnv"
 
 
 def register_tracks(directory: str | Path = TRACKS_DIR) -> dict[str, str]:
-    """Register ``racing/<Name>-v0`` for every track file in ``directory`` (idempotent).
+    """Register ``racing/<Name>-v0`` and ``racing/<Name>-v1`` for every track file in ``directory`` (idempotent).
 
     The shipped tracks are registered by name; tracks of another directory by path.
+    The ``-v1`` ID passes ``observation="v1"``.
 
     Returns:
-        Env ID -> track name of the tracks found.
+        Env ID -> track name of the tracks found (observation v0).
     """
     directory = Path(directory)
     shipped = directory.resolve() == TRACKS_DIR
     found = {}
     for name in track_names(directory):
         found[env_id(name)] = name
-        if env_id(name) not in gym.registry:
-            track = name if shipped else str(directory / f"{name}.json")
-            gym.register(id=env_id(name), entry_point=GYM_ENTRY_POINT, kwargs={"track": track})
+        track = name if shipped else str(directory / f"{name}.json")
+        for version in OBSERVATIONS:
+            kwargs = {"track": track} if version == "v0" else {"track": track, "observation": version}
+            if env_id(name, version) not in gym.registry:
+                gym.register(id=env_id(name, version), entry_point=GYM_ENTRY_POINT, kwargs=kwargs)
     return found
 
 
 register_tracks()
+if PROCEDURAL_ENV_ID not in gym.registry:
+    gym.register(id=PROCEDURAL_ENV_ID, entry_point=PROCEDURAL_ENTRY_POINT)
+
+
+def generate_track(seed: int, **params: Any) -> Any:
+    """A procedural :class:`racing.track.Track`, the same for the same seed (see :func:`racing.trackgen.generate_track`)."""
+    from racing.trackgen import generate_track as generate
+
+    return generate(seed, **params)
 
 
 def parallel_env(**kwargs: Any) -> Any:
@@ -62,4 +86,14 @@ def vec_env(num_races: int = 4, **kwargs: Any) -> Any:
     return RacingVecEnv(num_races=num_races, **kwargs)
 
 
-__all__ = ["ENV_IDS", "TRACKS", "env_id", "parallel_env", "register_tracks", "vec_env"]
+__all__ = [
+    "ENV_IDS",
+    "PROCEDURAL_ENV_ID",
+    "TRACKS",
+    "V1_ENV_IDS",
+    "env_id",
+    "generate_track",
+    "parallel_env",
+    "register_tracks",
+    "vec_env",
+]

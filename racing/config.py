@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.errors import ConfigError, InvalidActionError
+from racing.catalogue import OBSERVATIONS
 from racing.physics import CarParams
 from racing.rewards import RewardConfig
 
@@ -43,7 +44,11 @@ class RaceConfig:
 
     Attributes:
         track: a shipped track's name (:data:`racing.catalogue.TRACKS`: ``"oval"``,
-            ``"circuit"``, ...) or a path to a track JSON file.
+            ``"circuit"``, ...), a path to a track JSON file, or a loaded
+            :class:`racing.track.Track` (e.g. :func:`racing.generate_track`'s).
+        observation: the observation version, ``"v0"`` (the published models') or
+            ``"v1"`` (track-agnostic: the road's curvature ahead instead of the pose in
+            the start line's frame); tables in :mod:`racing.observation`.
         num_agents: cars in the race (at most the track's 5 grid and pit slots).
         laps: laps to finish.
         max_steps: control steps before every running car is truncated.
@@ -70,7 +75,8 @@ class RaceConfig:
         render_rays: draw the rays when rendering.
     """
 
-    track: str = "oval"
+    track: Any = "oval"
+    observation: str = "v0"
     num_agents: int = 5
     laps: int = 5
     max_steps: int = 10_000
@@ -116,6 +122,8 @@ class RaceConfig:
             or not 0.0 <= cfg.start_jitter <= MAX_START_JITTER
         ):
             raise ConfigError(f"start_jitter must be a number in [0, {MAX_START_JITTER}] m, got {cfg.start_jitter!r}")
+        if cfg.observation not in OBSERVATIONS:
+            raise ConfigError(f"observation must be one of {list(OBSERVATIONS)}, got {cfg.observation!r}")
         if cfg.lidar_backend not in ("numba", "pymunk"):
             raise ConfigError(f"lidar_backend must be 'numba' or 'pymunk', got {cfg.lidar_backend!r}")
         if cfg.render_mode not in (None, "human", "rgb_array"):

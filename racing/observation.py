@@ -1,9 +1,38 @@
-"""What a car observes: 34 lidar rays and 10 values of its motion and place on the track.
+"""What a car observes: 34 lidar rays and 10 values of its motion and of the road.
 
-The table of the 44 values is in :class:`racing.env.RacingEnv`'s docstring (the
-spec). :class:`Observer` computes them for every car at once: the rays with
+Two versions, the same size and layout (``RaceConfig.observation``; env IDs ``-v0``
+and ``-v1``):
+
+- **v0** (the published models'): values 37-40 are the car's heading and position
+  in the start line's frame. They locate the car on one particular track.
+- **v1** (track-agnostic): values 37-40 are the curvature of the road ahead instead;
+  nothing in it says where on which track the car is, so a policy cannot memorise a
+  track with it. The other 40 values are v0's, computed the same way.
+
+| index | v0 | v1 | unit | range |
+|---|---|---|---|---|
+| 0-33 | rays (table in :class:`racing.env.RacingEnv`) | the same | / range | [0, 1] |
+| 34 | forward speed in the car frame | the same | / 40 m/s | [-1.5, 1.5] |
+| 35 | lateral speed in the car frame (left +) | the same | / 40 m/s | [-1.5, 1.5] |
+| 36 | yaw rate (left +) | the same | / 4 rad/s | [-2, 2] |
+| 37 | sin of the heading relative to the start line's direction | centreline curvature 10 m ahead (left +) | x 20 m | v0 [-1, 1], v1 [-2, 2] |
+| 38 | cos of that heading | curvature 25 m ahead | x 20 m | v0 [-1, 1], v1 [-2, 2] |
+| 39 | position along the start line's direction | curvature 45 m ahead | v0 / track extent, v1 x 20 m | v0 [-1, 1], v1 [-2, 2] |
+| 40 | position across it (left +) | curvature 70 m ahead | v0 / track extent, v1 x 20 m | v0 [-1, 1], v1 [-2, 2] |
+| 41 | heading error to the centreline tangent (left +) | the same | / pi | [-1, 1] |
+| 42 | lateral offset from the centreline (left, infield side +) | the same | / half width | [-3, 3] |
+| 43 | centreline heading change over the next 40 m (left +) | the same | / (pi / 2) | [-2, 2] |
+
+The v1 curvature at ``d`` metres ahead (of the car's projection onto the
+centreline) is the centreline's heading change over ``[d - 10, d + 10]`` m, which is
+its mean curvature there times :data:`CURVATURE_WINDOW` (20 m): a 20 m-radius
+left-hander reads 1, a straight 0, a right-hander negative. The heading is
+interpolated linearly between the centreline segments' midpoints, so the values
+change smoothly as the car moves.
+
+:class:`Observer` computes them for every car at once: the rays with
 :func:`racing.sensors.lidar` (or the pymunk reference, :func:`racing.sensors.pymunk_lidar`),
-values 34-43 with one numba kernel. Units are SI up to here; this is the one place
+values 34-43 with numba kernels. Units are SI up to here; this is the one place
 where they are scaled.
 """
 
@@ -16,6 +45,7 @@ import pymunk
 from gymnasium import spaces
 from numba import njit
 
+from racing.catalogue import OBSERVATIONS
 from racing.config import RaceConfig
 from racing.physics import CAR_MASK, OBSTACLE_MASK, CarParams, World
 from racing.sensors import lidar, pymunk_lidar
@@ -27,15 +57,40 @@ SPEED_SCALE = 40.0  # [m/s]
 YAW_SCALE = 4.0  # [rad/s]
 LOOKAHEAD = 40.0  # [m] of centreline for the upcoming-turn value
 VECTOR_BOUND = np.array([1.5, 1.5, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 3.0, 2.0], dtype=np.float32)
-"""Bounds of values 34-43 (each clipped to +-bound)."""
+"""Bounds of values 34-43 of observation v0 (each clipped to +-bound)."""
+ROAD_AHEAD = np.array([10.0, 25.0, 45.0, 70.0])
+"""[m] ahead of the car where observation v1 reads the centreline's curvature (values 37-40)."""
+CURVATURE_WINDOW = 20.0
+"""[m] stretch of centreline over which each v1 curvature is averaged; also its scale."""
+V1_VECTOR_BOUND = np.array([1.5, 1.5, 2.0, 2.0, 2.0, 2.0, 2.0, 1.0, 3.0, 2.0], dtype=np.float32)
+"""Bounds of values 34-43 of observation v1 (a 10 m radius reads 2)."""
+_ROAD = slice(3, 7)  # values 37-40 within the vector part
 
 
-def observation_space() -> spaces.Box:
-    """``Box(44,) float32``: rays in [0, 1], values 34-43 within +-:data:`VECTOR_BOUND`."""
+def observation_space(version: str = "v0") -> spaces.Box:
+    """``Box(44,) float32``: rays in [0, 1], values 34-43 within +-:data:`VECTOR_BOUND` (v1: :data:`V1_VECTOR_BOUND`)."""
     low = np.zeros(OBS_SIZE, dtype=np.float32)
     high = np.ones(OBS_SIZE, dtype=np.float32)
-    low[N_RAYS:], high[N_RAYS:] = -VECTOR_BOUND, VECTOR_BOUND
+    bound = V1_VECTOR_BOUND if version == "v1" else VECTOR_BOUND
+    low[N_RAYS:], high[N_RAYS:] = -bound, bound
     return spaces.Box(low, high, dtype=np.float32)
+
+
+def road_ahead(track: Track, s: np.ndarray, distances: np.ndarray = ROAD_AHEAD) -> np.ndarray:
+    """Observation v1's values 37-40: the centreline's heading change over ``[d - 10, d + 10]`` m ahead of ``s``.
+
+    Args:
+        track: the track.
+        s: the cars' arc lengths, shape (N,) [m].
+        distances: how far ahead [m], shape (K,).
+
+    Returns:
+        Shape (N, K) [rad]: mean curvature over the window times :data:`CURVATURE_WINDOW`, unclipped.
+    """
+    half = CURVATURE_WINDOW / 2
+    ahead = (np.asarray(s, dtype=np.float64)[:, None] + distances[None, :]).ravel()
+    far, near = track.smooth_heading(ahead + half), track.smooth_heading(ahead - half)
+    return (far - near).reshape(len(s), len(distances))
 
 
 @njit(cache=True)
@@ -81,7 +136,8 @@ class Observer:
 
     def __init__(self, track: Track, config: RaceConfig, car: CarParams) -> None:
         self.track, self.config, self.car = track, config, car
-        self.space = observation_space()
+        self.version = getattr(config, "observation", OBSERVATIONS[0])
+        self.space = observation_space(self.version)
         self._bound = self.space.high[N_RAYS:]
         self._static_segments = track.static_segments()[0]
         start = track.pose_at(0.0)
@@ -92,7 +148,7 @@ class Observer:
         self._car_filters = [pymunk.ShapeFilter(group=i + 1, mask=CAR_MASK) for i in range(config.num_agents)]
 
     def observe(self, world: World, state: np.ndarray, proj: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Shape (N, 44) float32, one row per car (parked cars included).
+        """Shape (N, 44) float32, one row per car (parked cars included), of the config's observation version.
 
         Args:
             world: the race's world (the pymunk backend queries its space).
@@ -138,16 +194,23 @@ class Observer:
             self._pos_scale,
             self._bound,
         )
+        if self.version == "v1":
+            bound = self._bound[_ROAD]
+            vec[:, _ROAD] = np.clip(road_ahead(t, proj[:, 0]), -bound, bound)
         return np.concatenate([rays, vec], axis=1)
 
 
 __all__ = [
+    "CURVATURE_WINDOW",
     "LOOKAHEAD",
     "N_RAYS",
     "OBS_SIZE",
+    "ROAD_AHEAD",
     "SPEED_SCALE",
+    "V1_VECTOR_BOUND",
     "VECTOR_BOUND",
     "YAW_SCALE",
     "Observer",
     "observation_space",
+    "road_ahead",
 ]

@@ -189,6 +189,21 @@ class Track:
             self._cache["segments"] = (np.asarray(rows, dtype=np.float64), np.asarray(kinds, dtype=np.int64))
         return self._cache["segments"]
 
+    def smooth_heading(self, s: np.ndarray) -> np.ndarray:
+        """Centreline heading [rad] at arc lengths ``s`` (any real, continued round the laps).
+
+        Unlike :attr:`headings` (one per segment, stepping at the vertices), it is
+        interpolated linearly between the segments' midpoints: continuous in ``s``.
+        It is unwrapped and grows by 2 pi per lap (the track runs counter-clockwise).
+        """
+        if "smooth_heading" not in self._cache:
+            seg = np.diff(np.append(self.s, self.length))
+            h = self.headings
+            total = (h[-1] - h[0]) + ((h[0] + 2 * math.pi - h[-1] + math.pi) % (2 * math.pi) - math.pi)
+            self._cache["smooth_heading"] = (self.s + seg / 2, float(total))
+        s_mid, total = self._cache["smooth_heading"]
+        return _smooth_heading(s_mid, self.headings, self.length, total, np.ascontiguousarray(s, dtype=np.float64))
+
     def project(self, points: np.ndarray) -> np.ndarray:
         """Project points onto the centreline.
 
@@ -259,6 +274,31 @@ def heading_at(s_at, headings, length, s):  # noqa: ANN001, ANN201
     return out
 
 
+@njit(cache=True)
+def _smooth_heading(s_mid, headings, length, total, s):  # noqa: ANN001, ANN202
+    """Centreline heading at arc lengths ``s``, linear between segment midpoints (unwrapped, continued past the line)."""
+    m = s_mid.shape[0]
+    out = np.empty(s.shape[0])
+    for n in range(s.shape[0]):
+        laps = math.floor(s[n] / length)
+        r = s[n] - laps * length
+        if r < s_mid[0]:  # between the last segment's midpoint (a lap earlier) and the first's
+            s0, h0, s1, h1 = s_mid[m - 1] - length, headings[m - 1] - total, s_mid[0], headings[0]
+        elif r >= s_mid[m - 1]:
+            s0, h0, s1, h1 = s_mid[m - 1], headings[m - 1], s_mid[0] + length, headings[0] + total
+        else:
+            lo, hi = 0, m - 1
+            while lo < hi - 1:  # s_mid[lo] <= r < s_mid[hi]
+                mid = (lo + hi) // 2
+                if s_mid[mid] <= r:
+                    lo = mid
+                else:
+                    hi = mid
+            s0, h0, s1, h1 = s_mid[lo], headings[lo], s_mid[hi], headings[hi]
+        out[n] = h0 + (h1 - h0) * (r - s0) / (s1 - s0) + laps * total
+    return out
+
+
 # --------------------------------------------------------------------- building
 def _offset(points: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """Offset a closed polyline to the left by ``offsets`` (mitred at the vertices)."""
@@ -304,12 +344,14 @@ def track_file(name_or_path: str | Path) -> Path:
     raise ConfigError(f"unknown track {name_or_path!r}; shipped tracks: {list(TRACKS)}, or pass a path to a .json file")
 
 
-def load_track(name_or_path: str | Path) -> Track:
-    """Load a shipped track by name (e.g. ``"oval"``) or a JSON file by path.
+def load_track(name_or_path: str | Path | Track) -> Track:
+    """Load a shipped track by name (e.g. ``"oval"``) or a JSON file by path; a :class:`Track` is returned as is.
 
     Raises:
         ConfigError: unknown track name, or a track file with unknown keys.
     """
+    if isinstance(name_or_path, Track):
+        return name_or_path
     data = json.loads(track_file(name_or_path).read_text())
     unknown = sorted(set(data) - _TRACK_KEYS)
     if unknown:

@@ -1,0 +1,157 @@
+"""Races on a new generated track at every reset: ``racing/Procedural-v1``.
+
+:class:`ProceduralRacingEnv` is :class:`racing.env.RacingEnv` with one change: each
+``reset`` draws a track seed from ``track_seeds`` with the env's ``np_random`` and
+races on :func:`racing.trackgen.generate_track` of it. :class:`ProceduralGymEnv` is
+the Gymnasium view (:class:`racing.gym_env.RacingGymEnv`) over it, registered as
+``racing/Procedural-v1``. The observation is v1 (track-agnostic) by default.
+
+The track seeds are split once, in :mod:`racing.trackgen`: training draws from
+:data:`racing.trackgen.TRAIN_TRACK_SEEDS`, evaluation from
+:data:`racing.trackgen.HELDOUT_TRACK_SEEDS` (``track_seeds="heldout"``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields, replace
+from typing import Any
+
+from gymnasium.utils import seeding
+
+from benchmarks.errors import ConfigError
+from racing.catalogue import PROCEDURAL_ENV_ID
+from racing.config import RaceConfig
+from racing.env import RacingEnv
+from racing.gym_env import RacingGymEnv
+from racing.observation import Observer
+from racing.trackgen import HELDOUT_TRACK_SEEDS, TRAIN_TRACK_SEEDS, TrackParams, generate_track
+
+SEED_SETS: dict[str, range] = {"train": TRAIN_TRACK_SEEDS, "heldout": HELDOUT_TRACK_SEEDS}
+
+
+def _seed_range(track_seeds: str | range) -> range:
+    if isinstance(track_seeds, range) and len(track_seeds) > 0:
+        return track_seeds
+    if isinstance(track_seeds, str) and track_seeds in SEED_SETS:
+        return SEED_SETS[track_seeds]
+    raise ConfigError(f"track_seeds must be one of {list(SEED_SETS)} or a non-empty range, got {track_seeds!r}")
+
+
+class ProceduralRacingEnv(RacingEnv):
+    """:class:`racing.env.RacingEnv` on a new generated track at every reset.
+
+    Args:
+        track_seeds: ``"train"`` (default), ``"heldout"`` or a ``range`` of track seeds
+            that ``reset`` draws from.
+        track_seed: race on this one track at every reset instead (the option that
+            fixes a track; ``reset(options={"track_seed": n})`` does it for one reset).
+        track_params: :class:`racing.trackgen.TrackParams` overrides.
+        **kwargs: :class:`racing.config.RaceConfig` keywords except ``track``;
+            ``observation`` defaults to ``"v1"``.
+    """
+
+    def __init__(
+        self,
+        track_seeds: str | range = "train",
+        track_seed: int | None = None,
+        track_params: dict[str, Any] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if "track" in kwargs:
+            raise ConfigError("ProceduralRacingEnv draws its own tracks; pass track_seed=N to fix one, not track=")
+        self.track_seeds = _seed_range(track_seeds)
+        self.track_params = dict(track_params or {})
+        TrackParams.from_kwargs(self.track_params)
+        self.fixed_track_seed = track_seed
+        kwargs.setdefault("observation", "v1")
+        self.track_seed = self.track_seeds[0] if track_seed is None else int(track_seed)
+        super().__init__(track=generate_track(self.track_seed, **self.track_params), **kwargs)
+
+    def _use_track(self, seed: int) -> None:
+        """Race on generated track ``seed`` from the next reset on."""
+        if seed == self.track_seed and self.track.name == f"gen-{seed}":
+            return
+        space = self._observer.space
+        self.track_seed = seed
+        self.track = generate_track(seed, **self.track_params)
+        self.config = replace(self.config, track=self.track)
+        self._observer = Observer(self.track, self.config, self.car)
+        self._observer.space = space  # the same space object on every call, as PettingZoo asks
+        if self._renderer is not None:  # its camera frames the old track
+            self._renderer.close()
+            self._renderer = None
+
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
+        """Draw a track (``options["track_seed"]`` or ``track_seed`` fixes it), then start a race on it.
+
+        The track seed comes from ``self.np_random`` (seeded by ``seed``), before the
+        grid order: the same seed gives the same track and the same start.
+        """
+        if seed is not None:
+            self.np_random, self.np_random_seed = seeding.np_random(seed)
+        options = dict(options or {})
+        chosen = options.pop("track_seed", self.fixed_track_seed)
+        if chosen is None:
+            chosen = self.track_seeds[int(self.np_random.integers(len(self.track_seeds)))]
+        self._use_track(int(chosen))
+        obs, infos = super().reset(seed=None, options=options)
+        for info in infos.values():
+            info["track_seed"] = self.track_seed
+        return obs, infos
+
+
+class ProceduralGymEnv(RacingGymEnv):
+    """``racing/Procedural-v1``: one car of a race on a new generated track at every reset.
+
+    As :class:`racing.gym_env.RacingGymEnv` (car 0 is yours; ``opponents``), over
+    :class:`ProceduralRacingEnv` (``track_seeds``, ``track_seed``, ``track_params``).
+    The reset info carries ``track_seed``.
+
+    Example:
+        >>> import gymnasium as gym, racing
+        >>> env = gym.make("racing/Procedural-v1", track_seeds="heldout")
+        >>> obs, info = env.reset(seed=0)
+        >>> info["track_seed"] in range(0, 1000)
+        True
+    """
+
+    def __init__(
+        self,
+        opponents: Any = "heuristic",
+        render_mode: str | None = None,
+        track_seeds: str | range = "train",
+        track_seed: int | None = None,
+        track_params: dict[str, Any] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if "track" in kwargs:
+            raise ConfigError("racing/Procedural-v1 draws its own tracks; pass track_seed=N to fix one, not track=")
+        kwargs.setdefault("observation", "v1")
+        # The view's own settings as RacingGymEnv takes them, on a stand-in race replaced at once below.
+        super().__init__(opponents="self", render_mode=render_mode, **kwargs)
+        self.race.close()
+        race_keys = {f.name for f in fields(RaceConfig)}
+        self.race = ProceduralRacingEnv(
+            track_seeds=track_seeds,
+            track_seed=track_seed,
+            track_params=track_params,
+            render_mode=render_mode,
+            **{k: v for k, v in kwargs.items() if k in race_keys},
+        )
+        self.observation_space = self.race.observation_space("car_0")
+        self.action_space = self.race.action_space("car_0")
+        self.env_id = PROCEDURAL_ENV_ID
+        self.self_play = isinstance(opponents, str) and opponents == "self"
+        if self.self_play:
+            self._opponent: Any = None
+        elif isinstance(opponents, str):
+            from benchmarks import agents
+
+            self._opponent = agents.make(opponents, self.env_id, seed=0, action_space=self.action_space)
+        elif callable(getattr(opponents, "predict", None)):
+            self._opponent = opponents
+        else:
+            raise ConfigError(
+                "opponents must be a registered agent name (e.g. 'heuristic'), 'self', or an object with "
+                f"predict(); got {opponents!r}"
+            )

@@ -1,0 +1,233 @@
+"""The track generator: every generated track is a complete, valid, raceable track."""
+
+import json
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import racing
+from benchmarks.errors import ConfigError
+from racing.heuristic import HeuristicDriver
+from racing.protocol import run_race
+from racing.track import build_track, load_track, rebuild, turtle_centreline
+from racing.trackgen import (
+    HELDOUT_TRACK_SEEDS,
+    PIECE,
+    STRAIGHT_AFTER_LINE,
+    STRAIGHT_BEFORE_LINE,
+    TRAIN_TRACK_SEEDS,
+    TrackGenerationError,
+    TrackParams,
+    border_crossings,
+    check_heldout,
+    generate_track,
+    main,
+    track_data,
+)
+from racing.trackgen_env import ProceduralRacingEnv
+
+SEEDS = [0, 7, 19, 123, 4242]
+
+
+@pytest.fixture(scope="module", params=SEEDS)
+def generated(request):
+    return request.param, track_data(request.param), generate_track(request.param)
+
+
+def _radii(points):
+    """Per-vertex turning radius of a closed polyline: distance between the midpoints of its two segments over
+    the heading change between them [m] (a short straight piece between two arc pieces is not a kink)."""
+    seg = np.diff(np.vstack([points, points[:1]]), axis=0)
+    lengths = np.linalg.norm(seg, axis=1)
+    turn = np.abs(np.diff(np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))))
+    return (lengths[1:] + lengths[:-1]) / 2 / np.maximum(turn, 1e-12)
+
+
+def test_generate_track_is_public_and_deterministic():
+    assert racing.generate_track is not generate_track  # the lazy wrapper: `import racing` stays quick
+    a, b = racing.generate_track(7), generate_track(7)
+    assert a.name == "gen-7" and np.array_equal(a.centreline, b.centreline)
+    assert track_data(7) == track_data(7)
+    assert not np.array_equal(generate_track(8).centreline[:5], a.centreline[:5])
+
+
+def test_closed_loop_counter_clockwise(generated):
+    _, data, t = generated
+    turns = [c[2] for c in data["recipe"] if c[0] == "A"]
+    assert sum(turns) == pytest.approx(360.0, abs=1e-9)  # one counter-clockwise lap
+    raw = turtle_centreline(data["recipe"] + [["S", 1e-3]])  # keep the closing point: the turtle returns to the start
+    assert np.linalg.norm(raw[-2] - raw[0]) < 1e-6
+    closing = np.linalg.norm(t.centreline[-1] - t.centreline[0])
+    assert 0.0 < closing <= PIECE + 1e-6
+    area = 0.5 * np.sum(
+        t.centreline[:, 0] * np.roll(t.centreline[:, 1], -1) - np.roll(t.centreline[:, 0], -1) * t.centreline[:, 1]
+    )
+    assert area > 0  # counter-clockwise: the infield is on the left
+
+
+def test_no_border_crosses_itself_or_another(generated):
+    _, _, t = generated
+    assert border_crossings(t) == 0
+
+
+def test_border_check_finds_a_crossing():
+    # A figure-of-eight centreline crosses itself; a track squeezed so its parts overlap crosses its walls.
+    figure8 = [["S", 60, 20], ["A", 30, 270], ["S", 60, 20], ["A", 30, -270]]
+    data = track_data(0)
+    data["recipe"] = figure8
+    data["centreline"] = np.round(turtle_centreline(figure8), 4).tolist()
+    data["inner_border"], data["buildings"] = [], []
+    assert border_crossings(build_track(data)) > 0
+    squeezed = dict(track_data(0), centreline=(np.asarray(track_data(0)["centreline"]) * [1.0, 0.05]).tolist())
+    assert border_crossings(build_track(squeezed)) > 0
+
+
+def test_curvature_bound_and_length_range(generated):
+    _, data, t = generated
+    p = TrackParams()
+    assert all(p.min_radius - 1e-9 <= c[1] <= p.max_radius + 1e-9 for c in data["recipe"] if c[0] == "A")
+    assert all(abs(c[2]) <= p.max_turn_deg + 1e-9 for c in data["recipe"] if c[0] == "A")
+    assert _radii(t.centreline).min() >= 0.99 * p.min_radius  # as discretised (6-degree arc pieces)
+    assert p.min_length <= t.length <= p.max_length
+    assert np.all(t.half_width == 7.0) and t.half_width[0] == load_track("oval").half_width[0]
+
+
+def test_parameters_are_respected_and_checked():
+    t = generate_track(3, min_length=700, max_length=760, min_radius=30, buildings=0)
+    assert 700 <= t.length <= 760 and len(t.buildings) == 0
+    assert all(c[1] >= 30 for c in track_data(3, min_radius=30)["recipe"] if c[0] == "A")
+    with pytest.raises(ConfigError, match="allowed.*min_radius"):
+        generate_track(0, min_radus=30)
+    with pytest.raises(ConfigError, match="min_radius"):
+        generate_track(0, min_radius=5)
+    with pytest.raises(ConfigError, match="seed"):
+        generate_track(-1)
+    with pytest.raises(TrackGenerationError, match="no valid track"):
+        generate_track(0, min_length=235, max_length=240, max_turn_deg=30)
+
+
+def test_checkpoints_in_order_across_the_track(generated):
+    _, _, t = generated
+    cps = t.checkpoints
+    assert cps[0].s == 0.0 and [c.index for c in cps] == list(range(len(cps)))
+    assert all(a.s < b.s for a, b in zip(cps, cps[1:], strict=False))
+    assert np.allclose(np.diff([c.s for c in cps] + [t.length]), t.length / len(cps))
+    assert 25.0 <= t.length / len(cps) <= 35.0
+    proj = t.project(np.array([c.centre for c in cps]))
+    assert np.allclose(proj[:, 0], [c.s for c in cps], atol=1e-6)
+
+
+def test_start_straight_grid_and_pits_are_reachable(generated):
+    _, data, t = generated
+    assert data["recipe"][0][0] == "S" and data["recipe"][0][1] >= STRAIGHT_AFTER_LINE
+    assert data["recipe"][-1][0] == "S" and data["recipe"][-1][1] >= STRAIGHT_BEFORE_LINE
+    assert len(t.grid_slots) == 5 and len(t.pit_slots) == 5
+    grid = t.project(t.grid_slots[:, :2])
+    assert np.all(grid[:, 0] > t.length - STRAIGHT_BEFORE_LINE) and np.all(np.abs(grid[:, 1]) < t.half_width[0])
+    pit = t.project(t.pit_slots[:, :2])
+    w = data["pit"]["width"]
+    assert np.all((pit[:, 1] < -t.half_width[0]) & (pit[:, 1] > -t.half_width[0] - w))  # in the pit lane
+    segs = t.static_segments()[0]
+    for slot, (s, *_) in zip(t.pit_slots, pit, strict=True):  # a straight drive from each slot to the centreline
+        x, y, _ = t.pose_at(s)
+        assert not _crosses(slot[:2], np.array([x, y]), segs)
+    entry, exit_ = data["pit"]["from_s"] - data["pit"]["ramp"], data["pit"]["to_s"] + data["pit"]["ramp"]
+    assert -STRAIGHT_BEFORE_LINE <= entry < exit_ < 0  # entry and exit on the start straight
+
+
+def _crosses(p, q, segs):
+    a, b = segs[:, :2], segs[:, 2:]
+
+    def orient(u, v, w):
+        return np.sign(
+            (v[..., 0] - u[..., 0]) * (w[..., 1] - u[..., 1]) - (v[..., 1] - u[..., 1]) * (w[..., 0] - u[..., 0])
+        )
+
+    return bool(np.any((orient(p, q, a) * orient(p, q, b) < 0) & (orient(a, b, p) * orient(a, b, q) < 0)))
+
+
+def test_infield_inner_walls_and_buildings(generated):
+    _, data, t = generated
+    left = [c for c in data["recipe"] if c[0] == "A" and c[2] > 0]
+    assert len(t.inner_borders) == len(left) > 0  # an inner wall along every left-hand bend
+    proj = t.project(np.vstack(t.inner_borders))
+    assert np.allclose(proj[:, 1], t.half_width[0] + data["inner_margin"], atol=0.5)
+    assert 1 <= len(t.buildings) <= 3
+    for b in t.buildings:
+        corners = b.corners()
+        lat = t.project(corners)[:, 1]
+        assert np.all(lat > t.half_width[0] + data["inner_margin"]), "a building on the track or its inner wall"
+
+
+def test_races_directly_and_exports_to_a_track_file(tmp_path, capsys):
+    env = racing.parallel_env(track=generate_track(7), laps=1)
+    obs, _ = env.reset(seed=0)
+    assert env.track.name == "gen-7" and obs["car_0"].shape == (44,)
+    path = tmp_path / "t.json"
+    assert main(["--seed", "7", "--out", str(path)]) == 0
+    assert "gen-7" in capsys.readouterr().out
+    data = json.loads(path.read_text())
+    assert data == json.loads(json.dumps(track_data(7)))
+    assert rebuild(path, check=True)  # the file is exactly what the track tool writes, centreline = recipe
+    loaded = load_track(str(path))
+    assert np.allclose(loaded.centreline, generate_track(7).centreline, atol=1e-4)
+    env = racing.parallel_env(track=str(path), render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.ndim == 3 and frame.std() > 10  # a real picture of the track
+    env.close()
+    with pytest.raises(SystemExit):
+        main(["--seed", "7", "--out", str(tmp_path / "t.txt")])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 123])
+def test_heuristic_finishes_five_laps_on_generated_tracks(seed):
+    t = generate_track(seed)
+    row = run_race(HeuristicDriver.for_track(t), t, seed=seed, laps=5)
+    assert row["cars_finished"] == 5 and row["resets"] == 0
+
+
+def test_train_and_heldout_seeds_are_disjoint_and_evaluation_refuses_a_training_seed():
+    assert set(TRAIN_TRACK_SEEDS).isdisjoint(HELDOUT_TRACK_SEEDS)
+    assert check_heldout(5) == 5
+    with pytest.raises(ConfigError, match="training seed"):
+        check_heldout(TRAIN_TRACK_SEEDS[0])
+    with pytest.raises(ConfigError, match="not a held-out"):
+        check_heldout(-3)
+
+
+def test_procedural_env_draws_a_track_per_reset_from_its_range():
+    env = ProceduralRacingEnv(laps=1, track_seeds=range(5, 9))
+    seen = set()
+    for k in range(6):
+        obs, infos = env.reset(seed=k)
+        seen.add(infos["car_0"]["track_seed"])
+        assert env.track.name == f"gen-{infos['car_0']['track_seed']}"
+        assert env.observation_space("car_0").contains(obs["car_0"])
+    assert seen <= set(range(5, 9)) and len(seen) > 1
+    space = env.observation_space("car_0")
+    first = env.reset(seed=3)[1]["car_0"]["track_seed"]
+    assert env.reset(seed=3)[1]["car_0"]["track_seed"] == first  # the seed fixes the track
+    assert env.reset(options={"track_seed": 42})[1]["car_0"]["track_seed"] == 42
+    assert env.observation_space("car_0") is space
+    fixed = ProceduralRacingEnv(track_seed=11)
+    assert {fixed.reset(seed=k)[1]["car_0"]["track_seed"] for k in range(3)} == {11}
+    with pytest.raises(ConfigError, match="track_seeds"):
+        ProceduralRacingEnv(track_seeds="test")
+    with pytest.raises(ConfigError, match="track_seed=N"):
+        ProceduralRacingEnv(track="oval")
+
+
+def test_procedural_gym_id():
+    env = gym.make("racing/Procedural-v1", track_seeds="heldout", laps=1)
+    obs, info = env.reset(seed=0)
+    assert info["track_seed"] in HELDOUT_TRACK_SEEDS and env.unwrapped.race.config.observation == "v1"
+    train = gym.make("racing/Procedural-v1")
+    assert train.reset(seed=0)[1]["track_seed"] in TRAIN_TRACK_SEEDS
+    for _ in range(5):
+        obs, *_ = env.step(env.action_space.sample())
+    assert env.observation_space.contains(obs)
+    assert math.isfinite(float(obs.sum()))
