@@ -1,7 +1,9 @@
 """``python -m racing.play``: drive one car with the keyboard among the agents.
 
 The paper's "user as a racer" mode. You drive ``car_0``; the other cars are driven
-by ``--opponents`` (a registered agent name, default ``heuristic``).
+by ``--opponents`` (a registered agent name, default ``heuristic``). ``--track`` takes
+a shipped track's name or a track file (``python -m racing.trackgen --seed 7 --out
+t.json`` writes one); ``--track-seed N`` races on generated track N directly.
 
 Keys: arrow keys or WASD. Left/right (A/D) steer, up (W) drives, down (S) brakes
 and reverses, R resets the race, Esc or closing the window quits.
@@ -11,11 +13,13 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from benchmarks import agents
-from racing.catalogue import TRACKS, env_id
+from racing.catalogue import PROCEDURAL_ENV_ID, TRACKS, env_id
 from racing.env import RacingEnv
 
 
@@ -34,10 +38,28 @@ def keyboard_action(pygame: object) -> tuple[np.ndarray, bool, bool]:
     return np.array([steer, throttle], dtype=np.float32), quit_, reset
 
 
+def _track(args: argparse.Namespace) -> tuple[Any, str]:
+    """The track to race (a name, a path or a generated track) and the env ID its opponents are made for."""
+    if args.track_seed is not None:
+        from racing.trackgen import generate_track
+
+        return generate_track(args.track_seed), PROCEDURAL_ENV_ID
+    if args.track in TRACKS:
+        return args.track, env_id(args.track)
+    path = Path(args.track)
+    if path.suffix != ".json" or not path.is_file():
+        raise SystemExit(f"--track {args.track!r}: not a shipped track ({', '.join(TRACKS)}) nor a track .json file")
+    import racing
+
+    racing.register_tracks(path.parent)  # as the Gymnasium view does for a track file of another directory
+    return str(path), env_id(path.stem)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the play loop; returns an exit code."""
     parser = argparse.ArgumentParser(prog="python -m racing.play", description=__doc__.splitlines()[0])
-    parser.add_argument("--track", default="oval", choices=TRACKS)
+    parser.add_argument("--track", default="oval", help=f"a shipped track ({', '.join(TRACKS)}) or a track .json file")
+    parser.add_argument("--track-seed", type=int, default=None, help="race on generated track N instead (trackgen)")
     parser.add_argument("--laps", type=int, default=5)
     parser.add_argument("--num-agents", type=int, default=5, help="cars, yours included")
     parser.add_argument("--opponents", default="heuristic", help="registered agent driving the other cars")
@@ -48,15 +70,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     import pygame  # the renderer imports it lazily too; here we need its key state
 
+    track, opponents_env = _track(args)
     env = RacingEnv(
-        track=args.track,
+        track=track,
         laps=args.laps,
         num_agents=args.num_agents,
         max_steps=args.max_steps,
         render_mode="human",
         render_rays=args.rays,
     )
-    opponent = agents.make(args.opponents, env_id(args.track), seed=args.seed, action_space=env.action_space("car_0"))
+    opponent = agents.make(args.opponents, opponents_env, seed=args.seed, action_space=env.action_space("car_0"))
     obs, _ = env.reset(seed=args.seed)
     you_done = False
     while True:

@@ -29,3 +29,25 @@ def test_play_mode_runs_headless():
     from racing.play import main
 
     assert main(["--laps", "1", "--max-steps", "5", "--num-agents", "2"]) == 0
+
+
+def test_play_mode_on_a_generated_track_file_and_seed(tmp_path):
+    from racing.play import main
+    from racing.trackgen import main as trackgen
+
+    path = tmp_path / "t.json"
+    assert trackgen(["--seed", "7", "--out", str(path)]) == 0
+    try:
+        assert main(["--track", str(path), "--laps", "1", "--max-steps", "5", "--num-agents", "2"]) == 0
+    finally:
+        gym.registry.pop("racing/T-v0", None)  # other tests list the registered envs
+        gym.registry.pop("racing/T-v1", None)
+    assert main(["--track-seed", "3", "--laps", "1", "--max-steps", "5", "--num-agents", "2"]) == 0
+
+
+def test_generated_track_renders():
+    env = racing.parallel_env(track=racing.generate_track(11), render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.ndim == 3 and frame.std() > 10.0
+    env.close()
