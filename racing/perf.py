@@ -1,17 +1,33 @@
-"""The race with batched numba lidar against one pymunk query per ray, in the same process.
+"""How fast a race runs, against the naive racer and against Chipmunk alone, in one process.
 
-Both runs are the same PettingZoo race (5 cars, both sensors, 20 Hz control, 3
-physics substeps, seeded random actions) in the same process; only the lidar
-differs: ``lidar_backend="numba"`` (all rays of all cars in one compiled call) or
-``"pymunk"`` (one ``segment_query_first`` per ray, 170 a step, with ``ShapeFilter``
-masks). The two give the same observations (``tests/racing/test_sensors.py``). It
-also times the sensors alone on the same poses, and the physics alone. Each repeat
-times every variant in turn (``drivebench perf racing``; see :mod:`benchmarks.perf`).
+Every variant is the same 5-car race on the same track (both sensors, 20 Hz control,
+3 physics substeps, seeded random actions) unless said otherwise; each repeat times
+every variant in turn (``drivebench perf racing``; see :mod:`benchmarks.perf`):
+
+- ``race_pymunk``, the **naive racer**: the race with one pymunk
+  ``segment_query_first`` per ray (``lidar_backend="pymunk"``, 170 a step, the same
+  readings as ours: ``tests/racing/test_sensors.py``);
+- ``chipmunk``, **Chipmunk alone**: ``space.step`` of a world with the same bodies
+  and shapes, 3 substeps a control step, no collision handlers and no Python work
+  per body (the cars are placed on the grid, as a race starts, and get no forces);
+- ``physics``: our physics without rays or race logic (:meth:`racing.physics.World.step`:
+  tyre forces in numba, body state through :mod:`racing.batch`);
+- ``race_numba``, **our single race** (the PettingZoo env);
+- ``vec8``: ``racing.vec_env(num_races=8)``, 40 cars, random actions;
+- ``rays_numba`` / ``rays_pymunk``: the two sensors alone on the poses of a race;
+- ``selfplay_gym`` / ``selfplay_protocol``: a self-play race of a published model
+  (``--selfplay-model``; every car driven by it, 0.5 m start jitter): through the
+  gym view as the leaderboard evaluates it (one ``predict`` per car per step) and
+  through :func:`racing.protocol.run_race` (one ``predict`` per step for all cars),
+  both cut at the same number of steps (before any car finishes), torch on one thread.
+
+All rates are agent-steps/s (env-steps/s x live cars).
 """
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -19,6 +35,8 @@ import numpy as np
 from benchmarks.perf import PerfResult, Row, timed_repeats
 
 UNIT = "agent-steps/s"
+DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "docs" / "results" / "racing" / "models" / "sac_s0"
+"""The published model raced by the self-play rows (``--selfplay-model``)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -27,12 +45,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--steps",
         type=int,
         default=2000,
-        help="env steps of ours per timing (default 2000; the per-ray variants run a quarter)",
+        help="env steps of ours per timing (default 2000; the naive racer, vec_env and self-play run fewer)",
     )
     parser.add_argument(
         "--repeats", type=int, default=5, help="interleaved timings per variant; the median is reported"
     )
     parser.add_argument("--track", default="oval", choices=("oval", "circuit"))
+    parser.add_argument(
+        "--selfplay-model",
+        default=str(DEFAULT_MODEL),
+        help="SAC model directory raced by the self-play rows (default: the published sac_s0); '' leaves them out",
+    )
 
 
 def _race_stepper(env: Any, steps: int, seed: int) -> int:
@@ -50,18 +73,77 @@ def _race_stepper(env: Any, steps: int, seed: int) -> int:
     return agent_steps
 
 
+def _vec_stepper(venv: Any, steps: int, seed: int) -> int:
+    """Step a VecEnv with seeded random actions; returns agent-steps (every slot steps)."""
+    rng = np.random.default_rng(seed)
+    venv.seed(seed)
+    venv.reset()
+    for _ in range(steps):
+        venv.step(rng.uniform(-1, 1, size=(venv.num_envs, 2)).astype(np.float32))
+    return steps * venv.num_envs
+
+
+def _chipmunk_world(track: str) -> Any:
+    """A world with the race's bodies and shapes but no collision handlers, its cars on the grid."""
+    from racing.physics import World
+    from racing.track import load_track
+
+    class BareWorld(World):
+        def _register_handlers(self) -> None:  # Chipmunk alone: no Python callbacks
+            pass
+
+    t = load_track(track)
+    world = BareWorld(t, 5)
+    for i in range(5):
+        world.place(i, t.grid_slots[i])
+    return world
+
+
+def _selfplay_works(model: str, track: str, steps: int) -> dict[str, Any]:
+    """The two self-play variants of one published model: the gym view's per-car calls and the protocol's batch."""
+    import gymnasium as gym
+    import torch
+
+    from racing.catalogue import env_id
+    from racing.protocol import START_JITTER, run_race
+    from racing.reproducibility import make_agent
+
+    torch.set_num_threads(1)  # as benchmarks.evaluate and the protocol CLI run it
+    agent = make_agent("sac", track, Path(model), seed=0)
+    env = gym.make(env_id(track), opponents="self", laps=5, start_jitter=START_JITTER, max_steps=steps)
+    env.unwrapped.bind_agent(agent)
+
+    def gym_view() -> int:  # benchmarks.evaluate's loop: car 0 asks the agent, the env asks it for each other car
+        obs, _ = env.reset(seed=7)
+        done = False
+        while not done:
+            obs, _, terminated, truncated, _ = env.step(agent.predict(obs, deterministic=True)[0])
+            done = terminated or truncated
+        race = env.unwrapped.race
+        assert race.steps == steps and not race.finished.any()  # cut before any car finished: all 5 ran every step
+        return race.steps * race.config.num_agents
+
+    def protocol() -> int:
+        row = run_race(agent, track, 7, laps=5, max_steps=steps)
+        assert row["steps"] == steps and row["cars_finished"] == 0
+        return int(row["steps"]) * 5
+
+    return {"selfplay_gym": gym_view, "selfplay_protocol": protocol}
+
+
 def measure(args: argparse.Namespace) -> PerfResult:
-    """Agent-steps/s of each variant, interleaved, and the two ratios."""
+    """Agent-steps/s of each variant, interleaved, and the ratios the issue's targets name."""
     import pymunk
 
     import racing
     from racing.physics import CAR_MASK, OBSTACLE_MASK
     from racing.sensors import lidar, pymunk_lidar
 
-    steps, short = args.steps, max(args.steps // 4, 100)
+    steps, short = args.steps, max(args.steps // 8, 50)
     ours = racing.parallel_env(track=args.track, max_steps=10**9)
     per_ray = racing.parallel_env(track=args.track, max_steps=10**9, lidar_backend="pymunk")
-    _race_stepper(ours, 50, 0), _race_stepper(per_ray, 50, 0)  # warm-up (numba compiles)
+    vec = racing.vec_env(num_races=8, track=args.track, max_steps=10**9)
+    _race_stepper(ours, 50, 0), _race_stepper(per_ray, 50, 0), _vec_stepper(vec, 5, 0)  # warm-up (numba compiles)
 
     # Sensors alone, on the poses of a race in progress (a third race, so the two
     # timed above keep their own state).
@@ -95,32 +177,52 @@ def measure(args: argparse.Namespace) -> PerfResult:
         bare.world.events.clear()
         return steps * n
 
-    rates = timed_repeats(
-        {
-            "race_numba": lambda: _race_stepper(ours, steps, 1),
-            "race_pymunk": lambda: _race_stepper(per_ray, short, 1),
-            "rays_numba": numba_rays,
-            "rays_pymunk": pymunk_rays,
-            "physics": physics,
-        },
-        args.repeats,
-    )
+    chip = _chipmunk_world(args.track)
+
+    def chipmunk() -> int:
+        space, h = chip.space, chip.h
+        for _ in range(steps * chip.substeps):
+            space.step(h)
+        return steps * chip.n_cars
+
+    works = {
+        "race_pymunk": lambda: _race_stepper(per_ray, short, 1),
+        "chipmunk": chipmunk,
+        "physics": physics,
+        "race_numba": lambda: _race_stepper(ours, steps, 1),
+        "vec8": lambda: _vec_stepper(vec, short, 1),
+        "rays_numba": numba_rays,
+        "rays_pymunk": pymunk_rays,
+    }
     labels = {
-        "race_numba": "race, numba lidar (ours)",
-        "race_pymunk": "race, one pymunk query per ray",
+        "race_pymunk": "naive racer: the race with one pymunk query per ray",
+        "chipmunk": "Chipmunk alone: space.step on the same bodies and shapes",
+        "physics": "our physics alone (tyre forces, no rays, no race logic)",
+        "race_numba": "our single race (numba lidar, batched physics)",
+        "vec8": "vec_env(num_races=8), 40 cars",
         "rays_numba": "sensors alone, numba",
         "rays_pymunk": "sensors alone, one query per ray",
-        "physics": "physics alone (no rays, no race logic)",
     }
+    ratios = [
+        ("race_over_naive", "single race / naive racer", "race_numba", "race_pymunk"),
+        ("race_over_chipmunk", "single race / Chipmunk alone", "race_numba", "chipmunk"),
+        ("vec8_over_race", "vec_env(num_races=8) / single race, per agent-step", "vec8", "race_numba"),
+        ("rays_numba_over_pymunk", "sensors alone: numba / one query per ray", "rays_numba", "rays_pymunk"),
+    ]
+    model = args.selfplay_model
+    if model:
+        works.update(_selfplay_works(model, args.track, min(short, 400)))  # 400 steps: before any car's 5th lap
+        name = Path(model).name
+        labels["selfplay_gym"] = f"self-play race of {name}, gym view (one predict per car per step)"
+        labels["selfplay_protocol"] = f"self-play race of {name}, protocol (one predict per step)"
+        ratios.append(("protocol_over_gym", "self-play: protocol / gym view", "selfplay_protocol", "selfplay_gym"))
+    rates = timed_repeats(works, args.repeats)
     return PerfResult.build(
         title=(
             f"racing speed on {args.track!r}: 5 cars x (17 + 17) rays, 20 Hz control, "
             "3 substeps (60 Hz physics), random actions",
-            "agent-steps/s = env-steps/s x live cars",
+            "agent-steps/s = env-steps/s x live cars; a ratio is the median of the per-repeat ratios",
         ),
         rows=tuple(Row(name, labels[name], UNIT, tuple(rates[name])) for name in labels),
-        ratios=(
-            ("race_numba_over_pymunk", "race: ratio (median of the per-repeat ratios)", "race_numba", "race_pymunk"),
-            ("rays_numba_over_pymunk", "sensors alone: ratio", "rays_numba", "rays_pymunk"),
-        ),
+        ratios=tuple(ratios),
     )

@@ -70,17 +70,30 @@ def test_bad_perf_input_is_a_typed_error(build, match):
         build()
 
 
-def test_perf_racing_writes_every_variant_and_both_ratios(tmp_path, capsys):
+def test_perf_racing_writes_every_variant_and_every_ratio(tmp_path, capsys):
     path = tmp_path / "racing.json"
     assert main(["perf", "racing", "--steps", "40", "--repeats", "2", "--out", str(path)]) == 0
     printed = capsys.readouterr().out
     doc = json.loads(path.read_text())
     rows = {r["name"]: r for r in doc["rows"]}
-    assert set(rows) == {"race_numba", "race_pymunk", "rays_numba", "rays_pymunk", "physics"}
+    assert set(rows) == {
+        "race_pymunk",
+        "chipmunk",
+        "physics",
+        "race_numba",
+        "vec8",
+        "rays_numba",
+        "rays_pymunk",
+        "selfplay_gym",
+        "selfplay_protocol",
+    }
     assert all(r["unit"] == "agent-steps/s" and len(r["samples"]) == 2 for r in rows.values())
     assert {(q["numerator"], q["denominator"]) for q in doc["ratios"]} == {
         ("race_numba", "race_pymunk"),
+        ("race_numba", "chipmunk"),
+        ("vec8", "race_numba"),
         ("rays_numba", "rays_pymunk"),
+        ("selfplay_protocol", "selfplay_gym"),
     }
     for q in doc["ratios"]:
         per_repeat = [
@@ -89,3 +102,10 @@ def test_perf_racing_writes_every_variant_and_both_ratios(tmp_path, capsys):
         assert q["median"] == pytest.approx(statistics.median(per_repeat), rel=1e-12)
         assert f"{q['median']:.1f}x" in printed
     assert "'oval'" in printed
+
+
+def test_perf_racing_without_a_selfplay_model_leaves_those_rows_out(tmp_path):
+    path = tmp_path / "racing.json"
+    assert main(["perf", "racing", "--steps", "40", "--repeats", "1", "--selfplay-model", "", "--out", str(path)]) == 0
+    names = {r["name"] for r in json.loads(path.read_text())["rows"]}
+    assert "race_numba" in names and not any(n.startswith("selfplay") for n in names)

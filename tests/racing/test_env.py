@@ -24,9 +24,10 @@ def test_gymnasium_and_sb3_check_env(env_id):
     from gymnasium.utils.env_checker import check_env
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
+    env = gym.make(env_id, max_steps=100).unwrapped  # outside: gym.make warns that a -v1 of the ID exists
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the checkers warn about real problems
-        check_env(gym.make(env_id, max_steps=100).unwrapped, skip_render_check=False)
+        check_env(env, skip_render_check=False)
     sb3_check_env(gym.make(env_id, max_steps=100).unwrapped, warn=True)
 
 
