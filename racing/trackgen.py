@@ -29,7 +29,7 @@ Parameters (keyword arguments of :func:`generate_track`, fields of :class:`Track
 | parameter | default | meaning |
 |---|---|---|
 | min_length, max_length | 600, 1500 | lap length range [m] |
-| min_radius, max_radius | 20, 70 | corner radius range of the centreline [m] |
+| min_radius, max_radius | 18, 60 | corner radius range of the centreline [m] |
 | max_turn_deg | 135 | largest heading change of one corner [deg] |
 | separation | 32 | least distance between centreline points more than 120 m apart along the track [m] |
 | buildings | 3 | buildings to place in the infield (fewer if they do not fit; 0 for none) |

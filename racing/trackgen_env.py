@@ -103,9 +103,55 @@ class ProceduralRacingEnv(RacingEnv):
 class ProceduralGymEnv(RacingGymEnv):
     """``racing/Procedural-v1``: one car of a race on a new generated track at every reset.
 
-    As :class:`racing.gym_env.RacingGymEnv` (car 0 is yours; ``opponents``), over
-    :class:`ProceduralRacingEnv` (``track_seeds``, ``track_seed``, ``track_params``).
-    The reset info carries ``track_seed``.
+    ## Description
+
+    The Gymnasium view of :class:`racing.gym_env.RacingGymEnv` (car 0 is yours, the
+    others are driven by ``opponents``) over :class:`ProceduralRacingEnv`: every
+    ``reset`` races on :func:`racing.trackgen.generate_track` of a track seed drawn
+    from ``track_seeds`` with the env's ``np_random``. Every generated track has the
+    shipped tracks' parts (width, pit lane, grid, checkpoints, inner walls, buildings).
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``: car 0's ``[steer, throttle]`` (see :class:`racing.env.RacingEnv`).
+
+    ## Observation Space
+
+    ``Box(44,) float32``, observation v1 (table in :mod:`racing.observation`): the
+    rays, the car's motion, its place relative to the centreline and the road's
+    curvature 10, 25, 45 and 70 m ahead; nothing locates it on a particular track.
+
+    ## Rewards
+
+    As :class:`racing.env.RacingEnv`: car 0's reward; ``info["rewards"]`` holds its terms by name.
+    The lap reward's reference lap time is the track's length / 19 m/s.
+
+    ## Starting State
+
+    A track seed (unless fixed), then a random permutation of the grid slots, from
+    ``np_random``: the same ``reset`` seed gives the same track and start. The reset
+    info carries ``track_seed``.
+
+    ## Episode End
+
+    - Termination, outcome ``"finished"``: car 0 completes its laps.
+    - Truncation, outcome ``"timeout"``: ``max_steps`` control steps.
+
+    ## Arguments
+
+    | key | default | meaning |
+    |---|---|---|
+    | track_seeds | "train" | ``"train"`` (:data:`racing.trackgen.TRAIN_TRACK_SEEDS`), ``"heldout"`` (:data:`racing.trackgen.HELDOUT_TRACK_SEEDS`) or a ``range`` |
+    | track_seed | None | race on this one track at every reset (``reset(options={"track_seed": n})`` fixes it for one reset) |
+    | track_params | {} | overrides of :class:`racing.trackgen.TrackParams` |
+    | opponents | "heuristic" | as :class:`racing.gym_env.RacingGymEnv` |
+
+    and every keyword of :class:`racing.config.RaceConfig` except ``track``
+    (``observation`` defaults to ``"v1"``).
+
+    ## Version History
+
+    - v1: initial release (observation v1; there is no v0 of this env).
 
     Example:
         >>> import gymnasium as gym, racing
