@@ -5,6 +5,8 @@ lateral offset (observation values 41 and 42), picks a corner speed from the tur
 ahead (value 43) and the free distance straight ahead (ray 0), and backs off when
 the car sensor sees a car close ahead (rays 17-19). It drives every car of a race
 at once: ``predict`` takes one observation of shape (44,) or a batch (N, 44).
+It reads none of values 37-40, the only ones in which observation v0 and v1 differ,
+so it drives both alike, and it drives generated tracks (:mod:`racing.trackgen`) too.
 
 Value 42 is the lateral offset divided by the track's half width, so the driver
 needs the track's width: :meth:`HeuristicDriver.for_track` reads it from the track

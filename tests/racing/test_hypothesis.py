@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from matplotlib.path import Path as PolyPath
@@ -53,3 +54,24 @@ def test_cars_never_tunnel_and_observations_stay_finite(seed, track, plan):
             for b in buildings:
                 assert not b.contains_points(cur[env.world.active]).any(), "a car is inside a building"
             prev = cur
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10**6), min_radius=st.sampled_from([18.0, 25.0, 40.0]), buildings=st.integers(0, 4))
+def test_every_generated_track_is_valid(seed, min_radius, buildings):
+    from racing.trackgen import TrackParams, border_crossings, generate_track, track_data
+
+    data = track_data(seed, min_radius=min_radius, buildings=buildings)
+    t = generate_track(seed, min_radius=min_radius, buildings=buildings)
+    p = TrackParams()
+    assert sum(c[2] for c in data["recipe"] if c[0] == "A") == pytest.approx(360.0)  # closed, counter-clockwise
+    assert all(c[1] >= min_radius for c in data["recipe"] if c[0] == "A")  # the curvature bound
+    assert p.min_length <= t.length <= p.max_length
+    assert border_crossings(t) == 0
+    assert len(t.buildings) <= buildings and len(t.grid_slots) == 5 and len(t.pit_slots) == 5
+    assert [c.index for c in t.checkpoints] == list(range(len(t.checkpoints)))
+    assert all(a.s < b.s for a, b in zip(t.checkpoints, t.checkpoints[1:], strict=False))
+    infield = PolyPath(t.infield)
+    assert all(infield.contains_points(b.corners()).all() for b in t.buildings)
+    pit = t.project(t.pit_slots[:, :2])
+    assert np.all(pit[:, 1] < -t.half_width[0])
