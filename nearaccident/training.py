@@ -343,6 +343,7 @@ def train_ppo(
     modes: tuple[str, ...] | None = None,
     *,
     normalize_obs: bool = False,
+    callbacks: list[Any] | None = None,
 ) -> tuple[Any, list[dict[str, Any]]]:
     """Train SB3 PPO on one (Monitor-wrapped) env for ``cfg.episodes`` episodes.
 
@@ -350,6 +351,7 @@ def train_ppo(
         modes: the curve's mode names (default: the seed's).
         normalize_obs: wrap the env in SB3's ``VecNormalize`` (observations only; the
             statistics are ``model.get_vec_normalize_env()``, saved with the policy).
+        callbacks: more SB3 callbacks, run after the curve's (e.g. checkpoint selection).
     """
     import torch
     from stable_baselines3.common.monitor import Monitor
@@ -380,8 +382,13 @@ def train_ppo(
         verbose=0,
     )
     curve = _CurveCallback.make(cfg.episodes, progress, phase, modes)
+    callback: Any = curve
+    if callbacks:
+        from stable_baselines3.common.callbacks import CallbackList
+
+        callback = CallbackList([curve, *callbacks])
     # An upper bound on steps; the callback stops at cfg.episodes episodes.
-    model.learn(total_timesteps=cfg.episodes * 200 + cfg.n_steps, callback=curve)
+    model.learn(total_timesteps=cfg.episodes * 200 + cfg.n_steps, callback=callback)
     vec.close()
     return model, curve.rows
 

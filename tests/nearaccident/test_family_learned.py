@@ -84,8 +84,9 @@ def test_training_and_evaluation_seeds_never_overlap():
     budget = learned.recipe("ppo", "paper", FAMILY_ENV_IDS[0])
     train_seeds = {data.episode_seed(s, i) for s in range(5) for i in range(budget.ppo.episodes)}
     train_seeds |= {ppo_seed(s, 0) for s in range(5)}
+    train_seeds |= {learned.select_seed(s, i) for s in range(5) for i in range(budget.select_episodes)}
     eval_seeds = {eval_episode_seed(s + EVAL_SEED_OFFSET, j) for s in range(5) for j in range(200)}
-    assert len(train_seeds) == 5 * budget.ppo.episodes + 5
+    assert len(train_seeds) == 5 * budget.ppo.episodes + 5 + 5 * budget.select_episodes
     assert len(eval_seeds) == 5 * 200
     assert not train_seeds & eval_seeds
     # Data episodes do reset with these seeds.
