@@ -204,9 +204,9 @@ def measure(args: argparse.Namespace) -> PerfResult:
         "rays_pymunk": "sensors alone, one query per ray",
     }
     ratios = [
-        ("race_over_naive", "single race / naive racer", "race_numba", "race_pymunk"),
-        ("race_over_chipmunk", "single race / Chipmunk alone", "race_numba", "chipmunk"),
-        ("vec8_over_race", "vec_env(num_races=8) / single race, per agent-step", "vec8", "race_numba"),
+        ("race_over_naive", "single race / naive racer (issue 19's target: 15)", "race_numba", "race_pymunk"),
+        ("chipmunk_over_race", "Chipmunk alone / single race (target: at most 2)", "chipmunk", "race_numba"),
+        ("vec8_over_race", "vec_env(num_races=8) / single race, per agent-step (target: 2)", "vec8", "race_numba"),
         ("rays_numba_over_pymunk", "sensors alone: numba / one query per ray", "rays_numba", "rays_pymunk"),
     ]
     model = args.selfplay_model
@@ -215,7 +215,9 @@ def measure(args: argparse.Namespace) -> PerfResult:
         name = Path(model).name
         labels["selfplay_gym"] = f"self-play race of {name}, gym view (one predict per car per step)"
         labels["selfplay_protocol"] = f"self-play race of {name}, protocol (one predict per step)"
-        ratios.append(("protocol_over_gym", "self-play: protocol / gym view", "selfplay_protocol", "selfplay_gym"))
+        ratios.append(
+            ("protocol_over_gym", "self-play: protocol / gym view (target: 3)", "selfplay_protocol", "selfplay_gym")
+        )
     rates = timed_repeats(works, args.repeats)
     return PerfResult.build(
         title=(

@@ -90,7 +90,7 @@ def test_perf_racing_writes_every_variant_and_every_ratio(tmp_path, capsys):
     assert all(r["unit"] == "agent-steps/s" and len(r["samples"]) == 2 for r in rows.values())
     assert {(q["numerator"], q["denominator"]) for q in doc["ratios"]} == {
         ("race_numba", "race_pymunk"),
-        ("race_numba", "chipmunk"),
+        ("chipmunk", "race_numba"),
         ("vec8", "race_numba"),
         ("rays_numba", "rays_pymunk"),
         ("selfplay_protocol", "selfplay_gym"),
