@@ -262,7 +262,7 @@ class RacingEnv(ParallelEnv):
     def _actions(self, actions: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
         """``(steer, throttle)`` per car from the actions of the live agents, checked."""
         n = self.config.num_agents
-        steer, throttle = np.zeros(n), np.zeros(n)
+        steer, throttle = [0.0] * n, [0.0] * n
         live = set(self.agents)
         for agent, action in actions.items():
             if agent not in live:
@@ -272,12 +272,12 @@ class RacingEnv(ParallelEnv):
                 )
             i = self._index[agent]
             steer[i], throttle[i] = check_action(agent, action)
-        missing = live - set(actions)
-        if missing:
+        if len(actions) != len(live):  # every key is a live agent, so only then is one missing
+            missing = live - set(actions)
             raise InvalidActionError(
                 f"no action for live agent(s) {sorted(missing)}; send one action per agent in env.agents"
             )
-        return steer, throttle
+        return np.array(steer), np.array(throttle)
 
     def step(
         self, actions: dict[str, Any]
@@ -318,21 +318,25 @@ class RacingEnv(ParallelEnv):
         """The step's dicts keyed by live agent; finished and timed-out cars are parked."""
         out_obs, out_rew, out_term, out_trunc, out_info = {}, {}, {}, {}, {}
         truncate = self.steps >= self.config.max_steps
-        finished = self.race_state.finished
+        finished = self.race_state.finished.tolist()
         lists = info_lists(self)
         rows = table.T.tolist()
         rewards = reward.tolist()
+        ended = []
         for agent in self.agents:
             i = self._index[agent]
+            done = finished[i]
             out_obs[agent] = obs[i]
             out_rew[agent] = rewards[i]
-            out_term[agent] = bool(finished[i])
-            out_trunc[agent] = bool(truncate and not finished[i])
+            out_term[agent] = done
+            out_trunc[agent] = truncate and not done
             out_info[agent] = step_info(self, i, dict(zip(REWARD_TERMS, rows[i], strict=True)), lists)
-        for agent in list(self.agents):
-            if out_term[agent] or out_trunc[agent]:
+            if done or truncate:
+                ended.append(agent)
+        if ended:
+            for agent in ended:
                 self.world.park(self._index[agent])
-        self.agents = [a for a in self.agents if not (out_term[a] or out_trunc[a])]
+            self.agents = [a for a in self.agents if a not in ended]
         if self.render_mode == "human":
             self.render()
         return out_obs, out_rew, out_term, out_trunc, out_info
