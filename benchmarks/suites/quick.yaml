@@ -88,3 +88,24 @@ envs:
     env_kwargs: {start_jitter: 0.5}
     agents:
       - heuristic
+  racing/Oval-v1:
+    # observation v1: no learned model for it is published yet (issue 18); the heuristic
+    # reads none of the values v1 changes, so its row equals its Oval-v0 row.
+    seeds: [0]
+    episodes: 1
+    env_kwargs: {start_jitter: 0.5}
+    agents:
+      - heuristic
+  racing/Circuit-v1:
+    seeds: [0]
+    episodes: 1
+    env_kwargs: {start_jitter: 0.5}
+    agents:
+      - heuristic
+  racing/Procedural-v1:
+    # three held-out generated tracks (one per episode), 5 laps each
+    seeds: [0]
+    episodes: 3
+    env_kwargs: {start_jitter: 0.5, track_seeds: heldout}
+    agents:
+      - heuristic

@@ -40,3 +40,21 @@ envs:
     env_kwargs: {laps: 1, max_steps: 1200}
     agents:
       - heuristic
+  racing/Oval-v1:
+    # observation v1 (track-agnostic); the scripted agents only
+    episodes: 1
+    env_kwargs: {laps: 1, max_steps: 1200}
+    agents:
+      - heuristic
+      - random
+  racing/Circuit-v1:
+    episodes: 1
+    env_kwargs: {laps: 1, max_steps: 1200}
+    agents:
+      - heuristic
+  racing/Procedural-v1:
+    # a new held-out generated track per episode (docs/envs/racing-procedural-v1.md)
+    episodes: 2
+    env_kwargs: {laps: 1, max_steps: 1200, track_seeds: heldout}
+    agents:
+      - heuristic

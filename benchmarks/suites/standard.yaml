@@ -77,3 +77,20 @@ envs:
     agents:
       - heuristic
       - random
+  racing/Oval-v1:
+    # observation v1 (track-agnostic, docs/racing.md); no learned model is published for it yet
+    env_kwargs: {start_jitter: 0.5}
+    agents:
+      - heuristic
+      - random
+  racing/Circuit-v1:
+    env_kwargs: {start_jitter: 0.5}
+    agents:
+      - heuristic
+      - random
+  racing/Procedural-v1:
+    # held-out generated tracks: a new one per episode (docs/envs/racing-procedural-v1.md)
+    env_kwargs: {start_jitter: 0.5, track_seeds: heldout}
+    agents:
+      - heuristic
+      - random
