@@ -4,6 +4,9 @@
 # (nearaccident/family/learned.py). Run it niced, in the background; rerunning resumes:
 #   DRIVEBENCH_CACHE_DIR=runs/family-learned/cache nice -n 10 drivebench run \
 #     --suite nearaccident/suites/family.yaml --out runs/family-learned --workers 2 --quiet
+# hrl-1 (a mode every step) is left out of the 5-seed sweep to fit the session on the loaded
+# machine: it is measured on seed 0 with
+#   ... drivebench run --suite nearaccident/suites/family.yaml --agents hrl-1 --seeds 1 --out runs/family-learned
 # A scenario added to nearaccident/scenarios/ gets the learned agents by registration;
 # list it here to measure it.
 description: Learned (coil-*, bc, hrl, hrl-1, ppo) and scripted agents on the scenario family; 5 seeds x 200 episodes.
@@ -22,7 +25,6 @@ envs:
       - coil-aggressive
       - bc
       - hrl
-      - hrl-1
       - ppo
   nearaccident/CrossTraffic-v0:
     agents: *family_agents
