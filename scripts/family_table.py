@@ -10,7 +10,9 @@ keeps its cells) and ``summary.csv``: per scenario, agent and lambda factor (0.5
 x the scenario's ``collision_cost_s``), the outcome rates with Wilson 95 % intervals and
 the mean time and score with Student-t 95 % intervals, over all episodes of the cell.
 The score at another lambda is recomputed from each episode's time and collision.
-``--agents NAME ... --keep`` re-runs only those agents and keeps the other rows.
+``--envs ID ... --agents NAME ... --keep`` re-runs only those cells and keeps the other rows.
+``--add CSV ...`` puts the cells of other runs' ``episodes.csv`` (e.g. two halves run in
+parallel with ``--out``) into this one, replacing the same cells, and regenerates the summary.
 """
 
 from __future__ import annotations
@@ -120,6 +122,8 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--out", default="docs/results/family")
     parser.add_argument("--agents", nargs="*", default=list(AGENTS))
+    parser.add_argument("--envs", nargs="*", default=list(family.FAMILY_ENV_IDS), help="scenarios (default: all)")
+    parser.add_argument("--add", nargs="*", default=[], help="episodes.csv files whose cells replace this one's")
     parser.add_argument(
         "--markdown-only",
         action="store_true",
@@ -132,6 +136,10 @@ def main() -> None:
     )
     args = parser.parse_args()
     out = Path(args.out)
+    if args.add:
+        add_cells(out / "episodes.csv", [Path(p) for p in args.add])
+        write_summary(out / "episodes.csv", out)
+        return
     if args.markdown_only:
         rescore(out / "episodes.csv")
         write_summary(out / "episodes.csv", out)
@@ -141,12 +149,12 @@ def main() -> None:
     kept: list[dict] = []
     if args.keep and episodes_path.exists():
         with episodes_path.open() as fh:
-            kept = [r for r in csv.DictReader(fh) if r["agent"] not in args.agents]
+            kept = [r for r in csv.DictReader(fh) if r["agent"] not in args.agents or r["env_id"] not in args.envs]
     with episodes_path.open("w", newline="") as fh:
         writer = csv.DictWriter(fh, EPISODE_COLUMNS)
         writer.writeheader()
         writer.writerows(kept)
-    for env_id in family.FAMILY_ENV_IDS:
+    for env_id in args.envs:
         for name in args.agents:
             rows = []
             for seed in range(args.seeds):
@@ -170,6 +178,23 @@ def main() -> None:
                 flush=True,
             )
             write_summary(episodes_path, out)
+
+
+def add_cells(episodes_path: Path, others: list[Path]) -> None:
+    """Put every (scenario, agent) cell of ``others`` into ``episodes_path``, replacing the same cells there."""
+    new: list[dict] = []
+    for other in others:
+        with other.open() as fh:
+            new.extend(csv.DictReader(fh))
+    cells = {(r["env_id"], r["agent"]) for r in new}
+    rows: list[dict] = []
+    if episodes_path.exists():
+        with episodes_path.open() as fh:
+            rows = [r for r in csv.DictReader(fh) if (r["env_id"], r["agent"]) not in cells]
+    with episodes_path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, EPISODE_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows + new)
 
 
 def rescore(episodes_path: Path) -> None:

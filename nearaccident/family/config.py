@@ -25,12 +25,14 @@ from benchmarks.errors import ConfigError
 from nearaccident.env import RENDER_DEFAULTS
 from nearaccident.family import SCENARIO_DIR
 from nearaccident.family.behaviours import BEHAVIOURS
+from nearaccident.family.routes import TURNS, geometry
 from nearaccident.scenario import APPROACHES
 
 FAMILY_DEFAULTS: dict[str, Any] = {
     # ego
     "ego_approach": "south",
-    "ego_start_distance": 55.0,  # [m] before the crossing centre
+    "ego_turn": "straight",  # "straight", "left" or "right": the ego's fixed route through the intersection
+    "ego_start_distance": 55.0,  # [m] along its route before the reference point (the crossing centre)
     "ego_start_speed": 10.0,  # [m/s]
     "ego_speed_range": (0.0, 20.0),  # [m/s], hard clamp: no reversing
     "throttle_accel": 5.0,  # [m/s^2] per unit throttle
@@ -48,6 +50,15 @@ FAMILY_DEFAULTS: dict[str, Any] = {
     "ado_arrival_offset_s": (-0.6, 0.4),  # [s]: ado arrival minus that ego's, drawn uniformly
     "ado_stop_distance": 9.0,  # [m]: a yielding ado's centre stops this far before the crossing centre
     "ado_yield_decel": 5.0,  # [m/s^2]: deceleration at which a yielding ado starts braking
+    "ado_lane_offset": 0.0,  # [m]: the ado drives this far left of its lane centre (4: a wrong-way car in the ego's)
+    "ado_start_gap": (15.0, 25.0),  # [m]: a lead ado starts this far ahead of the ego (centre to centre), drawn
+    "ado_halt_at": (-10.0, 2.0),  # [m]: where a halting ado's centre stops, past the reference point, drawn
+    "ado_halt_decel": 8.0,  # [m/s^2]: a halting ado brakes at least this hard
+    "ado_halt_wait_s": (1.0, 3.0),  # [s]: how long a halted ado waits before it drives on, drawn
+    "ado_resume_accel": 3.0,  # [m/s^2]: a halted ado's acceleration back to its speed
+    "ado_swerve_early_at": (40.0, 50.0),  # [m] past the reference point (on the ego's far side): early swerve start
+    "ado_swerve_late_at": (12.0, 20.0),  # [m] past the reference point: a late swerve's start, drawn
+    "ado_swerve_length": 12.0,  # [m]: the ado moves back into its lane over this distance
     # perception
     "occluders": [],  # polygons, each a list of [x, y] vertices [m, world frame]
     "sensor_range": 100.0,  # [m]: farther ados are not seen
@@ -57,10 +68,26 @@ FAMILY_DEFAULTS: dict[str, Any] = {
 }
 """Every scenario key, with its default (a file sets the ones that differ)."""
 
-_RANGE_KEYS = ("ego_speed_range", "ado_speed_range", "ado_arrival_offset_s")
+_RANGE_KEYS = (
+    "ego_speed_range",
+    "ado_speed_range",
+    "ado_arrival_offset_s",
+    "ado_start_gap",
+    "ado_halt_at",
+    "ado_halt_wait_s",
+    "ado_swerve_early_at",
+    "ado_swerve_late_at",
+)
 _INT_KEYS = ("max_steps", "simulation_frequency", "policy_frequency", "history")
 _STRING_KEYS = ("ego_approach", "ado_approach")
-_NONNEG_KEYS = ("noise_position_m", "noise_speed_mps", "collision_cost_s", "ego_start_speed")
+_NONNEG_KEYS = (
+    "noise_position_m",
+    "noise_speed_mps",
+    "collision_cost_s",
+    "ego_start_speed",
+    "ado_lane_offset",
+    "ado_resume_accel",
+)
 _POSITIVE_KEYS = (
     "ego_start_distance",
     "throttle_accel",
@@ -68,6 +95,8 @@ _POSITIVE_KEYS = (
     "ado_arrival_speed",
     "ado_stop_distance",
     "ado_yield_decel",
+    "ado_halt_decel",
+    "ado_swerve_length",
     "sensor_range",
 )
 _SPECIAL_KEYS = ("ado_behaviours", "occluders")
@@ -96,11 +125,8 @@ def validate(cfg: dict[str, Any]) -> None:
     for key in _STRING_KEYS:
         if cfg[key] not in APPROACHES:
             raise ConfigError(f"config {key}={cfg[key]!r} is not an approach; use one of {sorted(APPROACHES)}")
-    if (APPROACHES[cfg["ego_approach"]] - APPROACHES[cfg["ado_approach"]]) % 2 == 0:
-        raise ConfigError(
-            f"config ado_approach={cfg['ado_approach']!r} does not cross ego_approach={cfg['ego_approach']!r}; "
-            "pick perpendicular approaches, e.g. 'south' and 'west'"
-        )
+    if cfg["ego_turn"] not in TURNS:
+        raise ConfigError(f"config ego_turn={cfg['ego_turn']!r} is not a turn; use one of {list(TURNS)}")
     for key in _RANGE_KEYS:
         value = cfg[key]
         if not (
@@ -146,6 +172,10 @@ def validate(cfg: dict[str, Any]) -> None:
         )
         if not ok:
             raise ConfigError(f"config occluders[{i}]={poly!r} must be a polygon: a list of >= 3 [x, y] vertices [m]")
+    try:
+        geometry(cfg)
+    except ValueError as exc:
+        raise ConfigError(f"config ado_approach={cfg['ado_approach']!r}: {exc}") from exc
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from collections import deque
+from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
@@ -31,7 +33,8 @@ from nearaccident.family.config import (
 )
 from nearaccident.family.observation import FRAME_SIZE
 from nearaccident.family.occlusion import box_corners, box_visible, polygon_edges
-from nearaccident.scenario import StraightPath, crossing_point
+from nearaccident.family.routes import AdoLine, Route, geometry
+from nearaccident.scenario import StraightPath
 
 ADO_COLOR = (100, 200, 255)
 OCCLUDER_COLOR = (120, 110, 100)
@@ -39,27 +42,75 @@ UNSEEN_COLOR = (230, 40, 40)
 
 
 class _Ado(_RouteVehicle):
-    """A scripted ado: highway-env kinematics, acceleration from its behaviour model each substep."""
+    """A scripted ado: acceleration from its behaviour model each substep, on its (possibly shifted) lane.
+
+    In its own lane it is integrated by highway-env's kinematics; a wrong-way ado
+    (``lane_offset`` > 0) is placed on its behaviour's sideways profile instead
+    (:func:`~nearaccident.family.behaviours.lateral`), heading along its path's tangent.
+    """
 
     def __init__(self, road: Any, params: AdoParams, path: StraightPath, crossing: np.ndarray) -> None:
         self.params = params
         self._dir = path.direction
         self._crossing = crossing
-        super().__init__(
-            road, crossing + params.start * path.direction, heading=path.heading, speed=params.speed, route=path.route
-        )
+        self._line = AdoLine(path, crossing)
+        self.clock = 0.0
+        if params.lane_offset or abs(float(np.dot(path.point - crossing, self._line.left))) > 1e-9:
+            position = self._line.position(params.start, behaviours.lateral(params, params.start))
+        else:  # the reference point lies on the ado's lane (a crossing)
+            position = crossing + params.start * path.direction
+        super().__init__(road, position, heading=path.heading, speed=params.speed, route=path.route)
+        self._place(params.start)
 
     @property
     def along(self) -> float:
         """Signed distance past the crossing centre along the route [m]."""
         return float(np.dot(self.position - self._crossing, self._dir))
 
+    def _place(self, a: float) -> None:
+        if self.params.lane_offset:
+            self.position = self._line.position(a, behaviours.lateral(self.params, a))
+            self.heading = self._line.path.heading - float(np.arctan(behaviours.lateral_slope(self.params, a)))
+
     def act(self, action: Any = None) -> None:
-        self.action = {"steering": 0.0, "acceleration": behaviours.acceleration(self.params, self.along, self.speed)}
+        acc = behaviours.acceleration(self.params, self.along, self.speed, self.clock)
+        self.action = {"steering": 0.0, "acceleration": acc}
 
     def step(self, dt: float) -> None:
-        super().step(dt)
-        self.speed = max(self.speed, 0.0)
+        if self.params.lane_offset:
+            a = self.along + self.speed * dt
+            self.speed = max(self.speed + self.action["acceleration"] * dt, 0.0)
+            self._place(a)
+            self.on_state_update()
+        else:
+            super().step(dt)
+            self.speed = max(self.speed, 0.0)
+        self.clock += dt
+
+
+class _PathEgo(_EgoVehicle):
+    """The ego on a turning route: exact lane following by arc length (``s`` [m]), throttle only.
+
+    Integrates as highway-env's ``Vehicle.step`` does (position with the old speed, then
+    speed), then places the car on its route's centreline at ``s``, heading along it.
+    """
+
+    def __init__(self, road: Any, route: Route, s: float, speed: float, speed_range: tuple[float, float]) -> None:
+        self.path_route = route
+        self.s = s
+        position, heading = route.pose(s)
+        super().__init__(
+            road, position, heading=float(heading), speed=speed, route=route.lanes, speed_range=speed_range
+        )
+
+    def step(self, dt: float) -> None:
+        self.clip_actions()
+        self.s += self.speed * dt
+        low, high = self.speed_range
+        self.speed = min(max(self.speed + self.action["acceleration"] * dt, low), high)
+        position, heading = self.path_route.pose(self.s)
+        self.position, self.heading = position, float(heading)
+        self.on_state_update()
 
 
 class FamilyEnv(NearAccidentEnv):
@@ -170,7 +221,8 @@ class FamilyEnv(NearAccidentEnv):
             StraightPath.from_approach(merged["ado_approach"]),
         )
         self._paths = (ego, ado)
-        self._crossing = crossing_point(ego, ado)
+        self.geometry = geometry(merged)
+        self._crossing = self.geometry.reference
         self._edges = polygon_edges(merged["occluders"])
 
     # ----------------------------------------------------------------- spaces
@@ -209,6 +261,8 @@ class FamilyEnv(NearAccidentEnv):
         probs = np.array([cfg["ado_behaviours"][n] for n in names], dtype=np.float64)
         behaviour = names[int(rng.choice(len(names), p=probs / probs.sum()))]
         speed = float(rng.uniform(*cfg["ado_speed_range"]))
+        if self.geometry.kind == "lead":
+            return self._draw_lead(behaviour, speed)
         offset = float(rng.uniform(*cfg["ado_arrival_offset_s"]))
         t_ref = travel_time(
             cfg["ego_start_distance"],
@@ -217,21 +271,54 @@ class FamilyEnv(NearAccidentEnv):
             cfg["throttle_accel"],
         )
         arrival = max(t_ref + offset, 0.5)
-        return AdoParams(
+        params = AdoParams(
             behaviour, -speed * arrival, speed, -float(cfg["ado_stop_distance"]), float(cfg["ado_yield_decel"])
         )
+        if self.geometry.kind == "head_on":
+            key = "ado_swerve_late_at" if behaviour == "swerve_late" else "ado_swerve_early_at"
+            swerve_at = -float(rng.uniform(*cfg[key]))
+            params = replace(
+                params,
+                lane_offset=float(cfg["ado_lane_offset"]),
+                swerve_at=max(swerve_at, params.start) if behaviour.startswith("swerve") else math.inf,
+                swerve_length=float(cfg["ado_swerve_length"]),
+            )
+        return params
+
+    def _draw_lead(self, behaviour: str, speed: float) -> AdoParams:
+        """A lead ado ``ado_start_gap`` ahead of the ego; a ``halt`` one stops at a drawn point and waits a drawn time."""
+        cfg, rng = self.config, self.np_random
+        gap = float(rng.uniform(*cfg["ado_start_gap"]))
+        halt_at = float(rng.uniform(*cfg["ado_halt_at"]))
+        wait = float(rng.uniform(*cfg["ado_halt_wait_s"]))
+        params = AdoParams(
+            behaviour,
+            -float(cfg["ego_start_distance"]) + gap,
+            speed,
+            halt_at,
+            float(cfg["ado_halt_decel"]),
+            resume_accel=float(cfg["ado_resume_accel"]),
+        )
+        if behaviour == "halt":
+            params = replace(params, resume_t=behaviours.stop_time(params, 1.0 / cfg["simulation_frequency"]) + wait)
+        return params
 
     def _make_vehicles(self, n_vehicles: int = 2) -> None:
-        cfg = self.config
+        cfg, geo = self.config, self.geometry
         ego_path, ado_path = self._paths
-        ego = _EgoVehicle(
-            self.road,
-            self._crossing - cfg["ego_start_distance"] * ego_path.direction,
-            heading=ego_path.heading,
-            speed=float(cfg["ego_start_speed"]),
-            route=ego_path.route,
-            speed_range=tuple(cfg["ego_speed_range"]),
-        )
+        speed_range = tuple(cfg["ego_speed_range"])
+        if geo.straight:
+            ego = _EgoVehicle(
+                self.road,
+                self._crossing - cfg["ego_start_distance"] * ego_path.direction,
+                heading=ego_path.heading,
+                speed=float(cfg["ego_start_speed"]),
+                route=ego_path.route,
+                speed_range=speed_range,
+            )
+        else:
+            s0 = geo.s_ref - float(cfg["ego_start_distance"])
+            ego = _PathEgo(self.road, geo.route, s0, float(cfg["ego_start_speed"]), speed_range)
         ego.color = EGO_COLOR
         self.road.vehicles.append(ego)
         self.controlled_vehicles = [ego]
@@ -304,7 +391,9 @@ class FamilyEnv(NearAccidentEnv):
 
     # ------------------------------------------------------- observation, info
     def ego_distance(self) -> float:
-        """Ego distance before the crossing centre [m] (negative past it)."""
+        """Ego distance along its route before the reference point (the crossing centre) [m] (negative past it)."""
+        if not self.geometry.straight:
+            return float(self.geometry.s_ref - self.vehicle.s)
         return float(-np.dot(self.vehicle.position - self._crossing, self._paths[0].direction))
 
     def ado_visible(self) -> bool:
@@ -354,13 +443,15 @@ class FamilyEnv(NearAccidentEnv):
 
         Returns:
             ``ado``: its :class:`~nearaccident.family.behaviours.AdoParams`;
-            ``ado_state``: ``(a, v)`` now (``None`` if absent); ``ego_state``: exact
+            ``ado_state``: ``(a, v)`` now (``None`` if absent); ``ado_clock``: its behaviour's
+            clock [s]; ``ego_state``: exact
             ``(distance before the crossing centre, speed)``; ``step``: steps taken.
         """
         ado_state = None if self.ado is None else (self.ado.along, float(self.ado.speed))
         return {
             "ado": self.ado_params,
             "ado_state": ado_state,
+            "ado_clock": 0.0 if self.ado is None else self.ado.clock,
             "ego_state": (self.ego_distance(), float(self.vehicle.speed)),
             "step": self._t,
         }

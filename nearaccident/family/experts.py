@@ -37,9 +37,10 @@ import numpy as np
 from benchmarks.errors import ConfigError
 from nearaccident.experts import CONFLICT_HALF_WIDTH, travel_time
 from nearaccident.family.config import env_config
-from nearaccident.family.observation import EGO_D, EGO_V, VIS, ado_acceleration, ado_along, frames
+from nearaccident.family.observation import ADO_X, ADO_Y, EGO_D, EGO_V, VIS, ado_acceleration, ado_along, frames
 from nearaccident.family.occlusion import box_corners, boxes_visible, polygon_edges
-from nearaccident.scenario import StraightPath, crossing_point
+from nearaccident.family.routes import geometry
+from nearaccident.scenario import StraightPath
 
 MODES: tuple[str, ...] = ("timid", "aggressive")
 """The family's two driving modes, in index order (H-ReIL uses two)."""
@@ -51,6 +52,12 @@ BRAKING = -2.0  # [m/s^2]: an ado decelerating harder than this has shown it yie
 STOPPED = 0.5  # [m/s]: an ado slower than this before its line is waiting
 CREEP_DECEL = 0.5  # behind a hidden road, keep able to stop at this share of full braking
 HISTORY_DT_FRAMES = 4  # frames used for the acceleration estimate
+HEADWAY_S = 0.5  # [s] aggressive's time gap to a lead it has not seen braking
+FOLLOW_BUFFER = 1.0  # [m] bumper gap aggressive keeps when stopped behind a lead
+FOLLOW_BUFFER_TIMID = 2.5  # [m] timid's
+CLEAR_SHARE = 0.55  # a swerving ado is out of the ego's lane after this share of its swerve (shift <= 1.8 m of 4)
+HEAD_ON_BUFFER = 1.0  # [m] extra gap kept to a wrong-way ado's clearing point
+NEAR_LEAD_S = 1.5  # [s] switch-rule: a lead this close (in time) to where it could start braking is near
 
 
 @dataclass(frozen=True)
@@ -83,9 +90,15 @@ class Scene:
             StraightPath.from_approach(config["ego_approach"]),
             StraightPath.from_approach(config["ado_approach"]),
         )
-        self.crossing = crossing_point(ego, ado)
+        geo = geometry(config)
+        self.geometry = geo
+        self.kind = geo.kind
+        self.crossing = geo.reference
         self.ado_dir = ado.direction
+        self.ado_left = geo.line.left
         self.ego_dir = ego.direction
+        self.ego_zone = geo.ego_zone
+        self.ado_zone = geo.ado_zone
         self.accel = float(config["throttle_accel"])
         self.max_speed = float(config["ego_speed_range"][1])
         self.dt = 1.0 / config["policy_frequency"]
@@ -93,30 +106,46 @@ class Scene:
         self.yield_decel = float(config["ado_yield_decel"])
         self.ado_top_speed = float(config["ado_speed_range"][1])
         self.edges = polygon_edges(config["occluders"])
+        # lead: where a halting lead can stop; head-on: the wrong-way lane and the latest swerve.
+        self.halt_decel = float(config["ado_halt_decel"])
+        self.halt_range = tuple(float(x) for x in config["ado_halt_at"])
+        self.lane_offset = float(config["ado_lane_offset"])
+        self.lane_centre = float((geo.line.position(0.0) - geo.reference) @ geo.line.left)  # ado lane, on its left axis
+        self.latest_swerve = -float(config["ado_swerve_late_at"][0])  # largest a at which a swerve can start
+        self.swerve_length = float(config["ado_swerve_length"])
         # Candidate phantom positions: the ado's road before the zone, nearest first.
-        self._phantom_a = -np.arange(CONFLICT_HALF_WIDTH + 1.0, float(config["sensor_range"]), 1.0)
-        centres = self.crossing + self._phantom_a[:, None] * self.ado_dir
+        w_lo = geo.ado_zone[0] if geo.ado_zone is not None else -CONFLICT_HALF_WIDTH
+        self._phantom_a = np.arange(w_lo - 1.0, -float(config["sensor_range"]), -1.0)
+        centres = geo.line.position(self._phantom_a)
         corner = box_corners(np.zeros(2), ado.heading, 5.0, 2.0)
         self._phantom_corners = centres[:, None, :] + corner[None, :, :]
+
+    def eye(self, ego_distance: float) -> np.ndarray:
+        """The ego's position [m] at ``ego_distance`` before the reference point, on its route."""
+        if self.geometry.straight:
+            return self.crossing + ego_distance * -self.ego_dir
+        return self.geometry.route.pose(self.geometry.s_ref - ego_distance)[0]
 
     def phantom(self, ego_distance: float) -> float | None:
         """``a`` of the nearest point of the ado's road the ego cannot see (``None``: all visible)."""
         if self.edges.shape[0] == 0:
             return None
-        eye = self.crossing + ego_distance * -self.ego_dir
-        hidden = ~boxes_visible(eye, self._phantom_corners, self.edges)
+        hidden = ~boxes_visible(self.eye(ego_distance), self._phantom_corners, self.edges)
         if not hidden.any():
             return None
         return float(self._phantom_a[int(np.argmax(hidden))])
 
 
-def _window(a: float, v: float, r: float = CONFLICT_HALF_WIDTH) -> tuple[float, float] | None:
-    """Times [s] a constant-speed ado enters and leaves the zone, ``None`` if it never does."""
-    if a > r:
+def _window(
+    a: float, v: float, zone: tuple[float, float] = (-CONFLICT_HALF_WIDTH, CONFLICT_HALF_WIDTH)
+) -> tuple[float, float] | None:
+    """Times [s] a constant-speed ado enters and leaves its ``zone`` ``(w_lo, w_hi)``, ``None`` if it never does."""
+    lo, hi = zone
+    if a > hi:
         return None
     if v <= 1e-6:
-        return (-math.inf, math.inf) if a >= -r else None
-    return (-r - a) / v, (r - a) / v
+        return (-math.inf, math.inf) if a >= lo else None
+    return (lo - a) / v, (hi - a) / v
 
 
 def hazards(obs: Any, scene: Scene, believes_hazards: bool) -> tuple[list[tuple[float, float]], bool]:
@@ -129,40 +158,119 @@ def hazards(obs: Any, scene: Scene, believes_hazards: bool) -> tuple[list[tuple[
         if a < scene.stop_at + 1.0 and v < STOPPED:
             return [], False  # waiting at its line
         if believes_hazards:
-            w = _window(a, v)
+            w = _window(a, v, scene.ado_zone)
         else:
             to_stop = scene.stop_at - a
             can_yield = to_stop > 0 and v * v / (2 * to_stop) <= YIELD_BELIEF * scene.yield_decel
-            w = None if can_yield else _window(a, v)
+            w = None if can_yield else _window(a, v, scene.ado_zone)
         if w is not None:
             windows.append(w)
         return windows, False
     if believes_hazards:
         a = scene.phantom(f[0, EGO_D])
         if a is not None:
-            windows.append(_window(a, scene.ado_top_speed))
+            windows.append(_window(a, scene.ado_top_speed, scene.ado_zone))
     return windows, True
+
+
+def _along_lateral(f: np.ndarray, scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each frame's ado ``a``, speed along its lane, and sideways shift from its lane centre [m]."""
+    a, v = ado_along(f, scene.ado_dir)
+    shift = f[:, ADO_X] * scene.ado_left[0] + f[:, ADO_Y] * scene.ado_left[1] - scene.lane_centre
+    return a, v, shift
+
+
+def swerving(f: np.ndarray, scene: Scene) -> bool:
+    """A visible wrong-way ado has started back into its lane (shift down by 1 m, newest two frames)."""
+    _, _, shift = _along_lateral(f[:2], scene)
+    return bool(f[0, VIS] > 0.5 and f[1, VIS] > 0.5 and shift.mean() < scene.lane_offset - 1.0)
+
+
+def head_on_zone(obs: Any, scene: Scene, believes_hazards: bool) -> tuple[float, float] | None:
+    """A wrong-way ado's blocked stretch of the ego's route: ``(z_lo, t_clear)``, or ``None`` if it is no hazard.
+
+    Until the ado is out of the ego's lane (its shift below ``lane_offset - W - 0.3`` m, at
+    ``CLEAR_SHARE`` of its swerve) the ego's centre must stay behind ``z_lo`` (past the
+    reference point) = where the ado then is, less a car length. Timid believes the swerve
+    starts at the latest point the config allows; aggressive that it starts now.
+    """
+    f = frames(obs)
+    if f[0, VIS] < 0.5 or swerving(f, scene):
+        return None
+    a_hist, v_hist, _ = _along_lateral(f, scene)
+    a, v = a_hist[0], max(v_hist[0], 0.1)
+    e = -f[0, EGO_D]
+    if -a < e:  # it has passed the ego
+        return None
+    start = max(scene.latest_swerve, a) if believes_hazards else a
+    a_clear = start + CLEAR_SHARE * scene.swerve_length
+    return -a_clear - 5.0 - HEAD_ON_BUFFER, (a_clear - a) / v
+
+
+def follow_throttle(obs: Any, mode: str, scene: Scene) -> float:
+    """Car following behind a lead ado (``lead`` scenarios): the speed from which the ego can still stop behind it.
+
+    Timid believes the lead may brake at ``ado_halt_decel`` at any moment; aggressive
+    keeps a ``HEADWAY_S`` time gap to a lead it has not seen braking, and once it sees it
+    braking predicts its stop from the observed deceleration.
+    """
+    p = MODE_PARAMS[mode]
+    f = frames(obs)
+    d, v = f[0, EGO_D], f[0, EGO_V]
+    a_max, dt = scene.accel, scene.dt
+    cruise = min(p.cruise_speed, scene.max_speed)
+    target = cruise
+    if f[0, VIS] > 0.5:
+        a_hist, v_hist = ado_along(f, scene.ado_dir)
+        a_l, v_l = a_hist[0], max(v_hist[0], 0.0)
+        gap = a_l - (-d) - 5.0 - (FOLLOW_BUFFER_TIMID if p.believes_hazards else FOLLOW_BUFFER)
+        if p.believes_hazards:
+            room = gap + v_l * v_l / (2.0 * scene.halt_decel)
+        else:
+            n = HISTORY_DT_FRAMES + 1
+            acc = ado_acceleration(v_hist[:n], f[:n, VIS], dt)
+            if acc < BRAKING or v_l < STOPPED:
+                room = gap + v_l * v_l / (2.0 * max(-acc, 1.0))
+            else:
+                room = math.inf
+                target = min(target, max(gap, 0.0) / HEADWAY_S)
+        if room < math.inf:
+            tau = dt
+            v_safe = -a_max * tau + math.sqrt(max((a_max * tau) ** 2 + 2.0 * a_max * max(room, 0.0), 0.0))
+            target = min(target, v_safe)
+    return float(np.clip((target - v) / (a_max * dt), -1.0, 1.0))
 
 
 def mode_throttle(obs: Any, mode: str, scene: Scene) -> float:
     """The throttle in [-1, 1] of ``mode`` ("timid" or "aggressive") at ``obs``."""
+    if scene.kind == "lead":
+        return follow_throttle(obs, mode, scene)
     p = MODE_PARAMS[mode]
     f = frames(obs)
     d, v = f[0, EGO_D], f[0, EGO_V]
-    r, a_max, dt = CONFLICT_HALF_WIDTH, scene.accel, scene.dt
+    a_max, dt = scene.accel, scene.dt
     cruise = min(p.cruise_speed, scene.max_speed)
     go = float(np.clip((cruise - v) / (a_max * dt), -1.0, 1.0))
-    windows, phantom = hazards(obs, scene, p.believes_hazards)
+    if scene.kind == "head_on":
+        zone = head_on_zone(obs, scene, p.believes_hazards)
+        if zone is None:
+            return go
+        z_lo, z_hi = zone[0], math.inf
+        windows, phantom = [(-math.inf, zone[1])], False
+    else:
+        windows, phantom = hazards(obs, scene, p.believes_hazards)
+        z_lo, z_hi = scene.ego_zone
     if not windows:
         return go
-    to_entry = d - r
+    to_entry = d + z_lo
     if to_entry <= 0.0 or v * v / (2.0 * a_max) >= to_entry:
-        return 1.0  # committed: clear the zone fast
+        # committed: clear a crossing fast; in a wrong-way car's path there is nothing to clear, so brake.
+        return -1.0 if scene.kind == "head_on" else 1.0
     v_next = min(v + a_max * dt, scene.max_speed)
 
     def clear(speed: float, margin: float) -> bool:
         t_in = travel_time(to_entry, v, speed, a_max)
-        t_out = travel_time(d + r, v, speed, a_max)
+        t_out = travel_time(d + z_hi, v, speed, a_max) if z_hi < math.inf else math.inf
         return all(t_out + margin <= w_in or t_in >= w_out + margin for w_in, w_out in windows)
 
     if to_entry - STOP_BUFFER <= 0.5 * (v + v_next) * dt + v_next * v_next / (2.0 * a_max):
@@ -268,19 +376,44 @@ class SwitchRule(_Switcher):
     NEAR_S = 0.6  # [s]
 
     def choose(self, observation: Any) -> int:
+        scene = self.scene
+        if scene.kind == "lead":
+            return MODES.index("timid" if self._lead_near(observation) else "aggressive")
         f = frames(observation)
         d, v = f[0, EGO_D], f[0, EGO_V]
-        scene, r = self.scene, CONFLICT_HALF_WIDTH
-        near = d - r - STOP_BUFFER <= v * v / (2 * scene.accel) + v * self.NEAR_S + 3.0
-        if not near or d < -r:
+        if scene.kind == "head_on":
+            zone = head_on_zone(observation, scene, believes_hazards=True)
+            if zone is None:
+                return MODES.index("aggressive")
+            z_lo, z_hi = zone[0], math.inf
+        else:
+            z_lo, z_hi = scene.ego_zone
+        near = d + z_lo - STOP_BUFFER <= v * v / (2 * scene.accel) + v * self.NEAR_S + 3.0
+        if not near or d < -z_hi:
             return MODES.index("aggressive")
+        if scene.kind == "head_on":
+            return MODES.index("timid")  # an un-swerved wrong-way car, near
+        w_lo, w_hi = scene.ado_zone
         if f[0, VIS] > 0.5:
             a_hist, v_hist = ado_along(f, scene.ado_dir)
             n = HISTORY_DT_FRAMES + 1
             acc = ado_acceleration(v_hist[:n], f[:n, VIS], scene.dt)
-            resolved = a_hist[0] > r or v_hist[0] < STOPPED or acc < BRAKING
+            resolved = a_hist[0] > w_hi or v_hist[0] < STOPPED or acc < BRAKING
         else:
             a = scene.phantom(d)
-            t_out = travel_time(d + r, v, scene.max_speed, scene.accel)
-            resolved = a is None or t_out + COMMIT_MARGIN <= (-r - a) / scene.ado_top_speed
+            t_out = travel_time(d + z_hi, v, scene.max_speed, scene.accel)
+            resolved = a is None or t_out + COMMIT_MARGIN <= (w_lo - a) / scene.ado_top_speed
         return MODES.index("aggressive" if resolved else "timid")
+
+    def _lead_near(self, observation: Any) -> bool:
+        """A lead that could still halt ahead is within ``NEAR_LEAD_S`` of where it could start braking."""
+        f = frames(observation)
+        if f[0, VIS] < 0.5:
+            return False
+        a_hist, v_hist = ado_along(f, self.scene.ado_dir)
+        a, v = a_hist[0], max(v_hist[0], 0.0)
+        lo, hi = self.scene.halt_range
+        if a > hi + 1.0:
+            return False  # past every point where it could halt
+        brake_from = lo - v * v / (2.0 * self.scene.halt_decel)
+        return a >= brake_from - v * NEAR_LEAD_S
