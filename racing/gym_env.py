@@ -61,17 +61,18 @@ class RacingGymEnv(gym.Env):
 
     ## Arguments
 
-    ``opponents`` (default ``"heuristic"``), ``batch_opponents`` (default ``False``)
+    ``opponents`` (default ``"heuristic"``), ``batch_opponents`` (default ``None``)
     and every keyword of :class:`RaceConfig`.
 
     ``batch_opponents=True`` asks the opponents' ``predict`` once per step for all of
-    them (one batch of rows), instead of once per car. It is several times faster
-    for a learned policy, but not bit-identical: a torch policy's batched forward
-    pass rounds differently from its one-row pass (on this machine about 2 actions in
-    3 differ in the last bits), so trajectories drift apart. The default keeps the
-    published leaderboard's evaluations reproducible. The racing protocol
-    (:mod:`racing.protocol`) always asks one ``predict`` per step for every car.
-    The heuristic is always batched (it is row-independent, so exactly the same).
+    them (one batch of rows) instead of once per car: several times fewer calls for a
+    learned policy, but not bit-identical. A torch policy's batched forward pass rounds
+    differently from its one-row pass (for the published sac_s0 and ppo_s0 about 2
+    actions in 3 differ in the last bits), so trajectories drift apart. ``None``
+    batches with observation ``"v1"`` and keeps one call per car with ``"v0"``, whose
+    published leaderboard evaluations it reproduces. The racing protocol
+    (:mod:`racing.protocol`) always asks one ``predict`` per step for every car. The
+    heuristic is always batched: it is row-independent, so that is exact.
 
     ## Version History
 
@@ -89,12 +90,18 @@ class RacingGymEnv(gym.Env):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
 
     def __init__(
-        self, opponents: Any = "heuristic", render_mode: str | None = None, batch_opponents: bool = False, **kwargs: Any
+        self,
+        opponents: Any = "heuristic",
+        render_mode: str | None = None,
+        batch_opponents: bool | None = None,
+        **kwargs: Any,
     ) -> None:
-        if not isinstance(batch_opponents, bool):
-            raise ConfigError(f"batch_opponents must be True or False, got {batch_opponents!r}")
-        self.batch_opponents = batch_opponents
+        if batch_opponents is not None and not isinstance(batch_opponents, bool):
+            raise ConfigError(f"batch_opponents must be True, False or None, got {batch_opponents!r}")
         self.race = RacingEnv(render_mode=render_mode, **kwargs)
+        if batch_opponents is None:  # v0 keeps its published evaluations' one call per car
+            batch_opponents = self.race.config.observation != "v0"
+        self.batch_opponents = batch_opponents
         self.render_mode = render_mode
         self.observation_space = self.race.observation_space("car_0")
         self.action_space = self.race.action_space("car_0")

@@ -413,8 +413,8 @@ class _CountingDriver:
         return self.driver.predict(obs, deterministic=deterministic)
 
 
-def _self_play_race(batch_opponents):
-    env = gym.make("racing/Oval-v0", opponents="self", laps=1, start_jitter=0.5, batch_opponents=batch_opponents)
+def _self_play_race(batch_opponents, env_id="racing/Oval-v0"):
+    env = gym.make(env_id, opponents="self", laps=1, start_jitter=0.5, batch_opponents=batch_opponents)
     agent = _CountingDriver()
     env.unwrapped.bind_agent(agent)
     obs, _ = env.reset(seed=3)
@@ -433,3 +433,8 @@ def test_batched_opponents_ask_one_predict_per_step_and_race_the_same_with_a_row
     assert batched.calls <= race_steps < 3 * race_steps < per_car.calls == per_car.rows  # at most one call a step
     with pytest.raises(ConfigError, match="batch_opponents"):
         gym.make("racing/Oval-v0", batch_opponents="yes")
+
+
+def test_batched_opponents_by_default_with_observation_v1_only():
+    v1 = gym.make("racing/Oval-v0", opponents="self", observation="v1").unwrapped
+    assert v1.batch_opponents and not gym.make("racing/Oval-v0", opponents="self").unwrapped.batch_opponents
