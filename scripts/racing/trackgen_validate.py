@@ -2,8 +2,10 @@
 
 For every seed of the range, this
 
-1. times :func:`racing.generate_track` (after one warm-up call that compiles the
-   numba kernels), and times it again: the median of the two is the track's cost;
+1. times :func:`racing.generate_track` three times (after one warm-up call that
+   compiles the numba kernels): the medians of the wall-clock and of the process's
+   CPU time are the track's cost (on a shared machine the wall clock also counts
+   the time other processes hold the cores; the CPU time does not);
 2. checks, with its own numpy segment test (not the generator's numba one), that no
    border crosses itself or another: the centreline, the outer wall, the infield
    edge, each inner wall and each building;
@@ -38,6 +40,7 @@ COLUMNS = [
     "min_radius_m",
     "buildings",
     "gen_ms",
+    "gen_cpu_ms",
     "border_crossings",
     "cars_finished",
     "laps",
@@ -92,13 +95,15 @@ def crossings(track) -> int:  # noqa: ANN001
     return n
 
 
-def min_radius(track) -> float:  # noqa: ANN001
-    """Tightest turn of the centreline [m]: at each vertex, the distance between the midpoints of its two
-    segments over the heading change between them (a short straight piece between two arc pieces is not a kink)."""
-    seg = np.diff(np.vstack([track.centreline, track.centreline[:1]]), axis=0)
-    lengths = np.linalg.norm(seg, axis=1)
-    turn = np.abs(np.diff(np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))))
-    return float(np.min((lengths[1:] + lengths[:-1]) / 2 / np.maximum(turn, 1e-12)))
+def min_radius(track, window: float = 3.0, step: float = 0.5) -> float:  # noqa: ANN001
+    """Tightest turn of the centreline [m]: the least ``window`` / heading change over ``window`` metres, every ``step`` m.
+
+    The heading is :meth:`racing.track.Track.smooth_heading` (linear between segment midpoints), so a stored
+    point's 0.1 mm rounding on a 0.1 m piece of a tiny arc does not read as a kink.
+    """
+    s = np.arange(0.0, track.length, step)
+    turn = np.abs(track.smooth_heading(s + window / 2) - track.smooth_heading(s - window / 2))
+    return float(window / max(turn.max(), 1e-12))
 
 
 def main() -> int:
@@ -109,11 +114,12 @@ def main() -> int:
     generate_track(0)  # warm-up: the numba kernels compile (or load from their cache)
     rows = []
     for seed in range(*args.seeds):
-        times = []
-        for _ in range(2):
-            t0 = time.perf_counter()
+        wall, cpu = [], []
+        for _ in range(3):
+            t0, c0 = time.perf_counter(), time.process_time()
             track = generate_track(seed)
-            times.append(time.perf_counter() - t0)
+            wall.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
         race = run_race(HeuristicDriver.for_track(track), track, seed=seed, laps=5)
         row = {
             "seed": seed,
@@ -121,9 +127,10 @@ def main() -> int:
             "corners": sum(1 for c in _recipe_of(track) if c[0] == "A"),
             "min_radius_m": round(min_radius(track), 2),
             "buildings": len(track.buildings),
-            "gen_ms": round(1000 * statistics.median(times), 2),
+            "gen_ms": round(1000 * statistics.median(wall), 2),
+            "gen_cpu_ms": round(1000 * statistics.median(cpu), 2),
             "border_crossings": crossings(track),
-            **{k: race[k] for k in COLUMNS[7:]},
+            **{k: race[k] for k in COLUMNS[COLUMNS.index("cars_finished") :]},
         }
         rows.append(row)
         print(" ".join(f"{k}={row[k]}" for k in COLUMNS), flush=True)
@@ -147,6 +154,7 @@ def _recipe_of(track):  # noqa: ANN001, ANN202
 
 def _summary(rows: list[dict], seeds: list[int]) -> str:
     gen = np.array([r["gen_ms"] for r in rows])
+    cpu = np.array([r["gen_cpu_ms"] for r in rows])
     length = np.array([r["length_m"] for r in rows])
     all_finish = sum(r["cars_finished"] == 5 for r in rows)
     lines = [
@@ -167,11 +175,13 @@ def _summary(rows: list[dict], seeds: list[int]) -> str:
         f"({max(r['border_collisions'] for r in rows):.1f}) |",
         f"| car contacts per car, mean | {np.mean([r['car_collisions'] for r in rows]):.3f} |",
         f"| lap length, min / median / max [m] | {length.min():.0f} / {np.median(length):.0f} / {length.max():.0f} |",
-        f"| tightest centreline radius [m] | {min(r['min_radius_m'] for r in rows):.2f} |",
-        f"| generation time per track, median / max [ms] | {np.median(gen):.1f} / {gen.max():.1f} |",
+        f"| tightest centreline radius, over 3 m [m] | {min(r['min_radius_m'] for r in rows):.2f} |",
+        f"| generation CPU time per track, median / max [ms] | {np.median(cpu):.1f} / {cpu.max():.1f} |",
+        f"| generation wall-clock time per track, median / max [ms] | {np.median(gen):.1f} / {gen.max():.1f} |",
         "",
-        "Generation times are wall-clock on the shared 2-core machine while other jobs ran "
-        "(two trainings in the background), so they are upper bounds of an idle machine's.",
+        "Times are medians of 3 calls per track, measured on the shared 2-core machine while other jobs ran "
+        "(two trainings in the background, and tests): the wall clock includes waiting for a core, the CPU "
+        "time does not. Both are upper bounds of an idle machine's.",
         "",
     ]
     return "\n".join(lines)
