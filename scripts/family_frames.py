@@ -3,9 +3,10 @@
     SDL_VIDEODRIVER=dummy .venv/bin/python scripts/family_frames.py
 
 Each scenario is reset with the first seed whose ado is not ``absent`` and stepped with
-throttle 1 until ``--time`` seconds (or the episode's end), so the frame shows the
-scene at the moment that matters: the building hiding the crossing car (outlined red
-while the ego cannot see it), or the car at its line.
+a constant throttle (1, or less where full throttle would crash first) for a set time per
+scenario (or to the episode's end), so the frame shows the scene at the moment that
+matters: the building or truck hiding a car (outlined red while the ego cannot see it),
+the car at its line, the halted lead car, the wrong-way car in the ego's lane.
 """
 
 from __future__ import annotations
@@ -19,23 +20,36 @@ from PIL import Image
 
 import nearaccident.family as family
 
-TIMES = {"nearaccident/CrossTraffic-v0": 1.5, "nearaccident/HiddenIntent-v0": 2.0}
+TIMES = {
+    "nearaccident/CrossTraffic-v0": 1.5,
+    "nearaccident/HiddenIntent-v0": 2.0,
+    "nearaccident/HaltingCar-v0": 4.5,
+    "nearaccident/WrongDirection-v0": 3.0,
+    "nearaccident/UnprotectedTurn-v0": 2.0,
+    "nearaccident/Merge-v0": 2.3,
+}
+THROTTLE = {"nearaccident/HaltingCar-v0": 0.4, "nearaccident/WrongDirection-v0": 0.3}
+BEHAVIOUR = {"nearaccident/HaltingCar-v0": "halt", "nearaccident/WrongDirection-v0": "swerve_late"}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="docs/img/family")
+    parser.add_argument("--envs", nargs="*", default=list(family.FAMILY_ENV_IDS))
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    for env_id in family.FAMILY_ENV_IDS:
+    for env_id in args.envs:
         env = gym.make(env_id, render_mode="rgb_array", config={"scaling": 4.0}).unwrapped
         for seed in range(50):
             _, info = env.reset(seed=seed)
-            if info["ado_behaviour"] != "absent":
+            if info["ado_behaviour"] != "absent" and info["ado_behaviour"] == BEHAVIOUR.get(
+                env_id, info["ado_behaviour"]
+            ):
                 break
+        throttle = np.array([THROTTLE.get(env_id, 1.0)], dtype=np.float32)
         for _ in range(int(TIMES.get(env_id, 1.5) / env.dt)):
-            _, _, terminated, truncated, _ = env.step(np.array([1.0], dtype=np.float32))
+            _, _, terminated, truncated, _ = env.step(throttle)
             if terminated or truncated:
                 break
         frame = env.render()

@@ -32,6 +32,16 @@ from benchmarks.stats import t_interval
 from nearaccident.family.config import env_config
 
 AGENTS = ("expert-timid", "expert-aggressive", "switch-rule", "oracle", "expert-switch")
+HREIL_FIG3 = {
+    # Published reference: H-ReIL (Cao et al., RSS 2020), Fig. 3, CARLA, read off the figure (approximate);
+    # docs/provenance.md, "H-ReIL". Timid / Aggressive / Random: (collision rate, completion time [s]).
+    "nearaccident/CrossTraffic-v0": ("Cross Traffic", (0.0, 27.5), (0.57, 14.8), (0.26, 27.5)),
+    "nearaccident/HaltingCar-v0": ("Halting Car", (0.0, 19.7), (0.41, 11.9), (0.04, 15.0)),
+    "nearaccident/WrongDirection-v0": ("Wrong Direction", (0.0, 22.8), (0.45, 13.6), (0.10, 18.6)),
+    "nearaccident/UnprotectedTurn-v0": ("Unprotected Turn", (0.0, 14.2), (0.82, 7.2), (0.71, 8.6)),
+    "nearaccident/Merge-v0": ("Merge", (0.0, 10.8), (0.54, 9.5), (0.06, 10.1)),
+}
+"""H-ReIL's published Timid / Aggressive / Random (collision rate, time) per scenario, for the comparison table."""
 FACTORS = (0.5, 1.0, 2.0)
 EPISODE_COLUMNS = (
     "env_id",
@@ -113,7 +123,34 @@ def write_markdown(summary_csv: Path, out_md: Path) -> None:
             )
         lines.append("")
     lines.append("Rates: Wilson 95 % intervals; times and scores: mean ± Student-t 95 % half-width, over all episodes.")
+    lines += ["", *hreil_lines(rows)]
     out_md.write_text("\n".join(lines) + "\n")
+
+
+def hreil_lines(rows: list[dict]) -> list[str]:
+    """Our timid / aggressive / random switch beside H-ReIL's published Fig. 3 numbers (patterns, not seconds)."""
+    ours = {(r["env_id"], r["agent"]): r for r in rows if float(r["lambda_factor"]) == 1.0}
+    lines = [
+        "### Beside H-ReIL's Fig. 3 (published reference)",
+        "",
+        "H-ReIL's numbers are from CARLA with other parameters, read off a figure (approximate): compare",
+        "patterns and ratios, not seconds. Timid / aggressive / random switching; time ratio = aggressive / timid.",
+        "",
+        "| scenario | H-ReIL collision rate | ours | H-ReIL time [s] | ours [s] | H-ReIL time ratio | ours |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for env_id, (name, timid, aggressive, random) in HREIL_FIG3.items():
+        cells = [ours.get((env_id, a)) for a in ("expert-timid", "expert-aggressive", "expert-switch")]
+        if None in cells:
+            continue
+        rates = " / ".join(f"{float(c['collision_rate']):.2f}" for c in cells)
+        times = " / ".join(f"{float(c['mean_time_s']):.1f}" for c in cells)
+        ratio = float(cells[1]["mean_time_s"]) / float(cells[0]["mean_time_s"])
+        lines.append(
+            f"| {name} (`{env_id}`) | {timid[0]:.2f} / {aggressive[0]:.2f} / {random[0]:.2f} | {rates} | "
+            f"{timid[1]:.1f} / {aggressive[1]:.1f} / {random[1]:.1f} | {times} | {aggressive[1] / timid[1]:.2f} | {ratio:.2f} |"
+        )
+    return lines
 
 
 def main() -> None:

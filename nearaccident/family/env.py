@@ -118,17 +118,23 @@ class FamilyEnv(NearAccidentEnv):
 
     ## Description
 
-    The ego drives straight through highway-env's four-way intersection (from the south
-    by default) under throttle control; one scripted ado drives straight across its path
-    on the perpendicular road. The ado's behaviour is drawn each episode from the
-    scenario's ``ado_behaviours`` (``run``: never yields; ``yield``: brakes late to stop
-    at its line and waits; ``absent``: no ado), see :mod:`nearaccident.family.behaviours`.
-    Its arrival is timed to conflict with a fast ego: it would reach the crossing centre
-    ``ado_arrival_offset_s`` after an ego accelerating to ``ado_arrival_speed``.
-    Occluder polygons (buildings) block line of sight from the ego's centre to the ado's
-    corners (:mod:`nearaccident.family.occlusion`). Collisions are highway-env's vehicle
-    polygons (5 m x 2 m), as in ``nearaccident/Intersection-v0``, whose lanes, vehicles,
-    action checks and rendering this env reuses.
+    The ego drives a fixed route through highway-env's four-way intersection (from the
+    south by default; ``ego_turn``: straight on, left or right, by exact lane following)
+    under throttle control, and one scripted ado drives its own straight lane
+    (:mod:`nearaccident.family.routes`). How they meet depends on the lanes: the ado
+    crosses or joins the ego's route (a crossing car, an oncoming car across a left turn,
+    a car in the lane a right turn merges into), drives ahead of it in its lane (a lead
+    car), or comes down its lane towards it (a wrong-way car, ``ado_lane_offset`` 4 m).
+    The ado's behaviour is drawn each episode from the scenario's ``ado_behaviours``
+    (:mod:`nearaccident.family.behaviours`: ``run``, ``yield``, ``absent``, ``halt``,
+    ``swerve_early``, ``swerve_late``). A crossing or oncoming ado's arrival is timed to
+    conflict with a fast ego: it would reach the reference point ``ado_arrival_offset_s``
+    after an ego accelerating to ``ado_arrival_speed``; a lead ado starts
+    ``ado_start_gap`` ahead. Occluder polygons (buildings, a truck) block line of sight
+    from the ego's centre to the ado's corners (:mod:`nearaccident.family.occlusion`).
+    Collisions are highway-env's vehicle polygons (5 m x 2 m), as in
+    ``nearaccident/Intersection-v0``, whose lanes, vehicles, action checks and rendering
+    this env reuses.
 
     ## Action Space
 
@@ -151,14 +157,18 @@ class FamilyEnv(NearAccidentEnv):
 
     ## Starting State
 
-    Ego ``ego_start_distance`` before the crossing centre at ``ego_start_speed``. Drawn
-    from ``self.np_random``, in order: the behaviour, the ado speed
-    (``ado_speed_range``), the arrival offset (``ado_arrival_offset_s``).
+    Ego ``ego_start_distance`` along its route before the reference point (where its
+    route meets the ado's lane; for a lead or wrong-way ado, its point nearest the
+    intersection centre) at ``ego_start_speed``. Drawn from ``self.np_random``, in order:
+    the behaviour, the ado speed (``ado_speed_range``), then for a lead ado the start gap,
+    halt point and wait (``ado_start_gap``, ``ado_halt_at``, ``ado_halt_wait_s``), else
+    the arrival offset (``ado_arrival_offset_s``) and, for a wrong-way ado, its swerve
+    point (``ado_swerve_early_at`` or ``ado_swerve_late_at``).
 
     ## Episode End
 
     - Termination, ``"collision"``: the polygons intersect.
-    - Termination, ``"success"``: the ego is ``success_distance`` past the crossing centre.
+    - Termination, ``"success"``: the ego is ``success_distance`` past the reference point.
     - Truncation, ``"timeout"``: ``max_steps`` steps.
 
     The last info carries ``episode_metrics``: ``time_s``, ``score``, ``collision``,

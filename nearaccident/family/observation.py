@@ -2,16 +2,18 @@
 
 One frame is 7 values; the observation is ``history`` frames (5, as in H-ReIL), newest
 first, so its shape is ``(7 * history,)``. Ado fields are in the world frame centred
-on the crossing centre, with Gaussian noise; an ado the ego cannot see reads as
+on the scenario's reference point (the crossing centre; where a turning ego's route
+meets the ado's lane; the ego's lane point nearest the intersection centre for a lead
+or wrong-way ado), with Gaussian noise; an ado the ego cannot see reads as
 ``visible = 0`` with zeros in its four fields.
 
 | index in frame | meaning | unit | range |
 |---|---|---|---|
-| 0 | ego distance before the crossing centre / 100 (negative past it) | m / 100 | [-(success_distance + 2) / 100, (ego_start_distance + 1) / 100] |
+| 0 | ego distance along its route before the reference point / 100 (negative past it) | m / 100 | [-(success_distance + 2) / 100, (ego_start_distance + 1) / 100] |
 | 1 | ego speed / 20 | (m/s) / 20 | [0, ego max speed / 20] |
 | 2 | ado visible (1) or not (0) | - | {0, 1} |
-| 3 | ado x - crossing x, / 100 | m / 100 | [-2, 2] |
-| 4 | ado y - crossing y, / 100 | m / 100 | [-2, 2] |
+| 3 | ado x - reference x, / 100 | m / 100 | [-2, 2] |
+| 4 | ado y - reference y, / 100 | m / 100 | [-2, 2] |
 | 5 | ado velocity x / 20 | (m/s) / 20 | [-2, 2] |
 | 6 | ado velocity y / 20 | (m/s) / 20 | [-2, 2] |
 
