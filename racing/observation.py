@@ -49,7 +49,7 @@ from racing.catalogue import OBSERVATIONS
 from racing.config import RaceConfig
 from racing.physics import CAR_MASK, OBSTACLE_MASK, CarParams, World
 from racing.sensors import lidar, pymunk_lidar
-from racing.track import Track, heading_at
+from racing.track import Track, heading_at, smooth_heading_at
 
 OBS_SIZE = 44
 N_RAYS = 34
@@ -87,10 +87,28 @@ def road_ahead(track: Track, s: np.ndarray, distances: np.ndarray = ROAD_AHEAD) 
     Returns:
         Shape (N, K) [rad]: mean curvature over the window times :data:`CURVATURE_WINDOW`, unclipped.
     """
-    half = CURVATURE_WINDOW / 2
-    ahead = (np.asarray(s, dtype=np.float64)[:, None] + distances[None, :]).ravel()
-    far, near = track.smooth_heading(ahead + half), track.smooth_heading(ahead - half)
-    return (far - near).reshape(len(s), len(distances))
+    s_mid, total = track.heading_nodes()
+    bound = np.full(len(distances), np.inf)
+    s = np.ascontiguousarray(s, dtype=np.float64)
+    return _road_ahead(s_mid, track.headings, track.length, total, s, distances, CURVATURE_WINDOW, bound)
+
+
+@njit(cache=True)
+def _road_ahead(s_mid, headings, length, total, s, distances, window, bound):  # noqa: ANN001, ANN202
+    """Heading change over ``window`` centred ``distances`` ahead of each ``s``, clipped to +-bound, shape (N, K)."""
+    n, k = s.shape[0], distances.shape[0]
+    ahead = np.empty(2 * n * k)
+    for i in range(n):
+        for j in range(k):
+            ahead[2 * (i * k + j)] = s[i] + distances[j] + window / 2
+            ahead[2 * (i * k + j) + 1] = s[i] + distances[j] - window / 2
+    h = smooth_heading_at(s_mid, headings, length, total, ahead)
+    out = np.empty((n, k))
+    for i in range(n):
+        for j in range(k):
+            v = h[2 * (i * k + j)] - h[2 * (i * k + j) + 1]
+            out[i, j] = min(max(v, -bound[j]), bound[j])
+    return out
 
 
 @njit(cache=True)
@@ -139,6 +157,8 @@ class Observer:
         self.version = getattr(config, "observation", OBSERVATIONS[0])
         self.space = observation_space(self.version)
         self._bound = self.space.high[N_RAYS:]
+        self._road_bound = self._bound[_ROAD].astype(np.float64)
+        self._heading_nodes = track.heading_nodes()
         self._static_segments = track.static_segments()[0]
         start = track.pose_at(0.0)
         self._start_xy = start[:2].copy()
@@ -195,8 +215,10 @@ class Observer:
             self._bound,
         )
         if self.version == "v1":
-            bound = self._bound[_ROAD]
-            vec[:, _ROAD] = np.clip(road_ahead(t, proj[:, 0]), -bound, bound)
+            s_mid, total = self._heading_nodes
+            vec[:, _ROAD] = _road_ahead(
+                s_mid, t.headings, t.length, total, proj[:, 0].copy(), ROAD_AHEAD, CURVATURE_WINDOW, self._road_bound
+            )
         return np.concatenate([rays, vec], axis=1)
 
 

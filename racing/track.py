@@ -189,20 +189,25 @@ class Track:
             self._cache["segments"] = (np.asarray(rows, dtype=np.float64), np.asarray(kinds, dtype=np.int64))
         return self._cache["segments"]
 
+    def heading_nodes(self) -> tuple[np.ndarray, float]:
+        """The nodes of :meth:`smooth_heading`: each segment's midpoint arc length [m], and the heading turned in one lap [rad]."""
+        if "heading_nodes" not in self._cache:
+            seg = np.diff(np.append(self.s, self.length))
+            h = self.headings
+            total = (h[-1] - h[0]) + ((h[0] + 2 * math.pi - h[-1] + math.pi) % (2 * math.pi) - math.pi)
+            self._cache["heading_nodes"] = (self.s + seg / 2, float(total))
+        return self._cache["heading_nodes"]
+
     def smooth_heading(self, s: np.ndarray) -> np.ndarray:
         """Centreline heading [rad] at arc lengths ``s`` (any real, continued round the laps).
 
         Unlike :attr:`headings` (one per segment, stepping at the vertices), it is
         interpolated linearly between the segments' midpoints: continuous in ``s``.
-        It is unwrapped and grows by 2 pi per lap (the track runs counter-clockwise).
+        It is unwrapped and grows by the lap's turn (2 pi: the track runs
+        counter-clockwise) per lap. See :func:`smooth_heading_at`.
         """
-        if "smooth_heading" not in self._cache:
-            seg = np.diff(np.append(self.s, self.length))
-            h = self.headings
-            total = (h[-1] - h[0]) + ((h[0] + 2 * math.pi - h[-1] + math.pi) % (2 * math.pi) - math.pi)
-            self._cache["smooth_heading"] = (self.s + seg / 2, float(total))
-        s_mid, total = self._cache["smooth_heading"]
-        return _smooth_heading(s_mid, self.headings, self.length, total, np.ascontiguousarray(s, dtype=np.float64))
+        s_mid, total = self.heading_nodes()
+        return smooth_heading_at(s_mid, self.headings, self.length, total, np.ascontiguousarray(s, dtype=np.float64))
 
     def project(self, points: np.ndarray) -> np.ndarray:
         """Project points onto the centreline.
@@ -275,8 +280,11 @@ def heading_at(s_at, headings, length, s):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def _smooth_heading(s_mid, headings, length, total, s):  # noqa: ANN001, ANN202
-    """Centreline heading at arc lengths ``s``, linear between segment midpoints (unwrapped, continued past the line)."""
+def smooth_heading_at(s_mid, headings, length, total, s):  # noqa: ANN001, ANN201
+    """Centreline heading at arc lengths ``s``, linear between segment midpoints (unwrapped, continued past the line).
+
+    ``s_mid`` and ``total`` are :meth:`Track.heading_nodes`.
+    """
     m = s_mid.shape[0]
     out = np.empty(s.shape[0])
     for n in range(s.shape[0]):
@@ -335,8 +343,13 @@ def track_file(name_or_path: str | Path) -> Path:
     """The JSON file of a shipped track's name (see :data:`racing.catalogue.TRACKS`) or of a path.
 
     Raises:
-        ConfigError: neither a shipped track nor a ``.json`` path.
+        ConfigError: neither a shipped track nor a ``.json`` path (a loaded :class:`Track` has no file).
     """
+    if isinstance(name_or_path, Track):
+        raise ConfigError(
+            f"track {name_or_path.name!r} is a loaded Track, not a file; write it as one "
+            "(racing.trackgen.write_track, or python -m racing.trackgen) to use it where a file is needed"
+        )
     if isinstance(name_or_path, Path) or str(name_or_path).endswith(".json"):
         return Path(name_or_path)
     if name_or_path in TRACKS:
