@@ -70,7 +70,8 @@ class RacingGymEnv(gym.Env):
     differently from its one-row pass (for the published sac_s0 and ppo_s0 about 2
     actions in 3 differ in the last bits), so trajectories drift apart. ``None``
     batches with observation ``"v1"`` and keeps one call per car with ``"v0"``, whose
-    published leaderboard evaluations it reproduces. The racing protocol
+    published leaderboard evaluations it reproduces, and falls back to one call per car
+    for an agent whose ``predict`` takes one observation only (``random``). The racing protocol
     (:mod:`racing.protocol`) always asks one ``predict`` per step for every car. The
     heuristic is always batched: it is row-independent, so that is exact.
 
@@ -99,6 +100,7 @@ class RacingGymEnv(gym.Env):
         if batch_opponents is not None and not isinstance(batch_opponents, bool):
             raise ConfigError(f"batch_opponents must be True, False or None, got {batch_opponents!r}")
         self.race = RacingEnv(render_mode=render_mode, **kwargs)
+        self._batch_requested = batch_opponents is True
         if batch_opponents is None:  # v0 keeps its published evaluations' one call per car
             batch_opponents = self.race.config.observation != "v0"
         self.batch_opponents = batch_opponents
@@ -152,7 +154,15 @@ class RacingGymEnv(gym.Env):
             return {}
         if self.batch_opponents or isinstance(self._opponent, HeuristicDriver):
             batch, _ = self._opponent.predict(np.stack([self._obs[a] for a in others]), deterministic=True)
-            return dict(zip(others, np.asarray(batch).reshape(len(others), 2), strict=True))
+            batch = np.asarray(batch)
+            if batch.shape == (len(others), 2):
+                return dict(zip(others, batch, strict=True))
+            if self._batch_requested:
+                raise ConfigError(
+                    f"batch_opponents=True but {type(self._opponent).__name__}.predict returned shape {batch.shape} "
+                    f"for {len(others)} observations, not ({len(others)}, 2); pass batch_opponents=False"
+                )
+            self.batch_opponents = False  # an agent of one observation at a time (e.g. random): ask per car
         return {a: self._opponent.predict(self._obs[a], deterministic=True)[0] for a in others}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:

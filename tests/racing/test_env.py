@@ -438,3 +438,18 @@ def test_batched_opponents_ask_one_predict_per_step_and_race_the_same_with_a_row
 def test_batched_opponents_by_default_with_observation_v1_only():
     v1 = gym.make("racing/Oval-v0", opponents="self", observation="v1").unwrapped
     assert v1.batch_opponents and not gym.make("racing/Oval-v0", opponents="self").unwrapped.batch_opponents
+
+
+def test_an_agent_of_one_observation_falls_back_to_per_car_calls_unless_batching_was_asked():
+    from benchmarks import agents
+
+    for batch, ok in ((None, True), (True, False)):
+        env = gym.make("racing/Oval-v0", opponents="self", observation="v1", max_steps=5, batch_opponents=batch)
+        env.unwrapped.bind_agent(agents.make("random", "racing/Oval-v0", seed=0, action_space=env.action_space))
+        env.reset(seed=0)
+        if ok:
+            env.step(env.action_space.sample())
+            assert not env.unwrapped.batch_opponents
+        else:
+            with pytest.raises(ConfigError, match="batch_opponents=False"):
+                env.step(env.action_space.sample())
