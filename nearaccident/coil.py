@@ -81,7 +81,8 @@ class CoILNet(nn.Module):
     def __init__(self, n_modes: int = len(MODES), hidden: int = 128, branch_hidden: int = 64, obs_dim: int = 4) -> None:
         super().__init__()
         self.n_modes, self.hidden, self.branch_hidden, self.obs_dim = n_modes, hidden, branch_hidden, obs_dim
-        self.modes: tuple[str, ...] = ()  # the branches' mode names: set by load, from the model file
+        # The branches' mode names: the seed's for a 3-branch net, else none until load reads the model file.
+        self.modes: tuple[str, ...] = tuple(MODES) if n_modes == len(MODES) else ()
         self.trunk = nn.Sequential(nn.Linear(obs_dim, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
         self.branches = nn.ModuleList(
             nn.Sequential(nn.Linear(hidden, branch_hidden), nn.ReLU(), nn.Linear(branch_hidden, 1))
