@@ -59,6 +59,46 @@ envs:
       - expert-switch
       - switch-rule
       - oracle
+  nearaccident/HaltingCar-v0:
+    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    seeds: [0]
+    episodes: 50
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
+  nearaccident/WrongDirection-v0:
+    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    seeds: [0]
+    episodes: 50
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
+  nearaccident/UnprotectedTurn-v0:
+    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    seeds: [0]
+    episodes: 50
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
+  nearaccident/Merge-v0:
+    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    seeds: [0]
+    episodes: 50
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
   racing/Oval-v0:
     # Every published racing agent (docs/results/racing/models), seed 0's model, one 5-lap
     # self-play race (race 0 of the standard protocol: same env_kwargs and seed), cut at 4,000

@@ -27,6 +27,34 @@ envs:
     agents:
       - switch-rule
       - oracle
+  nearaccident/HaltingCar-v0:
+    # The scenario family (nearaccident/scenarios/): scripted agents only so far.
+    seeds: 1
+    episodes: 5
+    agents:
+      - switch-rule
+      - oracle
+  nearaccident/WrongDirection-v0:
+    # The scenario family (nearaccident/scenarios/): scripted agents only so far.
+    seeds: 1
+    episodes: 5
+    agents:
+      - switch-rule
+      - oracle
+  nearaccident/UnprotectedTurn-v0:
+    # The scenario family (nearaccident/scenarios/): scripted agents only so far.
+    seeds: 1
+    episodes: 5
+    agents:
+      - switch-rule
+      - oracle
+  nearaccident/Merge-v0:
+    # The scenario family (nearaccident/scenarios/): scripted agents only so far.
+    seeds: 1
+    episodes: 5
+    agents:
+      - switch-rule
+      - oracle
   racing/Oval-v0:
     episodes: 2
     env_kwargs: {laps: 1, max_steps: 1200}

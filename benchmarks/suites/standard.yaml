@@ -51,6 +51,46 @@ envs:
       - expert-switch
       - switch-rule
       - oracle
+  nearaccident/HaltingCar-v0:
+    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    seeds: 5
+    episodes: 200
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
+  nearaccident/WrongDirection-v0:
+    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    seeds: 5
+    episodes: 200
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
+  nearaccident/UnprotectedTurn-v0:
+    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    seeds: 5
+    episodes: 200
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
+  nearaccident/Merge-v0:
+    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    seeds: 5
+    episodes: 200
+    agents:
+      - expert-timid
+      - expert-aggressive
+      - expert-switch
+      - switch-rule
+      - oracle
   racing/Oval-v0:
     # The racing paper's Table I (docs/results/racing.md): 3 training seeds, 20 races of
     # 5 laps per seed, every car driven by the agent under test (opponents: self).
