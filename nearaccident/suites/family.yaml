@@ -7,6 +7,7 @@
 # hrl-1 (a mode every step) is left out of the 5-seed sweep to fit the session on the loaded
 # machine: it is measured on seed 0 with
 #   ... drivebench run --suite nearaccident/suites/family.yaml --agents hrl-1 --seeds 1 --out runs/family-learned
+# Cells run agent by agent in this order (hrl's five seeds before the baselines that train).
 # A scenario added to nearaccident/scenarios/ gets the learned agents by registration;
 # list it here to measure it.
 description: Learned (coil-*, bc, hrl, hrl-1, ppo) and scripted agents on the scenario family; 5 seeds x 200 episodes.
@@ -21,10 +22,10 @@ envs:
       - expert-switch
       - switch-rule
       - oracle
+      - hrl
+      - bc
+      - ppo
       - coil-timid
       - coil-aggressive
-      - bc
-      - hrl
-      - ppo
   nearaccident/CrossTraffic-v0:
     agents: *family_agents
