@@ -23,8 +23,10 @@ substep, for each car:
   angle), the impulse that cancels the wheel's sideways velocity, clipped to the
   friction limit ``grip x (m g / 2) x h``. Beyond the limit the car slides.
 
-The forces are computed for all cars at once by a numba kernel; pymunk integrates
-the bodies and resolves contacts.
+The forces are computed for all cars at once by a numba kernel (:func:`tyre_rows`),
+on the state of every body read and written in one call each way through
+:mod:`racing.batch` (pymunk.batch): a substep does no Python work per body. pymunk
+integrates the bodies and resolves contacts.
 """
 
 from __future__ import annotations
