@@ -2,6 +2,8 @@
 
 import json
 import math
+from dataclasses import fields
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -29,6 +31,7 @@ from racing.trackgen import (
 from racing.trackgen_env import ProceduralRacingEnv
 
 SEEDS = [0, 7, 19, 123, 4242]
+VALIDATION = "docs/results/racing/tracks/validation.csv"
 
 
 @pytest.fixture(scope="module", params=SEEDS)
@@ -36,13 +39,10 @@ def generated(request):
     return request.param, track_data(request.param), generate_track(request.param)
 
 
-def _radii(points):
-    """Per-vertex turning radius of a closed polyline: distance between the midpoints of its two segments over
-    the heading change between them [m] (a short straight piece between two arc pieces is not a kink)."""
-    seg = np.diff(np.vstack([points, points[:1]]), axis=0)
-    lengths = np.linalg.norm(seg, axis=1)
-    turn = np.abs(np.diff(np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))))
-    return (lengths[1:] + lengths[:-1]) / 2 / np.maximum(turn, 1e-12)
+def _min_radius(track, window=3.0):
+    """Tightest turn [m]: the least window / heading change over ``window`` m of the smoothed centreline heading."""
+    s = np.arange(0.0, track.length, 0.5)
+    return window / np.abs(track.smooth_heading(s + window / 2) - track.smooth_heading(s - window / 2)).max()
 
 
 def test_generate_track_is_public_and_deterministic():
@@ -89,7 +89,7 @@ def test_curvature_bound_and_length_range(generated):
     p = TrackParams()
     assert all(p.min_radius - 1e-9 <= c[1] <= p.max_radius + 1e-9 for c in data["recipe"] if c[0] == "A")
     assert all(abs(c[2]) <= p.max_turn_deg + 1e-9 for c in data["recipe"] if c[0] == "A")
-    assert _radii(t.centreline).min() >= 0.99 * p.min_radius  # as discretised (6-degree arc pieces)
+    assert _min_radius(t) >= 0.99 * p.min_radius  # as discretised (6-degree arc pieces)
     assert p.min_length <= t.length <= p.max_length
     assert np.all(t.half_width == 7.0) and t.half_width[0] == load_track("oval").half_width[0]
 
@@ -231,3 +231,64 @@ def test_procedural_gym_id():
         obs, *_ = env.step(env.action_space.sample())
     assert env.observation_space.contains(obs)
     assert math.isfinite(float(obs.sum()))
+
+
+def _defaults_in(text):
+    """``{parameter: default}`` read off a parameter table (rows ``| a, b | 1, 2 | ... |``)."""
+    out = {}
+    for line in text.splitlines():
+        cells = [c.strip().strip("`") for c in line.split("|")[1:-1]]
+        if len(cells) == 3:
+            names = [n.strip().strip("`") for n in cells[0].split(",")]
+            values = [v.strip() for v in cells[1].split(",")]
+            if len(names) == len(values):
+                out.update(zip(names, values, strict=True))
+    return out
+
+
+def test_parameter_tables_state_the_defaults():
+    import racing.trackgen as trackgen
+
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "racing.md").read_text()
+    for text in (trackgen.__doc__, doc[doc.index("## Procedural tracks") :]):
+        table = _defaults_in(text)
+        for f in fields(TrackParams):
+            assert float(table[f.name]) == f.default, f.name
+
+
+def test_committed_validation_shows_every_car_finishing_on_200_tracks():
+    import csv
+
+    rows = list(csv.DictReader((Path(__file__).resolve().parents[2] / VALIDATION).open()))
+    assert [int(r["seed"]) for r in rows] == list(range(200))
+    assert all(float(r["cars_finished"]) == 5 and float(r["laps"]) == 5 for r in rows)
+    assert all(int(r["border_crossings"]) == 0 for r in rows)
+    assert max(float(r["gen_cpu_ms"]) for r in rows) <= 50.0  # CPU time: the wall clock counts other jobs too
+    assert min(float(r["min_radius_m"]) for r in rows) >= 0.99 * TrackParams().min_radius
+    t = generate_track(int(rows[42]["seed"]))  # the rows are of today's generator
+    assert float(rows[42]["length_m"]) == round(t.length, 1)
+
+
+def test_generated_track_is_what_its_file_loads_to(tmp_path):
+    for seed in (0, 94):
+        path = tmp_path / f"{seed}.json"
+        path.write_text(json.dumps(track_data(seed)))
+        a, b = generate_track(seed), load_track(str(path))
+        for f in fields(a):
+            x, y = getattr(a, f.name), getattr(b, f.name)
+            if f.name in ("buildings", "checkpoints"):
+                assert [vars(u).keys() for u in x] == [vars(v).keys() for v in y]
+                assert all(
+                    np.array_equal(getattr(u, k), getattr(v, k)) for u, v in zip(x, y, strict=True) for k in vars(u)
+                )
+            elif f.name in ("inner_borders", "pit_zone"):
+                assert len(x) == len(y) and all(np.array_equal(u, v) for u, v in zip(x, y, strict=True))
+            elif f.name != "_cache":
+                assert np.array_equal(x, y), f.name
+
+
+def test_a_loaded_track_has_no_file():
+    from racing.track import track_file
+
+    with pytest.raises(ConfigError, match="'gen-1' is a loaded Track, not a file"):
+        track_file(generate_track(1))
