@@ -406,11 +406,15 @@ def write_track(path: str | Path, seed: int, **params: Any) -> Path:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m racing.trackgen --seed 7 --out t.json [--param value ...]``."""
-    parser = argparse.ArgumentParser(prog="python -m racing.trackgen", description="Write a generated track file.")
+    parser = argparse.ArgumentParser(
+        prog="python -m racing.trackgen",
+        description="Write a generated track file (the parameters: racing.trackgen's docstring, docs/racing.md).",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     parser.add_argument("--seed", type=int, required=True, help="which track")
     parser.add_argument("--out", required=True, help="the .json file to write")
     for f in fields(TrackParams):
-        parser.add_argument(f"--{f.name.replace('_', '-')}", type=type(f.default), default=f.default)
+        parser.add_argument(f"--{f.name.replace('_', '-')}", type=type(f.default), default=f.default, help=f.name)
     args = vars(parser.parse_args(argv))
     seed, out = args.pop("seed"), args.pop("out")
     if not out.endswith(".json"):
