@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import fields, replace
 from typing import Any
 
+import numpy as np
 from gymnasium.utils import seeding
 
 from benchmarks.errors import ConfigError
@@ -45,6 +46,8 @@ class ProceduralRacingEnv(RacingEnv):
             that ``reset`` draws from.
         track_seed: race on this one track at every reset instead (the option that
             fixes a track; ``reset(options={"track_seed": n})`` does it for one reset).
+            It must be one of ``track_seeds``: a training env refuses a held-out
+            track, a held-out one a training track (:class:`ConfigError`).
         track_params: :class:`racing.trackgen.TrackParams` overrides.
         **kwargs: :class:`racing.config.RaceConfig` keywords except ``track``;
             ``observation`` defaults to ``"v1"``.
@@ -62,10 +65,21 @@ class ProceduralRacingEnv(RacingEnv):
         self.track_seeds = _seed_range(track_seeds)
         self.track_params = dict(track_params or {})
         TrackParams.from_kwargs(self.track_params)
-        self.fixed_track_seed = track_seed
+        self.fixed_track_seed = None if track_seed is None else self._check_seed(track_seed)
         kwargs.setdefault("observation", "v1")
         self.track_seed = self.track_seeds[0] if track_seed is None else int(track_seed)
         super().__init__(track=generate_track(self.track_seed, **self.track_params), **kwargs)
+
+    def _check_seed(self, seed: Any) -> int:
+        """A fixed track seed must be one of ``track_seeds``: evaluation never races a training track, nor training a held-out one."""
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed not in self.track_seeds:
+            names = [k for k, r in SEED_SETS.items() if r == self.track_seeds]
+            where = f"track_seeds={names[0]!r} ({self.track_seeds})" if names else f"track_seeds={self.track_seeds}"
+            raise ConfigError(
+                f"track seed {seed!r} is not in this env's {where}; training seeds are {TRAIN_TRACK_SEEDS}, "
+                f"held-out seeds {HELDOUT_TRACK_SEEDS} (pass track_seeds='heldout' to evaluate on one)"
+            )
+        return int(seed)
 
     def _use_track(self, seed: int) -> None:
         """Race on generated track ``seed`` from the next reset on."""
@@ -90,7 +104,8 @@ class ProceduralRacingEnv(RacingEnv):
         if seed is not None:
             self.np_random, self.np_random_seed = seeding.np_random(seed)
         options = dict(options or {})
-        chosen = options.pop("track_seed", self.fixed_track_seed)
+        chosen = options.pop("track_seed", None)
+        chosen = self.fixed_track_seed if chosen is None else self._check_seed(chosen)
         if chosen is None:
             chosen = self.track_seeds[int(self.np_random.integers(len(self.track_seeds)))]
         self._use_track(int(chosen))
@@ -142,7 +157,7 @@ class ProceduralGymEnv(RacingGymEnv):
     | key | default | meaning |
     |---|---|---|
     | track_seeds | "train" | ``"train"`` (:data:`racing.trackgen.TRAIN_TRACK_SEEDS`), ``"heldout"`` (:data:`racing.trackgen.HELDOUT_TRACK_SEEDS`) or a ``range`` |
-    | track_seed | None | race on this one track at every reset (``reset(options={"track_seed": n})`` fixes it for one reset) |
+    | track_seed | None | race on this one track at every reset (``reset(options={"track_seed": n})`` fixes it for one reset); it must be one of ``track_seeds`` |
     | track_params | {} | overrides of :class:`racing.trackgen.TrackParams` |
     | opponents | "heuristic" | as :class:`racing.gym_env.RacingGymEnv` |
 

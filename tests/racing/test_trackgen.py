@@ -211,12 +211,19 @@ def test_procedural_env_draws_a_track_per_reset_from_its_range():
     space = env.observation_space("car_0")
     first = env.reset(seed=3)[1]["car_0"]["track_seed"]
     assert env.reset(seed=3)[1]["car_0"]["track_seed"] == first  # the seed fixes the track
-    assert env.reset(options={"track_seed": 42})[1]["car_0"]["track_seed"] == 42
+    assert env.reset(options={"track_seed": 8})[1]["car_0"]["track_seed"] == 8
     assert env.observation_space("car_0") is space
-    fixed = ProceduralRacingEnv(track_seed=11)
+    fixed = ProceduralRacingEnv(track_seeds="heldout", track_seed=11)
     assert {fixed.reset(seed=k)[1]["car_0"]["track_seed"] for k in range(3)} == {11}
     with pytest.raises(ConfigError, match="track_seeds"):
         ProceduralRacingEnv(track_seeds="test")
+    # Evaluation never races a training track, training never a held-out one.
+    with pytest.raises(ConfigError, match=r"track seed 1500 is not in this env's track_seeds='heldout'"):
+        ProceduralRacingEnv(track_seeds="heldout", track_seed=TRAIN_TRACK_SEEDS[500])
+    with pytest.raises(ConfigError, match=r"track seed 1500 is not in this env's track_seeds='heldout'"):
+        fixed.reset(options={"track_seed": 1500})
+    with pytest.raises(ConfigError, match=r"track seed 3 is not in this env's track_seeds='train'"):
+        ProceduralRacingEnv(track_seed=3)
     with pytest.raises(ConfigError, match="track_seed=N"):
         ProceduralRacingEnv(track="oval")
 
