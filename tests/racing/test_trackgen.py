@@ -299,3 +299,14 @@ def test_a_loaded_track_has_no_file():
 
     with pytest.raises(ConfigError, match="'gen-1' is a loaded Track, not a file"):
         track_file(generate_track(1))
+
+
+def test_procedural_env_renders_each_new_track():
+    env = ProceduralRacingEnv(track_seeds=range(1000, 1010), render_mode="rgb_array")
+    frames = []
+    for seed in (0, 1):
+        env.reset(options={"track_seed": 1003 + seed})
+        frames.append(env.render())
+        assert frames[-1].std() > 10.0
+    assert frames[0].shape != frames[1].shape or not np.array_equal(frames[0], frames[1])  # the camera follows
+    env.close()
