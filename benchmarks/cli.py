@@ -127,6 +127,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_merge(args: argparse.Namespace) -> int:
+    from benchmarks.runner.merge import merge
+
+    result = merge(args.out, args.sources)
+    for source, kept in zip(args.sources, result["from"], strict=True):
+        print(f"{source}: {kept} run rows kept")
+    print(
+        f"wrote {args.out}/runs.csv, leaderboard.csv, leaderboard.md, manifest.json, plots/ ({len(result['runs'])} runs)"
+    )
+    return 0
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
     from benchmarks import agents
 
@@ -246,6 +258,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("dir_b", type=Path, help="candidate sweep directory")
     p.add_argument("--csv", type=Path, default=None, help="also write the comparison as CSV")
     p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser("merge", help="merge sweeps' runs.csv (later wins per env, agent, seed) into one leaderboard")
+    p.add_argument("sources", type=Path, nargs="+", help="sweep or results directories, earliest first")
+    p.add_argument("--out", type=Path, required=True, help="results directory to write (may be a source)")
+    p.set_defaults(func=_cmd_merge)
 
     p = sub.add_parser("train", help="train a learned agent into a model directory")
     p.add_argument("env_id")

@@ -97,6 +97,18 @@ def write_plots(out: str | Path, cells: Sequence[Cell], leaderboard: Sequence[Ma
     env_ids = list(dict.fromkeys(c.env_id for c in cells))
     for env_id in env_ids:
         written += _learning_curves(plt, plots, env_id, [c for c in cells if c.env_id == env_id], out)
+    return written + write_leaderboard_plots(out, leaderboard, env_ids)
+
+
+def write_leaderboard_plots(
+    out: str | Path, leaderboard: Sequence[Mapping[str, Any]], env_ids: Sequence[str]
+) -> list[Path]:
+    """The plots drawn from leaderboard rows alone (metric bars, mode usage) of ``env_ids``, under ``out/plots/``."""
+    plt = _pyplot()
+    plots = Path(out) / "plots"
+    plots.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+    for env_id in env_ids:
         rows = [r for r in leaderboard if r["env"] == env_id]
         written += _bars(plt, plots, env_id, rows)
         written += _mode_usage(plt, plots, env_id, rows)
