@@ -23,8 +23,15 @@ nav:
       - Near-accident scenario family: nearaccident-family.md
       - nearaccident/HiddenIntent-v0: envs/nearaccident-hiddenintent-v0.md
       - nearaccident/CrossTraffic-v0: envs/nearaccident-crosstraffic-v0.md
+      - nearaccident/HaltingCar-v0: envs/nearaccident-haltingcar-v0.md
+      - nearaccident/WrongDirection-v0: envs/nearaccident-wrongdirection-v0.md
+      - nearaccident/UnprotectedTurn-v0: envs/nearaccident-unprotectedturn-v0.md
+      - nearaccident/Merge-v0: envs/nearaccident-merge-v0.md
       - racing/Oval-v0: envs/racing-oval-v0.md
       - racing/Circuit-v0: envs/racing-circuit-v0.md
+      - racing/Oval-v1: envs/racing-oval-v1.md
+      - racing/Circuit-v1: envs/racing-circuit-v1.md
+      - racing/Procedural-v1: envs/racing-procedural-v1.md
       - Near-accident agents: nearaccident-agents.md
   - Running benchmarks: running.md
   - Adding an agent: adding-an-agent.md
