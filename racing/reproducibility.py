@@ -29,6 +29,18 @@ from benchmarks.errors import ConfigError
 PER_RACE = Path(__file__).resolve().parents[1] / "docs" / "results" / "racing" / "per_race.csv"
 """The committed protocol rows of the published racing models."""
 
+COMMITTED_TORCH_CPU_CAPABILITY = "AVX512"
+"""torch's CPU kernel level on the machine that raced :data:`PER_RACE` (an Intel Xeon with AVX-512;
+docs/results/racing-reproducibility.md). A learned policy's rows replay bit for bit only at this level:
+on an AVX2 machine (AMD EPYC) the published ``sac_s0``'s race 0 is another race (2,319 steps, not 2,749)."""
+
+
+def on_committed_machine() -> bool:
+    """Whether torch here picks the kernels of the machine that raced the committed rows."""
+    import torch
+
+    return torch.backends.cpu.get_cpu_capability() == COMMITTED_TORCH_CPU_CAPABILITY
+
 
 def committed_row(
     agent: str, seed: int, race: int, track: str = "oval", path: str | Path = PER_RACE

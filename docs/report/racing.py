@@ -379,3 +379,55 @@ def racing_readme(src: Sources) -> str:
 
 def _nan_last(x: float) -> float:
     return math.inf if math.isnan(x) else x
+
+
+CROSS_MACHINE = "docs/results/racing/cross-machine"
+
+
+@section("racing-cross-machine")
+def racing_cross_machine(src: Sources) -> str:
+    """A published model's protocol races on another machine beside its committed races (scripts/racing/cross_machine.py)."""
+    from benchmarks.stats import iqm as iqm_of
+    from benchmarks.stats import stratified_bootstrap_ci
+
+    def row(machine: str, races: Mapping[str, Sequence[float]]) -> list[str]:
+        times = [t for t in races["race_time_s"] if not math.isnan(t)]
+        low, high = stratified_bootstrap_ci(times, iqm_of, seed=0)
+        return [
+            machine,
+            str(len(races["race_time_s"])),
+            f"{sum(races['dnf']):.0f}",
+            pm(times),
+            f"{iqm_of(times):.2f} [{low:.2f}, {high:.2f}]",
+            f"{min(times):.2f}-{max(times):.2f}",
+            f"{min(races['steps']):,.0f}-{max(races['steps']):,.0f}",
+        ]
+
+    files = sorted(src.path(CROSS_MACHINE).glob("*.json"))
+    if not files:
+        raise ReportError(f"{CROSS_MACHINE} holds no cross-machine run")
+    lines = []
+    for f in files:
+        doc = src.json(f"{CROSS_MACHINE}/{f.name}")
+        here = doc["here"]
+        lines += [
+            f"`{f.stem}`: `{doc['command']}`",
+            "",
+            *table(
+                [
+                    "machine",
+                    "races",
+                    "cars not finished",
+                    "race time, mean ± t 95 % [s]",
+                    "IQM [95 % CI] [s]",
+                    "range [s]",
+                    "steps",
+                ],
+                [
+                    row("committed rows (Intel Xeon, torch AVX512)", doc["committed_races"]),
+                    row(f"{here['cpu']}, torch {here['torch_cpu_capability']}", doc["here_races"]),
+                ],
+            ),
+            "",
+        ]
+    return "\n".join(lines).rstrip()

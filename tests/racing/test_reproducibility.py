@@ -14,10 +14,12 @@ from racing.reproducibility import (
     differences,
     make_agent,
     nudger,
+    on_committed_machine,
     replay,
 )
 
 MODELS = Path(__file__).resolve().parents[2] / "docs" / "results" / "racing" / "models"
+CROSS_MACHINE = MODELS.parent / "cross-machine"
 
 
 def test_every_committed_row_is_its_models_seed_plus_the_offset():
@@ -46,16 +48,29 @@ def test_heuristic_replays_its_committed_row_exactly():
 
 
 @pytest.mark.slow
-def test_published_sac_model_replays_its_committed_row_exactly():
+def test_published_sac_model_replays_its_committed_row_exactly_on_its_machine():
+    # Bit for bit where torch picks the recording machine's kernels; elsewhere a learned policy's race is
+    # another draw from the same distribution (docs/results/racing-reproducibility.md): every car
+    # finishes, within the range of race times measured on both machines.
+    import json
+
     import torch
 
     threads = torch.get_num_threads()
     try:
         agent = make_agent("sac", "oval", MODELS / "sac_s0", seed=0)  # as `drivebench eval --model` builds it
         row = committed_row("sac", 0, 0)
-        assert differences(replay(agent, row), row) == {}
+        new = replay(agent, row)
     finally:
         torch.set_num_threads(threads)
+    if on_committed_machine():
+        assert differences(new, row) == {}
+        return
+    times = [committed_row("sac", 0, k)["race_time_s"] for k in range(20)]
+    for path in CROSS_MACHINE.glob("sac_s0_*.json"):
+        times += json.loads(path.read_text())["here_races"]["race_time_s"]
+    assert new["dnf"] == 0 and new["cars_finished"] == 5, new
+    assert min(times) <= new["race_time_s"] <= max(times), (new["race_time_s"], min(times), max(times))
 
 
 def test_differences_name_the_columns_that_moved():
