@@ -9,8 +9,8 @@
 #     nohup nice -n 10 scripts/retrain_imitation.sh > runs/imitation-v2/chain.log 2>&1 &
 #
 # OUT (default runs/imitation-v2) holds <agent>_s<seed>/ run directories and logs/<agent>_s<seed>.log.
-# A finished run's publishable files (the inference-only policy, its config, selection, timings and curves,
-# under 1 MB) are copied to KEEP (default results-artefacts/racing/imitation-v2/<agent>_s<seed>/), which is
+# A finished run's publishable files (the inference-only policy, as benchmarks.learners.sb3.export_inference
+# writes it, its config, selection, timings and curves, under 1 MB) are copied to KEEP (default results-artefacts/racing/imitation-v2/<agent>_s<seed>/), which is
 # committed: runs/ does not outlive a session, so a run kept there counts as finished in the next one.
 set -u
 cd "$(dirname "$0")/.."
@@ -29,12 +29,15 @@ done_run() {
     [[ -f $d/policy.safetensors && -f $d/policy.json && -f $d/selection.json && -f $d/timings.json ]]
 }
 
-keep_run() {  # copy a finished run's publishable files to KEEP
+keep_run() {  # copy a finished run's publishable files to KEEP, the policy as its inference-only copy
     local run=$1 f
     mkdir -p "$KEEP/$run"
     for f in "${KEPT_FILES[@]}"; do
+        [[ $f == policy.* ]] && continue
         [[ -f $OUT/$run/$f ]] && cp "$OUT/$run/$f" "$KEEP/$run/$f"
     done
+    "$PY" -c "import sys; from benchmarks.learners.sb3 import export_inference; export_inference(sys.argv[1], sys.argv[2])" \
+        "$OUT/$run" "$KEEP/$run"
 }
 
 failed=0
@@ -63,6 +66,7 @@ for seed in 0 1 2; do
         rm -rf "$dir"  # an interrupted attempt: start it again
         echo "$(date -u +%FT%TZ) train $run"
         if "$PY" -m racing.training "$agent" --budget standard --seed "$seed" --out "$dir" --threads 1 > "$OUT/logs/$run.log" 2>&1; then
+            keep_run "$run"
             echo "$(date -u +%FT%TZ) done $run: $("$PY" -c "import json,sys; t=json.load(open(sys.argv[1])); print(f\"learn {t['learn_s']/60:.1f} min, total {t['total_s']/60:.1f} min, selected {t.get('selected_timesteps')}\")" "$dir/timings.json")"
         else
             echo "$(date -u +%FT%TZ) FAILED $run (see $OUT/logs/$run.log)"

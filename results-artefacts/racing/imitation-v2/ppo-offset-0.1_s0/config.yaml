@@ -2,7 +2,7 @@ agent: ppo-offset-0.1
 env_id: racing/Oval-v0
 seed: 0
 budget: standard
-code_version: drivebench 0.1.0+g895c970-dirty
+code_version: drivebench 0.1.0+g60f89e3
 sb3_kwargs:
   learning_rate: linear
   seed: 0
