@@ -25,7 +25,15 @@ import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3 import A2C, PPO, SAC, TD3
+from stable_baselines3.common.distributions import (
+    CategoricalDistribution,
+    DiagGaussianDistribution,
+    SquashedDiagGaussianDistribution,
+)
+from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
+from stable_baselines3.common.preprocessing import is_image_space
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, FlattenExtractor
+from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
 from benchmarks.errors import ModelFileError
@@ -252,6 +260,62 @@ def export_inference(src: str | Path, dst: str | Path, name: str = "policy") -> 
     return save_model(dst, name, tensors, kind=KIND, config={**loaded.config, "inference_only": True})
 
 
+def _deterministic_head(policy: Any) -> Any:
+    """The policy's deterministic action as one function of the observation tensor, or ``None``.
+
+    SB3's ``_predict(obs, deterministic=True)`` builds a torch distribution only to take
+    its mode. The mode is a plain function of the actor's output, computed here by the
+    same torch operations in the same order, so the result is bit for bit SB3's:
+
+    - PPO / A2C with a Gaussian head: the distribution's mean is ``action_net(latent)``.
+    - PPO / A2C with a categorical head: ``argmax`` of ``softmax(logits - logsumexp(logits))``,
+      which is how ``torch.distributions.Categorical`` forms ``probs``.
+    - SAC without gSDE: ``tanh`` of the actor's mean (``mu(latent_pi)``).
+
+    The function returns the action and the distribution's parameter tensor (mean or
+    logits): a NaN there is refused by torch's argument check on SB3's path, so the
+    caller takes that path then, for the same error. Anything else (TD3, gSDE, image
+    or dict observations) gets ``None``: SB3's own path.
+    """
+    if not isinstance(policy.observation_space, gym.spaces.Box) or is_image_space(policy.observation_space):
+        return None
+    if isinstance(policy, ActorCriticPolicy) and not policy.use_sde:
+        dist = type(policy.action_dist)
+
+        def latent(obs: torch.Tensor) -> torch.Tensor:
+            features = BasePolicy.extract_features(policy, obs, policy.pi_features_extractor)
+            return policy.action_net(policy.mlp_extractor.forward_actor(features))
+
+        if dist is DiagGaussianDistribution:
+
+            def mean(obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+                mean_actions = latent(obs)
+                return mean_actions, mean_actions
+
+            return mean
+        if dist is CategoricalDistribution:
+
+            def mode(obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+                logits = latent(obs)
+                probs = torch.softmax(logits - logits.logsumexp(dim=-1, keepdim=True), dim=-1)
+                return torch.argmax(probs, dim=1), logits
+
+            return mode
+        return None
+    if isinstance(policy, SACPolicy) and not policy.actor.use_sde:
+        actor = policy.actor
+        if type(actor.action_dist) is not SquashedDiagGaussianDistribution:
+            return None
+
+        def squashed_mean(obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+            features = actor.extract_features(obs, actor.features_extractor)
+            mean_actions = actor.mu(actor.latent_pi(features))
+            return torch.tanh(mean_actions), mean_actions
+
+        return squashed_mean
+    return None
+
+
 class SB3Predictor:
     """A rebuilt SB3 policy with the agent protocol's ``predict``.
 
@@ -271,6 +335,7 @@ class SB3Predictor:
         vn = config.get("vec_normalize") or {}
         self._clip = float(vn.get("clip_obs", np.inf))
         self._eps = float(vn.get("epsilon", 1e-8))
+        self._head = _deterministic_head(policy) if policy.device.type == "cpu" else None
 
     def normalize(self, observation: Any) -> np.ndarray:
         """Apply the stored VecNormalize observation statistics (identity without them)."""
@@ -288,26 +353,49 @@ class SB3Predictor:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, Any]:
-        """SB3's ``policy.predict`` on the normalised observation.
+        """SB3's ``policy.predict`` on the normalised observation, bit for bit.
 
         The policy stays in eval mode, so SB3's per-call ``set_training_mode(False)``, a
-        walk over every submodule that cost a fifth of a racing evaluation, is skipped;
-        the rest is SB3's ``predict`` step for step (same tensors, same clipping).
+        walk over every submodule that cost a fifth of a racing evaluation, is skipped.
+        A deterministic action of a PPO, A2C or SAC policy on a CPU ``Box`` observation
+        comes straight from the actor (:func:`_deterministic_head`), without the torch
+        distribution SB3 builds around it; everything else is SB3's ``predict`` step for
+        step (same tensors, same clipping).
         """
         policy = self.policy
         obs = self.normalize(observation)
         if policy.training:
             return policy.predict(obs, state, episode_start, deterministic)
+        head = self._head if deterministic else None
+        space = policy.observation_space
+        if head is None or obs.shape[-len(space.shape) :] != space.shape or obs.ndim > len(space.shape) + 1:
+            return self._sb3_predict(obs, state, deterministic)  # SB3's path, and its shape errors
+        # As obs_to_tensor: a copy, one batch dimension, torch.as_tensor (preprocess_obs then casts to float).
+        obs_tensor = torch.as_tensor(np.array(obs).reshape((-1, *space.shape)))
+        with torch.no_grad():
+            actions, params = head(obs_tensor)
+        if bool(torch.isnan(params).any()):
+            return self._sb3_predict(obs, state, deterministic)  # torch's distribution refuses NaN: the same error
+        return self._postprocess(actions, obs.ndim > len(space.shape)), state
+
+    def _sb3_predict(self, obs: np.ndarray, state: Any, deterministic: bool) -> tuple[np.ndarray, Any]:
+        """SB3's ``predict`` step for step, without its ``set_training_mode`` walk."""
+        policy = self.policy
         obs_tensor, vectorized = policy.obs_to_tensor(obs)
         with torch.no_grad():
             actions = policy._predict(obs_tensor, deterministic=deterministic)
+        return self._postprocess(actions, vectorized), state
+
+    def _postprocess(self, actions: torch.Tensor, vectorized: bool) -> np.ndarray:
+        """SB3's ``predict`` after the forward pass: reshape, unscale or clip, drop the batch dimension."""
+        policy = self.policy
         actions = actions.cpu().numpy().reshape((-1, *policy.action_space.shape))
         if isinstance(policy.action_space, gym.spaces.Box):
             if policy.squash_output:
                 actions = policy.unscale_action(actions)
             else:
                 actions = np.clip(actions, policy.action_space.low, policy.action_space.high)
-        return (actions if vectorized else actions.squeeze(axis=0)), state
+        return actions if vectorized else actions.squeeze(axis=0)
 
 
 def load_policy(directory: str | Path, name: str = "policy") -> SB3Predictor:
