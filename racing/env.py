@@ -10,6 +10,7 @@ and the infos :mod:`racing.metrics`. The Gymnasium view is
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -82,6 +83,11 @@ class RacingEnv(ParallelEnv):
     | 42 | lateral offset from the centreline (left, infield side +) | / half width (7 m) | [-3, 3] |
     | 43 | centreline heading change over the next 40 m (left +) | / (pi/2) | [-2, 2] |
 
+    With ``observation="v1"`` (the ``-v1`` env IDs) values 37-40 are instead the
+    centreline curvature 10, 25, 45 and 70 m ahead (x 20 m, in [-2, 2]), so that
+    nothing locates the car on a particular track; the table of both versions is in
+    :mod:`racing.observation`.
+
     The obstacle sensor sees walls and buildings through cars; the car sensor sees
     only other cars, through walls. Neither sees the trigger zones. Rays start at
     the car's centre, so a wall touching the car's side reads about 0.95 m.
@@ -114,7 +120,8 @@ class RacingEnv(ParallelEnv):
 
     | key | default | meaning |
     |---|---|---|
-    | track | "oval" | a track of racing/tracks ("oval", "circuit", ...) or a path to a track JSON |
+    | track | "oval" | a track of racing/tracks ("oval", "circuit", ...), a path to a track JSON, or a loaded :class:`racing.track.Track` (e.g. :func:`racing.generate_track`) |
+    | observation | "v0" | observation version: "v0" (the published models') or "v1" (track-agnostic; see Observation Space) |
     | num_agents | 5 | cars |
     | laps | 5 | laps to finish |
     | max_steps | 10000 | control steps before truncation (500 s at 20 Hz) |
@@ -131,10 +138,19 @@ class RacingEnv(ParallelEnv):
     | render_rays | False | draw the rays |
 
     An unknown key raises :class:`benchmarks.errors.ConfigError` listing the allowed keys.
+    :meth:`set_track` moves the env to another track from the next reset on.
 
     ## Version History
 
-    - v0: initial release.
+    - v1: observation v1, track-agnostic: values 37-40 (the pose in the start line's
+      frame) replaced by the centreline curvature 10, 25, 45 and 70 m ahead. Physics,
+      rewards and the other 40 values are v0's. IDs ``racing/Oval-v1``,
+      ``racing/Circuit-v1`` and ``racing/Procedural-v1`` (a new generated track at every reset).
+    - v0: initial release, the published models' observation. During its development,
+      before the published models were trained, the border-wall friction rose from 0.3
+      to 2.0 (0.8 in contact, :class:`racing.physics.CarParams`) and the training
+      configs' wall penalties were raised to 3x and set back to the
+      :class:`racing.rewards.RewardConfig` defaults.
 
     Example:
         >>> import racing
@@ -168,11 +184,8 @@ class RacingEnv(ParallelEnv):
     def __init__(self, **kwargs: Any) -> None:
         self.config = RaceConfig.from_kwargs(kwargs)
         cfg = self.config
-        self.track: Track = load_track(cfg.track)
+        self.track: Track = self._checked_track(cfg.track)
         n = cfg.num_agents
-        slots = min(len(self.track.grid_slots), len(self.track.pit_slots))
-        if n > slots:
-            raise ConfigError(f"num_agents={n} but track {self.track.name!r} has {slots} grid/pit slots")
         self.reward_config = RewardConfig.from_dict(cfg.rewards)
         self.car = replace(CarParams(), **cfg.car)
         self.render_mode = cfg.render_mode
@@ -186,6 +199,36 @@ class RacingEnv(ParallelEnv):
         self._renderer: Any = None
         self._observer = Observer(self.track, cfg, self.car)
         self._act_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
+
+    def _checked_track(self, track: str | Path | Track) -> Track:
+        """The loaded track, refused if it has fewer grid or pit slots than cars."""
+        loaded = load_track(track)
+        n = self.config.num_agents
+        slots = min(len(loaded.grid_slots), len(loaded.pit_slots))
+        if n > slots:
+            raise ConfigError(f"num_agents={n} but track {loaded.name!r} has {slots} grid/pit slots")
+        return loaded
+
+    def set_track(self, track: str | Path | Track) -> None:
+        """Race on ``track`` (a shipped track's name, a JSON path or a loaded :class:`Track`) from the next reset on.
+
+        The current race ends (call :meth:`reset` before stepping again). The
+        observation and action spaces stay the same objects, as PettingZoo asks; a
+        renderer framing the old track is closed and rebuilt on the next render.
+
+        Raises:
+            ConfigError: an unknown track, or one with fewer grid or pit slots than cars.
+        """
+        loaded = self._checked_track(track)
+        space = self._observer.space
+        self.track = loaded
+        self.config = replace(self.config, track=track)
+        self._observer = Observer(loaded, self.config, self.car)
+        self._observer.space = space
+        self.world, self.race_state, self.agents = None, None, []
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
 
     # ------------------------------------------------------------------ spaces
     def observation_space(self, agent: str) -> spaces.Box:

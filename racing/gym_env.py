@@ -8,11 +8,11 @@ import gymnasium as gym
 import numpy as np
 
 from benchmarks.errors import ConfigError
-from racing.catalogue import env_id
+from racing.catalogue import PROCEDURAL_ENV_ID, env_id
 from racing.env import RacingEnv
 from racing.heuristic import HeuristicDriver
 from racing.metrics import episode_metrics
-from racing.track import track_file
+from racing.track import Track, track_file
 
 
 class RacingGymEnv(gym.Env):
@@ -77,7 +77,14 @@ class RacingGymEnv(gym.Env):
 
     ## Version History
 
-    - v0: initial release.
+    - v1: observation v1 (``racing/Oval-v1``, ``racing/Circuit-v1``; table in
+      :mod:`racing.observation`): values 37-40 are the centreline curvature 10, 25,
+      45 and 70 m ahead instead of the pose in the start line's frame. Opponents are
+      batched by default (``batch_opponents=None``). A race on a loaded
+      :class:`racing.track.Track` has the env ID ``racing/Procedural-v1``.
+    - v0: initial release (the published models'). Wall friction and the training
+      wall penalties changed during its development, before the published models were
+      trained (see :class:`racing.env.RacingEnv`).
 
     Example:
         >>> import gymnasium as gym, racing
@@ -99,7 +106,7 @@ class RacingGymEnv(gym.Env):
     ) -> None:
         if batch_opponents is not None and not isinstance(batch_opponents, bool):
             raise ConfigError(f"batch_opponents must be True, False or None, got {batch_opponents!r}")
-        self.race = RacingEnv(render_mode=render_mode, **kwargs)
+        self.race = self._make_race(render_mode=render_mode, **kwargs)
         self._batch_requested = batch_opponents is True
         if batch_opponents is None:  # v0 keeps its published evaluations' one call per car
             batch_opponents = self.race.config.observation != "v0"
@@ -107,26 +114,39 @@ class RacingGymEnv(gym.Env):
         self.render_mode = render_mode
         self.observation_space = self.race.observation_space("car_0")
         self.action_space = self.race.action_space("car_0")
-        track = track_file(self.race.config.track)
-        self.env_id = env_id(track.stem)
-        if self.env_id not in gym.registry:  # a track file outside racing/tracks: register its directory's tracks
+        self.env_id = self._env_id()
+        self.self_play = isinstance(opponents, str) and opponents == "self"
+        self._opponent: Any = None if self.self_play else self._make_opponent(opponents)
+        self._obs: dict[str, np.ndarray] = {}
+
+    def _make_race(self, **kwargs: Any) -> RacingEnv:
+        """The race behind the view (:class:`racing.trackgen_env.ProceduralGymEnv` makes another)."""
+        return RacingEnv(**kwargs)
+
+    def _env_id(self) -> str:
+        """The env ID of the race: a loaded :class:`Track` races as ``racing/Procedural-v1``, a track file by its name and observation."""
+        track, observation = self.race.config.track, self.race.config.observation
+        if isinstance(track, Track):
+            return PROCEDURAL_ENV_ID
+        path = track_file(track)
+        name = env_id(path.stem, observation)
+        if name not in gym.registry:  # a track file outside racing/tracks: register its directory's tracks
             import racing
 
-            racing.register_tracks(track.parent)
-        self.self_play = isinstance(opponents, str) and opponents == "self"
-        if self.self_play:
-            self._opponent: Any = None
-        elif isinstance(opponents, str):
+            racing.register_tracks(path.parent)
+        return name
+
+    def _make_opponent(self, opponents: Any) -> Any:
+        """The opponents' agent: a registered agent's name (made for :attr:`env_id`) or an object with ``predict``."""
+        if isinstance(opponents, str) and opponents != "self":
             from benchmarks import agents
 
-            self._opponent = agents.make(opponents, self.env_id, seed=0, action_space=self.action_space)
-        elif callable(getattr(opponents, "predict", None)):
-            self._opponent = opponents
-        else:
-            raise ConfigError(
-                f"opponents must be a registered agent name (e.g. 'heuristic'), 'self', or an object with predict(); got {opponents!r}"
-            )
-        self._obs: dict[str, np.ndarray] = {}
+            return agents.make(opponents, self.env_id, seed=0, action_space=self.action_space)
+        if callable(getattr(opponents, "predict", None)):
+            return opponents
+        raise ConfigError(
+            f"opponents must be a registered agent name (e.g. 'heuristic'), 'self', or an object with predict(); got {opponents!r}"
+        )
 
     def bind_agent(self, agent: Any) -> None:
         """With ``opponents="self"``, drive the other cars with ``agent`` (else a no-op)."""

@@ -17,6 +17,15 @@ from racing.env import RacingEnv
 from racing.observation import OBS_SIZE
 
 
+def _race_class(kwargs: dict[str, Any]) -> type[RacingEnv]:
+    """:class:`RacingEnv`, or the procedural race when the keywords name track seeds."""
+    if "track_seeds" in kwargs or "track_seed" in kwargs:
+        from racing.trackgen_env import ProceduralRacingEnv
+
+        return ProceduralRacingEnv
+    return RacingEnv
+
+
 class RacingVecEnv(VecEnv):
     """``num_races`` independent races as one SB3 VecEnv with one slot per car.
 
@@ -42,10 +51,17 @@ class RacingVecEnv(VecEnv):
     Every info carries ``"parked"`` (bool), ``"race"`` and ``"car"``, and the car's
     race info (laps, collisions, reward terms; see :class:`RacingEnv`).
 
+    With ``track_seeds`` or ``track_seed`` among the keywords, every race is a
+    :class:`racing.trackgen_env.ProceduralRacingEnv` (``racing/Procedural-v1``): each
+    race reset draws a new generated track from the race's own ``np_random``, so the
+    races of one VecEnv drive different tracks.
+
     Args:
         num_races: independent races (the paper trained on 4 races of 5 cars).
         on_finish: ``"reset_race"`` or ``"park"``.
-        **kwargs: :class:`RaceConfig` keywords, shared by all races.
+        **kwargs: :class:`RaceConfig` keywords, shared by all races; or
+            :class:`racing.trackgen_env.ProceduralRacingEnv`'s (``track_seeds``,
+            ``track_seed``, ``track_params`` and the RaceConfig keywords but ``track``).
     """
 
     def __init__(self, num_races: int = 4, on_finish: str = "reset_race", **kwargs: Any) -> None:
@@ -53,7 +69,7 @@ class RacingVecEnv(VecEnv):
             raise ConfigError(f"num_races must be a positive integer, got {num_races!r}")
         if on_finish not in ("reset_race", "park"):
             raise ConfigError(f"on_finish must be 'reset_race' or 'park', got {on_finish!r}")
-        self.races = [RacingEnv(**kwargs) for _ in range(num_races)]
+        self.races = [_race_class(kwargs)(**kwargs) for _ in range(num_races)]
         self.on_finish = on_finish
         self.cars = self.races[0].config.num_agents
         race0 = self.races[0]

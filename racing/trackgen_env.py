@@ -13,7 +13,6 @@ The track seeds are split once, in :mod:`racing.trackgen`: training draws from
 
 from __future__ import annotations
 
-from dataclasses import fields, replace
 from typing import Any
 
 import numpy as np
@@ -21,10 +20,8 @@ from gymnasium.utils import seeding
 
 from benchmarks.errors import ConfigError
 from racing.catalogue import PROCEDURAL_ENV_ID
-from racing.config import RaceConfig
 from racing.env import RacingEnv
 from racing.gym_env import RacingGymEnv
-from racing.observation import Observer
 from racing.trackgen import HELDOUT_TRACK_SEEDS, TRAIN_TRACK_SEEDS, TrackParams, generate_track
 
 SEED_SETS: dict[str, range] = {"train": TRAIN_TRACK_SEEDS, "heldout": HELDOUT_TRACK_SEEDS}
@@ -85,15 +82,8 @@ class ProceduralRacingEnv(RacingEnv):
         """Race on generated track ``seed`` from the next reset on."""
         if seed == self.track_seed and self.track.name == f"gen-{seed}":
             return
-        space = self._observer.space
         self.track_seed = seed
-        self.track = generate_track(seed, **self.track_params)
-        self.config = replace(self.config, track=self.track)
-        self._observer = Observer(self.track, self.config, self.car)
-        self._observer.space = space  # the same space object on every call, as PettingZoo asks
-        if self._renderer is not None:  # its camera frames the old track
-            self._renderer.close()
-            self._renderer = None
+        self.set_track(generate_track(seed, **self.track_params))
 
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
         """Draw a track (``options["track_seed"]`` or ``track_seed`` fixes it), then start a race on it.
@@ -188,31 +178,11 @@ class ProceduralGymEnv(RacingGymEnv):
         if "track" in kwargs:
             raise ConfigError("racing/Procedural-v1 draws its own tracks; pass track_seed=N to fix one, not track=")
         kwargs.setdefault("observation", "v1")
-        # The view's own settings as RacingGymEnv takes them, on a stand-in race replaced at once below.
-        super().__init__(opponents="self", render_mode=render_mode, **kwargs)
-        self.race.close()
-        race_keys = {f.name for f in fields(RaceConfig)}
-        self.race = ProceduralRacingEnv(
-            track_seeds=track_seeds,
-            track_seed=track_seed,
-            track_params=track_params,
-            render_mode=render_mode,
-            **{k: v for k, v in kwargs.items() if k in race_keys},
-        )
-        self.observation_space = self.race.observation_space("car_0")
-        self.action_space = self.race.action_space("car_0")
-        self.env_id = PROCEDURAL_ENV_ID
-        self.self_play = isinstance(opponents, str) and opponents == "self"
-        if self.self_play:
-            self._opponent: Any = None
-        elif isinstance(opponents, str):
-            from benchmarks import agents
+        self._track_kwargs = {"track_seeds": track_seeds, "track_seed": track_seed, "track_params": track_params}
+        super().__init__(opponents=opponents, render_mode=render_mode, **kwargs)
 
-            self._opponent = agents.make(opponents, self.env_id, seed=0, action_space=self.action_space)
-        elif callable(getattr(opponents, "predict", None)):
-            self._opponent = opponents
-        else:
-            raise ConfigError(
-                "opponents must be a registered agent name (e.g. 'heuristic'), 'self', or an object with "
-                f"predict(); got {opponents!r}"
-            )
+    def _make_race(self, **kwargs: Any) -> ProceduralRacingEnv:
+        return ProceduralRacingEnv(**self._track_kwargs, **kwargs)
+
+    def _env_id(self) -> str:
+        return PROCEDURAL_ENV_ID
