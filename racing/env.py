@@ -9,6 +9,7 @@ and the infos :mod:`racing.metrics`. The Gymnasium view is
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -291,6 +292,7 @@ class RacingEnv(ParallelEnv):
         self.steps = 0
         self.race_state = RaceState(self.track, cfg, self.reward_config)
         self._contacts = ContactScorer(self.reward_config, n)
+        self._table, self._terms = term_table(n)  # one step's reward terms, zeroed at every step
         state = self.world.state()
         self._proj = self.track.project(state[:, :2])
         self.race_state.start_order(self._proj[:, 0], self.world.active)
@@ -314,6 +316,11 @@ class RacingEnv(ParallelEnv):
                     f"action for {agent!r} with value {action!r}: {agent!r} {known}; live agents: {self.agents}"
                 )
             i = self._index[agent]
+            if type(action) is np.ndarray and action.shape == (2,) and action.dtype.char in "fd":
+                a0, a1 = action.tolist()  # check_action's fast path, inline: the usual case
+                if math.isfinite(a0) and math.isfinite(a1):
+                    steer[i], throttle[i] = min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
+                    continue
             steer[i], throttle[i] = check_action(agent, action)
         if len(actions) != len(live):  # every key is a live agent, so only then is one missing
             missing = live - set(actions)
@@ -333,7 +340,8 @@ class RacingEnv(ParallelEnv):
         world.events.clear()
         world.step(steer, throttle)
         self.steps += 1
-        table, terms = term_table(self.config.num_agents)  # one row per reward term
+        table, terms = self._table, self._terms  # one row per reward term
+        table.fill(0.0)
         if world.events:
             race.process_events(world.events, terms)
         self._contacts.score(world, terms)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import racing
-from benchmarks.errors import ConfigError
+from benchmarks.errors import ConfigError, InvalidActionError
 from racing.env import RacingEnv
 from racing.gym_env import RacingGymEnv
 from racing.heuristic import HeuristicDriver
@@ -99,3 +99,20 @@ def test_vec_env_over_procedural_races_draws_different_tracks_and_steps():
     assert {race.track.name for race in fixed.races} == {f"gen-{HELDOUT_TRACK_SEEDS[3]}"}
     with pytest.raises(ConfigError, match="not in this env's"):
         racing.vec_env(num_races=1, track_seed=HELDOUT_TRACK_SEEDS[0])  # a training env refuses a held-out track
+
+
+def test_array_actions_step_as_their_lists_do():
+    """The inline fast path for float arrays clips exactly as check_action does for any other action type."""
+    rng = np.random.default_rng(2)
+    fast, slow = racing.parallel_env(track="oval"), racing.parallel_env(track="oval")
+    fast.reset(seed=4)
+    slow.reset(seed=4)
+    for k in range(20):
+        values = rng.uniform(-1.5, 1.5, (5, 2)).astype(np.float32 if k % 2 else np.float64)
+        a = fast.step({agent: values[i] for i, agent in enumerate(fast.agents)})
+        b = slow.step({agent: values[i].tolist() for i, agent in enumerate(slow.agents)})
+        for agent in fast.agents:
+            np.testing.assert_array_equal(a[0][agent], b[0][agent])
+            assert a[1][agent] == b[1][agent] and a[4][agent] == b[4][agent]
+    with pytest.raises(InvalidActionError, match="car_1.*finite"):
+        fast.step({a: np.array([np.nan, 0.0], dtype=np.float32) if a == "car_1" else np.zeros(2) for a in fast.agents})
