@@ -22,7 +22,7 @@ from pettingzoo import ParallelEnv
 
 from benchmarks.errors import ConfigError, InvalidActionError
 from racing.config import RaceConfig, check_action, check_order
-from racing.metrics import info_lists, step_info
+from racing.metrics import step_infos
 from racing.observation import Observer
 from racing.physics import CarParams, World
 from racing.race import RaceState
@@ -298,7 +298,7 @@ class RacingEnv(ParallelEnv):
         self.race_state.start_order(self._proj[:, 0], self.world.active)
         obs = self._observe(state)
         zero = dict.fromkeys(REWARD_TERMS, 0.0)
-        infos = {a: step_info(self, i, zero) for i, a in enumerate(self.agents)}
+        infos = dict(zip(self.agents, step_infos(self, list(range(n)), [zero] * n), strict=True))
         if self.render_mode == "human":
             self.render()
         return {a: obs[i] for i, a in enumerate(self.agents)}, infos
@@ -367,13 +367,13 @@ class RacingEnv(ParallelEnv):
 
     def _outputs(self, obs: np.ndarray, table: np.ndarray, reward: np.ndarray) -> tuple[dict[str, Any], ...]:
         """The step's dicts keyed by live agent; finished and timed-out cars are parked."""
-        out_obs, out_rew, out_term, out_trunc, out_info = {}, {}, {}, {}, {}
+        out_obs, out_rew, out_term, out_trunc = {}, {}, {}, {}
         truncate = self.steps >= self.config.max_steps
         finished = self.race_state.finished.tolist()
-        lists = info_lists(self)
         rows = table.T.tolist()
         rewards = reward.tolist()
         ended = []
+        cars, terms = [], []
         for agent in self.agents:
             i = self._index[agent]
             done = finished[i]
@@ -381,9 +381,11 @@ class RacingEnv(ParallelEnv):
             out_rew[agent] = rewards[i]
             out_term[agent] = done
             out_trunc[agent] = truncate and not done
-            out_info[agent] = step_info(self, i, dict(zip(REWARD_TERMS, rows[i], strict=True)), lists)
+            cars.append(i)
+            terms.append(dict(zip(REWARD_TERMS, rows[i], strict=True)))
             if done or truncate:
                 ended.append(agent)
+        out_info = dict(zip(self.agents, step_infos(self, cars, terms), strict=True))
         if ended:
             for agent in ended:
                 self.world.park(self._index[agent])

@@ -13,47 +13,50 @@ import numpy as np
 from racing.physics import CONTACT_COLUMNS, Contact
 
 CAR, OUTER, INNER, BUILDING = (int(c) for c in Contact)
+_CAR, _OUTER, _INNER, _BUILDING = CONTACT_COLUMNS  # the contact_time keys, in column order
 
 
-def info_lists(env: Any) -> dict[str, list[Any]]:
-    """The per-car arrays behind ``info``, as Python lists (converted once per step)."""
+def step_infos(env: Any, cars: list[int], terms: list[dict[str, float]]) -> list[dict[str, Any]]:
+    """The ``info`` of each car of ``cars`` (keys in :class:`racing.env.RacingEnv`'s docstring), with its reward ``terms``.
+
+    ``terms[k]`` is car ``cars[k]``'s terms of this step. The race's arrays become
+    Python lists once for all cars (this runs at every step for every car).
+    """
     w, race = env.world, env.race_state
-    return {
-        "begins": w.contact_begins.tolist(),
-        "laps": race.laps.tolist(),
-        "dist": race.dist.tolist(),
-        "contact_time": w.contact_time.tolist(),
-        "infield_time": race.infield_time.tolist(),
-        "resets": race.resets.tolist(),
-        "overtakes": race.overtakes.tolist(),
-        "ranks": race.ranks.tolist(),
-    }
+    begins, contact_time = w.contact_begins.tolist(), w.contact_time.tolist()
+    laps, dist, infield_time = race.laps.tolist(), race.dist.tolist(), race.infield_time.tolist()
+    resets, overtakes, ranks = race.resets.tolist(), race.overtakes.tolist(), race.ranks.tolist()
+    finished, lap_times = race.finished.tolist(), race.lap_times
+    race_length = env.config.laps * env.track.length
+    infos = []
+    for i, car_terms in zip(cars, terms, strict=True):
+        b = begins[i]
+        t_car, t_outer, t_inner, t_building = contact_time[i]
+        info: dict[str, Any] = {
+            "laps": laps[i],
+            "lap_times": list(lap_times[i]),
+            "progress": min(max(dist[i] / race_length, 0.0), 1.0),
+            "border_collisions": b[OUTER] + b[INNER],
+            "outer_border_collisions": b[OUTER],
+            "inner_border_collisions": b[INNER],
+            "car_collisions": b[CAR],
+            "building_collisions": b[BUILDING],
+            "contact_time": {_CAR: t_car, _OUTER: t_outer, _INNER: t_inner, _BUILDING: t_building},
+            "infield_time": infield_time[i],
+            "resets": resets[i],
+            "overtakes": overtakes[i],
+            "position": ranks[i],
+            "rewards": car_terms,
+        }
+        if finished[i]:
+            info["race_time"] = float(race.race_time[i])
+        infos.append(info)
+    return infos
 
 
-def step_info(env: Any, i: int, terms: dict[str, float], lists: dict[str, list[Any]] | None = None) -> dict[str, Any]:
-    """Car ``i``'s ``info`` (keys in :class:`racing.env.RacingEnv`'s docstring), with this step's reward ``terms``."""
-    lists = lists or info_lists(env)
-    race = env.race_state
-    b = lists["begins"][i]
-    info: dict[str, Any] = {
-        "laps": lists["laps"][i],
-        "lap_times": list(race.lap_times[i]),
-        "progress": min(max(lists["dist"][i] / (env.config.laps * env.track.length), 0.0), 1.0),
-        "border_collisions": b[OUTER] + b[INNER],
-        "outer_border_collisions": b[OUTER],
-        "inner_border_collisions": b[INNER],
-        "car_collisions": b[CAR],
-        "building_collisions": b[BUILDING],
-        "contact_time": dict(zip(CONTACT_COLUMNS, lists["contact_time"][i], strict=True)),
-        "infield_time": lists["infield_time"][i],
-        "resets": lists["resets"][i],
-        "overtakes": lists["overtakes"][i],
-        "position": lists["ranks"][i],
-        "rewards": terms,
-    }
-    if race.finished[i]:
-        info["race_time"] = float(race.race_time[i])
-    return info
+def step_info(env: Any, i: int, terms: dict[str, float]) -> dict[str, Any]:
+    """Car ``i``'s ``info`` with this step's reward ``terms`` (see :func:`step_infos`)."""
+    return step_infos(env, [i], [terms])[0]
 
 
 def episode_metrics(env: Any, cars: list[int]) -> dict[str, float]:
