@@ -148,10 +148,10 @@ class RacingEnv(ParallelEnv):
       rewards and the other 40 values are v0's. IDs ``racing/Oval-v1``,
       ``racing/Circuit-v1`` and ``racing/Procedural-v1`` (a new generated track at every reset).
     - v0: initial release, the published models' observation. During its development,
-      before the published models were trained, the border-wall friction rose from 0.3
-      to 2.0 (0.8 in contact, :class:`racing.physics.CarParams`) and the training
-      configs' wall penalties were raised to 3x and set back to the
-      :class:`racing.rewards.RewardConfig` defaults.
+      before the published models were trained, the border walls' pymunk friction rose
+      from 0.3 to 2.0 (``CarParams.wall_friction``; a car's contact with them from 0.12
+      to 0.8) and the training configs' wall penalties were raised to 3x and set back
+      to the :class:`racing.rewards.RewardConfig` defaults.
 
     Example:
         >>> import racing
