@@ -160,3 +160,50 @@ def check_action(agent: str, action: Any) -> tuple[float, float]:
     if not np.all(np.isfinite(a)):
         raise InvalidActionError(f"action for {agent!r} must be finite, got {action!r}; check the policy for NaN/inf")
     return float(np.clip(a[0], -1.0, 1.0)), float(np.clip(a[1], -1.0, 1.0))
+
+
+def check_actions(
+    actions: dict[str, Any], agents: list[str], index: dict[str, int], n: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(steer, throttle)`` per car from one action per live agent (``agents``), each checked and clipped.
+
+    Raises:
+        InvalidActionError: an action for a parked or unknown agent, a live agent without
+            one, or a bad action (:func:`check_action`); the message names the agent.
+    """
+    steer, throttle = [0.0] * n, [0.0] * n
+    live = set(agents)
+    for agent, action in actions.items():
+        if agent not in live:
+            known = "has finished and is parked" if agent in index else "is not an agent of this race"
+            raise InvalidActionError(
+                f"action for {agent!r} with value {action!r}: {agent!r} {known}; live agents: {agents}"
+            )
+        i = index[agent]
+        if type(action) is np.ndarray and action.shape == (2,) and action.dtype.char in "fd":
+            a0, a1 = action.tolist()  # check_action's fast path, inline: the usual case
+            if math.isfinite(a0) and math.isfinite(a1):
+                steer[i], throttle[i] = min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
+                continue
+        steer[i], throttle[i] = check_action(agent, action)
+    if len(actions) != len(live):  # every key is a live agent, so only then is one missing
+        missing = live - set(actions)
+        raise InvalidActionError(
+            f"no action for live agent(s) {sorted(missing)}; send one action per agent in env.agents"
+        )
+    return np.array(steer), np.array(throttle)
+
+
+def checked_track(track: Any, num_agents: int) -> Any:
+    """``track`` loaded (:func:`racing.track.load_track`), refused if it has fewer grid or pit slots than cars.
+
+    Raises:
+        ConfigError: an unknown track, or too few slots.
+    """
+    from racing.track import load_track
+
+    loaded = load_track(track)
+    slots = min(len(loaded.grid_slots), len(loaded.pit_slots))
+    if num_agents > slots:
+        raise ConfigError(f"num_agents={num_agents} but track {loaded.name!r} has {slots} grid/pit slots")
+    return loaded

@@ -9,7 +9,6 @@ and the infos :mod:`racing.metrics`. The Gymnasium view is
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -20,14 +19,13 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from benchmarks.errors import ConfigError, InvalidActionError
-from racing.config import RaceConfig, check_action, check_order
+from racing.config import RaceConfig, check_actions, check_order, checked_track
 from racing.metrics import step_infos
 from racing.observation import Observer
 from racing.physics import CarParams, World
 from racing.race import RaceState
 from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, progress_term, term_table
-from racing.track import Track, load_track
+from racing.track import Track
 
 
 def _race_attribute(name: str, doc: str) -> property:
@@ -185,7 +183,7 @@ class RacingEnv(ParallelEnv):
     def __init__(self, **kwargs: Any) -> None:
         self.config = RaceConfig.from_kwargs(kwargs)
         cfg = self.config
-        self.track: Track = self._checked_track(cfg.track)
+        self.track: Track = checked_track(cfg.track, cfg.num_agents)
         n = cfg.num_agents
         self.reward_config = RewardConfig.from_dict(cfg.rewards)
         self.car = replace(CarParams(), **cfg.car)
@@ -201,15 +199,6 @@ class RacingEnv(ParallelEnv):
         self._observer = Observer(self.track, cfg, self.car)
         self._act_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
 
-    def _checked_track(self, track: str | Path | Track) -> Track:
-        """The loaded track, refused if it has fewer grid or pit slots than cars."""
-        loaded = load_track(track)
-        n = self.config.num_agents
-        slots = min(len(loaded.grid_slots), len(loaded.pit_slots))
-        if n > slots:
-            raise ConfigError(f"num_agents={n} but track {loaded.name!r} has {slots} grid/pit slots")
-        return loaded
-
     def set_track(self, track: str | Path | Track) -> None:
         """Race on ``track`` (a shipped track's name, a JSON path or a loaded :class:`Track`) from the next reset on.
 
@@ -220,7 +209,7 @@ class RacingEnv(ParallelEnv):
         Raises:
             ConfigError: an unknown track, or one with fewer grid or pit slots than cars.
         """
-        loaded = self._checked_track(track)
+        loaded = checked_track(track, self.config.num_agents)
         space = self._observer.space
         self.track = loaded
         self.config = replace(self.config, track=track)
@@ -231,7 +220,6 @@ class RacingEnv(ParallelEnv):
             self._renderer.close()
             self._renderer = None
 
-    # ------------------------------------------------------------------ spaces
     def observation_space(self, agent: str) -> spaces.Box:
         """``Box(44,) float32`` (see the class docstring); the same object on every call."""
         return self._observer.space
@@ -250,7 +238,6 @@ class RacingEnv(ParallelEnv):
         """Cars in the race."""
         return len(self.possible_agents)
 
-    # ------------------------------------------------------------------ reset
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
@@ -303,39 +290,13 @@ class RacingEnv(ParallelEnv):
             self.render()
         return {a: obs[i] for i, a in enumerate(self.agents)}, infos
 
-    # ------------------------------------------------------------------ step
-    def _actions(self, actions: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-        """``(steer, throttle)`` per car from the actions of the live agents, checked."""
-        n = self.config.num_agents
-        steer, throttle = [0.0] * n, [0.0] * n
-        live = set(self.agents)
-        for agent, action in actions.items():
-            if agent not in live:
-                known = "has finished and is parked" if agent in self._index else "is not an agent of this race"
-                raise InvalidActionError(
-                    f"action for {agent!r} with value {action!r}: {agent!r} {known}; live agents: {self.agents}"
-                )
-            i = self._index[agent]
-            if type(action) is np.ndarray and action.shape == (2,) and action.dtype.char in "fd":
-                a0, a1 = action.tolist()  # check_action's fast path, inline: the usual case
-                if math.isfinite(a0) and math.isfinite(a1):
-                    steer[i], throttle[i] = min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
-                    continue
-            steer[i], throttle[i] = check_action(agent, action)
-        if len(actions) != len(live):  # every key is a live agent, so only then is one missing
-            missing = live - set(actions)
-            raise InvalidActionError(
-                f"no action for live agent(s) {sorted(missing)}; send one action per agent in env.agents"
-            )
-        return np.array(steer), np.array(throttle)
-
     def step(
         self, actions: dict[str, Any]
     ) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict[str, Any]]]:
         """Advance the race by one control step (``substeps`` physics substeps)."""
         if self.world is None or not self.agents:
             raise RuntimeError("step() called before reset() or after every car finished; call reset()")
-        steer, throttle = self._actions(actions)
+        steer, throttle = check_actions(actions, self.agents, self._index, self.config.num_agents)
         world, race, rw = self.world, self.race_state, self.reward_config
         world.events.clear()
         world.step(steer, throttle)
@@ -398,7 +359,6 @@ class RacingEnv(ParallelEnv):
         """Car ``i`` back to its pit slot ``pit_order[i]`` (see :meth:`racing.race.RaceState.to_pit`)."""
         self.race_state.to_pit(i, self.world, self.track.pit_slots[self.pit_order[i]])
 
-    # ------------------------------------------------------------------ race views
     @property
     def race_distance(self) -> np.ndarray:
         """Per car, metres of centreline covered since its race start, laps included (a copy).
@@ -418,7 +378,6 @@ class RacingEnv(ParallelEnv):
         """Every car's observation, shape (N, 44) (see :class:`racing.observation.Observer`)."""
         return self._observer.observe(self.world, state, self._proj, self.np_random)
 
-    # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:
         """Draw the race with pygame-ce (``rgb_array`` returns the frame)."""
         if self.render_mode is None:
