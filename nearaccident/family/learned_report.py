@@ -81,7 +81,12 @@ def tables(sweep: Path) -> str:
     """The markdown tables and target checks of every scenario in the sweep."""
     board, episodes = read(sweep)
     envs = sorted({env for env, _ in board})
-    out: list[str] = []
+    out: list[str] = [
+        "Each cell: the IQM over training seeds of the per-seed value, with the runner's stratified-bootstrap "
+        "95 % CI over seeds (`leaderboard.csv`); with one seed the interval is that seed's value. "
+        "Score = -time - collision_cost_s x collision [s]; mode shares: fraction of steps in each mode.",
+        "",
+    ]
     for env in envs:
         rows = {a: board[(env, a)] for a in AGENT_ORDER if (env, a) in board}
         out.append(f"### {env}\n")
@@ -139,6 +144,12 @@ def _targets(env: str, rows: dict[str, dict[str, tuple[float, float, float, int]
         top = max(hrl["mode_share_timid"][0], hrl["mode_share_aggressive"][0])
         lines.append(
             f"- hrl switches (largest mode share {top:.2f} <= {MAX_SHARE}): {'met' if top <= MAX_SHARE else 'MISSED'}"
+        )
+    if "hrl-1" in rows:
+        h1 = rows["hrl-1"]
+        lines.append(
+            f"- interval: hrl-1 (every 0.1 s, {h1['score'][3]} seed(s)) score {h1['score'][0]:.2f}, "
+            f"collision {h1['collision_rate'][0]:.3f}, time {h1['mean_time_s'][0]:.2f} s"
         )
     if "oracle" in rows:
         o = rows["oracle"]

@@ -4,9 +4,8 @@
 # (nearaccident/family/learned.py). Run it niced, in the background; rerunning resumes:
 #   DRIVEBENCH_CACHE_DIR=runs/family-learned/cache nice -n 10 drivebench run \
 #     --suite nearaccident/suites/family.yaml --out runs/family-learned --workers 2 --quiet
-# hrl-1 (a mode every step) is left out of the 5-seed sweep to fit the session on the loaded
-# machine: it is measured on seed 0 with
-#   ... drivebench run --suite nearaccident/suites/family.yaml --agents hrl-1 --seeds 1 --out runs/family-learned
+# hrl-1 (a mode every step) runs last; the committed sweep (docs/results/family-learned.md)
+# has it on HiddenIntent seed 0 only, for lack of CPU time in that session.
 # Cells run agent by agent in this order (hrl's five seeds before the baselines that train).
 # A scenario added to nearaccident/scenarios/ gets the learned agents by registration;
 # list it here to measure it.
@@ -27,5 +26,6 @@ envs:
       - ppo
       - coil-timid
       - coil-aggressive
+      - hrl-1
   nearaccident/CrossTraffic-v0:
     agents: *family_agents
