@@ -92,3 +92,14 @@ def test_training_and_evaluation_seeds_never_overlap():
     # Data episodes do reset with these seeds.
     ds = collect(FAMILY_ENV_IDS[0], 3, FamilyDataConfig(episodes=2))
     assert ds.arrays["episode_seed"].tolist() == [data.episode_seed(3, i) for i in range(2)]
+
+
+def test_the_results_page_carries_the_tables_generated_from_the_committed_csvs():
+    from pathlib import Path
+
+    from nearaccident.family.learned_report import tables
+
+    root = Path(__file__).resolve().parents[2] / "docs" / "results"
+    generated = tables(root / "family-learned")
+    assert "### nearaccident/HiddenIntent-v0" in generated and "price of not knowing" in generated
+    assert generated.strip() in (root / "family-learned.md").read_text()
