@@ -5,6 +5,13 @@ commit 922e15d (``python -m tests.nearaccident.reference tests/nearaccident/data
 before the scripted agents and data generation were changed to read the env's config.
 ``test_reference.py`` recomputes every entry with the current code: the seed
 scenario's behaviour must not change.
+
+The smoke models' weights are recorded per torch CPU kernel level
+(``torch.backends.cpu.get_cpu_capability()``): the imitation nets' float arithmetic
+differs in the last bits between an AVX-512 machine (where 922e15d recorded them) and an
+AVX2 one (recorded 2026-12-17 on an AMD EPYC, from the same code: the expert data and the
+scripted episodes are identical on both). On a kernel level with no record the tests check
+that two trainings give the same weights.
 """
 
 from __future__ import annotations
@@ -77,6 +84,19 @@ def smoke_model_hashes(agent: str, **kwargs: Any) -> dict[str, str]:
         return model_hashes(Path(d))
 
 
+def cpu_capability() -> str:
+    """torch's CPU kernel level here (``"AVX512"``, ``"AVX2"``, ...)."""
+    import torch
+
+    return str(torch.backends.cpu.get_cpu_capability())
+
+
+def recorded_smoke_hashes(records: dict[str, Any], agent: str) -> dict[str, str] | None:
+    """The recorded smoke weights of ``agent`` for this machine's kernel level, or ``None`` if none was recorded."""
+    by_level = records["smoke_models"]["sha256_by_torch_cpu_capability"]
+    return by_level.get(cpu_capability(), {}).get(agent)
+
+
 def record() -> dict[str, Any]:
     """Every reference entry."""
     from benchmarks.learners.modelio import code_version
@@ -91,7 +111,7 @@ def record() -> dict[str, Any]:
         "smoke_models": {
             "seed": SMOKE["seed"],
             "budget": SMOKE["budget"],
-            "sha256": {a: smoke_model_hashes(a) for a in SMOKE["agents"]},
+            "sha256_by_torch_cpu_capability": {cpu_capability(): {a: smoke_model_hashes(a) for a in SMOKE["agents"]}},
         },
     }
 

@@ -13,7 +13,8 @@ from nearaccident.cache import ArtefactCache, resolve
 from nearaccident.training import train_agent
 from tests.nearaccident import reference
 
-RECORDED = json.loads((Path(__file__).parent / "data" / "reference_records.json").read_text())["smoke_models"]
+RECORDS = json.loads((Path(__file__).parent / "data" / "reference_records.json").read_text())
+RECORDED = RECORDS["smoke_models"]
 
 
 def _entries(root, kind):
@@ -31,7 +32,10 @@ def test_cells_of_one_seed_share_data_and_coil_and_stay_bit_identical(tmp_path):
     for agent in ("coil-timid", "hrl", "bc"):
         out = tmp_path / agent
         timings[agent] = train_agent(agent, reference.ENV, RECORDED["seed"], RECORDED["budget"], out, cache_dir=root)
-        assert reference.model_hashes(out) == RECORDED["sha256"][agent], agent
+        expected = reference.recorded_smoke_hashes(RECORDS, agent) or reference.smoke_model_hashes(
+            agent, cache_dir=False
+        )
+        assert reference.model_hashes(out) == expected, agent
         assert (out / "expert_data.npz").is_file()  # the model directory is complete as before
     assert len(_entries(root, "expert_data")) == 1
     assert len(_entries(root, "coil")) == 1
