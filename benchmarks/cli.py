@@ -130,7 +130,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 def _cmd_merge(args: argparse.Namespace) -> int:
     from benchmarks.runner.merge import merge
 
-    result = merge(args.out, args.sources)
+    command = ["drivebench", "merge", *map(str, args.sources), "--out", str(args.out)]
+    result = merge(args.out, args.sources, command=command)
     for source, kept in zip(args.sources, result["from"], strict=True):
         print(f"{source}: {kept} run rows kept")
     print(

@@ -64,6 +64,15 @@ def command_line(src: Sources) -> str:
     invocations = manifest.get("invocations") if isinstance(manifest, dict) else None
     if not invocations:
         raise ReportError(f"{STANDARD}/manifest.json has no invocations; it is written by `drivebench run`")
+    merges = manifest.get("merges") or []
+    if merges:  # assembled by drivebench merge: name the merge, the sweeps are in the manifest
+        m = merges[-1]
+        sweeps = ", ".join(f"`{x['path']}`" for x in m["sources"])
+        return (
+            f"`{' '.join(m['command'])}` ({str(m.get('at', ''))[:10]}, commit "
+            f"`{str((m.get('git') or {}).get('commit', ''))[:7]}`: {sweeps}, later sweeps' rows replacing earlier ones; "
+            f"the {len(invocations)} `drivebench run` invocations behind them are in `{STANDARD}/manifest.json`)"
+        )
     last = invocations[-1]
     command = " ".join(last["command"])
     date = str(last.get("end") or last.get("start") or "")[:10]
@@ -151,6 +160,8 @@ def leaderboard(src: Sources) -> str:
         episodes = sorted({r["episodes"] for r in runs(src, env)})
         lines += [f"**{env}** ({'/'.join(episodes)} evaluation episodes per run)", ""]
         metrics = list(dict.fromkeys(m for per in per_agent.values() for m in per))
+        # a metric no run of the env has (e.g. the family's score on the seed scenario) is not a column
+        metrics = [m for m in metrics if any(int(per[m]["n_runs"]) > 0 for per in per_agent.values() if m in per)]
         body = []
         for agent, per in per_agent.items():
             n = max(int(r["n_runs"]) for r in per.values())

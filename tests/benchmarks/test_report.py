@@ -42,7 +42,9 @@ def test_generate_then_check_passes_and_the_block_states_its_command(repo, capsy
         "<!-- /report:leaderboard -->\n\nend\n"
     )
     assert "| hrl | 5 |" in text
-    assert "`drivebench run --suite standard --out runs/std --workers 2`" in text  # from manifest.json
+    manifest = json.loads((ROOT / STANDARD / "manifest.json").read_text())
+    last = (manifest.get("merges") or manifest["invocations"])[-1]  # the merge that assembled it, or the sweep
+    assert f"`{' '.join(last['command'])}`" in text
     assert main(["--check", "--root", str(repo)]) == 0
     assert run(repo, check=False) == []  # nothing left to regenerate
 
@@ -51,13 +53,13 @@ def test_a_hand_edit_inside_a_block_fails_check_naming_file_and_line(repo, capsy
     page = repo / "README.md"
     lines = page.read_text().split("\n")
     k = next(i for i, line in enumerate(lines) if line.startswith("| hrl |"))
-    lines[k] = lines[k].replace("| 4.29 [", "| 4.23 [", 1)
+    lines[k] = lines[k].replace("| hrl | 5 |", "| hrl | 4 |", 1)
     page.write_text("\n".join(lines))
     capsys.readouterr()
     assert main(["--check", "--root", str(repo)]) == 1
     out = capsys.readouterr().out
     assert f"README.md:{k + 1}: report block 'leaderboard' differs" in out
-    assert "| 4.23 [" in page.read_text()  # --check rewrites nothing
+    assert "| hrl | 4 |" in page.read_text()  # --check rewrites nothing
     assert main(["--root", str(repo)]) == 0  # regenerating restores the committed figure
     assert "| 4.23 [" not in page.read_text() and main(["--check", "--root", str(repo)]) == 0
 
