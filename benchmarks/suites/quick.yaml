@@ -17,11 +17,10 @@ seeds: [0]
 episodes: 1
 envs:
   nearaccident/Intersection-v0:
-    # Seed 0's published models (docs/results/nearaccident/models), the first 50 of the
-    # standard leaderboard's seed-0 episodes (same evaluation seed, 10000). Learned agents
-    # are listed once their seed-0 model is published.
-    seeds: [0]
-    episodes: 50
+    # Every published model (docs/results/nearaccident/models: 8 agents x seeds 0-4), on the
+    # first 20 of each seed's standard evaluation episodes (same evaluation seed, 10000 + seed).
+    seeds: [0, 1, 2, 3, 4]
+    episodes: 20
     models: docs/results/nearaccident/models
     agents:
       - random
@@ -38,11 +37,12 @@ envs:
       - coil-aggressive
       - hrl
       - hrl-5
+      - hrl-scratch
       - ppo
   nearaccident/HiddenIntent-v0:
     # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
     seeds: [0]
-    episodes: 50
+    episodes: 20
     agents:
       - expert-timid
       - expert-aggressive
@@ -52,7 +52,7 @@ envs:
   nearaccident/CrossTraffic-v0:
     # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
     seeds: [0]
-    episodes: 50
+    episodes: 20
     agents:
       - expert-timid
       - expert-aggressive
@@ -62,7 +62,7 @@ envs:
   nearaccident/HaltingCar-v0:
     # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
     seeds: [0]
-    episodes: 50
+    episodes: 20
     agents:
       - expert-timid
       - expert-aggressive
@@ -72,7 +72,7 @@ envs:
   nearaccident/WrongDirection-v0:
     # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
     seeds: [0]
-    episodes: 50
+    episodes: 20
     agents:
       - expert-timid
       - expert-aggressive
@@ -82,7 +82,7 @@ envs:
   nearaccident/UnprotectedTurn-v0:
     # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
     seeds: [0]
-    episodes: 50
+    episodes: 20
     agents:
       - expert-timid
       - expert-aggressive
@@ -92,7 +92,7 @@ envs:
   nearaccident/Merge-v0:
     # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
     seeds: [0]
-    episodes: 50
+    episodes: 20
     agents:
       - expert-timid
       - expert-aggressive
@@ -100,14 +100,14 @@ envs:
       - switch-rule
       - oracle
   racing/Oval-v0:
-    # Every published racing agent (docs/results/racing/models), seed 0's model, one 5-lap
-    # self-play race (race 0 of the standard protocol: same env_kwargs and seed), cut at 4,000
-    # steps (200 s; the heuristic needs ~134 s) so a non-finisher stays cheap. One seed per
-    # model, not three: a race of a learned agent costs 15-20 s of CPU, and 30 of them would
-    # be 4x the time this suite is for. Seeds 1-2 and 20 races are the standard suite's.
-    seeds: [0]
+    # Every published racing model (docs/results/racing/models: 10 agents x seeds 0-2), one
+    # one-lap self-play race each (race 0 of the standard protocol's seed: same start jitter),
+    # cut at 1,200 steps (60 s; the heuristic's lap is ~27 s) so a non-finisher stays cheap.
+    # One lap, not the leaderboard's five: a five-lap race of a learned agent costs 15-20 s of
+    # CPU, and 30 of them would be several times what this suite is for.
+    seeds: [0, 1, 2]
     episodes: 1
-    env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, max_steps: 4000}
+    env_kwargs: {opponents: self, laps: 1, start_jitter: 0.5, max_steps: 1200}
     models: docs/results/racing/models
     agents:
       - heuristic
