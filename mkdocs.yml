@@ -43,5 +43,7 @@ nav:
   - Results:
       - Standard leaderboard: results/standard.md
       - Near-accident: results/nearaccident.md
+      - Near-accident family, scripted: results/family/summary.md
+      - Near-accident family, learned: results/family-learned.md
       - Racing: results/racing.md
       - Racing reproducibility: results/racing-reproducibility.md
