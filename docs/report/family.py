@@ -75,3 +75,11 @@ def family_table(src: Sources) -> str:
         lines += [f"**{env}**", "", *table(header, body), ""]
     lines.append(source_line(src, f"`{STANDARD}/runs.csv`"))
     return "\n".join(lines)
+
+
+@section("family-learned")
+def family_learned(src: Sources) -> str:
+    """The learned agents on the family: tables and target checks from the committed family-learned sweep."""
+    from nearaccident.family.learned_report import tables
+
+    return tables(src.path("docs/results/family-learned")).rstrip()
