@@ -83,3 +83,14 @@ def family_learned(src: Sources) -> str:
     from nearaccident.family.learned_report import tables
 
     return tables(src.path("docs/results/family-learned")).rstrip()
+
+
+@section("family-summary")
+def family_summary(src: Sources) -> str:
+    """The family's scripted agents per scenario at lambda/2, lambda and 2 lambda, and beside H-ReIL's Fig. 3."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("family_table", src.path("scripts/family_table.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.markdown(src.path("docs/results/family/summary.csv"))
