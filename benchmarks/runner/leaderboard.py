@@ -120,8 +120,8 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
     parts: list[str] = []
     for env, by_agent in envs.items():
         metrics: dict[str, None] = {}
-        for per in by_agent.values():
-            metrics.update(dict.fromkeys(per))
+        for per in by_agent.values():  # a metric no run of the env has (n_runs 0 everywhere) is no column
+            metrics.update(dict.fromkeys(m for m, r in per.items() if int(r["n_runs"]) > 0))
         parts.append(f"### {env}\n")
         parts.append("IQM over runs (seeds) [stratified-bootstrap 95 % CI]; `runs`: successful runs of the agent\n")
         parts.append("| agent | runs | " + " | ".join(metrics) + " |")
