@@ -1,5 +1,6 @@
 # quick-train: the whole pipeline, training included, on quick budgets (the default suite until
-# 2026-12-16, as `quick`); 343 s (5.7 min) on 2 cores, measured 2026-12-14.
+# 2026-12-16, as `quick`); 343 s (5.7 min) on 2 cores, measured 2026-12-14; 546 s wall, 979 s user CPU
+# on 2026-12-17, measured side by side with quick (its header says how).
 # Scripted agents and quickly trained ones (budget quick), full 5-lap races. `make run` runs
 # `quick` instead, which evaluates the published models without training.
 # Add an agent: one line under its env's `agents`.

@@ -1,12 +1,11 @@
 # quick: the default suite and what `make run` runs. No training: it evaluates the published
 # models (trained at the standard budget) beside the scripted agents, so every row is a real,
 # trained agent. `quick-train` runs the pipeline with training on quick budgets; `smoke` is CI's.
-# Measured 2026-12-16 20:21 UTC with `time drivebench run --suite quick --out DIR --quiet` (2 workers,
-# the default) on the idle 2-core development machine (load average ~1), this file as committed:
-# 95 s wall, 173 s of user CPU, 38 cells. A quarter of `quick-train`'s 343 s (its header,
-# 2026-12-14) would be 86 s. Most of it is the 12 self-play races: the gym view calls `predict`
-# once per car per step (batching the cars is issue 19's). On the same machine loaded to 6-7.6,
-# the file's first version (24 cells) took 734 s wall.
+# Measured 2026-12-17 05:13-05:24 UTC on the 2-core development machine (AMD EPYC), side by side:
+# `/usr/bin/time drivebench run --suite quick-train --out DIR --quiet`, then the same with `--suite
+# quick`, back to back from one clean clone (2 workers, the default; load average 1.6-3, a niced
+# racing training running beside them): quick-train 546 s wall (979 s user CPU); quick, this file
+# as committed, 61 s wall (95 s user CPU), 150 cells, 0.11x quick-train (the target: at most 0.25x).
 # `train: false`: a learned (agent, seed) whose model is missing from its `models` directory is
 # refused before anything runs (it would otherwise be trained at the standard budget).
 # Add an agent: one line under its env's `agents`.
@@ -40,7 +39,7 @@ envs:
       - hrl-scratch
       - ppo
   nearaccident/HiddenIntent-v0:
-    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
     seeds: [0]
     episodes: 20
     agents:
@@ -50,7 +49,7 @@ envs:
       - switch-rule
       - oracle
   nearaccident/CrossTraffic-v0:
-    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
     seeds: [0]
     episodes: 20
     agents:
@@ -60,7 +59,7 @@ envs:
       - switch-rule
       - oracle
   nearaccident/HaltingCar-v0:
-    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
     seeds: [0]
     episodes: 20
     agents:
@@ -70,7 +69,7 @@ envs:
       - switch-rule
       - oracle
   nearaccident/WrongDirection-v0:
-    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
     seeds: [0]
     episodes: 20
     agents:
@@ -80,7 +79,7 @@ envs:
       - switch-rule
       - oracle
   nearaccident/UnprotectedTurn-v0:
-    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
     seeds: [0]
     episodes: 20
     agents:
@@ -90,7 +89,7 @@ envs:
       - switch-rule
       - oracle
   nearaccident/Merge-v0:
-    # The scenario family: its scripted agents (no learned ones exist for it yet), seed 0.
+    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
     seeds: [0]
     episodes: 20
     agents:
