@@ -84,6 +84,9 @@ def lateral(p: AdoParams, a: float | np.ndarray) -> float | np.ndarray:
     """The ado's sideways shift to its left [m] at ``a``: ``lane_offset`` before ``swerve_at``, 0 after the swerve."""
     if p.lane_offset == 0.0:
         return np.zeros_like(a) if isinstance(a, np.ndarray) else 0.0
+    if not isinstance(a, np.ndarray):  # one ado pose per substep: the array path's float64 ops, without arrays
+        u = min(max((float(a) - p.swerve_at) / p.swerve_length, 0.0), 1.0)
+        return float(p.lane_offset * 0.5 * (1.0 + np.cos(np.pi * u)))
     u = np.clip((np.asarray(a, dtype=np.float64) - p.swerve_at) / p.swerve_length, 0.0, 1.0)
     out = p.lane_offset * 0.5 * (1.0 + np.cos(np.pi * u))
     return out if isinstance(a, np.ndarray) else float(out)

@@ -18,7 +18,7 @@ Pure geometry: no env, no vehicle objects.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from types import SimpleNamespace
 
 import numpy as np
@@ -123,11 +123,20 @@ class AdoLine:
         d = self.path.direction
         return np.array([d[1], -d[0]])
 
+    @cached_property
+    def _frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[float, ...]]:
+        """``(base, direction, left)`` and the same six numbers as floats, computed once."""
+        left, direction = self.left, self.direction
+        base = self.reference + (self.path.point - self.reference) @ left * left
+        return base, direction, left, (*base.tolist(), *direction.tolist(), *left.tolist())
+
     def position(self, a: float | np.ndarray, lateral: float | np.ndarray = 0.0) -> np.ndarray:
         """World position(s) ``(..., 2)`` at ``a`` with ``lateral`` shift."""
+        base, direction, left, (b0, b1, d0, d1, l0, l1) = self._frame
+        if isinstance(a, float) and isinstance(lateral, float):  # one pose per substep: the same float64 ops
+            return np.array([b0 + a * d0 + lateral * l0, b1 + a * d1 + lateral * l1])
         a, lateral = np.asarray(a, dtype=np.float64), np.asarray(lateral, dtype=np.float64)
-        base = self.reference + (self.path.point - self.reference) @ self.left * self.left
-        return base + a[..., None] * self.direction + lateral[..., None] * self.left
+        return base + a[..., None] * direction + lateral[..., None] * left
 
 
 def _axes(quads: np.ndarray) -> np.ndarray:
