@@ -34,8 +34,11 @@ from benchmarks.errors import UnknownAgentError
 from benchmarks.scripted import RandomAgent
 
 ENTRY_POINT_GROUP = "drivebench.agents"
-BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper")
-"""Training budgets a trainer accepts, from seconds (``smoke``) to the papers' (``paper``)."""
+BUDGETS: tuple[str, ...] = ("smoke", "quick", "standard", "paper", "general")
+"""Training budget tiers, from seconds (``smoke``) to the papers' (``paper``).
+
+``general`` is racing's generalisation tier (training on ``racing/Procedural-v1``,
+docs/racing.md); a trainer without such a tier refuses it with a ``ConfigError``."""
 
 
 @runtime_checkable

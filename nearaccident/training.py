@@ -139,8 +139,11 @@ def recipe(agent: str, budget: str) -> Recipe:
     Raises:
         ConfigError: unknown budget or agent.
     """
-    if budget not in BUDGETS:
-        raise ConfigError(f"unknown budget {budget!r}; use one of {BUDGETS}")
+    if budget not in _DATA_EPISODES:
+        raise ConfigError(
+            f"unknown budget {budget!r} for near-accident agents; use one of {sorted(_DATA_EPISODES)} "
+            f"({'general is the racing generalisation tier' if budget in BUDGETS else f'tiers: {BUDGETS}'})"
+        )
     data = DataConfig(episodes=_DATA_EPISODES[budget])
     coil = CoILConfig(max_epochs=_COIL_EPOCHS[budget])
     ppo = PPOConfig(episodes=_PPO_EPISODES[budget])

@@ -64,7 +64,7 @@ def _along_track_gap(dist: np.ndarray, racing: np.ndarray, length: float) -> lis
 
 def run_race(
     agent: Any,
-    track: str,
+    track: Any,
     seed: int,
     *,
     laps: int = LAPS,
@@ -132,6 +132,18 @@ def evaluate(
 ) -> list[dict[str, float]]:
     """The protocol: ``races`` races of ``laps`` laps, 5 copies of ``agent``; one row per race."""
     return [{"race": k, **run_race(agent, track, _seed(seed, k), laps=laps, **env_kwargs)} for k in range(races)]
+
+
+def evaluate_tracks(
+    agent: Any, tracks: Sequence[Any], *, laps: int = LAPS, seed: int = 0, **env_kwargs: Any
+) -> list[dict[str, float]]:
+    """The protocol on several tracks: race ``k`` on ``tracks[k]``, reset seed as :func:`evaluate`'s race ``k``.
+
+    With every entry the same track this is :func:`evaluate` (``races=len(tracks)``), row for row.
+    """
+    return [
+        {"race": k, **run_race(agent, track, _seed(seed, k), laps=laps, **env_kwargs)} for k, track in enumerate(tracks)
+    ]
 
 
 def summarize(rows: Sequence[dict[str, float]]) -> dict[str, Any]:

@@ -47,7 +47,7 @@ import numpy as np
 from benchmarks.agents import BUDGETS, bound_trainer
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
-from racing import ENV_IDS as TRACKS
+from racing.catalogue import ENV_IDS, PROCEDURAL_ENV_ID, V1_ENV_IDS
 
 CONFIG_DIR = Path(__file__).parent / "configs"
 _TOP_KEYS = (
@@ -73,6 +73,63 @@ PARTIAL_TIMINGS = "timings.partial.json"
 """Written once learning is done and selection starts; replaced by ``timings.json`` at the end."""
 SELECT_SEED_OFFSET = 20_000
 """Checkpoint selection races with protocol seed ``20000 + seed``: disjoint from Table I's ``10000 + seed``."""
+GENERAL = "general"
+"""The generalisation tier: only agents whose config has a ``budgets.general`` section have it."""
+
+
+# ------------------------------------------------------------------ envs
+def trainable_envs() -> list[str]:
+    """The env IDs a racing trainer trains on: every shipped track at v0 and v1, and ``racing/Procedural-v1``."""
+    return sorted({*ENV_IDS, *V1_ENV_IDS, PROCEDURAL_ENV_ID})
+
+
+def env_kwargs(env_id: str) -> dict[str, Any]:
+    """The :func:`racing.vec_env` / :func:`racing.parallel_env` keywords of a trainable env ID.
+
+    ``racing/Oval-v0`` -> ``{"track": "oval"}``; ``racing/Oval-v1`` -> ``{"track": "oval",
+    "observation": "v1"}``; ``racing/Procedural-v1`` -> ``{"track_seeds": "train",
+    "observation": "v1"}`` (every race a new track drawn from the training seeds).
+
+    Raises:
+        ConfigError: not a trainable env ID.
+    """
+    if env_id in ENV_IDS:
+        return {"track": ENV_IDS[env_id]}
+    if env_id in V1_ENV_IDS:
+        return {"track": V1_ENV_IDS[env_id], "observation": "v1"}
+    if env_id == PROCEDURAL_ENV_ID:
+        return {"track_seeds": "train", "observation": "v1"}
+    raise ConfigError(f"racing trainers train on {trainable_envs()}, got {env_id!r}")
+
+
+def observation_of(env_id: str) -> str:
+    """The observation version of a racing env ID (its registration's ``observation``; the procedural env's is v1)."""
+    import gymnasium as gym
+
+    import racing  # noqa: F401  (registers the IDs)
+
+    if env_id == PROCEDURAL_ENV_ID:
+        return "v1"
+    if env_id not in gym.registry:
+        raise ConfigError(f"env {env_id!r} is not registered; racing envs: {trainable_envs()}")
+    return str(gym.spec(env_id).kwargs.get("observation", "v0"))
+
+
+def selection_tracks(env_id: str, seed: int, races: int) -> list[Any]:
+    """The tracks the checkpoint selection of a run with ``seed`` races, one per race.
+
+    A shipped track's env races that track every time. ``racing/Procedural-v1`` races
+    ``races`` generated tracks whose seeds are drawn (with ``SeedSequence((20000 +
+    seed, 0x5E1))``) from the *training* range :data:`racing.trackgen.TRAIN_TRACK_SEEDS`:
+    selection never looks at a held-out track, which evaluation races.
+    """
+    if env_id != PROCEDURAL_ENV_ID:
+        return [env_kwargs(env_id)["track"]] * races
+    from racing.trackgen import TRAIN_TRACK_SEEDS, generate_track
+
+    rng = np.random.default_rng(np.random.SeedSequence((SELECT_SEED_OFFSET + seed, 0x5E1)))
+    picks = rng.choice(len(TRAIN_TRACK_SEEDS), size=races, replace=False)
+    return [generate_track(int(TRAIN_TRACK_SEEDS[int(i)])) for i in picks]
 
 
 # ------------------------------------------------------------------ config
@@ -106,6 +163,12 @@ def load_config(agent: str, budget: str) -> dict[str, Any]:
     if not path.exists():
         raise ConfigError(f"no racing config for agent {agent!r}; configs exist for {agents()}")
     doc = yaml.safe_load(path.read_text())
+    if budget == GENERAL and not _has_budget(agent, GENERAL):
+        have = [a for a in agents() if _has_budget(a, GENERAL)]
+        raise ConfigError(
+            f"racing agent {agent!r} has no {GENERAL!r} budget (the generalisation tier); "
+            f"agents with one: {have}. Add budgets.general to {path}"
+        )
     base = (
         load_config(doc["inherit"], budget)
         if "inherit" in doc
@@ -130,6 +193,16 @@ def load_config(agent: str, budget: str) -> dict[str, Any]:
     _check_select(cfg, str(path))
     _check_imitation(cfg, str(path))
     return cfg
+
+
+def _has_budget(agent: str, budget: str) -> bool:
+    """Whether ``agent``'s config file, or one it inherits from, has a ``budgets.<budget>`` section."""
+    import yaml
+
+    doc = yaml.safe_load((CONFIG_DIR / f"{agent}.yaml").read_text())
+    if budget in (doc.get("budgets") or {}):
+        return True
+    return "inherit" in doc and _has_budget(doc["inherit"], budget)
 
 
 def _check_imitation(cfg: dict[str, Any], where: str) -> None:
@@ -294,9 +367,10 @@ def select_checkpoint(env_id: str, seed: int, out_dir: str | Path, select: dict[
     """SB3 ``EvalCallback``'s best-model convention, on held-out races: keep the best checkpoint.
 
     Every ``out_dir/checkpoints/<t>/`` with ``t >= select["from_timesteps"]`` races
-    ``select["races"]`` protocol races (:func:`racing.protocol.evaluate`, 5 copies of the
-    policy) on the training track with seed ``20000 + seed``, never the seed Table I is
-    raced with. The best by :func:`selection_score` is copied over ``out_dir/policy.*``
+    ``select["races"]`` protocol races (:func:`racing.protocol.evaluate_tracks`, 5 copies of the
+    policy) with seed ``20000 + seed``, never the seed Table I is raced with, on the
+    tracks of :func:`selection_tracks` (the training track; for ``racing/Procedural-v1``,
+    generated tracks of the training seed range, never a held-out one). The best by :func:`selection_score` is copied over ``out_dir/policy.*``
     and the record written to ``selection.json``.
 
     Raises:
@@ -313,16 +387,18 @@ def select_checkpoint(env_id: str, seed: int, out_dir: str | Path, select: dict[
     if not cks:
         raise ConfigError(f"{out}: no checkpoint at or after from_timesteps={start}; lower select.from_timesteps")
     rows = []
+    tracks = selection_tracks(env_id, seed, int(select["races"]))
+    observation = observation_of(env_id)
     for ck in cks:
         policy = make_policy(ck)
         s = protocol.summarize(
-            protocol.evaluate(
+            protocol.evaluate_tracks(
                 policy,
-                TRACKS[env_id],
-                races=int(select["races"]),
+                tracks,
                 laps=int(select["laps"]),
                 seed=SELECT_SEED_OFFSET + seed,
                 max_steps=int(select["max_steps"]),
+                observation=observation,
             )
         )
         rows.append(
@@ -373,7 +449,7 @@ def build(cfg: dict[str, Any], env_id: str, seed: int, demos: Any = None) -> Run
     import racing
     from benchmarks.learners.sb3 import make_model
 
-    venv: Any = racing.vec_env(num_races=int(cfg["num_races"]), track=TRACKS[env_id], **cfg["env"])
+    venv: Any = racing.vec_env(num_races=int(cfg["num_races"]), **env_kwargs(env_id), **cfg["env"])
     venv.seed(seed)
     venv = VecMonitor(venv)
     gail_wrapper, buffer_kwargs = None, {}
@@ -429,9 +505,12 @@ def train_agent(
 
     Args:
         agent: a config name under ``racing/configs`` (``sac``, ``ppo-gail-bc-0.1``, ...).
-        env_id: ``racing/Oval-v0`` or ``racing/Circuit-v0``.
+        env_id: one of :func:`trainable_envs`: a shipped track at observation v0
+            (``racing/Oval-v0``, the published models') or v1, or ``racing/Procedural-v1``
+            (a new generated training track every race).
         seed: seeds the races, torch, SB3, GAIL and BC.
-        budget: smoke | quick | standard | paper.
+        budget: smoke | quick | standard | paper | general (the generalisation tier:
+            ``sac`` and ``ppo`` on ``racing/Procedural-v1``).
         out_dir: model directory.
         progress: optional ``progress(done, total, phase)``.
         demo_model: GAIL/BC: a model directory to record demonstrations from, in place
@@ -450,12 +529,15 @@ def train_agent(
     from benchmarks.learners.modelio import code_version
     from benchmarks.learners.sb3 import save_policy
 
-    if env_id not in TRACKS:
-        raise ConfigError(f"racing trainers train on {sorted(TRACKS)}, got {env_id!r}")
+    env_kwargs(env_id)  # a ConfigError for an env no racing trainer trains on
     if not isinstance(threads, int) or threads < 1:
         raise ConfigError(f"threads must be >= 1, got {threads!r}; use 1 per training when trainings share the cores")
     progress = progress or null_progress
     cfg = load_config(agent, budget)
+    if (cfg["gail"] or cfg["bc"]) and env_id not in ENV_IDS:
+        raise ConfigError(
+            f"{agent} imitates demonstrations, which are recorded on the v0 envs {sorted(ENV_IDS)} only; got {env_id!r}"
+        )
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(threads)
@@ -620,10 +702,36 @@ def trainer(agent: str) -> Callable[..., dict[str, Any]]:
     return bound_trainer(train_agent, agent, "racing.training")
 
 
-def make_policy(model_dir: Path) -> Any:
-    """A trained racing policy (SB3, weights-only, with its VecNormalize statistics)."""
+def model_env(model_dir: str | Path) -> str | None:
+    """The env ID a model directory was trained on (its ``config.yaml``), or ``None`` if it records none."""
+    import yaml
+
+    path = Path(model_dir) / "config.yaml"
+    if not path.is_file():
+        return None
+    doc = yaml.safe_load(path.read_text())
+    return doc.get("env_id") if isinstance(doc, dict) else None
+
+
+def make_policy(model_dir: Path, env_id: str | None = None) -> Any:
+    """A trained racing policy (SB3, weights-only, with its VecNormalize statistics).
+
+    With ``env_id``, the model's observation version (from the env it was trained
+    on) must be the env's: v0 and v1 observations have the same shape but not the
+    same meaning, so a v0 model would drive a v1 env blind without an error.
+
+    Raises:
+        ConfigError: the model was trained with another observation version.
+    """
     from benchmarks.learners.sb3 import load_policy
 
+    trained = model_env(model_dir)
+    if env_id is not None and trained is not None and observation_of(trained) != observation_of(env_id):
+        raise ConfigError(
+            f"{model_dir} was trained on {trained} (observation {observation_of(trained)}) and cannot drive "
+            f"{env_id} (observation {observation_of(env_id)}); evaluate it on a "
+            f"{observation_of(trained)} env, or use a model trained on one of the {observation_of(env_id)} envs"
+        )
     return load_policy(model_dir)
 
 
@@ -633,7 +741,7 @@ def main(argv: list[str] | None = None) -> None:
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("agent", choices=agents())
-    p.add_argument("--env", default="racing/Oval-v0")
+    p.add_argument("--env", default="racing/Oval-v0", choices=trainable_envs())
     p.add_argument("--budget", default="standard", choices=BUDGETS)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)

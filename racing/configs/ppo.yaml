@@ -41,3 +41,7 @@ budgets:
   paper:
     total_timesteps: 15000000
     policy: {net_arch: [512, 512, 512]}
+  general:                          # the generalisation tier: train on racing/Procedural-v1 (a new track every race)
+    total_timesteps: 3000000
+    checkpoint_every: 250000        # candidates 2 M, 2.25 M, ..., 3 M
+    select: {from_timesteps: 2000000, races: 6, laps: 3, max_steps: 8000}   # 6 generated *training* tracks, one race each

@@ -51,3 +51,7 @@ budgets:
     total_timesteps: 15000000
     policy: {net_arch: [512, 512, 512]}
     hyperparams: {buffer_size: 4000000}
+  general:                          # the generalisation tier: train on racing/Procedural-v1 (a new track every race)
+    total_timesteps: 400000         # target: training + selection <= 60 min on the 2-core machine
+    checkpoint_every: 50000         # candidates 250 k, 300 k, 350 k, 400 k
+    select: {from_timesteps: 250000, races: 6, laps: 3, max_steps: 8000}   # 6 generated *training* tracks, one race each
