@@ -86,6 +86,8 @@ HELDOUT_TRACK_SEEDS = range(0, 1_000)
 """Track seeds kept for evaluation: never trained on (the gallery and the validation use some of them)."""
 TRAIN_TRACK_SEEDS = range(1_000, 1_000_000)
 """Track seeds training draws from (``racing/Procedural-v1``'s default); disjoint from :data:`HELDOUT_TRACK_SEEDS`."""
+GENERALISATION_TRACK_SEEDS = range(0, 20)
+"""The 20 held-out tracks of the generalisation table (:mod:`racing.generalisation`), one race each."""
 
 
 def check_heldout(seed: int) -> int:
