@@ -148,8 +148,14 @@ def jobs(
     return out
 
 
-def run(out: str | Path, todo: Sequence[tuple[str, str, int, str, str]], workers: int = 1) -> None:
-    """Race every job without a part file in ``out/parts/`` (an interrupted run resumes), then :func:`assemble`."""
+def run(
+    out: str | Path, todo: Sequence[tuple[str, str, int, str, str]], workers: int = 1, command: str | None = None
+) -> None:
+    """Race every job without a part file in ``out/parts/`` (an interrupted run resumes), then :func:`assemble`.
+
+    ``command`` (the CLI's invocation) is recorded in ``out/manifest.json`` with the
+    date, the code version, the machine and the part files it raced.
+    """
     from racing.experiments import _pool_map
 
     out = Path(out)
@@ -157,7 +163,32 @@ def run(out: str | Path, todo: Sequence[tuple[str, str, int, str, str]], workers
     missing = [(j, str(out)) for j in todo if not _part(out, j).is_file()]
     print(f"{time.strftime('%H:%M:%S')} {len(todo) - len(missing)} of {len(todo)} parts done; racing {len(missing)}")
     _pool_map(_run_job, missing, workers)
+    if command:
+        _record(out, command, [_part(out, j).name for j, _ in missing])
     assemble(out, todo)
+
+
+def _record(out: Path, command: str, parts: list[str]) -> None:
+    import json
+
+    import torch
+
+    from benchmarks.io import atomic_write_json
+    from benchmarks.learners.modelio import code_version
+    from benchmarks.perf import machine
+
+    path = out / "manifest.json"
+    doc = json.loads(path.read_text()) if path.is_file() else {"invocations": []}
+    doc["invocations"].append(
+        {
+            "command": command,
+            "date": time.strftime("%Y-%m-%d"),
+            "code_version": code_version(),
+            "machine": {**machine(), "torch_cpu_capability": torch.backends.cpu.get_cpu_capability()},
+            "parts": parts,
+        }
+    )
+    atomic_write_json(path, doc)
 
 
 def per_seed(rows: Sequence[dict[str, Any]], heuristic: dict[tuple[int, str, int], dict[str, Any]]) -> dict[str, Any]:
@@ -248,7 +279,11 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seeds", nargs="+", type=int, default=list(SEEDS))
     p.add_argument("--workers", type=int, default=1)
     a = p.parse_args(argv)
-    run(a.out, jobs(a.trained_on, a.agents, a.seeds), a.workers)
+    import shlex
+    import sys
+
+    command = "python -m racing.generalisation " + shlex.join(sys.argv[1:] if argv is None else argv)
+    run(a.out, jobs(a.trained_on, a.agents, a.seeds), a.workers, command=command)
 
 
 if __name__ == "__main__":
