@@ -19,11 +19,11 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from racing.config import RaceConfig, check_actions, check_order, checked_track
+from racing.config import RaceConfig, check_actions, checked_track
 from racing.metrics import step_infos
 from racing.observation import Observer
 from racing.physics import CarParams, World
-from racing.race import RaceState
+from racing.race import RaceState, draw_start
 from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, progress_term, term_table
 from racing.track import Track
 
@@ -259,21 +259,8 @@ class RacingEnv(ParallelEnv):
         options = dict(options or {})
         cfg, n = self.config, self.config.num_agents
         self.world = World(self.track, n, self.car, dt=self.dt, substeps=cfg.substeps)
-        n_grid, n_pit = len(self.track.grid_slots), len(self.track.pit_slots)
-        order = self.np_random.permutation(n_grid)[:n]
-        if "grid_order" in options:
-            order = check_order("grid_order", options["grid_order"], n, n_grid)
-        self.grid_order = order
-        pits = options.get("pit_order")
-        if isinstance(pits, str) and pits == "random":
-            pits = self.np_random.permutation(n_pit)[:n]
-        self.pit_order = np.arange(n) if pits is None else check_order("pit_order", pits, n, n_pit)
-        for i in range(n):
-            pose = self.track.grid_slots[order[i]].copy()
-            if cfg.start_jitter > 0:
-                along, across = self.np_random.uniform(-cfg.start_jitter, cfg.start_jitter, 2)
-                c, s_ = np.cos(pose[2]), np.sin(pose[2])
-                pose[:2] += (along * c - across * s_, along * s_ + across * c)
+        self.grid_order, self.pit_order, poses = draw_start(self.track, n, cfg.start_jitter, self.np_random, options)
+        for i, pose in enumerate(poses):
             self.world.place(i, pose)
         self.agents = list(self.possible_agents)
         self.steps = 0

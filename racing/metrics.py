@@ -6,6 +6,7 @@ Both read the race (:class:`racing.env.RacingEnv`): its world's contact counters
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -23,11 +24,45 @@ def step_infos(env: Any, cars: list[int], terms: list[dict[str, float]]) -> list
     Python lists once for all cars (this runs at every step for every car).
     """
     w, race = env.world, env.race_state
-    begins, contact_time = w.contact_begins.tolist(), w.contact_time.tolist()
+    race_length = env.config.laps * env.track.length
+    return car_infos(
+        cars,
+        terms,
+        w.contact_begins.tolist(),
+        w.contact_time.tolist(),
+        race,
+        race.lap_times,
+        [race_length] * len(race.laps),
+    )
+
+
+def car_infos(
+    cars: list[int],
+    terms: list[dict[str, float]],
+    begins: list[list[int]],
+    contact_time: list[list[float]],
+    race: Any,
+    lap_times: Sequence[list[float]],
+    race_length: Sequence[float],
+    n_per_race: int = 0,
+) -> list[dict[str, Any]]:
+    """:func:`step_infos` from a world's contact counters as lists and a race state's arrays (of one race or a batch).
+
+    Args:
+        cars: the cars (indices into every per-car sequence).
+        terms: each car's reward terms of this step.
+        begins, contact_time: the world's ``contact_begins`` and ``contact_time`` as lists.
+        race: anything with the :class:`racing.race.RaceState` arrays ``laps``, ``dist``,
+            ``infield_time``, ``resets``, ``overtakes``, ``ranks``, ``finished``, ``race_time``.
+        lap_times: each car's completed lap times.
+        race_length: each car's race length [m] (laps x track length).
+        n_per_race: if > 0, car ``g`` is car ``g % n_per_race`` of race ``g // n_per_race`` of a
+            :func:`racing.vec_env`, and its info ends with the VecEnv's ``"parked": False``,
+            ``"race"`` and ``"car"``.
+    """
     laps, dist, infield_time = race.laps.tolist(), race.dist.tolist(), race.infield_time.tolist()
     resets, overtakes, ranks = race.resets.tolist(), race.overtakes.tolist(), race.ranks.tolist()
-    finished, lap_times = race.finished.tolist(), race.lap_times
-    race_length = env.config.laps * env.track.length
+    finished = race.finished.tolist()
     infos = []
     for i, car_terms in zip(cars, terms, strict=True):
         b = begins[i]
@@ -35,7 +70,7 @@ def step_infos(env: Any, cars: list[int], terms: list[dict[str, float]]) -> list
         info: dict[str, Any] = {
             "laps": laps[i],
             "lap_times": list(lap_times[i]),
-            "progress": min(max(dist[i] / race_length, 0.0), 1.0),
+            "progress": min(max(dist[i] / race_length[i], 0.0), 1.0),
             "border_collisions": b[OUTER] + b[INNER],
             "outer_border_collisions": b[OUTER],
             "inner_border_collisions": b[INNER],
@@ -50,6 +85,8 @@ def step_infos(env: Any, cars: list[int], terms: list[dict[str, float]]) -> list
         }
         if finished[i]:
             info["race_time"] = float(race.race_time[i])
+        if n_per_race:
+            info["parked"], info["race"], info["car"] = False, i // n_per_race, i % n_per_race
         infos.append(info)
     return infos
 

@@ -167,6 +167,33 @@ class Observer:
         self._obstacle_filter = pymunk.ShapeFilter(mask=OBSTACLE_MASK)
         self._car_filters = [pymunk.ShapeFilter(group=i + 1, mask=CAR_MASK) for i in range(config.num_agents)]
 
+    def vector(self, state: np.ndarray, proj: np.ndarray) -> np.ndarray:
+        """Values 34-43 of every car's observation (of the config's version), shape (N, 10) float32.
+
+        Args:
+            state: the cars' :meth:`racing.physics.World.state`, in this track's coordinates.
+            proj: :meth:`racing.track.Track.project` of their positions.
+        """
+        t = self.track
+        vec = _vector_obs(
+            state,
+            proj,
+            t.s,
+            t.headings,
+            t.length,
+            LOOKAHEAD,
+            self._start_xy,
+            self._start_heading,
+            self._pos_scale,
+            self._bound,
+        )
+        if self.version == "v1":
+            s_mid, total = self._heading_nodes
+            vec[:, _ROAD] = _road_ahead(
+                s_mid, t.headings, t.length, total, proj[:, 0].copy(), ROAD_AHEAD, CURVATURE_WINDOW, self._road_bound
+            )
+        return vec
+
     def observe(self, world: World, state: np.ndarray, proj: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Shape (N, 44) float32, one row per car (parked cars included), of the config's observation version.
 
@@ -201,24 +228,7 @@ class Observer:
             )
             if cfg.ray_noise_std > 0.0:
                 rays = np.clip(rays + rng.normal(0.0, cfg.ray_noise_std, rays.shape), 0.0, 1.0).astype(np.float32)
-        t = self.track
-        vec = _vector_obs(
-            state,
-            proj,
-            t.s,
-            t.headings,
-            t.length,
-            LOOKAHEAD,
-            self._start_xy,
-            self._start_heading,
-            self._pos_scale,
-            self._bound,
-        )
-        if self.version == "v1":
-            s_mid, total = self._heading_nodes
-            vec[:, _ROAD] = _road_ahead(
-                s_mid, t.headings, t.length, total, proj[:, 0].copy(), ROAD_AHEAD, CURVATURE_WINDOW, self._road_bound
-            )
+        vec = self.vector(state, proj)
         return np.concatenate([rays, vec], axis=1)
 
 

@@ -264,6 +264,66 @@ def _filter(kind: CollisionType, group: int = 0) -> pymunk.ShapeFilter:
     return pymunk.ShapeFilter(group=group, categories=CATEGORIES[kind])
 
 
+def add_track_shapes(
+    space: pymunk.Space,
+    track: Track,
+    car: CarParams,
+    shape_filter: Any,
+    zone_index: dict[pymunk.Shape, int],
+    offset: tuple[float, float] = (0.0, 0.0),
+) -> list[pymunk.Shape]:
+    """Add ``track``'s static shapes to ``space`` (on its static body): walls, buildings, then the trigger zones.
+
+    Args:
+        space: the space.
+        track: the track.
+        car: the car parameters (the walls' friction and elasticity).
+        shape_filter: ``shape_filter(kind)`` gives the ``ShapeFilter`` of a shape of collision type ``kind``.
+        zone_index: filled with each zone shape's index (the checkpoint's; 0 for infield and pit pieces).
+        offset: added to every vertex [m] (0 keeps the track's own coordinates).
+
+    Returns:
+        The shapes added, in the order they were added (the order the spatial index sees).
+    """
+    static, added = space.static_body, []
+    dx, dy = offset
+
+    def moved(points: Any) -> list[tuple[float, float]]:
+        return [(float(x) + dx, float(y) + dy) for x, y in points] if (dx or dy) else [tuple(p) for p in points]
+
+    def add(shape: pymunk.Shape, kind: CollisionType) -> None:
+        shape.collision_type = kind
+        shape.filter = shape_filter(kind)
+        space.add(shape)
+        added.append(shape)
+
+    segments, kinds = track.static_segments()
+    for (x0, y0, x1, y1), wall in zip(segments, kinds, strict=True):
+        kind = COLLISION_OF_WALL[Wall(int(wall))]
+        if kind is CollisionType.BUILDING:
+            continue
+        a, b = moved([(x0, y0), (x1, y1)])
+        seg = pymunk.Segment(static, a, b, 0.0)
+        seg.friction, seg.elasticity = car.wall_friction, car.wall_elasticity
+        add(seg, kind)
+    for building in track.buildings:
+        poly = pymunk.Poly(static, moved(building.corners()))
+        poly.friction, poly.elasticity = 0.5, 0.2
+        add(poly, CollisionType.BUILDING)
+    zones: list[tuple[list[tuple[float, float]], CollisionType, int]] = [
+        (moved(cp.corners()), CollisionType.CHECKPOINT, cp.index) for cp in track.checkpoints
+    ]
+    for hull in convex_decomposition([tuple(p) for p in track.infield] + [tuple(track.infield[0])], 0.1):
+        zones.append((moved(hull), CollisionType.INFIELD, 0))
+    zones += [(moved(quad), CollisionType.PIT, 0) for quad in track.pit_zone]
+    for vertices, kind, index in zones:
+        zone = pymunk.Poly(static, vertices)
+        zone.sensor = True
+        zone_index[zone] = index
+        add(zone, kind)
+    return added
+
+
 class World:
     """One race's pymunk space: the track's static shapes and ``n_cars`` car bodies.
 
@@ -340,37 +400,7 @@ class World:
 
     # ------------------------------------------------------------------ building
     def _build_static(self) -> None:
-        track, static = self.track, self.space.static_body
-        segments, kinds = track.static_segments()
-        for (x0, y0, x1, y1), wall in zip(segments, kinds, strict=True):
-            kind = COLLISION_OF_WALL[Wall(int(wall))]
-            if kind is CollisionType.BUILDING:
-                continue
-            seg = pymunk.Segment(static, (x0, y0), (x1, y1), 0.0)
-            seg.collision_type = kind
-            seg.filter = _filter(kind)
-            seg.friction, seg.elasticity = self.car.wall_friction, self.car.wall_elasticity
-            self.space.add(seg)
-        for b in track.buildings:
-            poly = pymunk.Poly(static, [tuple(c) for c in b.corners()])
-            poly.collision_type = CollisionType.BUILDING
-            poly.filter = _filter(CollisionType.BUILDING)
-            poly.friction, poly.elasticity = 0.5, 0.2
-            self.space.add(poly)
-        for cp in track.checkpoints:
-            self._add_zone([tuple(c) for c in cp.corners()], CollisionType.CHECKPOINT, cp.index)
-        for hull in convex_decomposition([tuple(p) for p in track.infield] + [tuple(track.infield[0])], 0.1):
-            self._add_zone([tuple(v) for v in hull], CollisionType.INFIELD, 0)
-        for quad in track.pit_zone:
-            self._add_zone([tuple(c) for c in quad], CollisionType.PIT, 0)
-
-    def _add_zone(self, vertices: list[tuple[float, float]], kind: CollisionType, index: int) -> None:
-        zone = pymunk.Poly(self.space.static_body, vertices)
-        zone.sensor = True
-        zone.collision_type = kind
-        zone.filter = _filter(kind)
-        self.space.add(zone)
-        self._zone_index[zone] = index
+        add_track_shapes(self.space, self.track, self.car, _filter, self._zone_index)
 
     def _register_handlers(self) -> None:
         on = self.space.on_collision

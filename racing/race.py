@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from racing.config import RaceConfig
+from racing.config import RaceConfig, check_order
 from racing.physics import Contact, World
 from racing.rewards import RewardConfig
 from racing.track import Track
@@ -82,6 +82,50 @@ def _race_order(s, laps, started, passed, finished, finish_rank, length, n_laps,
     return dist, ranks
 
 
+@njit(cache=True)
+def race_orders(s, laps, started, passed, finished, finish_rank, lengths, n_laps, ahead, active, was_reset, overtakes, dist, ranks, n):  # noqa: ANN001, ANN201, E501  # fmt: skip
+    """:func:`_race_order` of ``len(lengths)`` races of ``n`` cars each, into ``dist`` and ``ranks`` (car ``r n + i`` is car i of race r).
+
+    ``ahead`` has shape (R, n, n); every other array is of one value per car of every race.
+    """
+    for r in range(lengths.shape[0]):
+        a, b = r * n, (r + 1) * n
+        d, k = _race_order(s[a:b], laps[a:b], started[a:b], passed[a:b], finished[a:b], finish_rank[a:b], lengths[r], n_laps, ahead[r], active[a:b], was_reset[a:b], overtakes[a:b])  # noqa: E501  # fmt: skip
+        dist[a:b] = d
+        ranks[a:b] = k
+
+
+timers = _timers
+"""The infield, spin and stuck timers of every car (:meth:`RaceState.tick`), for a batch of races' cars at once."""
+
+
+def draw_start(
+    track: Track, n: int, start_jitter: float, rng: np.random.Generator, options: dict[str, Any]
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """A race's start (see :meth:`racing.env.RacingEnv.reset`): grid order, pit order and each car's pose.
+
+    Draws from ``rng`` in this order: the grid permutation, the pit permutation (with
+    ``options["pit_order"] == "random"``), then each car's jitter (``start_jitter > 0``).
+    """
+    n_grid, n_pit = len(track.grid_slots), len(track.pit_slots)
+    order = rng.permutation(n_grid)[:n]
+    if "grid_order" in options:
+        order = check_order("grid_order", options["grid_order"], n, n_grid)
+    pits = options.get("pit_order")
+    if isinstance(pits, str) and pits == "random":
+        pits = rng.permutation(n_pit)[:n]
+    pit_order = np.arange(n) if pits is None else check_order("pit_order", pits, n, n_pit)
+    poses = []
+    for i in range(n):
+        pose = track.grid_slots[order[i]].copy()
+        if start_jitter > 0:
+            along, across = rng.uniform(-start_jitter, start_jitter, 2)
+            c, s_ = np.cos(pose[2]), np.sin(pose[2])
+            pose[:2] += (along * c - across * s_, along * s_ + across * c)
+        poses.append(pose)
+    return order, pit_order, poses
+
+
 class RaceState:
     """The bookkeeping of one race of ``config.num_agents`` cars on ``track``.
 
@@ -105,35 +149,53 @@ class RaceState:
         track: the track.
         config: the race's settings.
         weights: the reward weights.
+        arrays: optional preallocated arrays, by name (``laps``, ``passed``, ``started``,
+            ``lap_start``, ``finished``, ``race_time``, ``finish_rank``, ``resets``,
+            ``overtakes``, ``infield_time``, ``returns``, ``spin``, ``stuck``,
+            ``in_infield``, ``ahead``, ``dist``, ``ranks``): the state is written into them
+            and kept there, so that they can be views of one batch of races
+            (:mod:`racing.shared_space`) stepped by :func:`race_orders` and :func:`timers`.
     """
 
-    def __init__(self, track: Track, config: RaceConfig, weights: RewardConfig) -> None:
+    def __init__(
+        self, track: Track, config: RaceConfig, weights: RewardConfig, arrays: dict[str, np.ndarray] | None = None
+    ) -> None:
         n = config.num_agents
         self.track, self.config, self.weights = track, config, weights
         self.n_between = len(track.checkpoints) - 1  # checkpoints between two line crossings
-        self.laps = np.zeros(n, dtype=np.int64)
-        self.passed = np.zeros(n, dtype=np.int64)
-        self.started = np.zeros(n, dtype=bool)
-        self.lap_start = np.zeros(n)
+
+        def own(name: str, value: np.ndarray) -> np.ndarray:
+            """``value``, or written into the caller's ``arrays[name]`` (a view of a batch of races) and that returned."""
+            if arrays is None:
+                return value
+            arrays[name][...] = value
+            return arrays[name]
+
+        self.laps = own("laps", np.zeros(n, dtype=np.int64))
+        self.passed = own("passed", np.zeros(n, dtype=np.int64))
+        self.started = own("started", np.zeros(n, dtype=bool))
+        self.lap_start = own("lap_start", np.zeros(n))
         self.lap_times: list[list[float]] = [[] for _ in range(n)]
-        self.finished = np.zeros(n, dtype=bool)
-        self.race_time = np.full(n, np.nan)
-        self.finish_rank = np.zeros(n, dtype=np.int64)
-        self.resets = np.zeros(n, dtype=np.int64)
-        self.overtakes = np.zeros(n, dtype=np.int64)
-        self.infield_time = np.zeros(n)
-        self.returns = np.zeros(n)
-        self._spin = np.zeros(n)
-        self._stuck = np.zeros(n)
+        self.finished = own("finished", np.zeros(n, dtype=bool))
+        self.race_time = own("race_time", np.full(n, np.nan))
+        self.finish_rank = own("finish_rank", np.zeros(n, dtype=np.int64))
+        self.resets = own("resets", np.zeros(n, dtype=np.int64))
+        self.overtakes = own("overtakes", np.zeros(n, dtype=np.int64))
+        self.infield_time = own("infield_time", np.zeros(n))
+        self.returns = own("returns", np.zeros(n))
+        self._spin = own("spin", np.zeros(n))
+        self._stuck = own("stuck", np.zeros(n))
         self._inside: list[dict[int, tuple[float, int, tuple[Any, ...], str]]] = [{} for _ in range(n)]
-        self._in_infield = np.zeros(n, dtype=bool)
-        self._ahead = np.zeros((n, n), dtype=np.bool_)
+        self._in_infield = own("in_infield", np.zeros(n, dtype=bool))
+        self._ahead = own("ahead", np.zeros((n, n), dtype=np.bool_))
+        self.dist = own("dist", np.zeros(n))
+        self.ranks = own("ranks", np.ones(n, dtype=np.int64))
 
     def start_order(self, s: np.ndarray, active: np.ndarray) -> None:
         """Take the grid order from the cars' arc lengths ``s``: no overtakes counted."""
         n = self.config.num_agents
         self.update_order(s, active, np.zeros(n, dtype=np.bool_))
-        self._ahead = self.dist[:, None] > self.dist[None, :]
+        self._ahead[...] = self.dist[:, None] > self.dist[None, :]
         self.overtakes[:] = 0
 
     # ------------------------------------------------------------------ events
@@ -213,7 +275,7 @@ class RaceState:
     def tick(self, state: np.ndarray, world: World, terms: dict[str, np.ndarray], dt: float) -> np.ndarray:
         """Infield term and time, spin and stuck timers after one step; which cars go to the pit."""
         cfg, rw = self.config, self.weights
-        self._in_infield, to_reset = _timers(
+        inside, to_reset = _timers(
             state,
             world.active,
             world.infield_count,
@@ -231,11 +293,12 @@ class RaceState:
             rw.infield,
             rw.infield_per_s,
         )
+        self._in_infield[...] = inside
         return to_reset
 
     def update_order(self, s: np.ndarray, active: np.ndarray, was_reset: np.ndarray) -> None:
         """Race distances, positions and overtakes from the cars' arc lengths ``s`` (see :func:`_race_order`)."""
-        self.dist, self.ranks = _race_order(
+        self.dist[...], self.ranks[...] = _race_order(
             s,
             self.laps,
             self.started,

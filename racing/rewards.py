@@ -120,6 +120,11 @@ class ContactScorer:
         self._prev_n_begins, self._was_touching = 0, False
         self._prev_contact_time = np.zeros((n, len(Contact)))
 
+    def forget(self, cars: slice) -> None:
+        """Cars ``cars`` start afresh (their world counters were zeroed): nothing of theirs is paid twice."""
+        self._prev_begins[cars] = 0
+        self._prev_contact_time[cars] = 0.0
+
     def score(self, world: World, terms: dict[str, np.ndarray]) -> None:
         """Add this step's contact begins and contact seconds to ``terms`` (in place)."""
         if world.n_begins != self._prev_n_begins or world.n_touching or self._was_touching:

@@ -15,6 +15,10 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 from benchmarks.errors import ConfigError, InvalidActionError
 from racing.env import RacingEnv
 from racing.observation import OBS_SIZE
+from racing.shared_space import MAX_RACES, SharedRaces
+
+SHARED_DEFAULT: bool | None = None
+"""``shared_space``'s default: None picks the shared space whenever it can (numba lidar, no rendering, at most 32 races)."""
 
 
 def _race_class(kwargs: dict[str, Any]) -> type[RacingEnv]:
@@ -64,13 +68,30 @@ class RacingVecEnv(VecEnv):
             ``track_seed``, ``track_params`` and the RaceConfig keywords but ``track``).
     """
 
-    def __init__(self, num_races: int = 4, on_finish: str = "reset_race", **kwargs: Any) -> None:
+    def __init__(
+        self,
+        num_races: int = 4,
+        on_finish: str = "reset_race",
+        shared_space: bool | None = SHARED_DEFAULT,
+        spacing: float = 0.0,
+        **kwargs: Any,
+    ) -> None:
         if not isinstance(num_races, int) or num_races < 1:
             raise ConfigError(f"num_races must be a positive integer, got {num_races!r}")
         if on_finish not in ("reset_race", "park"):
             raise ConfigError(f"on_finish must be 'reset_race' or 'park', got {on_finish!r}")
-        self.races = [_race_class(kwargs)(**kwargs) for _ in range(num_races)]
+        if shared_space not in (None, True, False):
+            raise ConfigError(f"shared_space must be True, False or None (automatic), got {shared_space!r}")
         self.on_finish = on_finish
+        template = _race_class(kwargs)(**kwargs)
+        cfg = template.config
+        shareable = cfg.lidar_backend == "numba" and cfg.render_mode is None and num_races <= MAX_RACES
+        self.shared: SharedRaces | None = None
+        if shared_space or (shared_space is None and shareable):
+            self.shared = SharedRaces(num_races, template, spacing=spacing)
+            self.races: list[Any] = self.shared.races
+        else:
+            self.races = [template] + [_race_class(kwargs)(**kwargs) for _ in range(num_races - 1)]
         self.cars = self.races[0].config.num_agents
         race0 = self.races[0]
         super().__init__(num_races * self.cars, race0.observation_space("car_0"), race0.action_space("car_0"))
@@ -80,8 +101,12 @@ class RacingVecEnv(VecEnv):
 
     # ------------------------------------------------------------------ helpers
     def _reset_race(self, r: int, seed: int | None) -> list[dict[str, Any]]:
-        obs, infos = self.races[r].reset(seed=seed)
         base = r * self.cars
+        if self.shared is not None:
+            obs, infos = self.shared.reset_race(r, seed)
+            self._obs[base : base + self.cars] = obs
+            return [{**info, "parked": False, "race": r, "car": i} for i, info in enumerate(infos)]
+        obs, infos = self.races[r].reset(seed=seed)
         out = []
         for i, agent in enumerate(self.races[r].possible_agents):
             self._obs[base + i] = obs[agent]
@@ -108,7 +133,9 @@ class RacingVecEnv(VecEnv):
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != (self.num_envs, 2):
             raise InvalidActionError(f"actions must have shape ({self.num_envs}, 2), got {a.shape}")
-        bad = ~np.isfinite(a).all(axis=1)
+        bad = (
+            np.zeros(0, dtype=bool) if np.isfinite(a.sum()) else ~np.isfinite(a).all(axis=1)
+        )  # one sum: the usual case
         if bad.any():
             slot = int(np.nonzero(bad)[0][0])
             raise InvalidActionError(
@@ -118,6 +145,8 @@ class RacingVecEnv(VecEnv):
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         """Step every race; see the class docstring for finished and parked cars."""
+        if self.shared is not None:
+            return self._step_shared()
         n = self.num_envs
         rewards = np.zeros(n, dtype=np.float32)
         dones = np.zeros(n, dtype=bool)
@@ -145,6 +174,31 @@ class RacingVecEnv(VecEnv):
                 infos[k] = info
             if race_over:
                 self._reset_race(r, self._next_seed())
+        return self._obs.copy(), rewards, dones, infos
+
+    def _step_shared(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """:meth:`step_wait` of the races in one shared space: the same outputs, computed for all races at once."""
+        shared, cars, n_races = self.shared, self.cars, len(self.races)
+        obs, table, reward, live, finished, truncated = shared.step(self._actions[:, 0], self._actions[:, 1])
+        infos: list[Any] = shared.infos(table, live)  # every live car's, "parked", "race" and "car" included
+        cut = np.repeat(truncated, cars)
+        terms = live & finished
+        shared.end_cars(live & (finished | cut))
+        rewards = np.where(live, reward, 0.0).astype(np.float32)
+        self._obs[live] = obs[live]
+        over = ~shared.live.reshape(n_races, cars).any(axis=1)
+        if self.on_finish == "reset_race":
+            over |= terms.reshape(n_races, cars).any(axis=1)
+        dones = live & (finished | cut | np.repeat(over, cars))
+        for k in np.flatnonzero(~live).tolist():  # parked earlier
+            infos[k] = {"parked": True, "race": k // cars, "car": k % cars}
+        terms_l = terms.tolist()
+        for k in np.flatnonzero(dones).tolist():
+            info = infos[k]
+            info["terminal_observation"] = obs[k].copy()
+            info["TimeLimit.truncated"] = not terms_l[k]
+        for r in np.flatnonzero(over).tolist():
+            self._reset_race(r, self._next_seed())
         return self._obs.copy(), rewards, dones, infos
 
     def close(self) -> None:

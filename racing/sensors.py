@@ -149,6 +149,17 @@ def _sense(poses, static_segments, static_owners, length, width, active, obstacl
     return out
 
 
+@njit(cache=True)
+def _sense_races(poses, segments, seg_lo, seg_hi, owners, length, width, active, obstacle_range, car_range, obstacle_angles, car_angles, n):  # noqa: ANN001, ANN202, E501  # fmt: skip
+    """:func:`_sense` of every race of ``n`` cars: race r's cars see ``segments[seg_lo[r]:seg_hi[r]]`` and race r's cars only."""
+    out = np.empty((poses.shape[0], obstacle_angles.shape[0] + car_angles.shape[0]), dtype=np.float32)
+    for r in range(seg_lo.shape[0]):
+        a, b = r * n, (r + 1) * n
+        lo, hi = seg_lo[r], seg_hi[r]
+        out[a:b] = _sense(poses[a:b], segments[lo:hi], owners[lo:hi], length, width, active[a:b], obstacle_range, car_range, obstacle_angles, car_angles)  # noqa: E501  # fmt: skip
+    return out
+
+
 def car_segments(poses: np.ndarray, length: float, width: float, visible: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The four edges of every visible car's box.
 
@@ -209,6 +220,51 @@ def lidar(
     if noise_std > 0.0 and rng is not None:
         out = np.clip(out + rng.normal(0.0, noise_std, size=out.shape), 0.0, 1.0).astype(np.float32)
     return out
+
+
+def lidar_races(
+    poses: np.ndarray,
+    segments: np.ndarray,
+    seg_lo: np.ndarray,
+    seg_hi: np.ndarray,
+    car_length: float,
+    car_width: float,
+    active: np.ndarray,
+    obstacle_range: float,
+    car_range: float,
+    n: int,
+) -> np.ndarray:
+    """:func:`lidar` (without noise) of several races in one compiled call; car ``r n + i`` is car i of race r.
+
+    A car's obstacle sensor sees its race's walls, ``segments[seg_lo[r]:seg_hi[r]]``, and its car
+    sensor only the cars of its race: each race's rows equal :func:`lidar` of that race alone.
+
+    Args:
+        poses: shape (R n, 3), each race in its own track's coordinates.
+        segments: shape (S, 4): the walls of every race's track (one copy when they share it).
+        seg_lo, seg_hi: shape (R,) int: race r's rows of ``segments``.
+        car_length, car_width, active, obstacle_range, car_range: as :func:`lidar`.
+        n: cars per race.
+
+    Returns:
+        Shape (R n, 34) float32.
+    """
+    segments = np.ascontiguousarray(segments, dtype=np.float64).reshape(-1, 4)
+    return _sense_races(
+        np.ascontiguousarray(poses[:, :3], dtype=np.float64),
+        segments,
+        np.ascontiguousarray(seg_lo, dtype=np.int64),
+        np.ascontiguousarray(seg_hi, dtype=np.int64),
+        _static_owners(len(segments)),
+        float(car_length),
+        float(car_width),
+        np.asarray(active, dtype=bool),
+        float(obstacle_range),
+        float(car_range),
+        OBSTACLE_RAY_ANGLES,
+        CAR_RAY_ANGLES,
+        int(n),
+    )
 
 
 _OWNERS: dict[int, np.ndarray] = {}
