@@ -33,7 +33,7 @@ rate is measured separately by :func:`expert_success`.
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -128,6 +128,54 @@ def split_episodes(
     return sorted(train), sorted(val)
 
 
+def roll_out_modes(
+    env: Any,
+    seed: int,
+    rng: np.random.Generator,
+    config: Any,
+    n_modes: int,
+    labels_of: Callable[[np.ndarray], list[float]],
+    progress: Progress,
+) -> tuple[dict[str, list], list[int], list[int], list[int]]:
+    """The demonstration rollout every near-accident collector shares (the seed scenario's and the family's).
+
+    Episode ``i`` is labelled with mode ``i % n_modes`` and reset with
+    :func:`episode_seed`. At every step ``labels_of(obs)`` gives every mode's throttle;
+    with probability ``config.switch_prob`` the *driving* mode is redrawn, and the
+    executed throttle is the driver's label plus ``config.action_noise`` Gaussian noise
+    (DART-style: the labels stay clean). ``rng`` is drawn in that order at every step,
+    so the same seed gives the same data.
+
+    Returns:
+        Per-sample lists keyed like the dataset's sample arrays, and per-episode mode,
+        outcome index and reset seed.
+    """
+    rows: dict[str, list] = {k: [] for k in _SAMPLE_ARRAYS}
+    ep_mode, ep_outcome, ep_seed = [], [], []
+    for i in range(config.episodes):
+        mode = i % n_modes
+        s = episode_seed(seed, i)
+        obs, info = env.reset(seed=s)
+        t, done, driver = 0, False, mode
+        while not done:
+            labels = labels_of(obs)
+            if rng.random() < config.switch_prob:
+                driver = int(rng.integers(n_modes))
+            executed = float(np.clip(labels[driver] + config.action_noise * rng.standard_normal(), -1.0, 1.0))
+            for key, value in zip(
+                _SAMPLE_ARRAYS, (obs, mode, labels[mode], labels, executed, driver, i, t), strict=True
+            ):
+                rows[key].append(value)
+            obs, _, terminated, truncated, info = env.step(np.array([executed], dtype=np.float32))
+            done = terminated or truncated
+            t += 1
+        ep_mode.append(mode)
+        ep_outcome.append(OUTCOMES.index(info["outcome"]))
+        ep_seed.append(s)
+        progress(i + 1, config.episodes, "expert data")
+    return rows, ep_mode, ep_outcome, ep_seed
+
+
 def collect(
     env_id: str,
     seed: int,
@@ -149,30 +197,16 @@ def collect(
     env = envs.make(env_id, **({"config": env_config} if env_config else {}))
     constants = _constants(env)
     rng = np.random.default_rng(np.random.SeedSequence((seed, DATA_STREAM, NOISE_STREAM)))
-    rows: dict[str, list] = {k: [] for k in _SAMPLE_ARRAYS}
-    ep_mode, ep_outcome, ep_seed = [], [], []
     try:
-        for i in range(config.episodes):
-            mode = i % len(MODES)
-            s = episode_seed(seed, i)
-            obs, info = env.reset(seed=s)
-            t, done, driver = 0, False, mode
-            while not done:
-                labels = [expert_throttle(obs, m, config.rule, constants) for m in range(len(MODES))]
-                u = labels[mode]
-                if rng.random() < config.switch_prob:
-                    driver = int(rng.integers(len(MODES)))
-                executed = float(np.clip(labels[driver] + config.action_noise * rng.standard_normal(), -1.0, 1.0))
-                values = (obs, mode, u, labels, executed, driver, i, t)
-                for key, value in zip(_SAMPLE_ARRAYS, values, strict=True):
-                    rows[key].append(value)
-                obs, _, terminated, truncated, info = env.step(np.array([executed], dtype=np.float32))
-                done = terminated or truncated
-                t += 1
-            ep_mode.append(mode)
-            ep_outcome.append(OUTCOMES.index(info["outcome"]))
-            ep_seed.append(s)
-            progress(i + 1, config.episodes, "expert data")
+        rows, ep_mode, ep_outcome, ep_seed = roll_out_modes(
+            env,
+            seed,
+            rng,
+            config,
+            len(MODES),
+            lambda obs: [expert_throttle(obs, m, config.rule, constants) for m in range(len(MODES))],
+            progress,
+        )
         scenario = {k: v for k, v in env.unwrapped.config.items() if k in _scenario_keys()}
     finally:
         env.close()

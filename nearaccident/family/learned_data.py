@@ -26,11 +26,17 @@ import numpy as np
 from benchmarks import envs
 from benchmarks.learners.modelio import code_version
 from benchmarks.progress import Progress, null_progress
-from nearaccident.data import DATA_STREAM, FORMAT, FORMAT_VERSION, NOISE_STREAM, Dataset, episode_seed, split_episodes
+from nearaccident.data import (
+    DATA_STREAM,
+    FORMAT,
+    FORMAT_VERSION,
+    NOISE_STREAM,
+    Dataset,
+    roll_out_modes,
+    split_episodes,
+)
 from nearaccident.env import OUTCOMES
 from nearaccident.family.experts import MODES, Scene, mode_throttle
-
-_ARRAYS = ("obs", "mode", "action", "actions_all", "executed", "behaviour_mode", "episode", "step")
 
 
 @dataclass(frozen=True)
@@ -63,28 +69,10 @@ def collect(env_id: str, seed: int, config: FamilyDataConfig, *, progress: Progr
     env = envs.make(env_id)
     scene = Scene(env.unwrapped.config)
     rng = np.random.default_rng(np.random.SeedSequence((seed, DATA_STREAM, NOISE_STREAM)))
-    rows: dict[str, list] = {k: [] for k in _ARRAYS}
-    ep_mode, ep_outcome, ep_seed = [], [], []
     try:
-        for i in range(config.episodes):
-            mode = i % len(MODES)
-            s = episode_seed(seed, i)
-            obs, info = env.reset(seed=s)
-            t, done, driver = 0, False, mode
-            while not done:
-                labels = [mode_throttle(obs, m, scene) for m in MODES]
-                if rng.random() < config.switch_prob:
-                    driver = int(rng.integers(len(MODES)))
-                executed = float(np.clip(labels[driver] + config.action_noise * rng.standard_normal(), -1.0, 1.0))
-                for key, value in zip(_ARRAYS, (obs, mode, labels[mode], labels, executed, driver, i, t), strict=True):
-                    rows[key].append(value)
-                obs, _, terminated, truncated, info = env.step(np.array([executed], dtype=np.float32))
-                done = terminated or truncated
-                t += 1
-            ep_mode.append(mode)
-            ep_outcome.append(OUTCOMES.index(info["outcome"]))
-            ep_seed.append(s)
-            progress(i + 1, config.episodes, "expert data")
+        rows, ep_mode, ep_outcome, ep_seed = roll_out_modes(
+            env, seed, rng, config, len(MODES), lambda obs: [mode_throttle(obs, m, scene) for m in MODES], progress
+        )
         env_config = _plain(dict(env.unwrapped.config))
     finally:
         env.close()
