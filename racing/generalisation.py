@@ -16,7 +16,13 @@ jitter), and every race time is divided by the heuristic's on the same race.
 
 Run (resumable: one file per model and track set under ``OUT/parts/``)::
 
-    python -m racing.generalisation --out docs/results/racing/generalisation --workers 2
+    python -m racing.generalisation --train runs/general --out docs/results/racing/generalisation --workers 2
+
+``--train RUNS`` first trains every procedural (agent, seed) without a finished run in
+``RUNS/<agent>_s<seed>/`` (``python -m racing.training AGENT --env racing/Procedural-v1
+--budget general --seed S --threads 1``, :func:`train_general`) and publishes them,
+inference-only, into ``docs/results/racing/models-general/``
+(:func:`racing.experiments.publish`). Without it the published models are raced.
 
 It writes ``per_race.csv`` (one row per trained-on, agent, seed, raced-on, race),
 ``per_seed.csv`` (one row per trained-on, agent, seed, raced-on) and
@@ -148,6 +154,29 @@ def jobs(
     return out
 
 
+def _train_one(job: tuple[str, int, str]) -> str:
+    from racing.training import train_agent
+
+    agent, seed, runs = job
+    t0 = time.perf_counter()
+    train_agent(agent, PROCEDURAL_ENV_ID, seed, "general", Path(runs) / f"{agent}_s{seed}", threads=1)
+    return f"trained {agent} seed {seed} on {PROCEDURAL_ENV_ID} in {time.perf_counter() - t0:.0f} s"
+
+
+def train_general(runs: str | Path, agents: Sequence[str], seeds: Sequence[int], workers: int = 1) -> list[Path]:
+    """Train every (agent, seed) on ``racing/Procedural-v1`` at the ``general`` budget that ``runs`` lacks, then publish.
+
+    A run counts as finished when its ``timings.json`` exists. Returns the published directories.
+    """
+    from racing.experiments import _pool_map, publish
+
+    todo = [
+        (a, s, str(runs)) for s in seeds for a in agents if not (Path(runs) / f"{a}_s{s}" / "timings.json").is_file()
+    ]
+    _pool_map(_train_one, todo, workers)
+    return publish(agents, seeds, runs, PROJECT_ROOT / TRAINED_ON["procedural-v1"][1])
+
+
 def run(
     out: str | Path, todo: Sequence[tuple[str, str, int, str, str]], workers: int = 1, command: str | None = None
 ) -> None:
@@ -271,14 +300,17 @@ def markdown(summary: Sequence[dict[str, Any]]) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """``python -m racing.generalisation --out DIR [--trained-on ...] [--agents ...] [--seeds ...] [--workers N]``."""
+    """``python -m racing.generalisation --out DIR [--train RUNS] [--trained-on ...] [--agents ...] [--seeds ...] [--workers N]``."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", required=True)
     p.add_argument("--trained-on", nargs="+", default=list(TRAINED_ON), choices=list(TRAINED_ON))
     p.add_argument("--agents", nargs="+", default=list(AGENTS))
     p.add_argument("--seeds", nargs="+", type=int, default=list(SEEDS))
     p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--train", metavar="RUNS", help="train what RUNS lacks on racing/Procedural-v1, publish, then race")
     a = p.parse_args(argv)
+    if a.train:
+        train_general(a.train, a.agents, a.seeds, a.workers)
     import shlex
     import sys
 
