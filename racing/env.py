@@ -24,7 +24,7 @@ from racing.metrics import step_infos
 from racing.observation import Observer
 from racing.physics import CarParams, World
 from racing.race import RaceState, draw_start
-from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, progress_term, term_table
+from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, progress_term, term_dicts, term_table
 from racing.track import Track
 
 
@@ -318,10 +318,9 @@ class RacingEnv(ParallelEnv):
         out_obs, out_rew, out_term, out_trunc = {}, {}, {}, {}
         truncate = self.steps >= self.config.max_steps
         finished = self.race_state.finished.tolist()
-        rows = table.T.tolist()
         rewards = reward.tolist()
         ended = []
-        cars, terms = [], []
+        cars = []
         for agent in self.agents:
             i = self._index[agent]
             done = finished[i]
@@ -330,10 +329,9 @@ class RacingEnv(ParallelEnv):
             out_term[agent] = done
             out_trunc[agent] = truncate and not done
             cars.append(i)
-            terms.append(dict(zip(REWARD_TERMS, rows[i], strict=True)))
             if done or truncate:
                 ended.append(agent)
-        out_info = dict(zip(self.agents, step_infos(self, cars, terms), strict=True))
+        out_info = dict(zip(self.agents, step_infos(self, cars, term_dicts(table, cars)), strict=True))
         if ended:
             for agent in ended:
                 self.world.park(self._index[agent])

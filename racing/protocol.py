@@ -26,9 +26,11 @@ Per race (means over the 5 cars unless said otherwise):
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from racing.catalogue import TRACKS, env_id
 from racing.physics import Contact
@@ -52,14 +54,41 @@ def _seed(seed: int, race: int) -> int:
 
 def _along_track_gap(dist: np.ndarray, racing: np.ndarray, length: float) -> list[float]:
     """For every racing car, the circular along-track distance to the nearest other racing car."""
+    return _gaps(np.asarray(dist, dtype=np.float64), np.asarray(racing, dtype=np.bool_), float(length)).tolist()
+
+
+@njit(cache=True)
+def _gaps(dist: np.ndarray, racing: np.ndarray, length: float) -> np.ndarray:
+    """:func:`_along_track_gap` as an array (empty below two racing cars), the same floats as numpy's ``%`` and ``min``."""
     idx = np.nonzero(racing)[0]
-    if len(idx) < 2:
-        return []
-    d = dist[idx] % length
-    diff = np.abs(d[:, None] - d[None, :])
-    diff = np.minimum(diff, length - diff)
-    np.fill_diagonal(diff, np.inf)
-    return diff.min(axis=1).tolist()
+    n = idx.shape[0]
+    if n < 2:
+        return np.empty(0)
+    d = np.empty(n)
+    for k in range(n):
+        d[k] = dist[idx[k]] % length
+    out = np.empty(n)
+    for a in range(n):
+        best = np.inf
+        for b in range(n):
+            if a != b:
+                diff = abs(d[a] - d[b])
+                diff = min(diff, length - diff)
+                best = min(best, diff)
+        out[a] = best
+    return out
+
+
+@lru_cache(maxsize=8)
+def _loaded_by_name(track: str) -> Any:
+    from racing.track import load_track
+
+    return load_track(track)
+
+
+def _loaded(track: Any) -> Any:
+    """A shipped track's name or a JSON path, loaded once per process (a :class:`Track` is immutable); else as given."""
+    return _loaded_by_name(track) if isinstance(track, str) else track
 
 
 def run_race(
@@ -82,7 +111,12 @@ def run_race(
     import racing
 
     env = racing.parallel_env(
-        track=track, laps=laps, max_steps=max_steps, num_agents=num_agents, start_jitter=start_jitter, **env_kwargs
+        track=_loaded(track),
+        laps=laps,
+        max_steps=max_steps,
+        num_agents=num_agents,
+        start_jitter=start_jitter,
+        **env_kwargs,
     )
     obs, infos = env.reset(seed=seed)
     if after_reset is not None:
@@ -91,16 +125,19 @@ def run_race(
     returns = np.zeros(n)
     gaps: list[float] = []
     steps = 0
+    index = {a: i for i, a in enumerate(env.possible_agents)}
+    race, active, length = env.race_state, env.world.active, env.track.length
     while env.agents:
-        live = list(env.agents)
-        batch = np.stack([obs[a] for a in live]).astype(np.float32)
+        live = env.agents  # the env replaces the list when cars park, never changes it
+        batch = np.stack([obs[a] for a in live])  # float32 rows of one observation array
         actions, _ = agent.predict(batch, deterministic=True)
         actions = np.asarray(actions, dtype=np.float32).reshape(len(live), 2)
         obs, rewards, _, _, infos = env.step(dict(zip(live, actions, strict=True)))
         steps += 1
         for a, r in rewards.items():
-            returns[env.possible_agents.index(a)] += r
-        gaps += _along_track_gap(env.race_distance, env.racing, env.track.length)
+            returns[index[a]] += r
+        # env.racing, without its temporaries: on track, past the line, not finished
+        gaps += _gaps(race.dist, active & ~race.finished & race.started, length).tolist()
     begins = env.world.contact_begins
     car, outer, inner, building = (begins[:, c] for c in Contact)
     all_laps = [t for times in env.lap_times for t in times]

@@ -90,6 +90,31 @@ def term_table(n: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     return table, dict(zip(REWARD_TERMS, table, strict=True))
 
 
+def term_dicts(table: np.ndarray, cars: list[int]) -> list[dict[str, float]]:
+    """Each car's terms of a :func:`term_table` as ``{name: value}`` (``info["rewards"]``), for the cars ``cars``.
+
+    The same dicts as ``dict(zip(REWARD_TERMS, column))``, built from a literal (twice as fast: this runs for
+    every car at every step of a :func:`racing.vec_env`).
+    """
+    columns = table.T.tolist()
+    return [
+        {
+            "lap": c[0],
+            "checkpoint": c[1],
+            "collision": c[2],
+            "contact": c[3],
+            "infield": c[4],
+            "reset": c[5],
+            "progress": c[6],
+        }  # noqa: E501  # fmt: skip
+        for c in (columns[i] for i in cars)
+    ]
+
+
+if tuple(term_dicts(np.zeros((len(REWARD_TERMS), 1)), [0])[0]) != REWARD_TERMS:  # pragma: no cover
+    raise AssertionError("term_dicts must name the terms of REWARD_TERMS, in its order")
+
+
 class ContactScorer:
     """The ``collision`` and ``contact`` terms: per contact begin and per second of contact.
 

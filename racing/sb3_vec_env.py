@@ -141,7 +141,7 @@ class RacingVecEnv(VecEnv):
             raise InvalidActionError(
                 f"action for slot {slot} (race {slot // self.cars}, car_{slot % self.cars}) must be finite, got {a[slot].tolist()}"
             )
-        self._actions = np.clip(a, -1.0, 1.0)
+        self._actions = np.minimum(np.maximum(a, -1.0), 1.0)  # np.clip's values, without its overhead
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         """Step every race; see the class docstring for finished and parked cars."""

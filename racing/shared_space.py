@@ -58,7 +58,7 @@ from racing.physics import (
     tyre_rows,
 )
 from racing.race import RaceState, draw_start, race_orders, timers
-from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, progress_term, term_table
+from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, progress_term, term_dicts, term_table
 from racing.sensors import lidar_races
 from racing.track import Track
 
@@ -436,7 +436,6 @@ class SharedRace:
         self.np_random, self.np_random_seed = seeding.np_random(None)
         self.world = RaceWorld(batch.world, r)
         self.race_state: RaceState | None = None
-        self.steps = 0
         self.procedural = hasattr(template, "track_seeds")
         if self.procedural:
             self.track_seeds, self.track_params = template.track_seeds, template.track_params
@@ -444,6 +443,11 @@ class SharedRace:
         self._spaces = (template.observation_space("car_0"), template.action_space("car_0"))
         self.track: Track = template.track
         self.observer: Observer = Observer(self.track, self.config, self.car)
+
+    @property
+    def steps(self) -> int:
+        """Control steps since the race's reset."""
+        return int(self.batch.steps[self.index])
 
     @property
     def race_distance(self) -> np.ndarray:
@@ -518,6 +522,7 @@ class SharedRaces:
         self.contacts = ContactScorer(self.weights, n_all)
         self.proj = np.zeros((n_all, 4))
         self.live = np.zeros(n_all, dtype=bool)
+        self.steps = np.zeros(num_races, dtype=np.int64)
         self._tracks_changed()
 
     def generated_track(self, seed: int) -> Track:
@@ -543,6 +548,7 @@ class SharedRaces:
             self.seg_lo = self.seg_hi - np.array([len(p) for p in parts], dtype=np.int64)
         self.lengths = np.array([t.length for t in tracks])
         self.length_of_car = np.repeat(self.lengths, self.n)
+        self._race_length = (self.length_of_car * self.config.laps).tolist()
 
     # ------------------------------------------------------------------ per race
     def _slice(self, r: int) -> slice:
@@ -562,7 +568,7 @@ class SharedRaces:
         for i, pose in enumerate(poses):
             self.world.enter(r * n + i, pose)
         race.agents = list(race.possible_agents)
-        race.steps = 0
+        self.steps[r] = 0
         race.race_state = RaceState(
             track,
             self.config,
@@ -629,8 +635,7 @@ class SharedRaces:
         for events in world.events:
             events.clear()
         world.step(steer, throttle)
-        for race in self.races:
-            race.steps += 1
+        self.steps += 1
         table, terms = self.table, self.terms
         table.fill(0.0)
         for r, events in enumerate(world.events):
@@ -666,16 +671,15 @@ class SharedRaces:
         reward = table.sum(axis=0)
         a["returns"] += reward
         live = self.live.copy()
-        truncated = np.array([race.steps >= cfg.max_steps for race in self.races])
+        truncated = self.steps >= cfg.max_steps
         return obs, table, reward, live, a["finished"].copy(), truncated
 
     def infos(self, table: np.ndarray, live: np.ndarray) -> list[dict[str, Any] | None]:
         """Every live car's ``info`` (:func:`racing.metrics.step_infos`, then ``"parked"``, ``"race"``, ``"car"``); None for the others."""
-        rows = table.T.tolist()
         cars = np.flatnonzero(live).tolist()
-        terms = [dict(zip(REWARD_TERMS, rows[g], strict=True)) for g in cars]
+        terms = term_dicts(table, cars)
         lap_times = [t for race in self.races for t in race.race_state.lap_times]
-        race_length = np.repeat(self.lengths * self.config.laps, self.n).tolist()
+        race_length = self._race_length
         w = self.world
         built = car_infos(
             cars, terms, w.contact_begins.tolist(), w.contact_time.tolist(), self, lap_times, race_length, self.n
