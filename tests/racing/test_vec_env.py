@@ -7,8 +7,18 @@ from racing.heuristic import HeuristicDriver
 from tests.racing.helpers import launch
 
 
-def test_one_slot_per_car_over_independent_races():
-    venv = racing.vec_env(num_races=2, max_steps=50)
+@pytest.fixture(params=[True, False], ids=["shared-space", "per-race"])
+def vec_env(request):
+    """racing.vec_env with the races in one shared space, and with one world per race: the same contract."""
+
+    def make(**kwargs):
+        return racing.vec_env(shared_space=request.param, **kwargs)
+
+    return make
+
+
+def test_one_slot_per_car_over_independent_races(vec_env):
+    venv = vec_env(num_races=2, max_steps=50)
     assert venv.num_envs == 10
     obs = venv.reset()
     assert obs.shape == (10, 44) and obs.dtype == np.float32
@@ -18,8 +28,8 @@ def test_one_slot_per_car_over_independent_races():
     assert [i["race"] for i in infos] == [0] * 5 + [1] * 5 and [i["car"] for i in infos] == list(range(5)) * 2
 
 
-def test_time_limit_is_a_truncation_for_sb3():
-    venv = racing.vec_env(num_races=1, max_steps=3)
+def test_time_limit_is_a_truncation_for_sb3(vec_env):
+    venv = vec_env(num_races=1, max_steps=3)
     venv.reset()
     for _ in range(2):
         _, _, done, _ = venv.step(np.zeros((5, 2)))
@@ -49,8 +59,8 @@ def _finish_car0(venv):
     raise AssertionError("car 0 did not finish")
 
 
-def test_reset_race_ends_the_race_when_one_car_finishes():
-    venv = racing.vec_env(num_races=1, laps=1)
+def test_reset_race_ends_the_race_when_one_car_finishes(vec_env):
+    venv = vec_env(num_races=1, laps=1)
     venv.reset()
     obs, rew, done, infos = _finish_car0(venv)
     assert done.all()
@@ -60,8 +70,8 @@ def test_reset_race_ends_the_race_when_one_car_finishes():
     assert venv.races[0].agents == venv.races[0].possible_agents  # a new race is on
 
 
-def test_park_mode_flags_parked_slots_with_zero_reward():
-    venv = racing.vec_env(num_races=1, laps=1, on_finish="park", max_steps=400)
+def test_park_mode_flags_parked_slots_with_zero_reward(vec_env):
+    venv = vec_env(num_races=1, laps=1, on_finish="park", max_steps=400)
     venv.reset()
     obs, rew, done, infos = _finish_car0(venv)
     assert done[0] and not done[1:].any()
@@ -72,8 +82,8 @@ def test_park_mode_flags_parked_slots_with_zero_reward():
     assert not any(i["parked"] for i in infos[1:])
 
 
-def test_bad_vec_actions_and_config():
-    venv = racing.vec_env(num_races=1)
+def test_bad_vec_actions_and_config(vec_env):
+    venv = vec_env(num_races=1)
     venv.reset()
     bad = np.zeros((5, 2))
     bad[3, 1] = np.nan
@@ -82,12 +92,12 @@ def test_bad_vec_actions_and_config():
     with pytest.raises(InvalidActionError, match="shape"):
         venv.step(np.zeros((4, 2)))
     with pytest.raises(ConfigError, match="on_finish"):
-        racing.vec_env(num_races=1, on_finish="respawn")
+        vec_env(num_races=1, on_finish="respawn")
 
 
-def test_seeded_vec_env_is_reproducible_and_heuristic_scores():
+def test_seeded_vec_env_is_reproducible_and_heuristic_scores(vec_env):
     def run():
-        venv = racing.vec_env(num_races=2, max_steps=400)
+        venv = vec_env(num_races=2, max_steps=400)
         venv.seed(5)
         obs = venv.reset()
         driver = HeuristicDriver()
@@ -102,10 +112,10 @@ def test_seeded_vec_env_is_reproducible_and_heuristic_scores():
     assert (t1 > 2.0).all()  # 15 s in, every car has collected checkpoint rewards
 
 
-def test_sb3_ppo_trains_on_it():
+def test_sb3_ppo_trains_on_it(vec_env):
     from stable_baselines3 import PPO
 
-    venv = racing.vec_env(num_races=1, max_steps=100)
+    venv = vec_env(num_races=1, max_steps=100)
     model = PPO("MlpPolicy", venv, n_steps=32, batch_size=80, n_epochs=1, seed=0, device="cpu")
     model.learn(total_timesteps=320)
     action, _ = model.predict(venv.reset(), deterministic=True)
