@@ -13,7 +13,10 @@ every variant in turn (``drivebench perf racing``; see :mod:`benchmarks.perf`):
 - ``physics``: our physics without rays or race logic (:meth:`racing.physics.World.step`:
   tyre forces in numba, body state through :mod:`racing.batch`);
 - ``race_numba``, **our single race** (the PettingZoo env);
-- ``vec8``: ``racing.vec_env(num_races=8)``, 40 cars, random actions;
+- ``vec8``: ``racing.vec_env(num_races=8)``, 40 cars, random actions, the races in one shared
+  pymunk space (:mod:`racing.shared_space`, the default);
+- ``vec8_per_race`` (with ``--vec-per-race``): the same with one world per race
+  (``shared_space=False``), the implementation before the shared space;
 - ``rays_numba`` / ``rays_pymunk``: the two sensors alone on the poses of a race;
 - ``selfplay_gym`` / ``selfplay_protocol``: a self-play race of a published model
   (``--selfplay-model``; every car driven by it, 0.5 m start jitter): through the
@@ -51,6 +54,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--repeats", type=int, default=5, help="interleaved timings per variant; the median is reported"
     )
     parser.add_argument("--track", default="oval", choices=("oval", "circuit"))
+    parser.add_argument(
+        "--vec-per-race",
+        action="store_true",
+        help="also time vec_env(num_races=8, shared_space=False), one world per race, beside the shared space",
+    )
     parser.add_argument(
         "--selfplay-model",
         default=str(DEFAULT_MODEL),
@@ -142,8 +150,12 @@ def measure(args: argparse.Namespace) -> PerfResult:
     steps, short = args.steps, max(args.steps // 8, 50)
     ours = racing.parallel_env(track=args.track, max_steps=10**9)
     per_ray = racing.parallel_env(track=args.track, max_steps=10**9, lidar_backend="pymunk")
-    vec = racing.vec_env(num_races=8, track=args.track, max_steps=10**9)
+    vec = racing.vec_env(num_races=8, track=args.track, max_steps=10**9, shared_space=True)
     _race_stepper(ours, 50, 0), _race_stepper(per_ray, 50, 0), _vec_stepper(vec, 5, 0)  # warm-up (numba compiles)
+    per_race = getattr(args, "vec_per_race", False)
+    if per_race:
+        vec_apart = racing.vec_env(num_races=8, track=args.track, max_steps=10**9, shared_space=False)
+        _vec_stepper(vec_apart, 5, 0)
 
     # Sensors alone, on the poses of a race in progress (a third race, so the two
     # timed above keep their own state).
@@ -199,7 +211,7 @@ def measure(args: argparse.Namespace) -> PerfResult:
         "chipmunk": "Chipmunk alone: space.step on the same bodies and shapes",
         "physics": "our physics alone (tyre forces, no rays, no race logic)",
         "race_numba": "our single race (numba lidar, batched physics)",
-        "vec8": "vec_env(num_races=8), 40 cars",
+        "vec8": "vec_env(num_races=8), 40 cars in one shared space",
         "rays_numba": "sensors alone, numba",
         "rays_pymunk": "sensors alone, one query per ray",
     }
@@ -209,6 +221,22 @@ def measure(args: argparse.Namespace) -> PerfResult:
         ("vec8_over_race", "vec_env(num_races=8) / single race, per agent-step (target: 2)", "vec8", "race_numba"),
         ("rays_numba_over_pymunk", "sensors alone: numba / one query per ray", "rays_numba", "rays_pymunk"),
     ]
+    if per_race:
+        works["vec8_per_race"] = lambda: _vec_stepper(vec_apart, short, 1)
+        labels["vec8_per_race"] = "vec_env(num_races=8, shared_space=False), one world per race"
+        order = [*list(labels)[: list(labels).index("vec8") + 1], "vec8_per_race"]
+        labels = {k: labels[k] for k in order + [k for k in labels if k not in order]}  # the table: beside vec8
+        ratios.append(
+            (
+                "vec8_per_race_over_race",
+                "vec_env(num_races=8), one world per race / single race",
+                "vec8_per_race",
+                "race_numba",
+            )  # noqa: E501
+        )
+        ratios.append(
+            ("shared_over_per_race", "vec_env(num_races=8): shared space / one world per race", "vec8", "vec8_per_race")
+        )  # noqa: E501
     model = args.selfplay_model
     if model:
         works.update(_selfplay_works(model, args.track, min(short, 400)))  # 400 steps: before any car's 5th lap
