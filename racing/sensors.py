@@ -72,21 +72,27 @@ def cast_rays(
     out = np.full((n, r), max_range)
     near = np.empty(m, dtype=np.int64)
     r2 = max_range * max_range
+    # Columns of the segments (start, start-to-end, squared length): the floats each test below computes.
+    x0, y0 = np.empty(m), np.empty(m)
+    ex, ey, ll = np.empty(m), np.empty(m), np.empty(m)
+    for s in range(m):
+        x0[s], y0[s] = segments[s, 0], segments[s, 1]
+        ex[s], ey[s] = segments[s, 2] - segments[s, 0], segments[s, 3] - segments[s, 1]
+        ll[s] = ex[s] * ex[s] + ey[s] * ey[s]
+    d2 = np.empty(m)
     for c in range(n):
         if skip[c]:
             continue
         ox, oy = origins[c, 0], origins[c, 1]
+        for s in range(m):  # the squared distance of every segment from the car (a loop without branches)
+            ax, ay = x0[s] - ox, y0[s] - oy
+            t = -(ax * ex[s] + ay * ey[s]) / ll[s] if ll[s] > 0.0 else 0.0
+            t = min(max(t, 0.0), 1.0)
+            qx, qy = ax + t * ex[s], ay + t * ey[s]
+            d2[s] = qx * qx + qy * qy
         k = 0
         for s in range(m):
-            if owners[s] == c:
-                continue
-            ax, ay = segments[s, 0] - ox, segments[s, 1] - oy
-            ex, ey = segments[s, 2] - segments[s, 0], segments[s, 3] - segments[s, 1]
-            ll = ex * ex + ey * ey
-            t = -(ax * ex + ay * ey) / ll if ll > 0.0 else 0.0
-            t = min(max(t, 0.0), 1.0)
-            qx, qy = ax + t * ex, ay + t * ey
-            if qx * qx + qy * qy <= r2:
+            if owners[s] != c and d2[s] <= r2:
                 near[k] = s
                 k += 1
         for j in range(r):
@@ -95,12 +101,11 @@ def cast_rays(
             best = max_range
             for q in range(k):
                 s = near[q]
-                ax, ay = segments[s, 0] - ox, segments[s, 1] - oy
-                ex, ey = segments[s, 2] - segments[s, 0], segments[s, 3] - segments[s, 1]
-                denom = dx * ey - dy * ex
+                ax, ay = x0[s] - ox, y0[s] - oy
+                denom = dx * ey[s] - dy * ex[s]
                 if denom == 0.0:
                     continue
-                t = (ax * ey - ay * ex) / denom  # along the ray
+                t = (ax * ey[s] - ay * ex[s]) / denom  # along the ray
                 u = (ax * dy - ay * dx) / denom  # along the segment
                 if 0.0 <= u <= 1.0 and 0.0 <= t < best:
                     best = t
