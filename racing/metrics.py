@@ -14,6 +14,8 @@ import numpy as np
 from racing.physics import CONTACT_COLUMNS, Contact
 
 CAR, OUTER, INNER, BUILDING = (int(c) for c in Contact)
+if (CAR, OUTER, INNER, BUILDING) != (0, 1, 2, 3):  # pragma: no cover (car_infos unpacks the columns in this order)
+    raise AssertionError("racing.physics.Contact's columns must be car, outer border, inner border, building")
 _CAR, _OUTER, _INNER, _BUILDING = CONTACT_COLUMNS  # the contact_time keys, in column order
 
 
@@ -65,17 +67,18 @@ def car_infos(
     finished = race.finished.tolist()
     infos = []
     for i, car_terms in zip(cars, terms, strict=True):
-        b = begins[i]
+        b_car, b_outer, b_inner, b_building = begins[i]
         t_car, t_outer, t_inner, t_building = contact_time[i]
+        progress = dist[i] / race_length[i]
         info: dict[str, Any] = {
             "laps": laps[i],
             "lap_times": list(lap_times[i]),
-            "progress": min(max(dist[i] / race_length[i], 0.0), 1.0),
-            "border_collisions": b[OUTER] + b[INNER],
-            "outer_border_collisions": b[OUTER],
-            "inner_border_collisions": b[INNER],
-            "car_collisions": b[CAR],
-            "building_collisions": b[BUILDING],
+            "progress": min(max(progress, 0.0), 1.0) if not 0.0 <= progress <= 1.0 else progress,
+            "border_collisions": b_outer + b_inner,
+            "outer_border_collisions": b_outer,
+            "inner_border_collisions": b_inner,
+            "car_collisions": b_car,
+            "building_collisions": b_building,
             "contact_time": {_CAR: t_car, _OUTER: t_outer, _INNER: t_inner, _BUILDING: t_building},
             "infield_time": infield_time[i],
             "resets": resets[i],

@@ -96,18 +96,10 @@ def term_dicts(table: np.ndarray, cars: list[int]) -> list[dict[str, float]]:
     The same dicts as ``dict(zip(REWARD_TERMS, column))``, built from a literal (twice as fast: this runs for
     every car at every step of a :func:`racing.vec_env`).
     """
-    columns = table.T.tolist()
+    columns = list(zip(*table.tolist(), strict=True))  # one tuple of terms per car
     return [
-        {
-            "lap": c[0],
-            "checkpoint": c[1],
-            "collision": c[2],
-            "contact": c[3],
-            "infield": c[4],
-            "reset": c[5],
-            "progress": c[6],
-        }  # noqa: E501  # fmt: skip
-        for c in (columns[i] for i in cars)
+        {"lap": a, "checkpoint": b, "collision": c, "contact": d, "infield": e, "reset": f, "progress": g}
+        for a, b, c, d, e, f, g in (columns if len(cars) == len(columns) else [columns[i] for i in cars])
     ]
 
 

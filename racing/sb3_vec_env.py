@@ -60,9 +60,20 @@ class RacingVecEnv(VecEnv):
     race reset draws a new generated track from the race's own ``np_random``, so the
     races of one VecEnv drive different tracks.
 
+    The races share one pymunk space by default (:mod:`racing.shared_space`): each race
+    has its own copy of its track, the physics, lidar, race bookkeeping and observation
+    values of all cars are computed together, and each race's outputs are those of a race
+    alone (bit for bit as long as Chipmunk solves each race's contacts in the same order;
+    a car-car contact can make them part by rounding). ``shared_space=False`` gives every
+    race its own :class:`RacingEnv` (the implementation the published models trained on).
+
     Args:
         num_races: independent races (the paper trained on 4 races of 5 cars).
         on_finish: ``"reset_race"`` or ``"park"``.
+        shared_space: ``True`` (at most 32 races, ``lidar_backend="numba"``, no
+            rendering), ``False`` (one env per race) or ``None``: shared whenever it can be.
+        spacing: with the shared space, race r lies ``r x spacing`` m along x (0: all in
+            their own tracks' coordinates, which keeps a race alone's floats).
         **kwargs: :class:`RaceConfig` keywords, shared by all races; or
             :class:`racing.trackgen_env.ProceduralRacingEnv`'s (``track_seeds``,
             ``track_seed``, ``track_params`` and the RaceConfig keywords but ``track``).

@@ -11,7 +11,7 @@ from racing.heuristic import HeuristicDriver
 from racing.physics import Contact, World
 from racing.protocol import evaluate
 from racing.sensors import lidar, lidar_races
-from racing.shared_space import MAX_RACES, SharedWorld
+from racing.shared_world import MAX_RACES, SharedWorld
 from racing.track import load_track
 from racing.trackgen import TRAIN_TRACK_SEEDS, generate_track
 
