@@ -192,17 +192,24 @@ class RacingVecEnv(VecEnv):
         shared, cars, n_races = self.shared, self.cars, len(self.races)
         obs, table, reward, live, finished, truncated = shared.step(self._actions[:, 0], self._actions[:, 1])
         infos: list[Any] = shared.infos(table, live)  # every live car's, "parked", "race" and "car" included
+        all_live = bool(live.all())
+        if all_live:
+            rewards = reward.astype(np.float32)
+            self._obs[:] = obs
+        else:
+            rewards = np.where(live, reward, 0.0).astype(np.float32)
+            self._obs[live] = obs[live]
+            for k in np.flatnonzero(~live).tolist():  # parked earlier
+                infos[k] = {"parked": True, "race": k // cars, "car": k % cars}
+        if not (truncated.any() or (finished & live).any()):  # the usual step: no car ends, no race is over
+            return self._obs.copy(), rewards, np.zeros(self.num_envs, dtype=bool), infos
         cut = np.repeat(truncated, cars)
         terms = live & finished
         shared.end_cars(live & (finished | cut))
-        rewards = np.where(live, reward, 0.0).astype(np.float32)
-        self._obs[live] = obs[live]
         over = ~shared.live.reshape(n_races, cars).any(axis=1)
         if self.on_finish == "reset_race":
             over |= terms.reshape(n_races, cars).any(axis=1)
         dones = live & (finished | cut | np.repeat(over, cars))
-        for k in np.flatnonzero(~live).tolist():  # parked earlier
-            infos[k] = {"parked": True, "race": k // cars, "car": k % cars}
         terms_l = terms.tolist()
         for k in np.flatnonzero(dones).tolist():
             info = infos[k]
