@@ -158,9 +158,6 @@ class SharedRaces:
             )
         self.config, self.n, self.n_races = cfg, cfg.num_agents, num_races
         self.weights: RewardConfig = template.reward_config
-        self._tracks: dict[int, Track] = {}
-        if hasattr(template, "track_seeds"):
-            self._tracks[template.track_seed] = template.track
         self.world = SharedWorld(
             [template.track] * num_races, self.n, template.car, template.dt, cfg.substeps, spacing=spacing
         )
@@ -179,12 +176,13 @@ class SharedRaces:
         self._tracks_changed()
 
     def generated_track(self, seed: int) -> Track:
-        """Generated track ``seed`` of the races' track parameters (built once)."""
-        if seed not in self._tracks:
-            from racing.trackgen import generate_track
+        """Generated track ``seed`` of the races' track parameters: another race's if one drives it, else built."""
+        for race in self.races:
+            if race.procedural and race.track_seed == seed and race.track.name == f"gen-{seed}":
+                return race.track
+        from racing.trackgen import generate_track
 
-            self._tracks[seed] = checked_track(generate_track(seed, **self.races[0].track_params), self.n)
-        return self._tracks[seed]
+        return checked_track(generate_track(seed, **self.races[0].track_params), self.n)
 
     def _tracks_changed(self) -> None:
         """The arrays that depend on the races' tracks: wall segments, lengths, whether they all share one."""

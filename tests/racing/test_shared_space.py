@@ -246,3 +246,15 @@ def test_reset_race_restarts_only_the_finished_race():
     assert race.steps == 0 and not race.finished.any() and not race.world.contact_begins.any()
     assert venv.races[1].steps > steps_before and venv.races[1].steps >= 3
     assert np.allclose(race.world.state()[:, 3:], 0.0)  # back on the grid at rest
+
+
+def test_procedural_races_in_the_shared_space_draw_their_tracks_as_the_per_race_envs_do():
+    kwargs = {"num_races": 3, "track_seeds": "train", "max_steps": 40}
+    a, venv = _rollout(True, 130, **kwargs)
+    b, per_race = _rollout(False, 130, **kwargs)
+    assert venv.shared is not None and not venv.shared.same_track  # three races, three generated tracks
+    assert [r.track_seed for r in venv.races] == [r.track_seed for r in per_race.races]
+    assert [r.track.name for r in venv.races] == [f"gen-{r.track_seed}" for r in venv.races]
+    assert all(_same(x, y) for x, y in zip(a, b, strict=True))
+    first = [info["track_seed"] for info in a[0][3]]  # the reset infos name each race's track
+    assert len(set(first)) == 3 and first == [s for s in first[::5] for _ in range(5)]
