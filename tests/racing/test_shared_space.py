@@ -179,9 +179,11 @@ def test_after_a_car_car_contact_the_two_implementations_may_part_by_rounding():
     assert all(close[:470])
 
 
-def test_heuristic_race_times_in_the_shared_space_match_the_single_race():
-    # park mode races each car to its finish, as the protocol's race does; 4 races of 5 cars, one lap.
-    venv = racing.vec_env(num_races=4, on_finish="park", laps=1, max_steps=1500, start_jitter=0.5)
+@pytest.mark.parametrize("spacing", [0.0, 1000.0])
+def test_heuristic_race_times_in_the_shared_space_match_the_single_race(spacing):
+    # park mode races each car to its finish, as the protocol's race does; 4 races of 5 cars, one lap. With the
+    # races 1 km apart, the checkpoints and observations are translated back into each track's coordinates.
+    venv = racing.vec_env(num_races=4, on_finish="park", laps=1, max_steps=1500, start_jitter=0.5, spacing=spacing)
     venv.seed(11)
     obs, driver = venv.reset(), HeuristicDriver()
     times: list[float] = []
