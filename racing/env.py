@@ -297,7 +297,7 @@ class RacingEnv(ParallelEnv):
         proj = self.track.project(state[:, :2])
         if rw.progress_per_m:
             terms["progress"] += progress_term(
-                proj[:, 0], self._proj[:, 0], self.track.length, world.active, rw.progress_per_m
+                proj[:, 0], self._proj[:, 0], self.track.length, world.active, rw.progress_per_m, self.dt
             )
         self._proj = proj
         to_reset = race.tick(state, world, terms, self.dt)  # infield, spin-out and stuck timers

@@ -154,7 +154,22 @@ class ContactScorer:
             terms["contact"] += contact @ self.contact_weights
 
 
-def progress_term(s_new: np.ndarray, s_old: np.ndarray, length: float, active: np.ndarray, per_m: float) -> np.ndarray:
-    """``progress_per_m`` x metres of centreline gained since the last step (0 for parked cars)."""
+MAX_PROGRESS_SPEED = 200.0
+"""[m/s] centreline progress faster than this in one control step (5x the cars' top speed) is a jump of
+the projection, not driving: a car cutting across the infield comes nearest to another part of the
+track, where two parts run close. Such a step earns no progress reward, so shortcuts do not pay."""
+
+
+def progress_term(
+    s_new: np.ndarray, s_old: np.ndarray, length: float, active: np.ndarray, per_m: float, dt: float = 0.05
+) -> np.ndarray:
+    """``progress_per_m`` x metres of centreline gained since the last step (0 for parked cars).
+
+    A step whose progress exceeds :data:`MAX_PROGRESS_SPEED` x ``dt`` (the control step [s])
+    pays nothing: the car's projection jumped to another part of the track. Before this rule
+    (2026-12-17), a car trained on generated tracks learned to cut across their infields for
+    the jump's progress reward and never completed a lap.
+    """
     ds = (s_new - s_old + length / 2) % length - length / 2
+    ds = np.where(np.abs(ds) <= MAX_PROGRESS_SPEED * dt, ds, 0.0)
     return np.where(active, ds * per_m, 0.0)

@@ -297,7 +297,7 @@ class SharedRaces:
         proj = self._project(state)
         if rw.progress_per_m:
             terms["progress"] += progress_term(
-                proj[:, 0], self.proj[:, 0], self.length_of_car, world.active, rw.progress_per_m
+                proj[:, 0], self.proj[:, 0], self.length_of_car, world.active, rw.progress_per_m, 1.0 / cfg.control_hz
             )
         self.proj = proj
         inside, to_reset = timers(

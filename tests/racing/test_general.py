@@ -91,3 +91,14 @@ def test_sac_trains_on_procedural_tracks_selects_on_training_tracks_and_drives_o
     assert np.asarray(policy.predict(np.zeros((5, 44), np.float32))[0]).shape == (5, 2)
     with pytest.raises(ConfigError, match="observation v1.*cannot drive racing/Circuit-v0"):
         agents.make("sac", "racing/Circuit-v0", model_dir=out)
+
+
+def test_a_jump_of_the_projection_earns_no_progress_reward():
+    from racing.rewards import MAX_PROGRESS_SPEED, progress_term
+
+    s_old = np.array([100.0, 100.0, 830.0, 100.0])
+    s_new = np.array([101.5, 480.0, 2.0, 101.5])  # driving, a 380 m cut across the infield, over the line, parked
+    active = np.array([True, True, True, False])
+    r = progress_term(s_new, s_old, 838.0, active, 0.1, dt=0.05)
+    assert np.allclose(r, [0.15, 0.0, 1.0, 0.0])
+    assert MAX_PROGRESS_SPEED * 0.05 < 380.0 and progress_term(s_new, s_old, 838.0, active, 0.1, dt=5.0)[1] > 0
