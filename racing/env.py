@@ -150,6 +150,11 @@ class RacingEnv(ParallelEnv):
       from 0.3 to 2.0 (``CarParams.wall_friction``; a car's contact with them from 0.12
       to 0.8) and the training configs' wall penalties were raised to 3x and set back
       to the :class:`racing.rewards.RewardConfig` defaults.
+    - 2026-12-17, both versions: the optional progress shaping (``progress_per_m``, 0 by
+      default, so the default reward is unchanged) pays nothing for a step faster than
+      200 m/s (:data:`racing.rewards.MAX_PROGRESS_SPEED`), a jump of the projection to
+      another part of the track; the published v0 models were trained before this, and
+      none of their recorded rollouts changed.
 
     Example:
         >>> import racing
