@@ -431,3 +431,164 @@ def racing_cross_machine(src: Sources) -> str:
             "",
         ]
     return "\n".join(lines).rstrip()
+
+
+GENERAL = "docs/results/racing/generalisation"
+GENERAL_MODELS = "docs/results/racing/models-general"
+TRAINED_ON_LABEL = {"heuristic": "(scripted)", "oval-v0": "oval, obs v0", "procedural-v1": "procedural, obs v1"}
+RACED_ON_LABEL = {"heldout": "20 held-out generated", "oval": "oval", "circuit": "circuit"}
+
+
+def _general_seeds(src: Sources) -> dict[tuple[str, str, str], list[dict[str, str]]]:
+    out: dict[tuple[str, str, str], list[dict[str, str]]] = {}
+    for r in src.csv(f"{GENERAL}/per_seed.csv"):
+        out.setdefault((r["trained_on"], r["agent"], r["raced_on"]), []).append(r)
+    trained, raced = list(TRAINED_ON_LABEL), list(RACED_ON_LABEL)
+
+    def order(key: tuple[str, str, str]) -> tuple[int, str, int]:
+        return (
+            trained.index(key[0]) if key[0] in trained else 99,
+            key[1],
+            raced.index(key[2]) if key[2] in raced else 99,
+        )
+
+    return {k: sorted(out[k], key=lambda r: int(r["seed"])) for k in sorted(out, key=order)}
+
+
+def _cars_finished(rows: Sequence[Mapping[str, str]]) -> list[float]:
+    return [1.0 - number(r["dnf"]) / 5.0 for r in rows]
+
+
+def _general_source(src: Sources) -> str:
+    doc = src.json(f"{GENERAL}/manifest.json")
+    inv = doc["invocations"]
+    return (
+        f"Source: `{GENERAL}/per_seed.csv` (per-race rows in `per_race.csv`), raced by "
+        + "; ".join(f"`{i['command']}` ({i['date']}, {i['code_version']})" for i in inv if i["parts"])
+        + f"; every invocation is in `{GENERAL}/manifest.json`. Models: `{RACING_MODELS}` (oval, v0) and "
+        f"`{GENERAL_MODELS}` (procedural, v1)."
+    )
+
+
+def _general_training_minutes(src: Sources, agent: str) -> list[float]:
+    found = sorted(src.path(GENERAL_MODELS).glob(f"{agent}_s*/timings.json"))
+    return [src.json(f"{GENERAL_MODELS}/{f.parent.name}/timings.json")["total_s"] / 60 for f in found]
+
+
+def general_targets(src: Sources) -> list[tuple[str, str, bool]]:
+    """Issue 18's targets for ``sac`` trained on procedural tracks: (target, measured, met)."""
+    g = _general_seeds(src)
+    if not any(k[:2] == ("procedural-v1", "sac") for k in g):
+        return [("every target (no procedural `sac` model raced yet)", "not measured", False)]
+
+    def m(key: tuple[str, str, str], col: str) -> list[float]:
+        return [number(r[col]) for r in g[key]]
+
+    out = []
+    for raced in ("heldout", "circuit"):
+        key = ("procedural-v1", "sac", raced)
+        cars = _cars_finished(g[key])
+        out.append((f"at least 95 % of cars finish ({RACED_ON_LABEL[raced]})", pm(cars, 3), mean(cars) >= 0.95))
+        border = m(key, "border_per_lap")
+        out.append(
+            (f"at most 0.2 border contacts per lap ({RACED_ON_LABEL[raced]})", pm(border, 3), mean(border) <= 0.2)
+        )
+    circuit = m(("procedural-v1", "sac", "circuit"), "time_ratio")
+    out.append(("faster than the heuristic on the circuit (time ratio < 1)", pm(circuit, 3), mean(circuit) < 1.0))
+    own, oval = m(("procedural-v1", "sac", "oval"), "time_ratio"), m(("oval-v0", "sac", "oval"), "time_ratio")
+    rel = mean(own) / mean(oval)
+    out.append(
+        (
+            "on the oval, within 1.10x the oval-trained sac's race time",
+            f"{rel:.3f}x (time ratios {pm(own, 3)} against {pm(oval, 3)})",
+            rel <= 1.10,
+        )
+    )
+    minutes = _general_training_minutes(src, "sac")
+    out.append(
+        (
+            "training and selection within 60 min on the 2-core machine",
+            f"{pm(minutes, 1)} min (per seed {per_seed(minutes, '{:.1f}')})",
+            bool(minutes) and max(minutes) <= 60,
+        )
+    )
+    return out
+
+
+@section("racing-generalisation")
+def racing_generalisation(src: Sources) -> str:
+    """The generalisation table: models trained on the oval (v0) and on procedural tracks (v1), raced on tracks they never saw."""
+    g = _general_seeds(src)
+    body = []
+    for (trained, agent, raced), rows in g.items():
+        body.append(
+            [
+                TRAINED_ON_LABEL.get(trained, trained),
+                agent,
+                RACED_ON_LABEL.get(raced, raced),
+                f"{len(rows)} × {rows[0]['races']}",
+                pm(_cars_finished(rows), 3),
+                pm(column(rows, "all_finished"), 2),
+                pm(column(rows, "dnf"), 2),
+                pm(column(rows, "border_per_lap"), 3),
+                pm(column(rows, "car_per_lap"), 3),
+                pm(column(rows, "time_ratio"), 3),
+            ]
+        )
+    targets = general_targets(src)
+    lines = [
+        *table(
+            [
+                "trained on",
+                "agent",
+                "raced on",
+                "seeds × races",
+                "cars finished",
+                "races every car finished",
+                "DNF cars / race",
+                "border contacts / lap",
+                "car contacts / lap",
+                "race time / heuristic's",
+            ],
+            body,
+        ),
+        "",
+        "Mean over training seeds ± 95 % t half-width (n/a: no lap completed, or one seed). The race-time ratio is "
+        "per race, over races with a finisher, against the heuristic on the same race (same track, grid and jitter).",
+        "",
+        "Targets for `sac` trained on procedural tracks:",
+        "",
+        *table(["target", "measured", "met"], [[t, v, "yes" if ok else "**no**"] for t, v, ok in targets]),
+        "",
+        _general_source(src),
+    ]
+    return "\n".join(lines)
+
+
+@section("racing-generalisation-readme")
+def racing_generalisation_readme(src: Sources) -> str:
+    """The README's generalisation findings: cars finished and race time on unseen tracks, and the targets met."""
+    g = _general_seeds(src)
+    parts = []
+    for trained in ("oval-v0", "procedural-v1"):
+        cells = []
+        for raced in ("heldout", "circuit"):
+            rows = g.get((trained, "sac", raced))
+            if rows:
+                cells.append(
+                    f"{RACED_ON_LABEL[raced]} tracks {pm(_cars_finished(rows), 2)} of cars finish"
+                    + (
+                        f", race time {pm(column(rows, 'time_ratio'), 2)}× the heuristic's"
+                        if any(math.isfinite(x) for x in column(rows, "time_ratio"))
+                        else ""
+                    )
+                )
+        parts.append(f"- `sac` trained on the {TRAINED_ON_LABEL[trained]}: " + "; ".join(cells) + ".")
+    targets = general_targets(src)
+    met = [t for t, _, ok in targets if ok]
+    parts.append(
+        f"- Issue 18's targets for procedural `sac`: {len(met)} of {len(targets)} met"
+        + ("; missed: " + "; ".join(f"{t} ({v})" for t, v, ok in targets if not ok) if len(met) < len(targets) else "")
+        + ". Table: `docs/results/racing.md`, generalisation."
+    )
+    return "\n".join([*parts, "", _general_source(src)])
