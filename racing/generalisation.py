@@ -194,7 +194,7 @@ def run(
     _pool_map(_run_job, missing, workers)
     if command:
         _record(out, command, [_part(out, j).name for j, _ in missing])
-    assemble(out, todo)
+    assemble(out)
 
 
 def _record(out: Path, command: str, parts: list[str]) -> None:
@@ -239,14 +239,17 @@ def per_seed(rows: Sequence[dict[str, Any]], heuristic: dict[tuple[int, str, int
     }
 
 
-def assemble(out: str | Path, todo: Sequence[tuple[str, str, int, str, str]]) -> list[dict[str, Any]]:
-    """``per_race.csv``, ``per_seed.csv``, ``summary.csv`` and ``summary.md`` from the part files of ``todo``."""
+def assemble(out: str | Path) -> list[dict[str, Any]]:
+    """``per_race.csv``, ``per_seed.csv``, ``summary.csv`` and ``summary.md`` from every part file in ``out/parts/``.
+
+    The table is everything raced into ``out`` so far, by any invocation (``manifest.json`` lists them).
+    """
     import json
 
     from benchmarks.io import atomic_write_text, write_csv
 
     out = Path(out)
-    races = [r for j in todo for r in json.loads(_part(out, j).read_text())]
+    races = [r for part in sorted((out / "parts").glob("*.json")) for r in json.loads(part.read_text())]
     heuristic = {(r["seed"], r["raced_on"], r["race"]): r for r in races if r["agent"] == HEURISTIC}
     groups: dict[tuple[str, str, int, str], list[dict[str, Any]]] = {}
     for r in races:
