@@ -12,7 +12,9 @@ the registry does on demand.
 Layers: :mod:`racing.track` (data) <- :mod:`racing.physics` <- :mod:`racing.sensors`
 <- the race (:mod:`racing.config`, :mod:`racing.race`, :mod:`racing.rewards`,
 :mod:`racing.observation`, :mod:`racing.metrics`) <- the adapters
-(:mod:`racing.env`, :mod:`racing.gym_env`, :mod:`racing.sb3_vec_env`); plus
+(:mod:`racing.env`, :mod:`racing.gym_env`, :mod:`racing.sb3_vec_env`); the SB3 VecEnv
+runs its races in one space by default (physics :mod:`racing.shared_world`, races
+:mod:`racing.shared_space`); plus
 :mod:`racing.heuristic`, :mod:`racing.render` and :mod:`racing.play`.
 """
 
