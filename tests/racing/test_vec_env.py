@@ -31,14 +31,16 @@ def test_one_slot_per_car_over_independent_races(vec_env):
 def test_time_limit_is_a_truncation_for_sb3(vec_env):
     venv = vec_env(num_races=1, max_steps=3)
     venv.reset()
+    throttle = np.tile([0.0, 1.0], (5, 1))  # the cars move, so a terminal observation is never a fresh start's
     for _ in range(2):
-        _, _, done, _ = venv.step(np.zeros((5, 2)))
+        _, _, done, _ = venv.step(throttle)
         assert not done.any()
-    obs, _, done, infos = venv.step(np.zeros((5, 2)))
+    obs, _, done, infos = venv.step(throttle)
     assert done.all()
     assert all(i["TimeLimit.truncated"] for i in infos)
     assert all(i["terminal_observation"].shape == (44,) for i in infos)
-    assert not np.array_equal(obs, np.stack([i["terminal_observation"] for i in infos]))  # auto-reset
+    terminal = np.stack([i["terminal_observation"] for i in infos])
+    assert (terminal[:, 34] > 0).all() and (obs[:, 34] == 0).all()  # moving at the limit; at rest on the new grid
 
 
 def _finish_car0(venv):
