@@ -279,14 +279,10 @@ def assemble(out: str | Path) -> list[dict[str, Any]]:
     return summary
 
 
-def _fmt(mean: float, ci: float, digits: int = 2) -> str:
-    if not math.isfinite(mean):
-        return "n/a"
-    return f"{mean:.{digits}f}" + (f" ± {ci:.{digits}f}" if math.isfinite(ci) else "")
-
-
 def markdown(summary: Sequence[dict[str, Any]]) -> str:
     """The generalisation table: one row per model and track set, mean ± 95 % t-half-width over seeds."""
+    from racing.experiments import _fmt  # the protocol tables' "mean ± half-width" cell
+
     lines = [
         "| trained on | agent | raced on | seeds × races | all cars finished | DNF cars / race | "
         "border contacts / lap | car contacts / lap | race time / heuristic's |",
