@@ -94,16 +94,8 @@ def _race_job(job: tuple[str, str, int, str, str]) -> list[dict[str, Any]]:
     trained_on, agent, seed, raced_on, models = job
     tracks = tracks_of(raced_on)
     kw = {"laps": protocol.LAPS, "seed": protocol.EVAL_SEED_OFFSET + seed, "max_steps": MAX_STEPS}
-    if agent == HEURISTIC:
-        rows = [  # evaluate_tracks' races, each with the heuristic built for its track (it reads the width)
-            {
-                "race": k,
-                **protocol.run_race(
-                    HeuristicDriver.for_track(t), t, protocol._seed(kw["seed"], k), laps=kw["laps"], max_steps=MAX_STEPS
-                ),
-            }
-            for k, t in enumerate(tracks)
-        ]
+    if agent == HEURISTIC:  # built for each track: it reads the width
+        rows = protocol.evaluate_tracks(None, tracks, agent_for_track=HeuristicDriver.for_track, **kw)
     else:
         env = TRAINED_ON[trained_on][0]
         policy = make_policy(Path(models) / f"{agent}_s{seed}", env)

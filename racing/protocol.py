@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from benchmarks.errors import ConfigError
 from racing.catalogue import TRACKS, env_id
 from racing.physics import Contact
 
@@ -172,14 +173,38 @@ def evaluate(
 
 
 def evaluate_tracks(
-    agent: Any, tracks: Sequence[Any], *, laps: int = LAPS, seed: int = 0, **env_kwargs: Any
+    agent: Any,
+    tracks: Sequence[Any],
+    *,
+    laps: int = LAPS,
+    seed: int = 0,
+    agent_for_track: Callable[[Any], Any] | None = None,
+    **env_kwargs: Any,
 ) -> list[dict[str, float]]:
     """The protocol on several tracks: race ``k`` on ``tracks[k]``, reset seed as :func:`evaluate`'s race ``k``.
 
     With every entry the same track this is :func:`evaluate` (``races=len(tracks)``), row for row.
+
+    Args:
+        agent: drives every race; ``None`` when ``agent_for_track`` is given.
+        agent_for_track: builds each race's agent from its track instead, for agents that
+            read the track (``HeuristicDriver.for_track`` reads its width).
+
+    Raises:
+        ConfigError: both or neither of ``agent`` and ``agent_for_track`` are given.
     """
+    if (agent is None) == (agent_for_track is None):
+        raise ConfigError(
+            "evaluate_tracks needs exactly one of agent and agent_for_track, got "
+            f"agent={type(agent).__name__} and agent_for_track={agent_for_track!r}"
+        )
+
+    def driver(track: Any) -> Any:
+        return agent if agent_for_track is None else agent_for_track(track)
+
     return [
-        {"race": k, **run_race(agent, track, _seed(seed, k), laps=laps, **env_kwargs)} for k, track in enumerate(tracks)
+        {"race": k, **run_race(driver(track), track, _seed(seed, k), laps=laps, **env_kwargs)}
+        for k, track in enumerate(tracks)
     ]
 
 

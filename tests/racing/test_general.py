@@ -67,6 +67,29 @@ def test_evaluate_tracks_on_one_track_is_the_protocol_row_for_row():
     assert by_tracks[0]["race_seed"] != by_tracks[1]["race_seed"]
 
 
+def test_evaluate_tracks_builds_each_races_agent_from_its_track_when_asked():
+    from racing.trackgen import generate_track
+
+    tracks = ["oval", generate_track(HELDOUT_TRACK_SEEDS[0])]
+    built: list = []
+
+    def for_track(track):
+        built.append(track)
+        return HeuristicDriver.for_track(track)
+
+    kw = {"laps": 1, "seed": 5, "max_steps": 60}
+    rows = protocol.evaluate_tracks(None, tracks, agent_for_track=for_track, **kw)
+    assert built == tracks
+    by_hand = [protocol.evaluate_tracks(HeuristicDriver.for_track(t), [t], **kw)[0] for t in tracks]
+    assert json.dumps([r["race_seed"] for r in rows]) == json.dumps(
+        [protocol._seed(5, 0), protocol._seed(5, 1)]
+    )  # race k keeps its reset seed
+    assert json.dumps(rows[0]) == json.dumps(by_hand[0])
+    for bad in ({"agent": HeuristicDriver.for_track("oval"), "agent_for_track": for_track}, {"agent": None}):
+        with pytest.raises(ConfigError, match="exactly one of agent and agent_for_track"):
+            protocol.evaluate_tracks(bad.pop("agent"), tracks, **bad, **kw)
+
+
 def test_imitation_agents_refuse_the_v1_envs_their_demonstrations_do_not_exist_for(tmp_path):
     with pytest.raises(ConfigError, match="recorded on the v0 envs"):
         training.train_agent("ppo-gail-0.1", PROCEDURAL, 0, "smoke", tmp_path / "m")
