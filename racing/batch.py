@@ -16,6 +16,10 @@ checks the rows against the bodies' own properties.
 
 Rows come in the space's internal order, which changes when a body is removed;
 :meth:`BodyBatch.ids` gives each row's ``Body.id`` to map them.
+
+Compiled code can drive the same iterators without Python: :attr:`BodyBatch.reader` and
+:attr:`BodyBatch.writer` expose each direction's struct address, float buffer and float
+count (:mod:`racing._native`, :func:`racing.physics.substeps`).
 """
 
 from __future__ import annotations
@@ -47,6 +51,10 @@ class _Native:
         self.float_view = np.frombuffer(ffi.buffer(self.floats.arr, 8 * n_float), dtype=np.float64)
         self.int_view = np.frombuffer(ffi.buffer(self.ints.arr, ffi.sizeof("uintptr_t") * n_int), dtype=np.uintp)
         self._arrays = (self.floats.arr, self.ints.arr)
+        self.address = int(ffi.cast("uintptr_t", self.data))
+        """The ``pmBatchedData *`` as an int, for compiled callers (:func:`racing.physics.substeps`)."""
+        self.float_count = np.frombuffer(ffi.buffer(self.floats, ffi.sizeof("pmFloatArray")), dtype=np.int32)[:1]
+        """A view of the float array's ``num`` (floats pushed so far; the setter's read cursor)."""
 
     def check(self) -> None:
         if (self.floats.arr, self.ints.arr) != self._arrays:  # pragma: no cover (the margin prevents it)
@@ -72,6 +80,11 @@ class BodyBatch:
         self.capacity = capacity
         self.out = self._write.float_view[: self.write_stride * capacity]
         """The rows :meth:`write` sets, flat (``write_stride`` floats per body, in row order): fill in place."""
+        self.reader, self.writer = self._read, self._write
+        """Each direction's native data (``address``, ``float_view``, ``float_count``), for compiled callers.
+
+        A compiled read must set ``float_count[0] = 0`` before ``cpSpaceEachBody`` (as :meth:`read` does) and
+        must not read ``BODY_ID`` (whose int count it could not reset); a write likewise."""
 
     def read(self) -> np.ndarray:
         """The float rows of every body, flat (``read_stride`` per body), in the space's order.

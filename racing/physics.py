@@ -40,17 +40,18 @@ import numpy as np
 import pymunk
 from numba import njit
 from pymunk import batch
-from pymunk._chipmunk_cffi import lib as _lib
 from pymunk.autogeometry import convex_decomposition
 
+from racing import _native
 from racing.batch import BodyBatch
 from racing.track import Track, Wall
 
 GRAVITY = 9.81  # [m/s^2]
 
 _F = batch.BodyFields
-_TYRE_IN = _F.BODY_ID | _F.ANGLE | _F.VELOCITY | _F.ANGULAR_VELOCITY
-"""What a substep reads of every body: float rows ``angle, vx, vy, yaw rate`` (:func:`tyre_rows`)."""
+_TYRE_IN = _F.ANGLE | _F.VELOCITY | _F.ANGULAR_VELOCITY
+"""What a substep reads of every body: float rows ``angle, vx, vy, yaw rate`` (:func:`tyre_rows`); no ``BODY_ID``,
+whose int buffer :func:`substeps` would have to rewind too (the rows are mapped by :data:`_STATE`'s read)."""
 _TYRE_OUT = _F.VELOCITY | _F.ANGULAR_VELOCITY
 """What a substep writes back: float rows ``vx, vy, yaw rate``."""
 _STATE = _F.BODY_ID | _F.ANGLE | _F.POSITION | _F.VELOCITY | _F.ANGULAR_VELOCITY
@@ -238,6 +239,44 @@ def _add_contact_time(active: np.ndarray, time: np.ndarray, h: float) -> None:
                 time[i, j] += h
 
 
+@njit(cache=True)
+def substeps(calls, rows, n_rows, out, n_out, car_of_row, steer, throttle, p, h, n_substeps, times, contact_active, contact_time):  # noqa: ANN001, ANN201, E501  # fmt: skip
+    """One control step of a space's cars in one compiled call (:meth:`RaceSpace.step`).
+
+    Each of the ``n_substeps`` substeps makes the calls that :meth:`RaceSpace._step_python`
+    makes through pymunk's Python API, in the same order: the :mod:`pymunk.batch` read of
+    every body into ``rows``, :func:`tyre_rows` into ``out``, the batched write, then
+    ``cpSpaceStep(space, h)`` (collision callbacks run inside it); then every race's clock
+    advances by ``h`` and each touching car's contact time by ``h`` (:func:`_add_contact_time`).
+
+    Args:
+        calls: uint64 addresses: ``cpSpaceStep``, ``cpSpaceEachBody``, the batched getter
+            and setter, the ``cpSpace``, the read's and the write's ``pmBatchedData``
+            (:mod:`racing._native`, :class:`racing.batch.BodyBatch`).
+        rows, n_rows: the read's float buffer and its count (``float_count``).
+        out, n_out: the write's float buffer and its count.
+        car_of_row, steer, throttle, p, h: as :func:`tyre_rows`.
+        n_substeps: substeps.
+        times: each race's clock [s], advanced in place.
+        contact_active, contact_time: the cars' contact counters, shape (R n, 4)
+            (``contact_active`` is changed by the callbacks during ``cpSpaceStep``).
+    """
+    step_fn, each_fn, get_fn, set_fn, space, read_data, write_data = calls[0], calls[1], calls[2], calls[3], calls[4], calls[5], calls[6]  # noqa: E501  # fmt: skip
+    n_floats = 4 * car_of_row.shape[0]
+    for _ in range(n_substeps):
+        n_rows[0] = 0
+        _native.space_each_body(each_fn, space, get_fn, read_data)
+        if n_rows[0] != n_floats:
+            raise RuntimeError("the space's bodies changed since their rows were mapped")
+        tyre_rows(rows, car_of_row, steer, throttle, p, h, out)
+        n_out[0] = 0  # the setter reads from the start
+        _native.space_each_body(each_fn, space, set_fn, write_data)
+        _native.space_step(step_fn, space, h)
+        for r in range(times.shape[0]):
+            times[r] += h
+        _add_contact_time(contact_active, contact_time, h)
+
+
 def pack_params(p: CarParams) -> np.ndarray:
     """The parameters :func:`tyre_kernel` reads, as one float array."""
     return np.array(
@@ -324,22 +363,291 @@ def add_track_shapes(
     return added
 
 
-class World:
-    """One race's pymunk space: the track's static shapes and ``n_cars`` car bodies.
+class RaceSpace:
+    """The cars and track shapes of one or more races in one pymunk space: what :class:`World` and
+    :class:`racing.shared_world.SharedWorld` share.
 
-    Contact bookkeeping (arrays of shape (N, 4), columns :class:`Contact`):
+    Car ``g = r n + i`` is car i of race r (``n = n_cars``; a :class:`World` is one race, so
+    ``g = i``). Contact bookkeeping, arrays of shape (R n, 4) with columns :class:`Contact`:
 
     - ``contact_begins``: number of contact begins since the world was built;
-    - ``contact_active``: shapes currently touched (a car touching two wall
-      segments counts 2);
+    - ``contact_active``: shapes currently touched (a car touching two wall segments counts 2);
     - ``contact_time``: seconds spent touching at least one shape of that kind.
 
-    Trigger zones append events to :attr:`events` (cleared by the env every step):
-    ``("cp_enter", car, checkpoint, time, v_along, v_forward, cos_angle, lead)`` and
-    ``("cp_exit", car, checkpoint, time, side)`` where ``lead`` is how far the car's
-    front is past the zone's entry face [m] and ``side`` is the signed distance of the
-    car's centre from the checkpoint's line along its forward axis [m].
-    :attr:`infield_count` and :attr:`pit_count` count overlapped zone pieces per car.
+    Trigger zones append events to race r's list (car indices within the race), cleared by
+    the env every step: ``("cp_enter", car, checkpoint, time, v_along, v_forward, cos_angle,
+    lead)`` and ``("cp_exit", car, checkpoint, time, side)``, where ``lead`` is how far the
+    car's front is past the zone's entry face [m] and ``side`` is the signed distance of
+    the car's centre from the checkpoint's line along its forward axis [m].
+    ``infield_count`` and ``pit_count`` count overlapped zone pieces per car; ``times[r]``
+    is race r's clock [s].
+
+    A subclass gives each shape its ``ShapeFilter`` (:meth:`_static_filter`,
+    :meth:`_car_filter`) and the event list of each race (:attr:`_race_events`).
+
+    Args:
+        tracks: each race's track.
+        n_cars: cars per race.
+        car: car parameters.
+        dt: control step [s].
+        substeps: physics substeps per control step.
+        offsets: shape (R, 2): race r's shapes lie moved by ``offsets[r]`` [m] (zeros: in
+            the track's own coordinates).
+    """
+
+    def __init__(
+        self, tracks: list[Track], n_cars: int, car: CarParams | None, dt: float, substeps: int, offsets: np.ndarray
+    ) -> None:
+        self.n_races, self.n_cars = len(tracks), int(n_cars)
+        n_all = self.n_races * self.n_cars
+        self.tracks = list(tracks)
+        self.car = car or CarParams()
+        self.dt, self.substeps = float(dt), int(substeps)
+        self.h = self.dt / self.substeps
+        self._params = pack_params(self.car)
+        self.offsets = np.asarray(offsets, dtype=np.float64).reshape(self.n_races, 2)
+        self._offset_of_car = np.repeat(self.offsets, self.n_cars, axis=0)
+        self._moved = bool(self.offsets.any())
+        self.times = np.zeros(self.n_races)
+        self.space = pymunk.Space()
+        self.space.gravity = (0.0, 0.0)
+        self.space.iterations = 10
+        self.contact_begins = np.zeros((n_all, 4), dtype=np.int64)
+        self.contact_active = np.zeros((n_all, 4), dtype=np.int64)
+        self.contact_time = np.zeros((n_all, 4), dtype=np.float64)
+        self.n_begins = 0  # total contact begins (cheap change test for the env)
+        self.n_touching = 0  # sum of contact_active
+        self.infield_count = np.zeros(n_all, dtype=np.int64)
+        self.pit_count = np.zeros(n_all, dtype=np.int64)
+        self._race_events: list[list[tuple[Any, ...]]] = [[] for _ in range(self.n_races)]
+        self.active = np.ones(n_all, dtype=bool)
+        self._car_index: dict[pymunk.Shape, int] = {}
+        self._zone_index: dict[pymunk.Shape, int] = {}
+        self._static: list[list[pymunk.Shape]] = [self._add_static(r, t) for r, t in enumerate(self.tracks)]
+        self.bodies: list[pymunk.Body] = []
+        self.shapes: list[pymunk.Poly] = []
+        for g in range(n_all):
+            body = pymunk.Body(self.car.mass, self.car.moment)
+            body.position = (1e4 + 20.0 * g + self._offset_of_car[g, 0], 1e4)  # off the map until placed
+            shape = pymunk.Poly.create_box(body, (self.car.length, self.car.width))
+            shape.collision_type = CollisionType.CAR
+            shape.filter = self._car_filter(g)
+            shape.friction = self.car.friction
+            shape.elasticity = self.car.elasticity
+            self.space.add(body, shape)
+            self.bodies.append(body)
+            self.shapes.append(shape)
+            self._car_index[shape] = g
+        self._car_of_id = {b.id: g for g, b in enumerate(self.bodies)}
+        capacity = n_all + 1  # the cars and the space's static body
+        self._tyre_batch = BodyBatch(self.space, _TYRE_IN, _TYRE_OUT, capacity)
+        self._state_batch = BodyBatch(self.space, _STATE, _F(0), capacity)
+        reader, writer = self._tyre_batch.reader, self._tyre_batch.writer
+        self._calls = np.array(
+            [_native.SPACE_STEP, _native.SPACE_EACH_BODY, _native.BATCH_GET, _native.BATCH_SET,
+             _native.address(self.space._space), reader.address, writer.address],
+            dtype=np.uint64,
+        )  # fmt: skip
+        self._car_of_row = np.zeros(0, dtype=np.int64)  # the car of each batch row (-1: the static body)
+        self._rows_changed = True  # bodies were added or removed since _car_of_row was mapped
+        self.n_parked = 0  # cars parked (out of the space)
+        self._register_handlers()
+
+    # ------------------------------------------------------------------ building
+    def _static_filter(self, r: int, kind: CollisionType) -> pymunk.ShapeFilter:
+        """The filter of race ``r``'s static shapes of collision type ``kind``."""
+        raise NotImplementedError
+
+    def _car_filter(self, g: int) -> pymunk.ShapeFilter:
+        """The filter of car ``g``'s shape."""
+        raise NotImplementedError
+
+    def _add_static(self, r: int, track: Track) -> list[pymunk.Shape]:
+        offset = (float(self.offsets[r, 0]), float(self.offsets[r, 1]))
+        return add_track_shapes(
+            self.space, track, self.car, lambda kind: self._static_filter(r, kind), self._zone_index, offset
+        )
+
+    def _register_handlers(self) -> None:
+        on = self.space.on_collision
+        for kind, column in _COLUMN_OF.items():
+            on(CollisionType.CAR, kind, begin=self._contact_begin, separate=self._contact_end, data={"column": column})
+        on(CollisionType.CAR, CollisionType.CHECKPOINT, begin=self._checkpoint_enter, separate=self._checkpoint_exit)
+        on(CollisionType.CAR, CollisionType.INFIELD, begin=self._zone_enter, separate=self._zone_exit, data={"count": self.infield_count})  # noqa: E501  # fmt: skip
+        on(CollisionType.CAR, CollisionType.PIT, begin=self._zone_enter, separate=self._zone_exit, data={"count": self.pit_count})  # noqa: E501  # fmt: skip
+
+    # ------------------------------------------------------------------ handlers
+    def _contact_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
+        column = data["column"]
+        for shape in arbiter.shapes:
+            g = self._car_index.get(shape)
+            if g is not None:
+                self.contact_begins[g, column] += 1
+                self.contact_active[g, column] += 1
+                self.n_begins += 1
+                self.n_touching += 1
+
+    def _contact_end(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
+        column = data["column"]
+        for shape in arbiter.shapes:
+            g = self._car_index.get(shape)
+            if g is not None and self.contact_active[g, column] > 0:
+                self.contact_active[g, column] -= 1
+                self.n_touching -= 1
+
+    def _split(self, arbiter: pymunk.Arbiter) -> tuple[pymunk.Shape, pymunk.Shape]:
+        """(car shape, other shape) of an arbiter, whatever its order."""
+        a, b = arbiter.shapes
+        return (a, b) if a in self._car_index else (b, a)
+
+    def _checkpoint_enter(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        car_shape, zone = self._split(arbiter)
+        g, k = self._car_index[car_shape], self._zone_index[zone]
+        if not self.active[g]:
+            return
+        r = g // self.n_cars
+        body = car_shape.body
+        cp = self.tracks[r].checkpoints[k]
+        vx, vy = body.velocity
+        c, s = math.cos(body.angle), math.sin(body.angle)
+        fx, fy = cp.forward
+        v_along = vx * fx + vy * fy
+        v_forward = vx * c + vy * s
+        cos_angle = c * fx + s * fy
+        px, py = body.position
+        if self._moved:
+            px, py = px - self.offsets[r, 0], py - self.offsets[r, 1]
+        # How far the car's extreme point along the checkpoint's axis is past the entry face.
+        extent = 0.5 * (self.car.length * abs(cos_angle) + self.car.width * abs(c * fy - s * fx))
+        along = (px - cp.centre[0]) * fx + (py - cp.centre[1]) * fy
+        lead = (along + extent) + cp.depth / 2 if v_along >= 0 else (cp.depth / 2 - (along - extent))
+        t = float(self.times[r])
+        self._race_events[r].append(("cp_enter", g - r * self.n_cars, k, t, v_along, v_forward, cos_angle, lead))
+
+    def _checkpoint_exit(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        car_shape, zone = self._split(arbiter)
+        g, k = self._car_index[car_shape], self._zone_index.get(zone)
+        if k is None or not self.active[g] or car_shape.body is None:  # a replaced track, or the space is freed
+            return
+        r = g // self.n_cars
+        cp = self.tracks[r].checkpoints[k]
+        px, py = car_shape.body.position
+        if self._moved:
+            px, py = px - self.offsets[r, 0], py - self.offsets[r, 1]
+        side = (px - cp.centre[0]) * cp.forward[0] + (py - cp.centre[1]) * cp.forward[1]
+        self._race_events[r].append(("cp_exit", g - r * self.n_cars, k, float(self.times[r]), side))
+
+    def _zone_enter(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
+        data["count"][self._car_index[self._split(arbiter)[0]]] += 1
+
+    def _zone_exit(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
+        g = self._car_index[self._split(arbiter)[0]]
+        data["count"][g] = max(0, data["count"][g] - 1)
+
+    # ------------------------------------------------------------------ control
+    def place(self, g: int, pose: np.ndarray) -> None:
+        """Put car ``g`` at ``pose`` (x, y, heading in its race's track coordinates) at rest."""
+        body = self.bodies[g]
+        if self._moved:
+            dx, dy = self._offset_of_car[g]
+            body.position = (float(pose[0]) + dx, float(pose[1]) + dy)
+        else:
+            body.position = (float(pose[0]), float(pose[1]))
+        body.angle = float(pose[2])
+        body.velocity = (0.0, 0.0)
+        body.angular_velocity = 0.0
+        if self.active[g]:
+            self.space.reindex_shapes_for_body(body)
+
+    def park(self, g: int) -> None:
+        """Disable car ``g``: it leaves the space (no contacts, invisible to rays)."""
+        if self.active[g]:
+            self.active[g] = False
+            self.space.remove(self.bodies[g], self.shapes[g])
+            self._rows_changed = True
+            self.n_parked += 1
+            self.n_touching -= int(self.contact_active[g].sum())
+            self.contact_active[g] = 0
+            self.infield_count[g] = 0
+            self.pit_count[g] = 0
+
+    def _map_rows(self) -> None:
+        """:attr:`_car_of_row` from the ``Body.id`` of each batch row (rows come in the space's order)."""
+        self._state_batch.read()
+        ids = self._state_batch.ids()
+        self._car_of_row = np.array([self._car_of_id.get(int(b), -1) for b in ids], dtype=np.int64)
+        self._rows_changed = False
+
+    def step(self, steer: np.ndarray, throttle: np.ndarray) -> None:
+        """Hold ``steer`` and ``throttle`` (shape (R n,), in [-1, 1]) for one control step.
+
+        Every substep reads the angle and velocities of all bodies in one
+        :mod:`pymunk.batch` call (:class:`racing.batch.BodyBatch`), computes the tyre and
+        drive forces of all cars in one numba call (:func:`tyre_rows`), writes the new
+        velocities back in one call and steps the space: all of it in one compiled call
+        for the whole control step (:func:`substeps`), no Python work per body or per
+        substep. Parked cars are not in the space, so they are not moved.
+        """
+        steer = np.ascontiguousarray(steer, dtype=np.float64)
+        throttle = np.ascontiguousarray(throttle, dtype=np.float64)
+        space = self.space
+        if self._rows_changed:
+            self._map_rows()
+        if space._bodies_to_check or space._add_later or space._remove_later or space._post_step_callbacks:
+            self._step_python(steer, throttle)  # pymunk has work queued around a step (a body was just added)
+            return
+        reader, writer = self._tyre_batch.reader, self._tyre_batch.writer
+        space._locked = True  # as Space.step: callbacks that add or remove are deferred
+        try:
+            substeps(
+                self._calls, reader.float_view, reader.float_count, writer.float_view, writer.float_count,
+                self._car_of_row, steer, throttle, self._params, self.h, self.substeps, self.times,
+                self.contact_active, self.contact_time,
+            )  # fmt: skip
+            space._removed_shapes.clear()
+        finally:
+            space._locked = False
+
+    def _step_python(self, steer: np.ndarray, throttle: np.ndarray) -> None:
+        """:meth:`step` through pymunk's Python API: the same native calls in the same order, and ``Space.step``."""
+        h, tyres = self.h, self._tyre_batch
+        for _ in range(self.substeps):
+            tyre_rows(tyres.read(), self._car_of_row, steer, throttle, self._params, h, tyres.out)
+            tyres.write()
+            self.space.step(h)
+            self.times += h
+            if self.n_touching:
+                _add_contact_time(self.contact_active, self.contact_time, h)
+
+    def state(self) -> np.ndarray:
+        """Shape (R n, 6): x, y, heading [m, m, rad], vx, vy [m/s], yaw rate [rad/s], in each race's track coordinates.
+
+        The cars in the space are read in one :mod:`pymunk.batch` call; a parked car
+        (out of the space) is read from its body.
+        """
+        rows = self._state_batch.read()
+        if self._rows_changed:
+            self._map_rows()
+        out = np.empty((len(self.bodies), 6))
+        _state_of_rows(rows, self._car_of_row, out)
+        if self.n_parked:
+            for g in np.nonzero(~self.active)[0]:
+                b = self.bodies[g]
+                out[g] = (*b.position, b.angle, *b.velocity, b.angular_velocity)
+        if self._moved:
+            out[:, :2] -= self._offset_of_car
+        return out
+
+
+class World(RaceSpace):
+    """One race's pymunk space: the track's static shapes and ``n_cars`` car bodies.
+
+    The bookkeeping of :class:`RaceSpace` for one race: :attr:`contact_begins`,
+    :attr:`contact_active`, :attr:`contact_time` (shape (N, 4), columns
+    :class:`Contact`), :attr:`infield_count`, :attr:`pit_count`, and :attr:`events`, the
+    race's trigger-zone events (cleared by the env every step). Each shape's
+    ``ShapeFilter`` category is its collision type's (:data:`CATEGORIES`), so that
+    pymunk queries can mask by kind (:func:`racing.sensors.pymunk_lidar`).
 
     Args:
         track: the track.
@@ -353,215 +661,16 @@ class World:
         self, track: Track, n_cars: int, car: CarParams | None = None, dt: float = 0.05, substeps: int = 3
     ) -> None:
         self.track = track
-        self.n_cars = n_cars
-        self.car = car or CarParams()
-        self.dt = float(dt)
-        self.substeps = int(substeps)
-        self.h = self.dt / self.substeps
-        self._params = pack_params(self.car)
-        self.time = 0.0
-        self.space = pymunk.Space()
-        self.space.gravity = (0.0, 0.0)
-        self.space.iterations = 10
-        self.contact_begins = np.zeros((n_cars, 4), dtype=np.int64)
-        self.contact_active = np.zeros((n_cars, 4), dtype=np.int64)
-        self.contact_time = np.zeros((n_cars, 4), dtype=np.float64)
-        self.n_begins = 0  # total contact begins (cheap change test for the env)
-        self.n_touching = 0  # sum of contact_active
-        self.infield_count = np.zeros(n_cars, dtype=np.int64)
-        self.pit_count = np.zeros(n_cars, dtype=np.int64)
-        self.events: list[tuple[Any, ...]] = []
-        self.active = np.ones(n_cars, dtype=bool)
-        self._car_index: dict[pymunk.Shape, int] = {}
-        self._zone_index: dict[pymunk.Shape, int] = {}
-        self._build_static()
-        self.bodies: list[pymunk.Body] = []
-        self.shapes: list[pymunk.Poly] = []
-        for i in range(n_cars):
-            body = pymunk.Body(self.car.mass, self.car.moment)
-            body.position = (1e4 + 20.0 * i, 1e4)  # off the map until placed
-            shape = pymunk.Poly.create_box(body, (self.car.length, self.car.width))
-            shape.collision_type = CollisionType.CAR
-            shape.filter = _filter(CollisionType.CAR, group=i + 1)
-            shape.friction = self.car.friction
-            shape.elasticity = self.car.elasticity
-            self.space.add(body, shape)
-            self.bodies.append(body)
-            self.shapes.append(shape)
-            self._car_index[shape] = i
-        self._car_of_id = {b.id: i for i, b in enumerate(self.bodies)}
-        capacity = n_cars + 1  # the cars and the space's static body
-        self._tyre_batch = BodyBatch(self.space, _TYRE_IN, _TYRE_OUT, capacity)
-        self._state_batch = BodyBatch(self.space, _STATE, _F(0), capacity)
-        self._car_of_row = np.zeros(0, dtype=np.int64)  # the car of each batch row (-1: the static body)
-        self._rows_changed = True  # bodies were added or removed since _car_of_row was mapped
-        self.n_parked = 0  # cars parked (out of the space)
-        self._register_handlers()
+        super().__init__([track], n_cars, car, dt, substeps, np.zeros((1, 2)))
+        self.events = self._race_events[0]
 
-    # ------------------------------------------------------------------ building
-    def _build_static(self) -> None:
-        add_track_shapes(self.space, self.track, self.car, _filter, self._zone_index)
+    def _static_filter(self, r: int, kind: CollisionType) -> pymunk.ShapeFilter:
+        return _filter(kind)
 
-    def _register_handlers(self) -> None:
-        on = self.space.on_collision
-        for kind, column in _COLUMN_OF.items():
-            on(CollisionType.CAR, kind, begin=self._contact_begin, separate=self._contact_end, data={"column": column})
-        on(CollisionType.CAR, CollisionType.CHECKPOINT, begin=self._checkpoint_enter, separate=self._checkpoint_exit)
-        on(
-            CollisionType.CAR,
-            CollisionType.INFIELD,
-            begin=self._zone_enter,
-            separate=self._zone_exit,
-            data={"count": self.infield_count},
-        )
-        on(
-            CollisionType.CAR,
-            CollisionType.PIT,
-            begin=self._zone_enter,
-            separate=self._zone_exit,
-            data={"count": self.pit_count},
-        )
+    def _car_filter(self, g: int) -> pymunk.ShapeFilter:
+        return _filter(CollisionType.CAR, group=g + 1)
 
-    # ------------------------------------------------------------------ handlers
-    def _contact_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
-        column = data["column"]
-        for shape in arbiter.shapes:
-            i = self._car_index.get(shape)
-            if i is not None:
-                self.contact_begins[i, column] += 1
-                self.contact_active[i, column] += 1
-                self.n_begins += 1
-                self.n_touching += 1
-
-    def _contact_end(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
-        column = data["column"]
-        for shape in arbiter.shapes:
-            i = self._car_index.get(shape)
-            if i is not None and self.contact_active[i, column] > 0:
-                self.contact_active[i, column] -= 1
-                self.n_touching -= 1
-
-    def _split(self, arbiter: pymunk.Arbiter) -> tuple[pymunk.Shape, pymunk.Shape]:
-        """(car shape, other shape) of an arbiter, whatever its order."""
-        a, b = arbiter.shapes
-        return (a, b) if a in self._car_index else (b, a)
-
-    def _checkpoint_enter(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        car_shape, zone = self._split(arbiter)
-        i, k = self._car_index[car_shape], self._zone_index[zone]
-        if not self.active[i]:
-            return
-        body = car_shape.body
-        cp = self.track.checkpoints[k]
-        vx, vy = body.velocity
-        c, s = math.cos(body.angle), math.sin(body.angle)
-        fx, fy = cp.forward
-        v_along = vx * fx + vy * fy
-        v_forward = vx * c + vy * s
-        cos_angle = c * fx + s * fy
-        px, py = body.position
-        # How far the car's extreme point along the checkpoint's axis is past the entry face.
-        extent = 0.5 * (self.car.length * abs(cos_angle) + self.car.width * abs(c * fy - s * fx))
-        along = (px - cp.centre[0]) * fx + (py - cp.centre[1]) * fy
-        lead = (along + extent) + cp.depth / 2 if v_along >= 0 else (cp.depth / 2 - (along - extent))
-        self.events.append(("cp_enter", i, k, self.time, v_along, v_forward, cos_angle, lead))
-
-    def _checkpoint_exit(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        car_shape, zone = self._split(arbiter)
-        i, k = self._car_index[car_shape], self._zone_index[zone]
-        if not self.active[i]:
-            return
-        cp = self.track.checkpoints[k]
-        if car_shape.body is None:  # the space is being freed
-            return
-        px, py = car_shape.body.position
-        side = (px - cp.centre[0]) * cp.forward[0] + (py - cp.centre[1]) * cp.forward[1]
-        self.events.append(("cp_exit", i, k, self.time, side))
-
-    def _zone_enter(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
-        data["count"][self._car_index[self._split(arbiter)[0]]] += 1
-
-    def _zone_exit(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict[str, Any]) -> None:
-        i = self._car_index[self._split(arbiter)[0]]
-        data["count"][i] = max(0, data["count"][i] - 1)
-
-    # ------------------------------------------------------------------ control
-    def place(self, i: int, pose: np.ndarray) -> None:
-        """Put car ``i`` at ``pose`` (x, y, heading) at rest."""
-        body = self.bodies[i]
-        body.position = (float(pose[0]), float(pose[1]))
-        body.angle = float(pose[2])
-        body.velocity = (0.0, 0.0)
-        body.angular_velocity = 0.0
-        self.space.reindex_shapes_for_body(body)
-
-    def park(self, i: int) -> None:
-        """Disable car ``i``: it leaves the space (no contacts, invisible to rays)."""
-        if self.active[i]:
-            self.active[i] = False
-            self.space.remove(self.bodies[i], self.shapes[i])
-            self._rows_changed = True
-            self.n_parked += 1
-            self.n_touching -= int(self.contact_active[i].sum())
-            self.contact_active[i] = 0
-            self.infield_count[i] = 0
-            self.pit_count[i] = 0
-
-    def _map_rows(self, ids: np.ndarray) -> None:
-        """:attr:`_car_of_row` from the ``Body.id`` of each batch row (rows come in the space's order)."""
-        self._car_of_row = np.array([self._car_of_id.get(int(b), -1) for b in ids], dtype=np.int64)
-        self._rows_changed = False
-
-    def _step_space(self, h: float) -> None:
-        """``space.step(h)``; straight to chipmunk when pymunk has nothing queued to do around the step."""
-        space = self.space
-        if space._bodies_to_check or space._add_later or space._remove_later or space._post_step_callbacks:
-            space.step(h)
-            return
-        space._locked = True
-        try:
-            _lib.cpSpaceStep(space._space, h)
-            space._removed_shapes.clear()
-        finally:
-            space._locked = False
-
-    def step(self, steer: np.ndarray, throttle: np.ndarray) -> None:
-        """Hold ``steer`` and ``throttle`` (shape (N,), in [-1, 1]) for one control step.
-
-        Every substep reads the angle and velocities of all bodies in one
-        :mod:`pymunk.batch` call (:class:`racing.batch.BodyBatch`), computes the tyre and
-        drive forces of all cars in one numba call (:func:`tyre_rows`) and writes the
-        new velocities back in one call: no Python work per body (pymunk's property
-        setters cost more than the physics itself, profiled). Parked cars are not in
-        the space, so they are not moved.
-        """
-        h, params, tyres = self.h, self._params, self._tyre_batch
-        steer = np.ascontiguousarray(steer, dtype=np.float64)
-        throttle = np.ascontiguousarray(throttle, dtype=np.float64)
-        for _ in range(self.substeps):
-            rows = tyres.read()
-            if self._rows_changed:
-                self._map_rows(tyres.ids())
-            tyre_rows(rows, self._car_of_row, steer, throttle, params, h, tyres.out)
-            tyres.write()
-            self._step_space(h)
-            self.time += h
-            if self.n_touching:
-                _add_contact_time(self.contact_active, self.contact_time, h)
-
-    def state(self) -> np.ndarray:
-        """Shape (N, 6): x, y, heading [m, m, rad], vx, vy [m/s], yaw rate [rad/s] (world frame).
-
-        The cars in the space are read in one :mod:`pymunk.batch` call; a parked car
-        (out of the space) is read from its body.
-        """
-        rows = self._state_batch.read()
-        if self._rows_changed:
-            self._map_rows(self._state_batch.ids())
-        out = np.empty((self.n_cars, 6))
-        _state_of_rows(rows, self._car_of_row, out)
-        if self.n_parked:
-            for i in np.nonzero(~self.active)[0]:
-                b = self.bodies[i]
-                out[i] = (*b.position, b.angle, *b.velocity, b.angular_velocity)
-        return out
+    @property
+    def time(self) -> float:
+        """The race's clock [s]: substeps stepped since the world was built, times the substep."""
+        return float(self.times[0])
