@@ -43,6 +43,52 @@ CAR_RAY_ANGLES = np.radians(np.concatenate([[0.0], np.repeat(np.arange(1, 9) * 1
 2 x 8 + 1 rays at 140 deg per side)."""
 
 
+@njit(cache=True, inline="always")
+def _columns(segments, lo, hi, x0, y0, ex, ey, ll):  # noqa: ANN001, ANN202  # fmt: skip
+    """Rows ``lo:hi`` of ``segments`` (``x0, y0, x1, y1``) as columns from index 0: start, start-to-end, squared length."""
+    for s in range(hi - lo):
+        x0[s], y0[s] = segments[lo + s, 0], segments[lo + s, 1]
+        ex[s], ey[s] = segments[lo + s, 2] - segments[lo + s, 0], segments[lo + s, 3] - segments[lo + s, 1]
+        ll[s] = ex[s] * ex[s] + ey[s] * ey[s]
+
+
+@njit(cache=True, inline="always")
+def _cast_car(c, ox, oy, heading, angles, x0, y0, ex, ey, ll, owners, m, max_range, near, d2, best_out):  # noqa: ANN001, ANN202, E501  # fmt: skip
+    """Car ``c``'s rays (from ``ox, oy``) against the first ``m`` segments of the columns: each hit distance into ``best_out``.
+
+    First culls the segments farther than ``max_range`` (one point-to-segment distance
+    each) and car ``c``'s own (``owners``), then tests each ray against the survivors.
+    """
+    r2 = max_range * max_range
+    for s in range(m):  # the squared distance of every segment from the car (a loop without branches)
+        ax, ay = x0[s] - ox, y0[s] - oy
+        t = -(ax * ex[s] + ay * ey[s]) / ll[s] if ll[s] > 0.0 else 0.0
+        t = min(max(t, 0.0), 1.0)
+        qx, qy = ax + t * ex[s], ay + t * ey[s]
+        d2[s] = qx * qx + qy * qy
+    k = 0
+    for s in range(m):
+        if owners[s] != c and d2[s] <= r2:
+            near[k] = s
+            k += 1
+    for j in range(angles.shape[0]):
+        a = heading + angles[j]
+        dx, dy = math.cos(a), math.sin(a)
+        best = max_range
+        for q in range(k):
+            s = near[q]
+            ax, ay = x0[s] - ox, y0[s] - oy
+            denom = dx * ey[s] - dy * ex[s]
+            if denom == 0.0:
+                continue
+            u = (ax * dy - ay * dx) / denom  # along the segment
+            if 0.0 <= u <= 1.0:  # most rays miss most segments: only then divide for t
+                t = (ax * ey[s] - ay * ex[s]) / denom  # along the ray
+                if 0.0 <= t < best:
+                    best = t
+        best_out[j] = best
+
+
 @njit(cache=True)
 def cast_rays(
     origins: np.ndarray,
@@ -68,49 +114,42 @@ def cast_rays(
     Returns:
         Shape (N, R) hit distances [m], ``max_range`` where nothing is hit.
     """
-    n, r, m = origins.shape[0], angles.shape[0], segments.shape[0]
-    out = np.full((n, r), max_range)
+    n, m = origins.shape[0], segments.shape[0]
+    out = np.full((n, angles.shape[0]), max_range)
+    x0, y0, ex, ey, ll, d2 = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
     near = np.empty(m, dtype=np.int64)
-    r2 = max_range * max_range
-    # Columns of the segments (start, start-to-end, squared length): the floats each test below computes.
-    x0, y0 = np.empty(m), np.empty(m)
-    ex, ey, ll = np.empty(m), np.empty(m), np.empty(m)
-    for s in range(m):
-        x0[s], y0[s] = segments[s, 0], segments[s, 1]
-        ex[s], ey[s] = segments[s, 2] - segments[s, 0], segments[s, 3] - segments[s, 1]
-        ll[s] = ex[s] * ex[s] + ey[s] * ey[s]
-    d2 = np.empty(m)
+    _columns(segments, 0, m, x0, y0, ex, ey, ll)
     for c in range(n):
-        if skip[c]:
-            continue
-        ox, oy = origins[c, 0], origins[c, 1]
-        for s in range(m):  # the squared distance of every segment from the car (a loop without branches)
-            ax, ay = x0[s] - ox, y0[s] - oy
-            t = -(ax * ex[s] + ay * ey[s]) / ll[s] if ll[s] > 0.0 else 0.0
-            t = min(max(t, 0.0), 1.0)
-            qx, qy = ax + t * ex[s], ay + t * ey[s]
-            d2[s] = qx * qx + qy * qy
-        k = 0
-        for s in range(m):
-            if owners[s] != c and d2[s] <= r2:
-                near[k] = s
-                k += 1
-        for j in range(r):
-            a = headings[c] + angles[j]
-            dx, dy = math.cos(a), math.sin(a)
-            best = max_range
-            for q in range(k):
-                s = near[q]
-                ax, ay = x0[s] - ox, y0[s] - oy
-                denom = dx * ey[s] - dy * ex[s]
-                if denom == 0.0:
-                    continue
-                t = (ax * ey[s] - ay * ex[s]) / denom  # along the ray
-                u = (ax * dy - ay * dx) / denom  # along the segment
-                if 0.0 <= u <= 1.0 and 0.0 <= t < best:
-                    best = t
-            out[c, j] = best
+        if not skip[c]:
+            _cast_car(c, origins[c, 0], origins[c, 1], headings[c], angles, x0, y0, ex, ey, ll, owners, m, max_range, near, d2, out[c])  # noqa: E501  # fmt: skip
     return out
+
+
+@njit(cache=True, inline="always")
+def _box_corners(x, y, heading, hx, hy):  # noqa: ANN001, ANN202  # fmt: skip
+    """The four corners of a box of half size ``hx, hy`` at ``x, y, heading``: ``(xs, ys)``, counter-clockwise from front left."""
+    c, s = math.cos(heading), math.sin(heading)
+    cx = (x + c * hx - s * hy, x - c * hx - s * hy, x - c * hx + s * hy, x + c * hx + s * hy)
+    cy = (y + s * hx + c * hy, y - s * hx + c * hy, y - s * hx - c * hy, y + s * hx - c * hy)
+    return cx, cy
+
+
+@njit(cache=True, inline="always")
+def _box_columns(poses, a, b, length, width, visible, x0, y0, ex, ey, ll, owners):  # noqa: ANN001, ANN202  # fmt: skip
+    """The four edges of each visible car ``a <= i < b`` as columns (owner: ``i - a``); returns how many."""
+    k = 0
+    for i in range(a, b):
+        if not visible[i]:
+            continue
+        cx, cy = _box_corners(poses[i, 0], poses[i, 1], poses[i, 2], length / 2.0, width / 2.0)
+        for e in range(4):
+            f = (e + 1) % 4
+            x0[k], y0[k] = cx[e], cy[e]
+            ex[k], ey[k] = cx[f] - cx[e], cy[f] - cy[e]
+            ll[k] = ex[k] * ex[k] + ey[k] * ey[k]
+            owners[k] = i - a
+            k += 1
+    return k
 
 
 @njit(cache=True)
@@ -118,15 +157,11 @@ def _box_segments(poses, length, width, visible):  # noqa: ANN001, ANN202  # fmt
     n = poses.shape[0]
     segs = np.empty((4 * n, 4))
     owners = np.empty(4 * n, dtype=np.int64)
-    hx, hy = length / 2.0, width / 2.0
     k = 0
     for i in range(n):
         if not visible[i]:
             continue
-        c, s = math.cos(poses[i, 2]), math.sin(poses[i, 2])
-        x, y = poses[i, 0], poses[i, 1]
-        cx = (x + c * hx - s * hy, x - c * hx - s * hy, x - c * hx + s * hy, x + c * hx + s * hy)
-        cy = (y + s * hx + c * hy, y - s * hx + c * hy, y - s * hx - c * hy, y + s * hx - c * hy)
+        cx, cy = _box_corners(poses[i, 0], poses[i, 1], poses[i, 2], length / 2.0, width / 2.0)
         for e in range(4):
             f = (e + 1) % 4
             segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3] = cx[e], cy[e], cx[f], cy[f]
@@ -136,32 +171,38 @@ def _box_segments(poses, length, width, visible):  # noqa: ANN001, ANN202  # fmt
 
 
 @njit(cache=True)
-def _sense(poses, static_segments, static_owners, length, width, active, obstacle_range, car_range, obstacle_angles, car_angles):  # noqa: ANN001, ANN202  # fmt: skip
-    n = poses.shape[0]
-    origins = np.ascontiguousarray(poses[:, :2])
-    headings = np.ascontiguousarray(poses[:, 2])
-    skip = ~active
-    out = np.empty((n, obstacle_angles.shape[0] + car_angles.shape[0]), dtype=np.float32)
-    obstacle = cast_rays(origins, headings, obstacle_angles, static_segments, static_owners, obstacle_range, skip)
-    segs, owners = _box_segments(poses, length, width, active)
-    cars = cast_rays(origins, headings, car_angles, segs, owners, car_range, skip)
-    r = obstacle_angles.shape[0]
-    for i in range(n):
-        for j in range(r):
-            out[i, j] = obstacle[i, j] / obstacle_range
-        for j in range(car_angles.shape[0]):
-            out[i, r + j] = cars[i, j] / car_range
-    return out
+def _sense_races(poses, active, segments, seg_lo, seg_hi, length, width, obstacle_range, car_range, n):  # noqa: ANN001, ANN202, E501  # fmt: skip
+    """Both sensors of every race of ``n`` cars: race r's cars see ``segments[seg_lo[r]:seg_hi[r]]`` and race r's cars only.
 
-
-@njit(cache=True)
-def _sense_races(poses, segments, seg_lo, seg_hi, owners, length, width, active, obstacle_range, car_range, obstacle_angles, car_angles, n):  # noqa: ANN001, ANN202, E501  # fmt: skip
-    """:func:`_sense` of every race of ``n`` cars: race r's cars see ``segments[seg_lo[r]:seg_hi[r]]`` and race r's cars only."""
-    out = np.empty((poses.shape[0], obstacle_angles.shape[0] + car_angles.shape[0]), dtype=np.float32)
+    Rows of parked cars (``active`` false) are 1. The distances are those of
+    :func:`cast_rays` (the same floats), divided by the range into float32. The rays are
+    :data:`OBSTACLE_RAY_ANGLES` and :data:`CAR_RAY_ANGLES` (compiled in as constants).
+    """
+    obstacle_angles, car_angles = OBSTACLE_RAY_ANGLES, CAR_RAY_ANGLES
+    r_obs, r_car = obstacle_angles.shape[0], car_angles.shape[0]
+    out = np.ones((poses.shape[0], r_obs + r_car), dtype=np.float32)
+    m = max(4 * n, 1)
+    for r in range(seg_lo.shape[0]):
+        m = max(m, seg_hi[r] - seg_lo[r])
+    x0, y0, ex, ey, ll, d2 = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    near, owners = np.empty(m, dtype=np.int64), np.full(m, -1, dtype=np.int64)
+    best = np.empty(max(r_obs, r_car))
     for r in range(seg_lo.shape[0]):
         a, b = r * n, (r + 1) * n
-        lo, hi = seg_lo[r], seg_hi[r]
-        out[a:b] = _sense(poses[a:b], segments[lo:hi], owners[lo:hi], length, width, active[a:b], obstacle_range, car_range, obstacle_angles, car_angles)  # noqa: E501  # fmt: skip
+        m_static = seg_hi[r] - seg_lo[r]
+        _columns(segments, seg_lo[r], seg_hi[r], x0, y0, ex, ey, ll)
+        owners[:m_static] = -1
+        for c in range(a, b):  # the obstacle sensor: the race's walls and buildings
+            if active[c]:
+                _cast_car(c - a, poses[c, 0], poses[c, 1], poses[c, 2], obstacle_angles, x0, y0, ex, ey, ll, owners, m_static, obstacle_range, near, d2, best)  # noqa: E501  # fmt: skip
+                for j in range(r_obs):
+                    out[c, j] = best[j] / obstacle_range
+        k = _box_columns(poses, a, b, length, width, active, x0, y0, ex, ey, ll, owners)
+        for c in range(a, b):  # the car sensor: the race's other cars
+            if active[c]:
+                _cast_car(c - a, poses[c, 0], poses[c, 1], poses[c, 2], car_angles, x0, y0, ex, ey, ll, owners, k, car_range, near, d2, best)  # noqa: E501  # fmt: skip
+                for j in range(r_car):
+                    out[c, r_obs + j] = best[j] / car_range
     return out
 
 
@@ -192,7 +233,7 @@ def lidar(
     rng: np.random.Generator | None = None,
     noise_std: float = 0.0,
 ) -> np.ndarray:
-    """Both sensors of every car, normalised, in one compiled call.
+    """Both sensors of every car, normalised, in one compiled call (:func:`lidar_races` of one race).
 
     Args:
         poses: shape (N, 3): x, y, heading [m, m, rad].
@@ -208,20 +249,9 @@ def lidar(
         hit distance / range in [0, 1], ray order as in :data:`OBSTACLE_RAY_ANGLES`
         and :data:`CAR_RAY_ANGLES`.
     """
-    static_segments = np.ascontiguousarray(static_segments, dtype=np.float64).reshape(-1, 4)
-    owners = _static_owners(len(static_segments))
-    out = _sense(
-        np.ascontiguousarray(poses[:, :3], dtype=np.float64),
-        static_segments,
-        owners,
-        float(car_length),
-        float(car_width),
-        np.asarray(active, dtype=bool),
-        float(obstacle_range),
-        float(car_range),
-        OBSTACLE_RAY_ANGLES,
-        CAR_RAY_ANGLES,
-    )
+    segments = _segments(static_segments)
+    seg_lo, seg_hi = _one_race(len(segments))
+    out = _sense_races(*_inputs(poses, active), segments, seg_lo, seg_hi, float(car_length), float(car_width), float(obstacle_range), float(car_range), len(poses))  # noqa: E501  # fmt: skip
     if noise_std > 0.0 and rng is not None:
         out = np.clip(out + rng.normal(0.0, noise_std, size=out.shape), 0.0, 1.0).astype(np.float32)
     return out
@@ -254,32 +284,34 @@ def lidar_races(
     Returns:
         Shape (R n, 34) float32.
     """
-    segments = np.ascontiguousarray(segments, dtype=np.float64).reshape(-1, 4)
-    return _sense_races(
-        np.ascontiguousarray(poses[:, :3], dtype=np.float64),
-        segments,
-        np.ascontiguousarray(seg_lo, dtype=np.int64),
-        np.ascontiguousarray(seg_hi, dtype=np.int64),
-        _static_owners(len(segments)),
-        float(car_length),
-        float(car_width),
-        np.asarray(active, dtype=bool),
-        float(obstacle_range),
-        float(car_range),
-        OBSTACLE_RAY_ANGLES,
-        CAR_RAY_ANGLES,
-        int(n),
-    )
+    seg_lo, seg_hi = np.asarray(seg_lo, dtype=np.int64), np.asarray(seg_hi, dtype=np.int64)
+    return _sense_races(*_inputs(poses, active), _segments(segments), seg_lo, seg_hi, float(car_length), float(car_width), float(obstacle_range), float(car_range), int(n))  # noqa: E501  # fmt: skip
 
 
-_OWNERS: dict[int, np.ndarray] = {}
+def _inputs(poses: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``poses`` as float64 (N, >= 3), uncopied when it is already (the kernel reads columns 0-2), and ``active`` as bool."""
+    poses = np.asarray(poses, dtype=np.float64)
+    if poses.ndim != 2 or poses.shape[1] < 3:
+        raise ValueError(f"poses must have shape (N, 3) (x, y, heading), got shape {poses.shape}")
+    active = np.asarray(active, dtype=np.bool_)
+    if active.shape != (len(poses),):
+        raise ValueError(f"active must have shape ({len(poses)},), one flag per pose, got shape {active.shape}")
+    return poses, active
 
 
-def _static_owners(n: int) -> np.ndarray:
-    """``-1`` for each of ``n`` static segments (cached: the same track every step)."""
-    if n not in _OWNERS:
-        _OWNERS[n] = np.full(n, -1, dtype=np.int64)
-    return _OWNERS[n]
+def _segments(segments: np.ndarray) -> np.ndarray:
+    """Segments as contiguous float64 rows ``x0, y0, x1, y1``."""
+    return np.ascontiguousarray(segments, dtype=np.float64).reshape(-1, 4)
+
+
+_ONE_RACE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _one_race(n_segments: int) -> tuple[np.ndarray, np.ndarray]:
+    """``seg_lo, seg_hi`` of one race of ``n_segments`` segments (cached: the same track every step; never written)."""
+    if n_segments not in _ONE_RACE:
+        _ONE_RACE[n_segments] = (np.zeros(1, dtype=np.int64), np.full(1, n_segments, dtype=np.int64))
+    return _ONE_RACE[n_segments]
 
 
 def pymunk_lidar(
