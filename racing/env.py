@@ -33,7 +33,28 @@ def _race_attribute(name: str, doc: str) -> property:
     return property(lambda self: getattr(self.race_state, name), doc=doc)
 
 
-class RacingEnv(ParallelEnv):
+class RaceAttributes:
+    """A race's :class:`racing.race.RaceState` arrays as attributes (``env.laps``, ...).
+
+    Of :class:`RacingEnv` and of each race of a :func:`racing.vec_env`
+    (:class:`racing.shared_space.SharedRace`); both hold the state in ``race_state``.
+    """
+
+    laps = _race_attribute("laps", "Laps completed, per car.")
+    passed = _race_attribute("passed", "Checkpoints passed in order this lap, per car.")
+    started = _race_attribute("started", "Whether each car's race has started.")
+    lap_start = _race_attribute("lap_start", "When each car's current lap started [s].")
+    lap_times = _race_attribute("lap_times", "Each car's completed lap times [s].")
+    finished = _race_attribute("finished", "Whether each car completed its laps.")
+    race_time = _race_attribute("race_time", "When each car finished [s] (NaN until then).")
+    finish_rank = _race_attribute("finish_rank", "Each car's finishing position (0 until finished).")
+    resets = _race_attribute("resets", "Pit resets, per car.")
+    overtakes = _race_attribute("overtakes", "Overtakes, per car.")
+    infield_time = _race_attribute("infield_time", "Seconds in the infield, per car.")
+    returns = _race_attribute("returns", "Undiscounted return so far, per car.")
+
+
+class RacingEnv(RaceAttributes, ParallelEnv):
     """Five cars race laps of a top-down pymunk track: the racing paper's Unity racer in 2-D.
 
     ## Description
@@ -171,19 +192,6 @@ class RacingEnv(ParallelEnv):
         "render_fps": 20,
         "is_parallelizable": True,
     }
-
-    laps = _race_attribute("laps", "Laps completed, per car.")
-    passed = _race_attribute("passed", "Checkpoints passed in order this lap, per car.")
-    started = _race_attribute("started", "Whether each car's race has started.")
-    lap_start = _race_attribute("lap_start", "When each car's current lap started [s].")
-    lap_times = _race_attribute("lap_times", "Each car's completed lap times [s].")
-    finished = _race_attribute("finished", "Whether each car completed its laps.")
-    race_time = _race_attribute("race_time", "When each car finished [s] (NaN until then).")
-    finish_rank = _race_attribute("finish_rank", "Each car's finishing position (0 until finished).")
-    resets = _race_attribute("resets", "Pit resets, per car.")
-    overtakes = _race_attribute("overtakes", "Overtakes, per car.")
-    infield_time = _race_attribute("infield_time", "Seconds in the infield, per car.")
-    returns = _race_attribute("returns", "Undiscounted return so far, per car.")
 
     def __init__(self, **kwargs: Any) -> None:
         self.config = RaceConfig.from_kwargs(kwargs)

@@ -29,6 +29,7 @@ from gymnasium.utils import seeding
 
 from benchmarks.errors import ConfigError
 from racing.config import RaceConfig, checked_track
+from racing.env import RaceAttributes
 from racing.metrics import car_infos, step_infos
 from racing.observation import N_RAYS, Observer
 from racing.race import RaceState, draw_start, race_orders, timers
@@ -60,23 +61,8 @@ _RACE_ARRAYS: dict[str, tuple[Any, ...]] = {
 """The per-car arrays of :class:`racing.race.RaceState` that the batch holds for all cars (``ahead`` is per race)."""
 
 
-def _race_attribute(name: str, doc: str) -> property:
-    return property(lambda self: getattr(self.race_state, name), doc=doc)
-
-
-class SharedRace:
+class SharedRace(RaceAttributes):
     """One race of a :class:`SharedRaces` batch: what ``venv.races[r]`` is (the attributes of a :class:`racing.env.RacingEnv`)."""
-
-    laps = _race_attribute("laps", "Laps completed, per car.")
-    passed = _race_attribute("passed", "Checkpoints passed in order this lap, per car.")
-    started = _race_attribute("started", "Whether each car's race has started.")
-    lap_times = _race_attribute("lap_times", "Each car's completed lap times [s].")
-    finished = _race_attribute("finished", "Whether each car completed its laps.")
-    race_time = _race_attribute("race_time", "When each car finished [s] (NaN until then).")
-    finish_rank = _race_attribute("finish_rank", "Each car's finishing position (0 until finished).")
-    resets = _race_attribute("resets", "Pit resets, per car.")
-    overtakes = _race_attribute("overtakes", "Overtakes, per car.")
-    returns = _race_attribute("returns", "Undiscounted return so far, per car.")
 
     def __init__(self, batch: SharedRaces, r: int, template: Any) -> None:
         self.batch, self.index = batch, r

@@ -44,11 +44,7 @@ class SharedWorld(RaceSpace):
     ``times[r]`` its clock [s].
 
     Args:
-        tracks: each race's track.
-        n_cars: cars per race.
-        car: car parameters.
-        dt: control step [s].
-        substeps: physics substeps per control step.
+        tracks, n_cars, car, dt, substeps: as :class:`racing.physics.RaceSpace` (``n_cars`` per race).
         spacing: race r lies at ``(r x spacing, 0)`` m (0: every race in its own track's coordinates).
     """
 
