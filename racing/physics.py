@@ -25,8 +25,14 @@ substep, for each car:
 
 The forces are computed for all cars at once by a numba kernel (:func:`tyre_rows`),
 on the state of every body read and written in one call each way through
-:mod:`racing.batch` (pymunk.batch): a substep does no Python work per body. pymunk
-integrates the bodies and resolves contacts.
+:mod:`racing.batch` (pymunk.batch); pymunk integrates the bodies and resolves contacts.
+A whole control step, every substep's read, tyre kernel, write and ``cpSpaceStep``, is
+one compiled call (:func:`substeps`, calling Chipmunk through :mod:`racing._native`): no
+Python work per body or per substep, only the collision callbacks (contact begins and
+ends, zone entries and exits), which Chipmunk calls when they happen.
+
+:class:`RaceSpace` is the space of one or more races' cars (handlers, stepping, state);
+:class:`World` is that of one race, :class:`racing.shared_world.SharedWorld` that of several.
 """
 
 from __future__ import annotations

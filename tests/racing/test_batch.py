@@ -1,6 +1,7 @@
 """Batched body state (racing.batch, pymunk.batch) against each body's own properties."""
 
 import math
+from typing import Any
 
 import numpy as np
 import pymunk
@@ -117,3 +118,60 @@ def test_pit_reset_and_parking_hold_under_batching():
     after = env.world.state()
     assert np.array_equal(after[2], before[2]) and np.array_equal(after, _per_body(env.world))
     assert math.dist(after[1, :2], before[1, :2]) > 0.3  # the others drove on
+
+
+def _twins(seed: int) -> tuple[World, World]:
+    """Two identical worlds of 5 cars on the grid (one steps compiled, one through pymunk's Python API)."""
+    track = load_track("oval")
+    worlds = (World(track, 5), World(track, 5))
+    rng = np.random.default_rng(seed)
+    poses = [track.grid_slots[i] + (*rng.normal(0, 0.5, 2), 0.0) for i in range(5)]
+    for w in worlds:
+        for i, pose in enumerate(poses):
+            w.place(i, pose)
+    return worlds
+
+
+def _record(world: World) -> tuple[Any, ...]:
+    """Everything a step changes that the env reads: body state, contact counters, zone counts, events, clock."""
+    return (
+        world.state().tobytes(), world.contact_begins.tobytes(), world.contact_active.tobytes(),
+        world.contact_time.tobytes(), world.infield_count.tobytes(), world.pit_count.tobytes(),
+        list(world.events), world.time, world.n_touching, world.n_begins,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_compiled_substeps_equal_the_python_api_bit_for_bit(seed):
+    """World.step (one compiled call: batch read, tyres, write, cpSpaceStep) against the same calls from Python."""
+    compiled, python = _twins(seed)
+    rng = np.random.default_rng(seed + 10)
+    happened = {"contacts": 0, "events": 0, "infield": 0}
+    for k in range(400):  # random driving, held for a second at a time: wall and car contacts, checkpoints, the infield
+        if k % 20 == 0:
+            steer, throttle = rng.uniform(-1, 1, 5), rng.uniform(-0.3, 1, 5)
+        if k == 200:
+            for w in (compiled, python):
+                w.park(3)  # the rows change: both remap
+        for w in (compiled, python):
+            w.events.clear()
+        compiled.step(steer, throttle)
+        if python._rows_changed:  # as World.step does before either path
+            python._map_rows()
+        python._step_python(steer, throttle)
+        assert _record(compiled) == _record(python), f"step {k}"
+        happened["contacts"] += int(compiled.n_touching > 0)
+        happened["events"] += len(compiled.events)
+        happened["infield"] += int(compiled.infield_count.any())
+    assert all(v > 0 for v in happened.values()), happened  # the comparison covered every kind of callback
+
+
+def test_compiled_substeps_refuse_rows_that_were_not_mapped():
+    world = _twins(0)[0]
+    world.step(np.zeros(5), np.zeros(5))
+    intruder = pymunk.Body(1.0, 1.0)
+    world.space.add(intruder, pymunk.Circle(intruder, 0.5))  # behind the world's back: no remap
+    world.step(np.zeros(5), np.zeros(5))  # pymunk checks the new body first: the Python path
+    with pytest.raises(RuntimeError, match="rows were mapped"):
+        world.step(np.zeros(5), np.zeros(5))
+    assert not world.space._locked  # the space is usable again
