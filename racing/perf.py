@@ -30,6 +30,7 @@ All rates are agent-steps/s (env-steps/s x live cars).
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +59,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--vec-per-race",
         action="store_true",
         help="also time vec_env(num_races=8, shared_space=False), one world per race, beside the shared space",
+    )
+    parser.add_argument(
+        "--profile",
+        type=int,
+        default=0,
+        metavar="STEPS",
+        help="first print where a single race's step goes: cProfile of STEPS steps and the split of one step (0: none)",
     )
     parser.add_argument(
         "--selfplay-model",
@@ -139,6 +147,90 @@ def _selfplay_works(model: str, track: str, steps: int) -> dict[str, Any]:
     return {"selfplay_gym": gym_view, "selfplay_protocol": protocol}
 
 
+def _best_us(work: Any, calls: int, rounds: int = 7) -> float:
+    """The fastest of ``rounds`` timings of ``calls`` calls of ``work``, in us per call (the least disturbed by load)."""
+    best = float("inf")
+    for _ in range(rounds):
+        start = time.perf_counter()
+        for _ in range(calls):
+            work()
+        best = min(best, (time.perf_counter() - start) / calls * 1e6)
+    return best
+
+
+def profile_race(track: str, steps: int, top: int = 16) -> str:
+    """Where a single race's step goes (``--profile``): cProfile of ``steps`` seeded random steps, then one step split.
+
+    The split times each part of a step on its own, in the state of a race in progress
+    (fastest of 7 rounds): Chipmunk alone (the step's ``cpSpaceStep`` calls, made from
+    compiled code as :func:`racing.physics.substeps` makes them), the rest of the physics
+    step, the body-state read, the lidar kernel, and the whole ``env.step``; the
+    remainder is the env's Python (actions, race logic, observation and info assembly).
+    """
+    import cProfile
+    import io
+    import pstats
+
+    from numba import njit
+
+    import racing
+    from racing import _native
+    from racing.sensors import lidar
+
+    @njit
+    def chipmunk_only(calls: np.ndarray, n: int, h: float) -> None:
+        for _ in range(n):
+            _native.space_step(calls[0], calls[4], h)
+
+    env = racing.parallel_env(track=track, max_steps=10**9)
+    _race_stepper(env, 200, 0)
+    prof = cProfile.Profile()
+    prof.enable()
+    _race_stepper(env, steps, 1)
+    prof.disable()
+    stats = pstats.Stats(prof, stream=io.StringIO())
+    rows = sorted(stats.stats.items(), key=lambda kv: -kv[1][2])
+    rows = [row for row in rows if row[0][2] != "_race_stepper"][:top]  # by own time, the driver loop left out
+    lines = [f"cProfile of {steps} steps of our single race on {track!r} (seeded random actions), by own time:"]
+    lines.append(f"  {'calls':>7} {'own us/call':>11} {'cum us/call':>11} {'own %':>6}  function")
+    total = sum(v[2] for v in stats.stats.values())
+    for (file, line, name), (_, calls, own, cum, _) in rows:
+        where = f"{Path(file).parent.name}/{Path(file).name}:{line}({name})" if line else name
+        lines.append(
+            f"  {calls:>7} {own / calls * 1e6:>11.1f} {cum / calls * 1e6:>11.1f} {100 * own / total:>6.1f}  {where}"
+        )
+    world, n = env.world, env.max_num_agents
+    steer, throttle = np.zeros(n), np.full(n, 0.05)
+    state = world.state()
+    segs, car, cfg = env.track.static_segments()[0], env.car, env.config
+    rng = np.random.default_rng(2)
+    drawn = rng.uniform(-1, 1, size=(300, n, 2)).astype(np.float32)
+    step_no = [0]
+
+    def env_step() -> None:  # as _race_stepper steps, without its reset
+        k = step_no[0] = (step_no[0] + 1) % len(drawn)
+        env.step({a: drawn[k, i] for i, a in enumerate(env.possible_agents) if a in env.agents})
+
+    chipmunk_only(world._calls, world.substeps, world.h)
+    parts = {
+        f"Chipmunk: {world.substeps} x cpSpaceStep (compiled calls)": _best_us(
+            lambda: chipmunk_only(world._calls, world.substeps, world.h), 300
+        ),
+        "physics step (batch, tyres, Chipmunk: World.step)": _best_us(lambda: world.step(steer, throttle), 300),
+        "body state read (World.state)": _best_us(world.state, 300),
+        "lidar, 5 cars x 34 rays (sensors.lidar)": _best_us(
+            lambda: lidar(state[:, :3], segs, car.length, car.width, world.active, cfg.obstacle_range, cfg.car_range),
+            300,
+        ),
+        "env.step, all of it (random actions)": _best_us(env_step, 300),
+    }
+    lines.append("One step, each part timed alone (fastest of 7 rounds of 300 calls):")
+    whole = parts["env.step, all of it (random actions)"]
+    for label, us in parts.items():
+        lines.append(f"  {us:7.1f} us  {100 * us / whole:5.1f} %  {label}")
+    return "\n".join(lines)
+
+
 def measure(args: argparse.Namespace) -> PerfResult:
     """Agent-steps/s of each variant, interleaved, and the ratios the issue's targets name."""
     import pymunk
@@ -148,6 +240,8 @@ def measure(args: argparse.Namespace) -> PerfResult:
     from racing.sensors import lidar, pymunk_lidar
 
     steps, short = args.steps, max(args.steps // 8, 50)
+    if getattr(args, "profile", 0):
+        print(profile_race(args.track, args.profile))
     ours = racing.parallel_env(track=args.track, max_steps=10**9)
     per_ray = racing.parallel_env(track=args.track, max_steps=10**9, lidar_backend="pymunk")
     vec = racing.vec_env(num_races=8, track=args.track, max_steps=10**9, shared_space=True)

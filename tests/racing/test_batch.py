@@ -175,3 +175,14 @@ def test_compiled_substeps_refuse_rows_that_were_not_mapped():
     with pytest.raises(RuntimeError, match="rows were mapped"):
         world.step(np.zeros(5), np.zeros(5))
     assert not world.space._locked  # the space is usable again
+
+
+def test_the_race_profile_names_the_compiled_step_and_splits_a_step():
+    from racing.perf import profile_race
+
+    text = profile_race("oval", 60, top=40)
+    assert "racing/physics.py" in text and "(substeps)" in text and "(_sense_races)" in text
+    split = [line for line in text.splitlines() if line.strip().endswith(("(compiled calls)", "(random actions)"))]
+    assert len(split) == 2 and split[-1].split()[2] == "100.0"  # the whole step is the 100 %
+    chipmunk_us, step_us = (float(line.split()[0]) for line in split)
+    assert 0.0 < chipmunk_us < step_us
