@@ -147,25 +147,15 @@ def _selfplay_works(model: str, track: str, steps: int) -> dict[str, Any]:
     return {"selfplay_gym": gym_view, "selfplay_protocol": protocol}
 
 
-def _best_us(work: Any, calls: int, rounds: int = 7) -> float:
-    """The fastest of ``rounds`` timings of ``calls`` calls of ``work``, in us per call (the least disturbed by load)."""
-    best = float("inf")
-    for _ in range(rounds):
-        start = time.perf_counter()
-        for _ in range(calls):
-            work()
-        best = min(best, (time.perf_counter() - start) / calls * 1e6)
-    return best
-
-
 def profile_race(track: str, steps: int, top: int = 16) -> str:
-    """Where a single race's step goes (``--profile``): cProfile of ``steps`` seeded random steps, then one step split.
+    """Where a single race's step goes (``--profile``): cProfile of ``steps`` seeded random steps, then a split.
 
-    The split times each part of a step on its own, in the state of a race in progress
-    (fastest of 7 rounds): Chipmunk alone (the step's ``cpSpaceStep`` calls, made from
-    compiled code as :func:`racing.physics.substeps` makes them), the rest of the physics
-    step, the body-state read, the lidar kernel, and the whole ``env.step``; the
-    remainder is the env's Python (actions, race logic, observation and info assembly).
+    The split steps the race ``steps`` more steps (no profiler) with the physics step
+    (:meth:`racing.physics.World.step`), the body-state read and the lidar wrapped in
+    clocks; what is left of ``env.step`` is the env's Python (actions, race logic,
+    observation and info assembly). Then, on the race's last state, Chipmunk alone (the
+    step's ``cpSpaceStep`` calls, from compiled code as :func:`racing.physics.substeps`
+    makes them) against the whole physics step, alternated for 7 rounds (fastest each).
     """
     import cProfile
     import io
@@ -174,8 +164,8 @@ def profile_race(track: str, steps: int, top: int = 16) -> str:
     from numba import njit
 
     import racing
+    import racing.observation
     from racing import _native
-    from racing.sensors import lidar
 
     @njit
     def chipmunk_only(calls: np.ndarray, n: int, h: float) -> None:
@@ -199,36 +189,70 @@ def profile_race(track: str, steps: int, top: int = 16) -> str:
         lines.append(
             f"  {calls:>7} {own / calls * 1e6:>11.1f} {cum / calls * 1e6:>11.1f} {100 * own / total:>6.1f}  {where}"
         )
-    world, n = env.world, env.max_num_agents
-    steer, throttle = np.zeros(n), np.full(n, 0.05)
-    state = world.state()
-    segs, car, cfg = env.track.static_segments()[0], env.car, env.config
-    rng = np.random.default_rng(2)
-    drawn = rng.uniform(-1, 1, size=(300, n, 2)).astype(np.float32)
-    step_no = [0]
 
-    def env_step() -> None:  # as _race_stepper steps, without its reset
-        k = step_no[0] = (step_no[0] + 1) % len(drawn)
-        env.step({a: drawn[k, i] for i, a in enumerate(env.possible_agents) if a in env.agents})
+    spent = {"physics": 0.0, "state": 0.0, "lidar": 0.0}
 
-    chipmunk_only(world._calls, world.substeps, world.h)
-    parts = {
-        f"Chipmunk: {world.substeps} x cpSpaceStep (compiled calls)": _best_us(
-            lambda: chipmunk_only(world._calls, world.substeps, world.h), 300
-        ),
-        "physics step (batch, tyres, Chipmunk: World.step)": _best_us(lambda: world.step(steer, throttle), 300),
-        "body state read (World.state)": _best_us(world.state, 300),
-        "lidar, 5 cars x 34 rays (sensors.lidar)": _best_us(
-            lambda: lidar(state[:, :3], segs, car.length, car.width, world.active, cfg.obstacle_range, cfg.car_range),
-            300,
-        ),
-        "env.step, all of it (random actions)": _best_us(env_step, 300),
-    }
-    lines.append("One step, each part timed alone (fastest of 7 rounds of 300 calls):")
-    whole = parts["env.step, all of it (random actions)"]
-    for label, us in parts.items():
+    def clocked(name: str, f: Any) -> Any:
+        def run(*args: Any, **kwargs: Any) -> Any:
+            start = time.perf_counter()
+            try:
+                return f(*args, **kwargs)
+            finally:
+                spent[name] += time.perf_counter() - start
+
+        return run
+
+    world, lidar = env.world, racing.observation.lidar
+    world.step, world.state = clocked("physics", world.step), clocked("state", world.state)
+    racing.observation.lidar = clocked("lidar", lidar)
+    try:
+        start = time.perf_counter()
+        _race_stepper_on(env, steps, 2)
+        whole = (time.perf_counter() - start) / steps * 1e6
+    finally:
+        racing.observation.lidar = lidar
+        del world.step, world.state
+    per_step = {k: v / steps * 1e6 for k, v in spent.items()}
+    lines.append(f"One step, split ({steps} more steps, no profiler; us per step):")
+    for label, us in (
+        ("physics step (World.step: batch, tyres, Chipmunk, in one compiled call)", per_step["physics"]),
+        ("body state read (World.state, once or twice a step)", per_step["state"]),
+        ("lidar, 5 cars x 34 rays (sensors.lidar)", per_step["lidar"]),
+        ("the rest: actions, race logic, projection, observation and info assembly", whole - sum(per_step.values())),
+        ("env.step, all of it", whole),
+    ):
         lines.append(f"  {us:7.1f} us  {100 * us / whole:5.1f} %  {label}")
+    n = env.max_num_agents
+    steer, throttle = np.zeros(n), np.full(n, 0.05)
+    chipmunk_only(world._calls, world.substeps, world.h)
+    best = {"chipmunk": float("inf"), "physics": float("inf")}
+    for _ in range(7):
+        for name, work in (
+            ("chipmunk", lambda: chipmunk_only(world._calls, world.substeps, world.h)),
+            ("physics", lambda: world.step(steer, throttle)),
+        ):
+            start = time.perf_counter()
+            for _ in range(300):
+                work()
+            best[name] = min(best[name], (time.perf_counter() - start) / 300 * 1e6)
+    lines.append(
+        f"On the last state, alternated (fastest of 7 x 300): {world.substeps} x cpSpaceStep alone "
+        f"{best['chipmunk']:.1f} us, the whole physics step {best['physics']:.1f} us "
+        f"(Chipmunk {100 * best['chipmunk'] / best['physics']:.0f} % of it)"
+    )
     return "\n".join(lines)
+
+
+def _race_stepper_on(env: Any, steps: int, seed: int) -> int:
+    """:func:`_race_stepper` without its first reset: the race goes on."""
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1, 1, size=(steps, env.max_num_agents, 2)).astype(np.float32)
+    index = {a: i for i, a in enumerate(env.possible_agents)}
+    for k in range(steps):
+        if not env.agents:
+            env.reset()
+        env.step({a: actions[k, index[a]] for a in env.agents})
+    return steps
 
 
 def measure(args: argparse.Namespace) -> PerfResult:

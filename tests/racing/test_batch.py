@@ -1,6 +1,7 @@
 """Batched body state (racing.batch, pymunk.batch) against each body's own properties."""
 
 import math
+import re
 from typing import Any
 
 import numpy as np
@@ -182,7 +183,9 @@ def test_the_race_profile_names_the_compiled_step_and_splits_a_step():
 
     text = profile_race("oval", 60, top=40)
     assert "racing/physics.py" in text and "(substeps)" in text and "(_sense_races)" in text
-    split = [line for line in text.splitlines() if line.strip().endswith(("(compiled calls)", "(random actions)"))]
-    assert len(split) == 2 and split[-1].split()[2] == "100.0"  # the whole step is the 100 %
-    chipmunk_us, step_us = (float(line.split()[0]) for line in split)
-    assert 0.0 < chipmunk_us < step_us
+    rows = [re.match(r"\s+([\d.]+) us\s+[\d.]+ %\s+(.+)", line) for line in text.splitlines()]
+    split = {m.group(2): float(m.group(1)) for m in rows if m}
+    parts = [us for label, us in split.items() if not label.startswith("env.step")]
+    assert len(parts) == 4 and all(us > 0.0 for us in parts[:3])  # physics, state read, lidar: each took time
+    assert sum(parts) == pytest.approx(split["env.step, all of it"], rel=1e-3)  # the parts add up to the step
+    assert "cpSpaceStep alone" in text.splitlines()[-1]
