@@ -2,11 +2,12 @@
 
     SDL_VIDEODRIVER=dummy .venv/bin/python scripts/family_frames.py
 
-Each scenario is reset with the first seed whose ado is not ``absent`` and stepped with
-a constant throttle (1, or less where full throttle would crash first) for a set time per
-scenario (or to the episode's end), so the frame shows the scene at the moment that
-matters: the building or truck hiding a car (outlined red while the ego cannot see it),
-the car at its line, the halted lead car, the wrong-way car in the ego's lane.
+Each scenario is reset with the first seed whose ado is not ``absent`` (for UnprotectedTurn:
+whose car is behind the truck at the frame's time) and stepped with a constant throttle
+(1, or less where full throttle would crash first) for a set time per scenario (or to the
+episode's end), so the frame shows the scene at the moment that matters: the building or
+truck hiding a car (outlined red while the ego cannot see it), the car at its line, the
+halted lead car, the wrong-way car in the ego's lane.
 """
 
 from __future__ import annotations
@@ -30,6 +31,23 @@ TIMES = {
 }
 THROTTLE = {"nearaccident/HaltingCar-v0": 0.4, "nearaccident/WrongDirection-v0": 0.3}
 BEHAVIOUR = {"nearaccident/HaltingCar-v0": "halt", "nearaccident/WrongDirection-v0": "swerve_late"}
+HIDDEN = {"nearaccident/UnprotectedTurn-v0"}  # the frame shows a car the ego cannot see
+SCALING = {"nearaccident/UnprotectedTurn-v0": 7.0}  # [px/m] closer in: the pocket and the truck are small
+
+
+def play(env: gym.Env, env_id: str, seed: int) -> dict | None:
+    """Reset with ``seed`` and step to the frame's time; ``None`` if this seed's ado does not show the scene."""
+    _, info = env.reset(seed=seed)
+    if info["ado_behaviour"] == "absent" or info["ado_behaviour"] != BEHAVIOUR.get(env_id, info["ado_behaviour"]):
+        return None
+    throttle = np.array([THROTTLE.get(env_id, 1.0)], dtype=np.float32)
+    for _ in range(int(TIMES.get(env_id, 1.5) / env.dt)):
+        _, _, terminated, truncated, info = env.step(throttle)
+        if terminated or truncated:
+            break
+    if env_id in HIDDEN and info["ado_visible"]:
+        return None
+    return info
 
 
 def main() -> None:
@@ -40,18 +58,8 @@ def main() -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for env_id in args.envs:
-        env = gym.make(env_id, render_mode="rgb_array", config={"scaling": 4.0}).unwrapped
-        for seed in range(50):
-            _, info = env.reset(seed=seed)
-            if info["ado_behaviour"] != "absent" and info["ado_behaviour"] == BEHAVIOUR.get(
-                env_id, info["ado_behaviour"]
-            ):
-                break
-        throttle = np.array([THROTTLE.get(env_id, 1.0)], dtype=np.float32)
-        for _ in range(int(TIMES.get(env_id, 1.5) / env.dt)):
-            _, _, terminated, truncated, _ = env.step(throttle)
-            if terminated or truncated:
-                break
+        env = gym.make(env_id, render_mode="rgb_array", config={"scaling": SCALING.get(env_id, 4.0)}).unwrapped
+        info = next(i for i in (play(env, env_id, seed) for seed in range(50)) if i is not None)
         frame = env.render()
         name = env_id.split("/")[-1].lower() + ".png"
         Image.fromarray(frame).resize((300, 300), Image.LANCZOS).save(out / name, optimize=True)

@@ -37,6 +37,9 @@ FAMILY_DEFAULTS: dict[str, Any] = {
     "ego_speed_range": (0.0, 20.0),  # [m/s], hard clamp: no reversing
     "throttle_accel": 5.0,  # [m/s^2] per unit throttle
     "success_distance": 10.0,  # [m] past the crossing centre
+    # [m]: the scripted modes plan to stop (and wait) this far before the conflict zone; where the view of
+    # the ado's road opens only at the zone's edge (past a truck waiting to turn), a careful driver noses closer
+    "ego_stop_buffer": 2.0,
     "max_steps": 200,  # policy steps before truncation
     "simulation_frequency": 40,  # [Hz]
     "policy_frequency": 10,  # [Hz]
@@ -51,6 +54,10 @@ FAMILY_DEFAULTS: dict[str, Any] = {
     "ado_stop_distance": 9.0,  # [m]: a yielding ado's centre stops this far before the crossing centre
     "ado_yield_decel": 5.0,  # [m/s^2]: deceleration at which a yielding ado starts braking
     "ado_lane_offset": 0.0,  # [m]: the ado drives this far left of its lane centre (4: a wrong-way car in the ego's)
+    # True: the ado's approach has a left-turn pocket. highway-env's incoming lane beside the centreline
+    # becomes a left-turn lane (where a waiting truck stands) and the ado drives a through lane added one
+    # lane width (4 m) outward, straight across (routes.pocket_network); a crossing ado only
+    "ado_turn_pocket": False,
     "ado_start_gap": (15.0, 25.0),  # [m]: a lead ado starts this far ahead of the ego (centre to centre), drawn
     "ado_halt_at": (-10.0, 2.0),  # [m]: where a halting ado's centre stops, past the reference point, drawn
     "ado_halt_decel": 8.0,  # [m/s^2]: a halting ado brakes at least this hard
@@ -80,11 +87,13 @@ _RANGE_KEYS = (
 )
 _INT_KEYS = ("max_steps", "simulation_frequency", "policy_frequency", "history")
 _STRING_KEYS = ("ego_approach", "ado_approach")
+_BOOL_KEYS = ("ado_turn_pocket",)
 _NONNEG_KEYS = (
     "noise_position_m",
     "noise_speed_mps",
     "collision_cost_s",
     "ego_start_speed",
+    "ego_stop_buffer",
     "ado_lane_offset",
     "ado_resume_accel",
 )
@@ -133,6 +142,9 @@ def validate(cfg: dict[str, Any]) -> None:
             isinstance(value, list | tuple) and len(value) == 2 and all(map(_finite, value)) and value[0] <= value[1]
         ):
             raise ConfigError(f"config {key}={value!r} must be a (low, high) pair of finite numbers with low <= high")
+    for key in _BOOL_KEYS:
+        if not isinstance(cfg[key], bool):
+            raise ConfigError(f"config {key}={cfg[key]!r} must be true or false")
     for key in _INT_KEYS:
         if not isinstance(cfg[key], int) or isinstance(cfg[key], bool) or cfg[key] < 1:
             raise ConfigError(f"config {key}={cfg[key]!r} must be a positive integer")

@@ -11,6 +11,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from highway_env.envs.common.action import ContinuousAction
+from highway_env.road.road import Road
 
 from nearaccident.env import (
     EGO_COLOR,
@@ -33,7 +34,7 @@ from nearaccident.family.config import (
 )
 from nearaccident.family.observation import FRAME_SIZE
 from nearaccident.family.occlusion import box_corners, box_visible, polygon_edges
-from nearaccident.family.routes import AdoLine, Route, geometry
+from nearaccident.family.routes import AdoLine, Route, geometry, pocket_network
 from nearaccident.scenario import StraightPath
 
 ADO_COLOR = (100, 200, 255)
@@ -49,7 +50,9 @@ class _Ado(_RouteVehicle):
     (:func:`~nearaccident.family.behaviours.lateral`), heading along its path's tangent.
     """
 
-    def __init__(self, road: Any, params: AdoParams, path: StraightPath, crossing: np.ndarray) -> None:
+    def __init__(
+        self, road: Any, params: AdoParams, path: StraightPath, crossing: np.ndarray, route: list | None = None
+    ) -> None:
         self.params = params
         self._dir = path.direction
         self._crossing = crossing
@@ -59,7 +62,8 @@ class _Ado(_RouteVehicle):
             position = self._line.position(params.start, behaviours.lateral(params, params.start))
         else:  # the reference point lies on the ado's lane (a crossing)
             position = crossing + params.start * path.direction
-        super().__init__(road, position, heading=path.heading, speed=params.speed, route=path.route)
+        route = list(route) if route is not None else path.route
+        super().__init__(road, position, heading=path.heading, speed=params.speed, route=route)
         self._place(params.start)
 
     @property
@@ -125,6 +129,10 @@ class FamilyEnv(NearAccidentEnv):
     crosses or joins the ego's route (a crossing car, an oncoming car across a left turn,
     a car in the lane a right turn merges into), drives ahead of it in its lane (a lead
     car), or comes down its lane towards it (a wrong-way car, ``ado_lane_offset`` 4 m).
+    With ``ado_turn_pocket`` the ado's approach has a left-turn pocket: highway-env's
+    incoming lane stays beside the centreline as a left-turn lane and the ado drives a
+    through lane added one lane width outward, a real lane of the env's road network
+    (:func:`~nearaccident.family.routes.pocket_network`), drawn when rendering.
     The ado's behaviour is drawn each episode from the scenario's ``ado_behaviours``
     (:mod:`nearaccident.family.behaviours`: ``run``, ``yield``, ``absent``, ``halt``,
     ``swerve_early``, ``swerve_late``). A crossing or oncoming ado's arrival is timed to
@@ -188,7 +196,9 @@ class FamilyEnv(NearAccidentEnv):
 
     ## Version History
 
-    - v0: initial release.
+    - v0: initial release. ``ado_turn_pocket`` and ``ego_stop_buffer`` added later for
+      UnprotectedTurn (its oncoming through lane moved beside a left-turn pocket and its
+      truck beside the centreline); the other scenarios' rollouts are unchanged.
 
     Example:
         >>> import gymnasium as gym, nearaccident.family
@@ -226,12 +236,8 @@ class FamilyEnv(NearAccidentEnv):
         self.config = merged
         if self.config["offscreen_rendering"] is None:
             self.config["offscreen_rendering"] = self.render_mode != "human"
-        ego, ado = (
-            StraightPath.from_approach(merged["ego_approach"]),
-            StraightPath.from_approach(merged["ado_approach"]),
-        )
-        self._paths = (ego, ado)
         self.geometry = geometry(merged)
+        self._paths = (StraightPath.from_approach(merged["ego_approach"]), self.geometry.line.path)
         self._crossing = self.geometry.reference
         self._edges = polygon_edges(merged["occluders"])
 
@@ -265,6 +271,14 @@ class FamilyEnv(NearAccidentEnv):
         self.observation_type = None
 
     # ------------------------------------------------------------------ scene
+    def _make_road(self) -> None:
+        """The stock intersection (the seed env's), or with a left-turn pocket on the ado's approach."""
+        if not self.geometry.pocket:
+            super()._make_road()
+            return
+        network = pocket_network(self.config["ado_approach"])
+        self.road = Road(network=network, np_random=self.np_random, record_history=False)
+
     def _draw_ado(self) -> AdoParams:
         cfg, rng = self.config, self.np_random
         names = list(cfg["ado_behaviours"])
@@ -335,7 +349,7 @@ class FamilyEnv(NearAccidentEnv):
         self.ado_params = self._draw_ado()
         self.ado = None
         if self.ado_params.behaviour != "absent":
-            self.ado = _Ado(self.road, self.ado_params, ado_path, self._crossing)
+            self.ado = _Ado(self.road, self.ado_params, ado_path, self._crossing, list(geo.ado_lanes))
             self.ado.color = ADO_COLOR
             self.road.vehicles.append(self.ado)
 

@@ -16,11 +16,11 @@ Each step, with ``to_entry`` the ego's distance to the conflict zone (``R`` = 4 
 around the crossing centre, as the seed's experts), a mode: goes (tracks its cruise
 speed) if no hazard window is predicted; applies full throttle once committed
 (inside the zone or unable to stop before it); at the decision point (one more step
-of going and it could no longer stop ``STOP_BUFFER`` before the zone) goes only if
+of going and it could no longer stop ``ego_stop_buffer`` (2 m) before the zone) goes only if
 every window clears with ``COMMIT_MARGIN`` along the full-throttle profile; elsewhere
 goes if every window clears with its own margin, and brakes fully otherwise, except
 that behind a hidden road (phantom windows only) it creeps on at the speed from which
-half braking stops it ``STOP_BUFFER`` before the zone, until it sees the road.
+half braking stops it ``ego_stop_buffer`` before the zone, until it sees the road.
 
 Neither mode reads hidden state: only the observation (:mod:`.observation`) and the
 scenario's config (:func:`nearaccident.family.config.env_config`).
@@ -46,7 +46,6 @@ MODES: tuple[str, ...] = ("timid", "aggressive")
 """The family's two driving modes, in index order (H-ReIL uses two)."""
 
 COMMIT_MARGIN = 0.25  # [s] at the decision point, every mode alike
-STOP_BUFFER = 2.0  # [m] the modes plan to stop this far before the zone
 YIELD_BELIEF = 1.2  # aggressive believes an ado yields if it can stop braking <= 1.2 x ado_yield_decel
 BRAKING = -2.0  # [m/s^2]: an ado decelerating harder than this has shown it yields
 STOPPED = 0.5  # [m/s]: an ado slower than this before its line is waiting
@@ -102,6 +101,7 @@ class Scene:
         self.accel = float(config["throttle_accel"])
         self.max_speed = float(config["ego_speed_range"][1])
         self.dt = 1.0 / config["policy_frequency"]
+        self.stop_buffer = float(config["ego_stop_buffer"])  # [m] the modes plan to stop this far before the zone
         self.stop_at = -float(config["ado_stop_distance"])
         self.yield_decel = float(config["ado_yield_decel"])
         self.ado_top_speed = float(config["ado_speed_range"][1])
@@ -273,13 +273,13 @@ def mode_throttle(obs: Any, mode: str, scene: Scene) -> float:
         t_out = travel_time(d + z_hi, v, speed, a_max) if z_hi < math.inf else math.inf
         return all(t_out + margin <= w_in or t_in >= w_out + margin for w_in, w_out in windows)
 
-    if to_entry - STOP_BUFFER <= 0.5 * (v + v_next) * dt + v_next * v_next / (2.0 * a_max):
+    if to_entry - scene.stop_buffer <= 0.5 * (v + v_next) * dt + v_next * v_next / (2.0 * a_max):
         return 1.0 if clear(scene.max_speed, COMMIT_MARGIN) else -1.0  # decision point
     if clear(cruise, p.margin):
         return go
     if phantom:
         # Nobody seen, but the road is hidden: creep on, able to stop at half braking.
-        creep = math.sqrt(max(0.0, 2.0 * CREEP_DECEL * a_max * (to_entry - STOP_BUFFER)))
+        creep = math.sqrt(max(0.0, 2.0 * CREEP_DECEL * a_max * (to_entry - scene.stop_buffer)))
         return float(np.clip((min(creep, cruise) - v) / (a_max * dt), -1.0, 1.0))
     return -1.0
 
@@ -370,7 +370,7 @@ class SwitchRule(_Switcher):
     hidden point at the top ado speed could reach the zone before the ego, at full
     throttle, has left it with ``COMMIT_MARGIN`` to spare. It is near when another
     ``NEAR_S`` of driving on would take the ego past the point where full braking
-    still stops it ``STOP_BUFFER`` + 3 m before the zone. Re-decided every step.
+    still stops it ``ego_stop_buffer`` + 3 m before the zone. Re-decided every step.
     """
 
     NEAR_S = 0.6  # [s]
@@ -388,7 +388,7 @@ class SwitchRule(_Switcher):
             z_lo, z_hi = zone[0], math.inf
         else:
             z_lo, z_hi = scene.ego_zone
-        near = d + z_lo - STOP_BUFFER <= v * v / (2 * scene.accel) + v * self.NEAR_S + 3.0
+        near = d + z_lo - scene.stop_buffer <= v * v / (2 * scene.accel) + v * self.NEAR_S + 3.0
         if not near or d < -z_hi:
             return MODES.index("aggressive")
         if scene.kind == "head_on":

@@ -8,6 +8,9 @@ follows its lane exactly (pure lane following; only the throttle is controlled).
 
 An ado drives the straight lane of its approach, possibly shifted sideways
 (:class:`AdoLine`: a wrong-way driver is its lane shifted 4 m left, into the ego's).
+An approach with a left-turn pocket (:func:`pocket_network`) keeps highway-env's incoming
+lane as a left-turn lane beside the centreline and gains a through lane one lane width
+outward, straight across the intersection: its ado drives that lane (:func:`ado_path`).
 
 :func:`conflict_zones` gives, in each car's own coordinate along its path, the stretch
 over which its 5 m x 2 m box overlaps the other car's corridor: the family's experts
@@ -23,6 +26,7 @@ from types import SimpleNamespace
 
 import numpy as np
 from highway_env.envs.intersection_env import IntersectionEnv
+from highway_env.road.lane import AbstractLane, LineType, StraightLane
 from highway_env.road.road import RoadNetwork
 from highway_env.vehicle.kinematics import Vehicle
 
@@ -34,6 +38,8 @@ TURNS: dict[str, int] = {"straight": 2, "left": 1, "right": -1}
 
 SAMPLE_M = 0.05  # [m] route sampling step
 CAR_LENGTH, CAR_WIDTH = Vehicle.LENGTH, Vehicle.WIDTH
+POCKET_SHIFT = AbstractLane.DEFAULT_WIDTH  # [m] a pocketed approach's through lane lies this far outward
+_ACCESS = 100.0  # [m] highway-env's access length (incoming and exit lanes)
 
 
 @cache
@@ -45,6 +51,53 @@ def network() -> RoadNetwork:
     )
     IntersectionEnv._make_road(host)
     return host.road.network
+
+
+def ado_path(approach: str, pocket: bool = False) -> StraightPath:
+    """The straight lane an ado from ``approach`` drives: its right-hand lane, or with a left-turn
+    ``pocket`` the through lane :data:`POCKET_SHIFT` further out (to its right)."""
+    path = StraightPath.from_approach(approach)
+    if not pocket:
+        return path
+    right = np.array([-path.direction[1], path.direction[0]])  # highway-env's y axis points down the screen
+    return StraightPath(path.corner, path.point + POCKET_SHIFT * right, path.direction)
+
+
+def pocket_lanes(approach: str) -> list[tuple[str, str, int]]:
+    """highway-env lane indices of the through lane of a pocketed ``approach``: incoming, across, exit."""
+    k = APPROACHES[approach]
+    out = (k + 2) % 4
+    return [(f"o{k}p", f"ir{k}p", 0), (f"ir{k}p", f"il{out}p", 0), (f"il{out}p", f"o{out}p", 0)]
+
+
+@cache
+def pocket_network(approach: str) -> RoadNetwork:
+    """highway-env's intersection with a left-turn pocket on ``approach`` (built once per approach).
+
+    The approach's own incoming lane (``o{k}`` -> ``ir{k}``, which leads into its left
+    turn) becomes the pocket beside the centreline; a through lane :data:`POCKET_SHIFT`
+    outward is added as three :class:`~highway_env.road.lane.StraightLane` segments
+    (:func:`pocket_lanes`: incoming, across the intersection, and on as an extra exit lane
+    on the opposite side), so highway-env's renderer draws it. The other lanes are the
+    stock ones (the ego's routes, :class:`Route`, are the same lanes).
+    """
+    host = SimpleNamespace(
+        config={"show_trajectories": False, "neighbour_vehicles_connected_lanes": False},
+        np_random=np.random.default_rng(0),
+    )
+    IntersectionEnv._make_road(host)
+    net = host.road.network
+    path = ado_path(approach, pocket=True)
+    outer = 11.0  # [m] highway-env's outer_distance: where its lanes enter the intersection
+    base = path.point - (path.point @ path.direction) * path.direction  # the lane's point nearest the centre
+    n, c, s = LineType.NONE, LineType.CONTINUOUS, LineType.STRIPED
+    pocket = net.get_lane((f"o{path.corner}", f"ir{path.corner}", 0))
+    pocket.line_types = [s, s]  # its right side now borders the through lane
+    points = [-(outer + _ACCESS), -outer, outer, outer + _ACCESS]
+    types = ([s, c], [n, n], [s, c])
+    for (start, end, _), a0, a1, lt in zip(pocket_lanes(approach), points[:-1], points[1:], types, strict=True):
+        net.add_lane(start, end, StraightLane(base + a0 * path.direction, base + a1 * path.direction, line_types=lt))
+    return net
 
 
 class Route:
@@ -216,6 +269,9 @@ class Geometry:
         straight: the ego drives straight on (highway-env's own integration of the ego is used then).
         line: the ado's lane, unshifted; ``a`` along it is measured from ``reference``.
         ego_zone, ado_zone: :func:`conflict_zones` (``crossing`` only; ``None`` otherwise).
+        ado_lanes: the highway-env lane indices the ado drives (its approach's straight
+            route, or the through lane of a left-turn pocket, :func:`pocket_lanes`).
+        pocket: the ado's approach has a left-turn pocket (:func:`pocket_network`).
     """
 
     kind: str
@@ -226,6 +282,8 @@ class Geometry:
     line: AdoLine
     ego_zone: tuple[float, float] | None
     ado_zone: tuple[float, float] | None
+    ado_lanes: tuple[tuple[str, str, int], ...] = ()
+    pocket: bool = False
 
 
 def _key(cfg: dict) -> tuple:
@@ -237,6 +295,7 @@ def _key(cfg: dict) -> tuple:
         float(cfg["success_distance"]),
         float(max(cfg["ego_speed_range"][1], cfg["ado_speed_range"][1]) / cfg["simulation_frequency"]),
         float(cfg["sensor_range"]),
+        bool(cfg["ado_turn_pocket"]),
     )
 
 
@@ -253,17 +312,25 @@ def geometry(cfg: dict) -> Geometry:
 def _geometry(key: tuple) -> Geometry:
     from nearaccident.scenario import CAR_HALF_EXTENT, crossing_point
 
-    ego_approach, turn, ado_approach, offset, success, margin, sensor = key
+    ego_approach, turn, ado_approach, offset, success, margin, sensor, pocket = key
     route = Route.from_approach(ego_approach, turn)
-    ego_path, ado_path = StraightPath.from_approach(ego_approach), StraightPath.from_approach(ado_approach)
+    ego_path, ado_lane = StraightPath.from_approach(ego_approach), ado_path(ado_approach, pocket)
     ego_k, ado_k = APPROACHES[ego_approach], APPROACHES[ado_approach]
     straight = turn == "straight"
+    if pocket and (ego_k == ado_k or offset != 0.0):
+        raise ValueError(
+            f"ado_turn_pocket puts the ado on a through lane beside a left-turn pocket of its own approach: it needs "
+            f"an ado that crosses or meets the ego's route (ado_approach other than ego_approach {ego_approach!r}, "
+            f"ado_lane_offset 0, got {offset})"
+        )
+    lanes = tuple(pocket_lanes(ado_approach) if pocket else ado_lane.route)
     if straight and (ego_k - ado_k) % 2 == 1 and offset == 0.0:
         # The seed's crossing: perpendicular straight paths, the zone is +-R (3.5 m + one substep) on both.
-        ref = crossing_point(ego_path, ado_path)
+        ref = crossing_point(ego_path, ado_lane)
         r = CAR_HALF_EXTENT + margin
         s_ref = route.locate(ref)
-        return Geometry("crossing", route, s_ref, ref, True, AdoLine(ado_path, ref), (-r, r), (-r, r))
+        line = AdoLine(ado_lane, ref)
+        return Geometry("crossing", route, s_ref, ref, True, line, (-r, r), (-r, r), lanes, pocket)
     if (
         straight
         and (ego_k == ado_k or ((ego_k - ado_k) % 4 == 2 and abs(offset - 4.0) < 1e-9))
@@ -272,7 +339,7 @@ def _geometry(key: tuple) -> Geometry:
         kind = "lead" if ego_k == ado_k else "head_on"
         s_ref = route.locate(np.zeros(2))
         ref = route.pose(s_ref)[0]
-        return Geometry(kind, route, s_ref, ref, True, AdoLine(ado_path, ref), None, None)
+        return Geometry(kind, route, s_ref, ref, True, AdoLine(ado_lane, ref), None, None, lanes, pocket)
     if ego_k == ado_k or offset != 0.0:
         raise ValueError(
             f"an ado from {ado_approach!r} with lane offset {offset} m never meets an ego from {ego_approach!r} "
@@ -280,7 +347,7 @@ def _geometry(key: tuple) -> Geometry:
             "from the opposite approach with ado_lane_offset 4 (ego straight)"
         )
     # The first point of the ego's route on the ado's lane centreline.
-    line0 = AdoLine(ado_path, np.zeros(2))
+    line0 = AdoLine(ado_lane, np.zeros(2))
     dist = np.abs((route.xy - line0.position(0.0)) @ line0.left)
     on = np.flatnonzero(dist < 0.05)
     if on.size == 0:
@@ -290,8 +357,8 @@ def _geometry(key: tuple) -> Geometry:
         )
     s_ref = float(route.s[on[0]])
     ref = route.pose(s_ref)[0]
-    line = AdoLine(ado_path, ref)
+    line = AdoLine(ado_lane, ref)
     zones = conflict_zones(route, s_ref, s_ref + success, line, (-sensor, success + CAR_LENGTH + 5.0), margin)
     if zones is None:
         raise ValueError(f"the ado from {ado_approach!r} never meets the ego's route")
-    return Geometry("crossing", route, s_ref, ref, False, line, zones[0], zones[1])
+    return Geometry("crossing", route, s_ref, ref, False, line, zones[0], zones[1], lanes, pocket)

@@ -14,15 +14,16 @@ from benchmarks.evaluation import evaluate
 from nearaccident.family import behaviours
 from nearaccident.family.config import env_config
 from nearaccident.family.experts import ModeExpert, Scene, SwitchRule
+from nearaccident.family.occlusion import box_corners
 from nearaccident.family.oracle import FamilyOracle, _boxes
-from nearaccident.family.routes import Route, boxes_overlap, geometry, network
+from nearaccident.family.routes import Route, boxes_overlap, geometry, network, pocket_network
 
 HALTING, WRONG, TURN, MERGE = (
     f"nearaccident/{n}-v0" for n in ("HaltingCar", "WrongDirection", "UnprotectedTurn", "Merge")
 )
 NEW = (HALTING, WRONG, TURN, MERGE)
-# Two behaviours of each scenario that look alike until the ado shows its type. (UnprotectedTurn's car is
-# seen from the start by a fast ego: the truck hides it only from a slow one, see test_truck_hides_...)
+# Two behaviours of each scenario that look alike until the ado shows its type. (UnprotectedTurn hides the
+# car itself, behind the truck: test_truck_hides_the_timed_car.)
 TWINS = {HALTING: ("run", "halt"), WRONG: ("swerve_early", "swerve_late"), MERGE: ("run", "yield")}
 
 
@@ -122,6 +123,9 @@ def test_targets_on_a_small_sample(env_id: str) -> None:
         (WRONG, "ado_swerve_late_at", [9.0]),
         (MERGE, "ado_approach", "east"),  # its lane never meets a right-turning ego's route
         (HALTING, "ado_behaviours", {"halt": 0.5, "swerve": 0.5}),
+        (TURN, "ado_turn_pocket", "yes"),
+        (TURN, "ego_stop_buffer", -1.0),
+        (HALTING, "ado_turn_pocket", True),  # a lead car shares the ego's approach: no pocket to drive beside
     ],
 )
 def test_bad_config_value_is_a_typed_error_naming_the_key(env_id: str, key: str, value: object) -> None:
@@ -169,8 +173,11 @@ def test_conflict_zones() -> None:
     seed = geometry(env_config("nearaccident/HiddenIntent-v0"))
     assert seed.kind == "crossing" and seed.ego_zone == (-4.0, 4.0) and seed.ado_zone == (-4.0, 4.0)
     turn = geometry(env_config(TURN))
-    # the left turn meets the oncoming lane (x = -2) 1.6 m south of the intersection centre
-    assert turn.kind == "crossing" and np.allclose(turn.reference, [-2.0, 1.62], atol=0.05)
+    # the left turn meets the oncoming through lane (x = -6, beside the pocket) 1 m north of the intersection centre
+    assert turn.kind == "crossing" and turn.pocket and np.allclose(turn.reference, [-6.0, -0.99], atol=0.05)
+    stock = geometry(env_config(TURN, {"ado_turn_pocket": False}))
+    # without the pocket it meets highway-env's own oncoming lane (x = -2) 1.6 m south of the centre
+    assert not stock.pocket and np.allclose(stock.reference, [-2.0, 1.62], atol=0.05)
     assert turn.ego_zone[0] < 0 < turn.ego_zone[1] and turn.ado_zone[0] < 0 < turn.ado_zone[1]
     merge = geometry(env_config(MERGE))
     # after the merge both share the lane: the ado's zone reaches the ego's success point and a car length beyond
@@ -179,15 +186,74 @@ def test_conflict_zones() -> None:
 
 
 def test_truck_shadow_by_hand_geometry() -> None:
-    """The truck hides the oncoming lane only far up the road (docs/nearaccident-family.md says what that means)."""
+    """The truck hides the oncoming through lane beyond a line past its front outer corner (hand-computed)."""
     scene = Scene(env_config(TURN))
-    # By hand: ego eye (2, 29.5) (29 m along its route before the conflict point (-2, 1.64)), truck corner
-    # (0, -10). A line to the ado's outer corners (x = -3) passes x = 0 at 29.5 + 0.4 (y - 29.5): blocked
-    # iff that is <= -10, i.e. y <= -69.25. The front outer corner is 2.5 m south of the centre, so the
-    # ado is hidden iff its centre y <= -71.75, a <= -73.4: the first candidate (whole metres from -6.25) is -74.25.
-    assert scene.phantom(29.0) == pytest.approx(-74.25)
-    # Nearer, the shadow starts nearer (from 8 m before the conflict: the eye is at (1.7, 8.1)).
-    assert -60.0 < scene.phantom(8.0) < -40.0
+    # By hand: ego eye (2, 25.75) (30 m along its route before the conflict point (-6, -0.985)); the truck's
+    # front outer corner (-2.6, -4). The line through both reaches the car's inner corners (x = -5) at
+    # y = 25.75 - 29.75 * 7 / 4.6 = -19.52 and its outer corners (x = -7) at 25.75 - 29.75 * 9 / 4.6 = -32.46;
+    # beyond, the line to a corner crosses the truck's front edge. The car (heading +y, front corners 2.5 m
+    # ahead of its centre) is hidden iff its front outer corner is: centre y < -34.96, a < -33.98. The
+    # phantom candidates are whole metres from the zone's start less 1 m: -5.4, -6.4, ...: the first is -34.4.
+    assert scene.ado_zone[0] == pytest.approx(-4.4)
+    assert scene.phantom(30.0) == pytest.approx(-34.4)
+    # Creeping on into the turn opens the view: nosed up to the lane (ego_stop_buffer before the zone), the
+    # shadow starts past 40 m; where the ego passes the truck on its arc, it starts 18-20 m up the lane.
+    assert scene.phantom(12.0) > -21.0
+    assert scene.phantom(4.4 + scene.stop_buffer) < -40.0
+
+
+def test_truck_stands_clear_of_both_paths() -> None:
+    """The truck is an occluder only: neither the ego's route nor the oncoming car's lane ever meets it."""
+    cfg = env_config(TURN)
+    geo = geometry(cfg)
+    truck = np.asarray(cfg["occluders"], dtype=np.float64)
+    s = np.arange(0.0, geo.route.length, 0.1)
+    xy, heading = geo.route.pose(s)
+    ego = np.array([box_corners(p, h, 5.0 + 2.0, 2.0 + 2.0) for p, h in zip(xy, heading, strict=True)])
+    assert not boxes_overlap(ego, truck).any()  # with 1 m to spare on every side
+    a = np.arange(-100.0, 30.0, 0.25)
+    ado = np.array([box_corners(p, geo.line.path.heading, 7.0, 4.0) for p in geo.line.position(a)])
+    assert not boxes_overlap(ado, truck).any()
+
+
+def test_turn_pocket_adds_highway_env_lanes_the_car_drives() -> None:
+    net = pocket_network("north")
+    lanes = [net.get_lane(index) for index in geometry(env_config(TURN)).ado_lanes]
+    assert [index[0] for index in geometry(env_config(TURN)).ado_lanes] == ["o2p", "ir2p", "il0p"]
+    assert all(lane.position(5.0, 0.0)[0] == pytest.approx(-6.0) for lane in lanes)  # one lane width outward
+    assert ("o2p", "ir2p") not in [(a, b) for a in network().graph for b in network().graph[a]]  # stock untouched
+    env = gym.make(TURN, config={"ado_behaviours": {"run": 1.0}}).unwrapped
+    env.reset(seed=0)
+    assert env.road.network is net
+    for _ in range(30):
+        env.step(np.array([-1.0], dtype=np.float32))  # the ego stops short; the car drives through
+        assert abs(net.get_lane(env.ado.lane_index).local_coordinates(env.ado.position)[1]) < 1e-9
+    assert env.ado.lane_index[0] in ("ir2p", "il0p")
+
+
+def test_truck_hides_the_timed_car() -> None:
+    """A car timed to meet a fast ego is behind the truck for much of its approach, and so fools aggressive.
+
+    Without the truck, aggressive sees the same cars in time and never collides.
+    """
+    run = {"ado_behaviours": {"run": 1.0}}
+    hidden = approaching = 0
+
+    def count(env: gym.Env) -> None:
+        nonlocal hidden, approaching
+        u = env.unwrapped
+        if u.ado.along < u.geometry.ado_zone[0]:
+            approaching += 1
+            hidden += not u.ado_visible()
+
+    def collisions(config: dict, on_step: object = None) -> float:
+        agent = ModeExpert("aggressive", config=env_config(TURN, config))
+        records = evaluate(TURN, agent, 20, 3, env_kwargs={"config": config}, on_step=on_step)
+        return sum(r["collision"] for r in records)
+
+    assert collisions(run, count) >= 3
+    assert hidden / approaching > 0.3
+    assert collisions({**run, "occluders": []}) == 0
 
 
 # --------------------------------------------------------------- behaviours
