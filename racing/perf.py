@@ -151,11 +151,12 @@ def profile_race(track: str, steps: int, top: int = 16) -> str:
     """Where a single race's step goes (``--profile``): cProfile of ``steps`` seeded random steps, then a split.
 
     The split steps the race ``steps`` more steps (no profiler) with the physics step
-    (:meth:`racing.physics.World.step`), the body-state read and the lidar wrapped in
-    clocks; what is left of ``env.step`` is the env's Python (actions, race logic,
-    observation and info assembly). Then, on the race's last state, Chipmunk alone (the
-    step's ``cpSpaceStep`` calls, from compiled code as :func:`racing.physics.substeps`
-    makes them) against the whole physics step, alternated for 7 rounds (fastest each).
+    (:meth:`racing.physics.World.step`), its compiled kernel (:func:`racing.physics.substeps`,
+    which includes the Python collision callbacks Chipmunk calls), the body-state read and
+    the lidar wrapped in clocks; what is left of ``env.step`` is the env's Python (actions,
+    race logic, observation and info assembly). Then, on the race's last state, the
+    kernel against its ``cpSpaceStep`` calls alone (from compiled code, as the kernel
+    makes them), alternated for 15 rounds (fastest each): Chipmunk's part of the kernel.
     """
     import cProfile
     import io
@@ -165,6 +166,7 @@ def profile_race(track: str, steps: int, top: int = 16) -> str:
 
     import racing
     import racing.observation
+    import racing.physics
     from racing import _native
 
     @njit
@@ -190,7 +192,7 @@ def profile_race(track: str, steps: int, top: int = 16) -> str:
             f"  {calls:>7} {own / calls * 1e6:>11.1f} {cum / calls * 1e6:>11.1f} {100 * own / total:>6.1f}  {where}"
         )
 
-    spent = {"physics": 0.0, "state": 0.0, "lidar": 0.0}
+    spent = {"kernel": 0.0, "physics": 0.0, "state": 0.0, "lidar": 0.0}
 
     def clocked(name: str, f: Any) -> Any:
         def run(*args: Any, **kwargs: Any) -> Any:
@@ -202,43 +204,47 @@ def profile_race(track: str, steps: int, top: int = 16) -> str:
 
         return run
 
-    world, lidar = env.world, racing.observation.lidar
+    world, lidar, kernel = env.world, racing.observation.lidar, racing.physics.substeps
     world.step, world.state = clocked("physics", world.step), clocked("state", world.state)
-    racing.observation.lidar = clocked("lidar", lidar)
+    racing.observation.lidar, racing.physics.substeps = clocked("lidar", lidar), clocked("kernel", kernel)
     try:
         start = time.perf_counter()
         _race_stepper_on(env, steps, 2)
         whole = (time.perf_counter() - start) / steps * 1e6
     finally:
-        racing.observation.lidar = lidar
+        racing.observation.lidar, racing.physics.substeps = lidar, kernel
         del world.step, world.state
-    per_step = {k: v / steps * 1e6 for k, v in spent.items()}
+    us = {k: v / steps * 1e6 for k, v in spent.items()}
     lines.append(f"One step, split ({steps} more steps, no profiler; us per step):")
-    for label, us in (
-        ("physics step (World.step: batch, tyres, Chipmunk, in one compiled call)", per_step["physics"]),
-        ("body state read (World.state, once or twice a step)", per_step["state"]),
-        ("lidar, 5 cars x 34 rays (sensors.lidar)", per_step["lidar"]),
-        ("the rest: actions, race logic, projection, observation and info assembly", whole - sum(per_step.values())),
+    for label, value in (
+        ("physics kernel (physics.substeps: batch, tyres, Chipmunk, its callbacks)", us["kernel"]),
+        ("World.step's Python around the kernel", us["physics"] - us["kernel"]),
+        ("body state read (World.state)", us["state"]),
+        ("lidar, 5 cars x 34 rays (sensors.lidar)", us["lidar"]),
+        (
+            "the rest: actions, race logic, projection, observation and info assembly",
+            whole - sum(us.values()) + us["kernel"],
+        ),
         ("env.step, all of it", whole),
     ):
-        lines.append(f"  {us:7.1f} us  {100 * us / whole:5.1f} %  {label}")
+        lines.append(f"  {value:7.1f} us  {100 * value / whole:5.1f} %  {label}")
+    # Chipmunk's part of the kernel: the kernel against its cpSpaceStep calls alone, alternated on the race's last state.
+    rd, wr = world._tyre_batch.reader, world._tyre_batch.writer
     n = env.max_num_agents
-    steer, throttle = np.zeros(n), np.full(n, 0.05)
-    chipmunk_only(world._calls, world.substeps, world.h)
-    best = {"chipmunk": float("inf"), "physics": float("inf")}
-    for _ in range(7):
-        for name, work in (
-            ("chipmunk", lambda: chipmunk_only(world._calls, world.substeps, world.h)),
-            ("physics", lambda: world.step(steer, throttle)),
-        ):
+    args = (world._calls, rd.float_view, rd.float_count, wr.float_view, wr.float_count, world._car_of_row,
+            np.zeros(n), np.full(n, 0.05), world._params, world.h, world.substeps, world.times, world.contact_active,
+            world.contact_time)  # fmt: skip
+    works = {"chipmunk": lambda: chipmunk_only(world._calls, world.substeps, world.h), "kernel": lambda: kernel(*args)}
+    best = dict.fromkeys(works, float("inf"))
+    for _ in range(15):
+        for name, work in works.items():
             start = time.perf_counter()
-            for _ in range(300):
+            for _ in range(100):
                 work()
-            best[name] = min(best[name], (time.perf_counter() - start) / 300 * 1e6)
+            best[name] = min(best[name], (time.perf_counter() - start) / 100 * 1e6)
     lines.append(
-        f"On the last state, alternated (fastest of 7 x 300): {world.substeps} x cpSpaceStep alone "
-        f"{best['chipmunk']:.1f} us, the whole physics step {best['physics']:.1f} us "
-        f"(Chipmunk {100 * best['chipmunk'] / best['physics']:.0f} % of it)"
+        f"Chipmunk's part of the kernel (its last state, alternated, fastest of 15 x 100): {world.substeps} x "
+        f"cpSpaceStep alone {best['chipmunk']:.1f} us of the kernel's {best['kernel']:.1f} us"
     )
     return "\n".join(lines)
 

@@ -186,6 +186,9 @@ def test_the_race_profile_names_the_compiled_step_and_splits_a_step():
     rows = [re.match(r"\s+([\d.]+) us\s+[\d.]+ %\s+(.+)", line) for line in text.splitlines()]
     split = {m.group(2): float(m.group(1)) for m in rows if m}
     parts = [us for label, us in split.items() if not label.startswith("env.step")]
-    assert len(parts) == 4 and all(us > 0.0 for us in parts[:3])  # physics, state read, lidar: each took time
+    assert len(parts) == 5 and all(
+        us > 0.0 for us in parts[:4]
+    )  # kernel, its wrapper, state read, lidar: each took time
     assert sum(parts) == pytest.approx(split["env.step, all of it"], rel=1e-3)  # the parts add up to the step
-    assert "cpSpaceStep alone" in text.splitlines()[-1]
+    chipmunk, kernel = (float(w) for w in re.findall(r"([\d.]+) us", text.splitlines()[-1]))
+    assert 0.0 < chipmunk and 0.0 < kernel
