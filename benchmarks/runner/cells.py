@@ -91,9 +91,36 @@ def cell_dir(out: str | Path, cell: Cell) -> Path:
     return Path(out) / CELLS_DIR / cell.id
 
 
+DEFINING_FIELDS = ("env_id", "agent", "seed", "budget", "episodes", "env_kwargs", "models", "eval_seed")
+"""What a cell's results depend on: a finished cell is reused only if all of them match."""
+
+
 def is_done(out: str | Path, cell: Cell) -> bool:
-    """Whether ``cell`` finished successfully in a previous run."""
-    return (cell_dir(out, cell) / DONE).is_file()
+    """Whether ``cell`` finished successfully in a previous run.
+
+    Raises:
+        ConfigError: the finished cell was defined differently (another budget, number of
+            episodes, ``env_kwargs`` or ``models``): its results would be reported for a
+            cell they do not belong to. The message names the fields and the fix.
+    """
+    from benchmarks.errors import ConfigError
+
+    d = cell_dir(out, cell)
+    if not (d / DONE).is_file():
+        return False
+    try:
+        stored = json.loads((d / "cell.json").read_text())
+    except (OSError, ValueError) as e:
+        raise ConfigError(f"finished cell {d} has no readable cell.json ({e}); delete the directory to rerun it") from e
+    now = cell.to_json()
+    changed = {k: (stored.get(k), now[k]) for k in DEFINING_FIELDS if stored.get(k) != now[k]}
+    if changed:
+        diff = "; ".join(f"{k}: finished with {old!r}, the suite now asks {new!r}" for k, (old, new) in changed.items())
+        raise ConfigError(
+            f"cell {cell.id} in {out} finished with another definition ({diff}). Its results would be "
+            f"reported for a cell they do not belong to: delete {d} to rerun it, or use another --out"
+        )
+    return True
 
 
 def limit_threads() -> None:

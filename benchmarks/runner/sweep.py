@@ -117,6 +117,9 @@ def run_sweep(
     result = SweepResult(out=out, cells=[(c.env_id, c.agent, c.seed) for c in cells])
     with _Lock(out / ".lock"):
         shutil.rmtree(out / CELLS_DIR / PARTIAL_DIR, ignore_errors=True)  # debris of killed cells
+        todo = [c for c in cells if not is_done(out, c)]  # refuses a finished cell defined differently
+        for c in report_cells or ():
+            is_done(out, c)  # so does the report, for every finished cell it would read
         manifest_path = out / "manifest.json"
         manifest = json.loads(manifest_path.read_text()) if manifest_path.is_file() else {}
         invocation = {
@@ -131,7 +134,6 @@ def run_sweep(
         manifest.setdefault("invocations", []).append(invocation)
         atomic_write_json(manifest_path, manifest)
 
-        todo = [c for c in cells if not is_done(out, c)]
         result.skipped = [c.id for c in cells if c not in todo]
         screen = SweepDisplay(len(cells), len(result.skipped), enabled=display)
 

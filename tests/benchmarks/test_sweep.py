@@ -177,3 +177,26 @@ def test_a_cell_evaluates_a_published_model_instead_of_training(tmp_path):
         "model_source" not in trained
         and (cell_dir(tmp_path / "sweep", cells[1]) / "model" / "training_curve.csv").is_file()
     )
+
+
+def test_a_finished_cell_defined_differently_is_refused_not_reported(tmp_path):
+    from benchmarks.errors import ConfigError
+
+    first = suite(["coast"], seeds=1, episodes=2).cells()
+    assert run_sweep(first, tmp_path, workers=1, display=False).exit_code == 0
+    assert run_sweep(first, tmp_path, workers=1, display=False).skipped == [first[0].id]  # same cell: reused
+    for changed in (
+        suite(["coast"], seeds=1, episodes=3),
+        parse_suite(
+            {
+                "budget": "smoke",
+                "seeds": 1,
+                "episodes": 2,
+                "envs": {ENV: {"agents": ["coast"], "env_kwargs": {"noise": 0.1}}},
+            }
+        ),
+    ):
+        with pytest.raises(ConfigError, match=r"coast__0 .* finished with another definition \((episodes|env_kwargs)"):
+            run_sweep(changed.cells(), tmp_path, workers=1, display=False)
+    episodes = read_csv(tmp_path / "episodes.csv")
+    assert len(episodes) == 2  # the finished cell's results are untouched
