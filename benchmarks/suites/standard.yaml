@@ -124,13 +124,30 @@ envs:
       - heuristic
       - random
   racing/Circuit-v1:
-    env_kwargs: {start_jitter: 0.5}
+    # Generalisation (docs/results/racing.md, "Racers that generalise"): the circuit is never
+    # trained on. The protocol (every car driven by the agent under test, 5 laps, 0.5 m jitter);
+    # sac and ppo are the published models trained on racing/Procedural-v1 at the general
+    # budget (python -m racing.generalisation --train ...), evaluated, never retrained here.
+    seeds: 3
+    env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5}
+    models: docs/results/racing/models-general
+    budget: general
+    train: false
     agents:
       - heuristic
       - random
+      - sac
+      - ppo
   racing/Procedural-v1:
-    # held-out generated tracks: a new one per episode (docs/envs/racing-procedural-v1.md)
-    env_kwargs: {start_jitter: 0.5, track_seeds: heldout}
+    # held-out generated tracks, a new one per race (docs/envs/racing-procedural-v1.md); the
+    # same protocol and models as racing/Circuit-v1
+    seeds: 3
+    env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, track_seeds: heldout}
+    models: docs/results/racing/models-general
+    budget: general
+    train: false
     agents:
       - heuristic
       - random
+      - sac
+      - ppo
