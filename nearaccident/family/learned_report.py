@@ -10,7 +10,9 @@ is one of its five (approximate, read off a figure: docs/provenance.md, "H-ReIL"
 price of not knowing (``hrl``'s score and time as ratios to ``oracle``'s); and issue 17's
 targets, each marked met or missed. ``--trace SWEEP`` also draws one evaluation episode
 of ``hrl`` seed 0 per scenario (the scene when the mode last changes, beside the mode and
-speed over time) into ``docs/results/family-learned/hrl-trace-<scenario>.png``.
+speed over time) into ``docs/results/family-learned/hrl-trace-<scenario>.png``. It always
+draws score against collision rate per agent, one panel per scenario (H-ReIL's Fig. 3
+style), into ``docs/results/family-learned/score-collision.png``.
 """
 
 from __future__ import annotations
@@ -210,6 +212,47 @@ def trace(model_dir: Path, env_id: str, eval_seed: int, episode: int, png: Path)
     return {"steps": len(modes), "changes": len(changes), "outcome": info["outcome"], "ado": info["ado_behaviour"]}
 
 
+def score_plot(results: Path, png: Path) -> list[str]:
+    """Score against collision rate, one point per agent with its CIs over seeds, one panel per scenario.
+
+    H-ReIL's Fig. 3 style (their efficiency against safety); their points are not drawn,
+    since they have no score (CARLA seconds, no λ). Returns the scenarios drawn.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    board, _ = read(results)
+    envs = sorted({e for e, _ in board})
+    fig, axes = plt.subplots(1, len(envs), figsize=(5.2 * len(envs), 4.4), squeeze=False)
+    for ax, env in zip(axes[0], envs, strict=True):
+        for agent in (a for a in AGENT_ORDER if (env, a) in board):
+            m = board[(env, agent)]
+            (c, c_lo, c_hi, _), (v, v_lo, v_hi, n) = m["collision_rate"], m["score"]
+            learned = agent in ("coil-timid", "coil-aggressive", "bc", "ppo", "hrl", "hrl-1")
+            ax.errorbar(
+                c,
+                v,
+                xerr=[[c - c_lo], [c_hi - c]],
+                yerr=[[v - v_lo], [v_hi - v]],
+                fmt="o" if learned else "s",
+                color="C3" if agent.startswith("hrl") else ("C0" if learned else "0.45"),
+                capsize=3,
+            )
+            ax.annotate(f"{agent} ({n})", (c, v), textcoords="offset points", xytext=(5, 4), fontsize=7)
+        ax.set_title(env.split("/")[1], fontsize=10)
+        ax.set_xlabel("collision rate")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("score [s] (higher is better)")
+    fig.suptitle("Score against collision rate (IQM over seeds, 95 % CI; runs in brackets; squares: scripted)")
+    fig.tight_layout()
+    png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png, dpi=80)
+    plt.close(fig)
+    return envs
+
+
 def main(argv: list[str] | None = None) -> None:
     """Print the tables; with ``--trace``, draw the mode traces."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -218,6 +261,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--img", type=Path, default=Path("docs/results/family-learned"))
     args = parser.parse_args(argv)
     print(tables(args.results))
+    print(f"{args.img / 'score-collision.png'}: {score_plot(args.results, args.img / 'score-collision.png')}")
     if args.trace is not None:
         import nearaccident.agents  # noqa: F401
 

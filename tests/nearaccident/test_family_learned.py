@@ -103,3 +103,14 @@ def test_the_results_page_carries_the_tables_generated_from_the_committed_csvs()
     generated = tables(root / "family-learned")
     assert "### nearaccident/HiddenIntent-v0" in generated and "price of not knowing" in generated
     assert generated.strip() in (root / "family-learned.md").read_text()
+
+
+def test_the_score_collision_plot_has_one_panel_per_scenario_of_the_committed_sweep(tmp_path):
+    from pathlib import Path
+
+    from nearaccident.family.learned_report import read, score_plot
+
+    results = Path(__file__).resolve().parents[2] / "docs/results/family-learned"
+    envs = score_plot(results, tmp_path / "p.png")
+    assert envs == sorted({e for e, _ in read(results)[0]}) and len(envs) >= 2
+    assert (tmp_path / "p.png").stat().st_size > 10_000
