@@ -52,12 +52,15 @@ def _columns(segments, lo, hi, x0, y0, ex, ey, ll):  # noqa: ANN001, ANN202  # f
         ll[s] = ex[s] * ex[s] + ey[s] * ey[s]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _cast_car(c, ox, oy, heading, angles, x0, y0, ex, ey, ll, owners, m, max_range, near, d2, best_out):  # noqa: ANN001, ANN202, E501  # fmt: skip
     """Car ``c``'s rays (from ``ox, oy``) against the first ``m`` segments of the columns: each hit distance into ``best_out``.
 
     First culls the segments farther than ``max_range`` (one point-to-segment distance
-    each) and car ``c``'s own (``owners``), then tests each ray against the survivors.
+    each) and car ``c``'s own (``owners``), keeping the survivors' start relative to the
+    car and their direction as the rows 0-3 of ``near`` (shape (7, >= m)); then, per ray,
+    computes every survivor's ``denom`` and position ``u`` along the segment in one loop
+    without branches (rows 4-6), and divides for the distance only where ``u`` is in [0, 1].
     """
     r2 = max_range * max_range
     for s in range(m):  # the squared distance of every segment from the car (a loop without branches)
@@ -69,27 +72,26 @@ def _cast_car(c, ox, oy, heading, angles, x0, y0, ex, ey, ll, owners, m, max_ran
     k = 0
     for s in range(m):
         if owners[s] != c and d2[s] <= r2:
-            near[k] = s
+            near[0, k], near[1, k], near[2, k], near[3, k] = x0[s] - ox, y0[s] - oy, ex[s], ey[s]
             k += 1
+    sx, sy, sex, sey, den, num = near[0], near[1], near[2], near[3], near[4], near[5]
     for j in range(angles.shape[0]):
         a = heading + angles[j]
         dx, dy = math.cos(a), math.sin(a)
+        for q in range(k):  # vectorised: no branch (a zero denom gives inf or nan, rejected below)
+            den[q] = dx * sey[q] - dy * sex[q]
+            num[q] = (sx[q] * dy - sy[q] * dx) / den[q]  # u, along the segment
         best = max_range
         for q in range(k):
-            s = near[q]
-            ax, ay = x0[s] - ox, y0[s] - oy
-            denom = dx * ey[s] - dy * ex[s]
-            if denom == 0.0:
-                continue
-            u = (ax * dy - ay * dx) / denom  # along the segment
-            if 0.0 <= u <= 1.0:  # most rays miss most segments: only then divide for t
-                t = (ax * ey[s] - ay * ex[s]) / denom  # along the ray
+            u = num[q]
+            if den[q] != 0.0 and 0.0 <= u <= 1.0:
+                t = (sx[q] * sey[q] - sy[q] * sex[q]) / den[q]  # along the ray
                 if 0.0 <= t < best:
                     best = t
         best_out[j] = best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cast_rays(
     origins: np.ndarray,
     headings: np.ndarray,
@@ -117,7 +119,7 @@ def cast_rays(
     n, m = origins.shape[0], segments.shape[0]
     out = np.full((n, angles.shape[0]), max_range)
     x0, y0, ex, ey, ll, d2 = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-    near = np.empty(m, dtype=np.int64)
+    near = np.empty((6, m))
     _columns(segments, 0, m, x0, y0, ex, ey, ll)
     for c in range(n):
         if not skip[c]:
@@ -170,7 +172,7 @@ def _box_segments(poses, length, width, visible):  # noqa: ANN001, ANN202  # fmt
     return segs[:k], owners[:k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sense_races(poses, active, segments, seg_lo, seg_hi, length, width, obstacle_range, car_range, n):  # noqa: ANN001, ANN202, E501  # fmt: skip
     """Both sensors of every race of ``n`` cars: race r's cars see ``segments[seg_lo[r]:seg_hi[r]]`` and race r's cars only.
 
@@ -185,7 +187,7 @@ def _sense_races(poses, active, segments, seg_lo, seg_hi, length, width, obstacl
     for r in range(seg_lo.shape[0]):
         m = max(m, seg_hi[r] - seg_lo[r])
     x0, y0, ex, ey, ll, d2 = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-    near, owners = np.empty(m, dtype=np.int64), np.full(m, -1, dtype=np.int64)
+    near, owners = np.empty((6, m)), np.full(m, -1, dtype=np.int64)
     best = np.empty(max(r_obs, r_car))
     for r in range(seg_lo.shape[0]):
         a, b = r * n, (r + 1) * n

@@ -128,3 +128,57 @@ def test_numba_and_per_ray_pymunk_backends_give_the_same_race():
         return np.array(trace)
 
     assert rollout("numba") == pytest.approx(rollout("pymunk"), abs=1e-5)
+
+
+def _reference_rays(ox, oy, heading, angles, segments, max_range):
+    """cast_rays for one car in plain Python floats: the cull, then every survivor, in the kernel's formulas."""
+    near = []
+    for x0, y0, x1, y1 in segments:
+        ex, ey = x1 - x0, y1 - y0
+        ll = ex * ex + ey * ey
+        ax, ay = x0 - ox, y0 - oy
+        t = -(ax * ex + ay * ey) / ll if ll > 0.0 else 0.0
+        t = min(max(t, 0.0), 1.0)
+        qx, qy = ax + t * ex, ay + t * ey
+        if qx * qx + qy * qy <= max_range * max_range:
+            near.append((ax, ay, ex, ey))
+    out = []
+    for a in angles:
+        dx, dy = math.cos(heading + a), math.sin(heading + a)
+        best = max_range
+        for ax, ay, ex, ey in near:
+            denom = dx * ey - dy * ex
+            if denom == 0.0:
+                continue
+            t = (ax * ey - ay * ex) / denom
+            u = (ax * dy - ay * dx) / denom
+            if 0.0 <= u <= 1.0 and 0.0 <= t < best:
+                best = t
+        out.append(best)
+    return out
+
+
+def test_cast_rays_equal_a_plain_python_reference_bit_for_bit_at_degenerate_segments():
+    """Rays parallel to segments, zero-length segments, segments through the origin or ending on a ray."""
+    rng = np.random.default_rng(3)
+    angles = np.array([0.0, math.pi / 2, math.pi, -math.pi / 2, math.pi / 4, 0.3])
+    degenerate = [
+        [5.0, 0.0, 9.0, 0.0],  # along the ray at angle 0 (denominator 0)
+        [5.0, 1e-300, 9.0, 1e-300],  # nearly along it
+        [3.0, 3.0, 3.0, 3.0],  # zero length
+        [-2.0, 0.0, 2.0, 0.0],  # through the origin
+        [0.0, -4.0, 0.0, 4.0],  # through the origin, across
+        [2.0, 2.0, 6.0, 6.0],  # along the ray at pi/4
+        [4.0, -1.0, 4.0, 0.0],  # ending on the ray at angle 0
+    ]
+    background = rng.uniform(-30, 30, size=(40, 4)).tolist()
+    hits = 0
+    for extra in [[d] for d in degenerate] + [background, degenerate[:3] + degenerate[5:] + background]:
+        segs = np.array(extra)  # each alone, so that nothing nearer masks its hit (one through the origin masks all)
+        owners = np.full(len(segs), -1)
+        for heading in (0.0, 1e-17, -math.pi / 4, 2.0):
+            got = cast_rays(np.zeros((1, 2)), np.array([heading]), angles, segs, owners, 25.0, np.zeros(1, bool))
+            want = _reference_rays(0.0, 0.0, heading, angles, segs.tolist(), 25.0)
+            assert got[0].tolist() == want, (extra, heading)
+            hits += sum(w < 25.0 for w in want)
+    assert hits > 40  # the rays did hit things
