@@ -94,3 +94,26 @@ def family_summary(src: Sources) -> str:
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module.markdown(src.path("docs/results/family/summary.csv"))
+
+
+@section("family-learned-readme")
+def family_learned_readme(src: Sources) -> str:
+    """README lead of the near-accident results: hrl on every measured scenario of the family."""
+    from nearaccident.family.learned_report import summary
+
+    body = summary(src.path("docs/results/family-learned"))
+    if not body:
+        raise ReportError("docs/results/family-learned has no hrl cell; run nearaccident/suites/family.yaml")
+    measured = {line.split("**")[1] for line in body.splitlines()}
+    missing = [env for env in _scenarios(src) if env not in measured]
+    if missing:
+        body += (
+            f"\n- Not yet measured ({len(missing)} of {len(measured) + len(missing)} scenarios): "
+            + ", ".join(f"`{env}`" for env in missing)
+            + "."
+        )
+    return (
+        body + "\n\nIQM over training seeds with the runner's stratified-bootstrap 95 % CI; score = -time - "
+        "collision_cost_s x collision [s]. Tables, ablations and H-ReIL's Fig. 3 beside them: "
+        "`docs/results/family-learned.md`, generated from `docs/results/family-learned/leaderboard.csv`."
+    )

@@ -120,6 +120,32 @@ def tables(sweep: Path) -> str:
     return "\n".join(out)
 
 
+def summary(sweep: Path) -> str:
+    """README bullets: per scenario, ``hrl`` against the best single mode and the best baseline, and its targets."""
+    board, episodes = read(sweep)
+    envs = sorted({env for env, _ in board})
+    out = []
+    for env in envs:
+        rows = {a: board[(env, a)] for a in AGENT_ORDER if (env, a) in board}
+        if "hrl" not in rows:
+            continue
+        hrl = rows["hrl"]
+        mode = max(("expert-timid", "expert-aggressive"), key=lambda a: rows[a]["score"][0])
+        base = max((b for b in BASELINES if b in rows), key=lambda b: rows[b]["score"][0])
+        checks = [line for line in _targets(env, rows) if line.endswith(("met", "met (CIs apart)")) or "MISSED" in line]
+        met = sum("MISSED" not in line for line in checks)
+        missed = [line.removeprefix("- ").split(":")[0] for line in checks if "MISSED" in line]
+        out.append(
+            f"- **{env}**: `hrl` score {_ci(hrl['score'], 2)} s against the best single mode "
+            f"(`{mode}`) {_ci(rows[mode]['score'], 2)} and the best baseline (`{base}`) "
+            f"{_ci(rows[base]['score'], 2)}; collision rate {hrl['collision_rate'][0]:.3f}, timid "
+            f"{hrl['mode_share_timid'][0]:.0%} of the time; {hrl['score'][3]} seeds x "
+            f"{episodes[(env, 'hrl')] // max(hrl['score'][3], 1)} episodes. Targets: {met} of {len(checks)} met"
+            + (f" (missed: {'; '.join(missed)})." if missed else ".")
+        )
+    return "\n".join(out)
+
+
 def _targets(env: str, rows: dict[str, dict[str, tuple[float, float, float, int]]]) -> list[str]:
     if "hrl" not in rows:
         return ["No `hrl` cell finished on this scenario."]
