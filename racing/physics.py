@@ -57,11 +57,13 @@ GRAVITY = 9.81  # [m/s^2]
 _F = batch.BodyFields
 _TYRE_IN = _F.ANGLE | _F.VELOCITY | _F.ANGULAR_VELOCITY
 """What a substep reads of every body: float rows ``angle, vx, vy, yaw rate`` (:func:`tyre_rows`); no ``BODY_ID``,
-whose int buffer :func:`substeps` would have to rewind too (the rows are mapped by :data:`_STATE`'s read)."""
+whose int buffer the compiled reads would have to rewind too (the rows are mapped by :data:`_IDS`' read)."""
 _TYRE_OUT = _F.VELOCITY | _F.ANGULAR_VELOCITY
 """What a substep writes back: float rows ``vx, vy, yaw rate``."""
-_STATE = _F.BODY_ID | _F.ANGLE | _F.POSITION | _F.VELOCITY | _F.ANGULAR_VELOCITY
-"""What :meth:`World.state` reads: float rows ``angle, x, y, vx, vy, yaw rate``."""
+_STATE = _F.ANGLE | _F.POSITION | _F.VELOCITY | _F.ANGULAR_VELOCITY
+"""What :meth:`World.state` reads (compiled, :func:`read_state`): float rows ``angle, x, y, vx, vy, yaw rate``."""
+_IDS = _F.BODY_ID
+"""What maps the rows to cars (:meth:`RaceSpace._map_rows`): each row's ``Body.id``."""
 
 
 class CollisionType(IntEnum):
@@ -257,8 +259,9 @@ def substeps(calls, rows, n_rows, out, n_out, car_of_row, steer, throttle, p, h,
 
     Args:
         calls: uint64 addresses: ``cpSpaceStep``, ``cpSpaceEachBody``, the batched getter
-            and setter, the ``cpSpace``, the read's and the write's ``pmBatchedData``
-            (:mod:`racing._native`, :class:`racing.batch.BodyBatch`).
+            and setter, the ``cpSpace``, the tyre read's and write's ``pmBatchedData``
+            (:mod:`racing._native`, :class:`racing.batch.BodyBatch`), then the state
+            read's (:func:`read_state`).
         rows, n_rows: the read's float buffer and its count (``float_count``).
         out, n_out: the write's float buffer and its count.
         car_of_row, steer, throttle, p, h: as :func:`tyre_rows`.
@@ -281,6 +284,20 @@ def substeps(calls, rows, n_rows, out, n_out, car_of_row, steer, throttle, p, h,
         for r in range(times.shape[0]):
             times[r] += h
         _add_contact_time(contact_active, contact_time, h)
+
+
+@njit(cache=True)
+def read_state(calls, rows, n_rows, car_of_row, out):  # noqa: ANN001, ANN201  # fmt: skip
+    """Every car's ``x, y, angle, vx, vy, yaw rate`` into ``out[car]``: one batched read of the space (:data:`_STATE`).
+
+    ``calls`` as :func:`substeps` (its entry 7: the state read's ``pmBatchedData``);
+    ``rows, n_rows``: the read's float buffer and its count; ``car_of_row`` as :func:`tyre_rows`.
+    """
+    n_rows[0] = 0
+    _native.space_each_body(calls[1], calls[4], calls[2], calls[7])
+    if n_rows[0] != 6 * car_of_row.shape[0]:
+        raise RuntimeError("the space's bodies changed since their rows were mapped")
+    _state_of_rows(rows, car_of_row, out)
 
 
 def pack_params(p: CarParams) -> np.ndarray:
@@ -448,10 +465,11 @@ class RaceSpace:
         capacity = n_all + 1  # the cars and the space's static body
         self._tyre_batch = BodyBatch(self.space, _TYRE_IN, _TYRE_OUT, capacity)
         self._state_batch = BodyBatch(self.space, _STATE, _F(0), capacity)
+        self._ids_batch = BodyBatch(self.space, _IDS, _F(0), capacity)
         reader, writer = self._tyre_batch.reader, self._tyre_batch.writer
         self._calls = np.array(
             [_native.SPACE_STEP, _native.SPACE_EACH_BODY, _native.BATCH_GET, _native.BATCH_SET,
-             _native.address(self.space._space), reader.address, writer.address],
+             _native.address(self.space._space), reader.address, writer.address, self._state_batch.reader.address],
             dtype=np.uint64,
         )  # fmt: skip
         self._car_of_row = np.zeros(0, dtype=np.int64)  # the car of each batch row (-1: the static body)
@@ -579,8 +597,8 @@ class RaceSpace:
 
     def _map_rows(self) -> None:
         """:attr:`_car_of_row` from the ``Body.id`` of each batch row (rows come in the space's order)."""
-        self._state_batch.read()
-        ids = self._state_batch.ids()
+        self._ids_batch.read()
+        ids = self._ids_batch.ids()
         self._car_of_row = np.array([self._car_of_id.get(int(b), -1) for b in ids], dtype=np.int64)
         self._rows_changed = False
 
@@ -628,14 +646,14 @@ class RaceSpace:
     def state(self) -> np.ndarray:
         """Shape (R n, 6): x, y, heading [m, m, rad], vx, vy [m/s], yaw rate [rad/s], in each race's track coordinates.
 
-        The cars in the space are read in one :mod:`pymunk.batch` call; a parked car
-        (out of the space) is read from its body.
+        The cars in the space are read in one :mod:`pymunk.batch` call, made from compiled
+        code (:func:`read_state`); a parked car (out of the space) is read from its body.
         """
-        rows = self._state_batch.read()
         if self._rows_changed:
             self._map_rows()
         out = np.empty((len(self.bodies), 6))
-        _state_of_rows(rows, self._car_of_row, out)
+        reader = self._state_batch.reader
+        read_state(self._calls, reader.float_view, reader.float_count, self._car_of_row, out)
         if self.n_parked:
             for g in np.nonzero(~self.active)[0]:
                 b = self.bodies[g]
