@@ -176,6 +176,8 @@ def test_compiled_substeps_refuse_rows_that_were_not_mapped():
     with pytest.raises(RuntimeError, match="rows were mapped"):
         world.step(np.zeros(5), np.zeros(5))
     assert not world.space._locked  # the space is usable again
+    with pytest.raises(RuntimeError, match="rows were mapped"):
+        world.state()  # the compiled state read checks its rows too
 
 
 def test_the_race_profile_names_the_compiled_step_and_splits_a_step():
