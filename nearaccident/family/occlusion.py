@@ -75,8 +75,33 @@ def box_corners(centre: np.ndarray, heading: float, length: float, width: float)
 
 
 def box_visible(eye: np.ndarray, corners: np.ndarray, edges: np.ndarray) -> bool:
-    """Whether any of a box's ``corners`` (``(4, 2)``) can be seen from ``eye`` past ``edges``."""
-    return not bool(segments_blocked(eye, corners, edges).all())
+    """Whether any of a box's ``corners`` (``(4, 2)``) can be seen from ``eye`` past ``edges``.
+
+    The env asks this once per step for one box, so it runs :func:`segments_blocked`'s
+    float64 operations, in the same order, on Python floats: 16 orientation tests against
+    a 4-edge occluder cost less than numpy's per-call overhead (the tests check that the
+    two agree exactly).
+    """
+    if edges.shape[0] == 0:
+        return True
+    px, py = float(eye[0]), float(eye[1])
+    rows = edges.reshape(-1, 4).tolist()
+    eps = 1e-12
+    for tx, ty in np.asarray(corners, dtype=np.float64).reshape(-1, 2).tolist():
+        rx, ry = tx - px, ty - py
+        for x0, y0, x1, y1 in rows:
+            sx, sy = x1 - x0, y1 - y0
+            qpx, qpy = x0 - px, y0 - py
+            denom = rx * sy - ry * sx
+            if not abs(denom) > eps:
+                continue
+            u = (qpx * sy - qpy * sx) / denom
+            w = (qpx * ry - qpy * rx) / denom
+            if eps < u < 1 - eps and eps < w < 1 - eps:
+                break  # this corner is hidden
+        else:
+            return True  # no edge blocks this corner
+    return False
 
 
 def boxes_visible(eye: np.ndarray, corners: np.ndarray, edges: np.ndarray) -> np.ndarray:

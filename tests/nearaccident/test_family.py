@@ -126,6 +126,27 @@ def test_box_is_visible_if_any_corner_is() -> None:
     assert box_visible(eye, hidden, polygon_edges([]))
 
 
+def test_one_box_visibility_agrees_exactly_with_the_vectorised_test() -> None:
+    """box_visible (Python floats, the env's per-step test) equals segments_blocked (numpy) on random scenes."""
+    rng = np.random.default_rng(3)
+    agree = hidden = 0
+    for _ in range(3000):
+        eye = rng.uniform(-20, 20, 2)
+        corners = box_corners(rng.uniform(-20, 20, 2), rng.uniform(-np.pi, np.pi), 5.0, 2.0)
+        polys = [
+            rng.uniform(-15, 15, 2) + rng.uniform(-6, 6, (rng.integers(3, 6), 2)) for _ in range(rng.integers(1, 3))
+        ]
+        edges = polygon_edges(polys)
+        fast = box_visible(eye, corners, edges)
+        agree += fast == (not segments_blocked(eye, corners, edges).all())
+        hidden += not fast
+    assert agree == 3000 and 200 < hidden < 2800
+    # a vertex exactly on a sight line (denominator or parameter at the tolerance) is treated alike
+    edges = polygon_edges([[[0.0, 1.0], [2.0, 1.0], [2.0, 3.0], [0.0, 3.0]]])
+    square = box_corners(np.array([1.0, 6.0]), 0.0, 2.0, 2.0)
+    assert box_visible(np.zeros(2), square, edges) == (not segments_blocked(np.zeros(2), square, edges).all())
+
+
 def test_cross_traffic_building_hides_and_reveals_by_hand_geometry() -> None:
     # Building corner (-6, 16); ego on x = 2 at distance d before the crossing (2, 2); ado centre on y = 2
     # at distance a before it. The centre line of sight clears the corner iff d <= 14 a / (a - 8).
