@@ -101,7 +101,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         display=not args.quiet,
         plots=not args.no_plots,
         # report every finished cell of the suite in DIR, not only this invocation's
-        report_cells=suite.cells(seeds=args.seeds, episodes=args.episodes),
+        report_cells=suite.cells(seeds=args.seeds, episodes=args.episodes, check_models=False),
     )
     text = (Path(args.out) / "leaderboard.md").read_text(encoding="utf-8")
     print(text)

@@ -85,6 +85,7 @@ class Suite:
         agents: Sequence[str] | None = None,
         seeds: int | None = None,
         episodes: int | None = None,
+        check_models: bool = True,
     ) -> list[Cell]:
         """The suite's cells, in a fixed order (env, agent, seed), after CLI overrides.
 
@@ -95,6 +96,8 @@ class Suite:
                 registered for that env. Names from the suite keep their budget.
             seeds: use seeds ``0..seeds-1`` everywhere.
             episodes: use this many evaluation episodes everywhere.
+            check_models: refuse ``train: false`` cells without a published model. Off for
+                cells that are only reported, never run (``run_sweep``'s ``report_cells``).
 
         Raises:
             ConfigError: a requested env or agent is in no cell, or an env with
@@ -149,7 +152,8 @@ class Suite:
                 )
         if not out:
             raise ConfigError(f"suite {self.name!r} with these filters has no cells")
-        _check_no_training(self.name, entries, out)
+        if check_models:
+            _check_no_training(self.name, entries, out)
         return out
 
 

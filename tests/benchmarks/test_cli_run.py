@@ -143,3 +143,20 @@ def test_report_forwards_every_argument(monkeypatch):
     assert seen == [["--check", "--help", "README.md"]]
     with pytest.raises(SystemExit):
         main(["list", "--check"])  # only `report` takes arguments it does not declare
+
+
+def test_run_with_envs_is_not_refused_for_another_envs_missing_model(tmp_path, capsys):
+    """--envs runs one env of a train: false suite although another env's learned cells have no model yet."""
+    suite = tmp_path / "s.yaml"
+    suite.write_text(
+        "budget: smoke\nseeds: 1\nepisodes: 1\ntrain: false\nenvs:\n"
+        "  nearaccident/Intersection-v0:\n    agents: [coast]\n"
+        f"  nearaccident/HiddenIntent-v0:\n    models: {tmp_path / 'none'}\n    agents: [ppo]\n",
+        encoding="utf-8",
+    )
+    out = tmp_path / "out"
+    args = ["run", "--suite", str(suite), "--out", str(out), "--quiet", "--no-plots"]
+    assert main([*args, "--envs", "nearaccident/Intersection-v0"]) == 0
+    assert "1 cells run" in capsys.readouterr().out
+    assert main(args) == 2  # the whole suite is still refused, naming the missing model
+    assert "HiddenIntent-v0 ppo_s0" in capsys.readouterr().err
