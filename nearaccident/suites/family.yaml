@@ -6,6 +6,7 @@
 #     --suite nearaccident/suites/family.yaml --out runs/family-learned --workers 2 --quiet
 # hrl-1 (a mode every step) runs last; the committed sweep (docs/results/family-learned.md)
 # has it on HiddenIntent seed 0 only, for lack of CPU time in that session.
+# Every scenario of the family is listed; the committed sweep covers what docs/results/family-learned.md says.
 # Cells run agent by agent in this order (hrl's five seeds before the baselines that train).
 # A scenario added to nearaccident/scenarios/ gets the learned agents by registration;
 # list it here to measure it.
@@ -28,4 +29,12 @@ envs:
       - coil-aggressive
       - hrl-1
   nearaccident/CrossTraffic-v0:
+    agents: *family_agents
+  nearaccident/HaltingCar-v0:
+    agents: *family_agents
+  nearaccident/WrongDirection-v0:
+    agents: *family_agents
+  nearaccident/UnprotectedTurn-v0:
+    agents: *family_agents
+  nearaccident/Merge-v0:
     agents: *family_agents
