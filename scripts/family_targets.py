@@ -56,9 +56,11 @@ def main() -> int:
             <= min(v["mean_time_s"] for v in safe),
         }
         (t_lo, t_hi), (g_lo, g_hi) = (modes[(env_id, 1.0)][k] for k in ("expert-timid", "expert-aggressive"))
+        overlap = t_lo <= g_hi and g_lo <= t_hi
         checks[
-            f"neither mode best at lambda: timid [{t_lo:.2f}, {t_hi:.2f}] and aggressive [{g_lo:.2f}, {g_hi:.2f}] overlap"
-        ] = t_lo <= g_hi and g_lo <= t_hi
+            f"neither mode best at lambda: timid [{t_lo:.2f}, {t_hi:.2f}] and aggressive [{g_lo:.2f}, {g_hi:.2f}] "
+            + ("overlap" if overlap else "do not overlap")
+        ] = overlap
         for text, ok in checks.items():
             print(f"{env_id:30s} {'met   ' if ok else 'MISSED'} {text}")
             ok_all &= ok
