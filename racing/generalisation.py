@@ -305,7 +305,10 @@ def main(argv: list[str] | None = None) -> None:
     import shlex
     import sys
 
-    command = "python -m racing.generalisation " + shlex.join(sys.argv[1:] if argv is None else argv)
+    args = sys.argv[1:] if argv is None else argv
+    # paths inside the project are recorded relative to it, as a user's clone would type them
+    root = f"{PROJECT_ROOT.resolve()}/"
+    command = "python -m racing.generalisation " + shlex.join(x.removeprefix(root) for x in args)
     run(a.out, jobs(a.trained_on, a.agents, a.seeds), a.workers, command=command)
 
 
