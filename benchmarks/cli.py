@@ -131,7 +131,9 @@ def _cmd_merge(args: argparse.Namespace) -> int:
     from benchmarks.runner.merge import merge
 
     command = ["drivebench", "merge", *map(str, args.sources), "--out", str(args.out)]
-    result = merge(args.out, args.sources, command=command)
+    for flag, names in (("--envs", args.envs), ("--agents", args.agents)):
+        command += [flag, *names] if names else []
+    result = merge(args.out, args.sources, command=command, envs=args.envs, agents=args.agents)
     for source, kept in zip(args.sources, result["from"], strict=True):
         print(f"{source}: {kept} run rows kept")
     print(
@@ -263,6 +265,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("merge", help="merge sweeps' runs.csv (later wins per env, agent, seed) into one leaderboard")
     p.add_argument("sources", type=Path, nargs="+", help="sweep or results directories, earliest first")
     p.add_argument("--out", type=Path, required=True, help="results directory to write (may be a source)")
+    p.add_argument("--envs", nargs="+", metavar="ENV", help="keep only these envs' rows of every source")
+    p.add_argument("--agents", nargs="+", metavar="NAME", help="keep only these agents' rows of every source")
     p.set_defaults(func=_cmd_merge)
 
     p = sub.add_parser("train", help="train a learned agent into a model directory")

@@ -12,6 +12,11 @@ source's invocations and adds a ``merges`` record: the sources, and how many row
 gave. Everything is written atomically; the sources are only read (OUT may be one of
 them). ``episodes.csv`` and ``timing.csv`` are not merged: a results directory holds
 the run-level table; the per-episode rows stay in the sweep directories.
+
+``--envs`` and ``--agents`` keep only those rows of every source, for example a
+leaderboard's scripted rows that another sweep would only recompute:
+``drivebench merge docs/results/standard --envs nearaccident/HaltingCar-v0 --agents
+expert-timid oracle --out runs/scripted``.
 """
 
 from __future__ import annotations
@@ -50,14 +55,25 @@ def _as_run(row: dict[str, str]) -> dict[str, str]:
     return {**{k: row[k] for k in RUN_COLUMNS if k in row}, **{k: row[k] for k in metrics}}
 
 
-def merge(out: str | Path, sources: Sequence[str | Path], *, command: Sequence[str] | None = None) -> dict[str, Any]:
+def merge(
+    out: str | Path,
+    sources: Sequence[str | Path],
+    *,
+    command: Sequence[str] | None = None,
+    envs: Sequence[str] | None = None,
+    agents: Sequence[str] | None = None,
+) -> dict[str, Any]:
     """Merge the ``runs.csv`` of ``sources`` (later ones win per (env, agent, seed)) into ``out``.
+
+    Args:
+        envs, agents: keep only the rows of these env IDs / agent names (``None``: all).
 
     Returns:
         ``{"runs": merged run rows, "leaderboard": its rows, "from": rows taken per source}``.
 
     Raises:
-        ConfigError: no source, or a source without ``runs.csv``.
+        ConfigError: no source, a source without ``runs.csv``, or an ``envs`` / ``agents``
+            name that no source has a row of.
     """
     import sys
 
@@ -70,6 +86,16 @@ def merge(out: str | Path, sources: Sequence[str | Path], *, command: Sequence[s
         raise ConfigError("drivebench merge needs at least one source directory")
     paths = [Path(s) for s in sources]
     tables = [_runs(p) for p in paths]  # read everything before writing anything: OUT may be a source
+    for column, wanted in (("env", envs), ("agent", agents)):
+        if wanted is None:
+            continue
+        unknown = sorted(set(wanted) - {r[column] for rows in tables for r in rows})
+        if unknown:
+            raise ConfigError(
+                f"--{column}s {', '.join(map(repr, unknown))}: no source has a row of it; "
+                f"check the spelling against the sources' runs.csv"
+            )
+        tables = [[r for r in rows if r[column] in wanted] for rows in tables]
     manifests = [
         json.loads((p / "manifest.json").read_text()) if (p / "manifest.json").is_file() else {} for p in paths
     ]
@@ -107,6 +133,8 @@ def merge(out: str | Path, sources: Sequence[str | Path], *, command: Sequence[s
                     {"path": str(p), "rows": len(t), "rows_kept": k}
                     for p, t, k in zip(paths, tables, taken, strict=True)
                 ],
+                **({"envs": list(envs)} if envs is not None else {}),
+                **({"agents": list(agents)} if agents is not None else {}),
             },
         ],
     }

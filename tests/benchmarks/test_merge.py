@@ -87,3 +87,17 @@ def test_merging_the_published_leaderboard_into_itself_changes_nothing(tmp_path)
     merge(tmp_path, [standard])
     for name in ("runs.csv", "leaderboard.csv", "leaderboard.md"):
         assert (tmp_path / name).read_bytes() == (standard / name).read_bytes(), name
+
+
+def test_envs_and_agents_keep_only_those_rows_and_unknown_names_are_refused(tmp_path):
+    racing = {**_row("heuristic", 0, 1.0), "env": "racing/Oval-v0"}
+    a = _sweep(tmp_path / "a", [_row("ppo", 0, 0.5), _row("coast", 0, 0.1), _row("coast", 1, 0.2), racing], {"r": 1})
+    out = tmp_path / "out"
+    assert main(["merge", str(a), "--envs", ENV, "--agents", "coast", "--out", str(out)]) == 0
+    assert [(r["agent"], r["seed"]) for r in read_csv(out / "runs.csv")] == [("coast", "0"), ("coast", "1")]
+    record = json.loads((out / "manifest.json").read_text())["merges"][-1]
+    assert record["envs"] == [ENV] and record["agents"] == ["coast"] and "--agents" in record["command"]
+    with pytest.raises(ConfigError, match=r"--agents 'nope'.*no source has a row"):
+        merge(tmp_path / "o2", [a], agents=["coast", "nope"])
+    with pytest.raises(ConfigError, match=r"--envs 'x/Y-v0'"):
+        merge(tmp_path / "o3", [a], envs=["x/Y-v0"])
