@@ -135,13 +135,15 @@ def summary(sweep: Path) -> str:
         checks = [line for line in _targets(env, rows) if line.endswith(("met", "met (CIs apart)")) or "MISSED" in line]
         met = sum("MISSED" not in line for line in checks)
         missed = [line.removeprefix("- ").split(":")[0] for line in checks if "MISSED" in line]
+        unmeasured = [b for b in BASELINES if b not in rows]
         out.append(
             f"- **{env}**: `hrl` score {_ci(hrl['score'], 2)} s against the best single mode "
             f"(`{mode}`) {_ci(rows[mode]['score'], 2)} and the best baseline (`{base}`) "
             f"{_ci(rows[base]['score'], 2)}; collision rate {hrl['collision_rate'][0]:.3f}, timid "
             f"{hrl['mode_share_timid'][0]:.0%} of the time; {hrl['score'][3]} seeds x "
             f"{episodes[(env, 'hrl')] // max(hrl['score'][3], 1)} episodes. Targets: {met} of {len(checks)} met"
-            + (f" (missed: {'; '.join(missed)})." if missed else ".")
+            + (f" (missed: {'; '.join(missed)})" if missed else "")
+            + (f"; not measured: {', '.join(f'`{b}`' for b in unmeasured)}." if unmeasured else ".")
         )
     return "\n".join(out)
 
@@ -158,6 +160,8 @@ def _targets(env: str, rows: dict[str, dict[str, tuple[float, float, float, int]
                 f"- hrl score {hrl['score'][0]:.2f} vs {b} {rows[b]['score'][0]:.2f}: "
                 f"{'met (CIs apart)' if ok else 'MISSED (CIs overlap or hrl below)'}"
             )
+        else:
+            lines.append(f"- hrl vs {b}: not measured (no {b} cell finished on this scenario)")
     target = COLLISION_TARGET.get(env)
     if target is not None:
         ok = hrl["collision_rate"][0] <= target
@@ -295,6 +299,9 @@ def main(argv: list[str] | None = None) -> None:
         for env in sorted({e for e, a in board if a == "hrl"}):
             cell = args.trace / "cells" / f"{env.replace('/', '-')}__hrl__0"
             name = env.split("/")[1].split("-")[0].lower()
+            if not (cell / "model").exists():  # a sweep run in pieces: this scenario's trace stays as drawn
+                print(f"{cell}: no model, hrl-trace-{name}.png left as it is")
+                continue
             for episode in range(30):  # the first episode in which the ado is present and hrl switches
                 png = args.img / f"hrl-trace-{name}.png"
                 got = trace(cell / "model", env, 10_000, episode, png)

@@ -114,3 +114,18 @@ def test_the_score_collision_plot_has_one_panel_per_scenario_of_the_committed_sw
     envs = score_plot(results, tmp_path / "p.png")
     assert envs == sorted({e for e, _ in read(results)[0]}) and len(envs) >= 2
     assert (tmp_path / "p.png").stat().st_size > 10_000
+
+
+def test_a_baseline_without_a_cell_is_reported_as_not_measured_not_dropped():
+    from nearaccident.family.learned_report import _targets
+
+    def row(score):
+        return {k: (score, score - 0.1, score + 0.1, 5) for k in ("score", "mean_time_s")} | {
+            "collision_rate": (0.0,) * 4
+        }
+
+    rows = {"hrl": row(-5.0), "expert-timid": row(-8.0), "bc": row(-4.0)}
+    lines = _targets("nearaccident/HaltingCar-v0", rows)
+    assert any(line.startswith("- hrl score -5.00 vs expert-timid -8.00: met") for line in lines)
+    assert any("vs bc -4.00: MISSED" in line for line in lines)
+    assert "- hrl vs ppo: not measured (no ppo cell finished on this scenario)" in lines
