@@ -47,3 +47,4 @@ nav:
       - Near-accident family, learned: results/family-learned.md
       - Racing: results/racing.md
       - Racing reproducibility: results/racing-reproducibility.md
+      - Racing speed profile: racing-perf-profile.md
