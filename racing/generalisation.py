@@ -82,24 +82,32 @@ def tracks_of(raced_on: str) -> list[Any]:
     raise ConfigError(f"unknown track set {raced_on!r}; use one of {RACED_ON}")
 
 
-def _race_job(job: tuple[str, str, int, str, str]) -> list[dict[str, Any]]:
-    """Race one model (or the heuristic) on one track set: one row per race."""
-    import torch
+def race_tracks(trained_on: str, agent: str, seed: int, tracks: Sequence[Any], models: str) -> list[dict[str, Any]]:
+    """The table's races of one model (or the heuristic) on ``tracks``: one protocol row per track.
 
+    The protocol's 5 laps, protocol seed ``10000 + seed`` and the table's step limit; a model
+    is ``models/<agent>_s<seed>``, driving the observation of the env it was trained on.
+    """
     from racing import protocol
     from racing.heuristic import HeuristicDriver
     from racing.training import make_policy, observation_of
 
+    kw = {"laps": protocol.LAPS, "seed": protocol.EVAL_SEED_OFFSET + seed, "max_steps": MAX_STEPS}
+    if agent == HEURISTIC:  # built for each track: it reads the width
+        return protocol.evaluate_tracks(None, tracks, agent_for_track=HeuristicDriver.for_track, **kw)
+    env = TRAINED_ON[trained_on][0]
+    policy = make_policy(Path(models) / f"{agent}_s{seed}", env)
+    return protocol.evaluate_tracks(policy, tracks, observation=observation_of(env), **kw)
+
+
+def _race_job(job: tuple[str, str, int, str, str]) -> list[dict[str, Any]]:
+    """Race one model (or the heuristic) on one track set: one row per race."""
+    import torch
+
     torch.set_num_threads(1)
     trained_on, agent, seed, raced_on, models = job
     tracks = tracks_of(raced_on)
-    kw = {"laps": protocol.LAPS, "seed": protocol.EVAL_SEED_OFFSET + seed, "max_steps": MAX_STEPS}
-    if agent == HEURISTIC:  # built for each track: it reads the width
-        rows = protocol.evaluate_tracks(None, tracks, agent_for_track=HeuristicDriver.for_track, **kw)
-    else:
-        env = TRAINED_ON[trained_on][0]
-        policy = make_policy(Path(models) / f"{agent}_s{seed}", env)
-        rows = protocol.evaluate_tracks(policy, tracks, observation=observation_of(env), **kw)
+    rows = race_tracks(trained_on, agent, seed, tracks, models)
     names = [t if isinstance(t, str) else t.name for t in tracks]
     return [
         {"trained_on": trained_on, "agent": agent, "seed": seed, "raced_on": raced_on, "track": n, **r}

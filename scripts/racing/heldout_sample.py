@@ -21,10 +21,8 @@ def main() -> None:
     """Race and print."""
     import torch
 
-    from racing import protocol
-    from racing.generalisation import MAX_STEPS, PROCEDURAL_ENV_ID
+    from racing.generalisation import race_tracks
     from racing.trackgen import check_heldout, generate_track
-    from racing.training import make_policy, observation_of
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--agent", default="sac")
@@ -40,16 +38,8 @@ def main() -> None:
     tracks = [generate_track(check_heldout(s)) for s in range(*a.tracks)]
     print(f"{a.agent}, held-out tracks {a.tracks[0]}-{a.tracks[1] - 1} ({len(tracks)} races) against tracks 0-19")
     for seed in a.seeds:
-        model = ROOT / "docs/results/racing/models-general" / f"{a.agent}_s{seed}"
-        policy = make_policy(model, PROCEDURAL_ENV_ID)
-        rows = protocol.evaluate_tracks(
-            policy,
-            tracks,
-            observation=observation_of(PROCEDURAL_ENV_ID),
-            laps=protocol.LAPS,
-            seed=protocol.EVAL_SEED_OFFSET + seed,
-            max_steps=MAX_STEPS,
-        )
+        models = str(ROOT / "docs/results/racing/models-general")
+        rows = race_tracks("procedural-v1", a.agent, seed, tracks, models)
         every = sum(r["dnf"] == 0 for r in rows) / len(rows)
         dnf = sum(r["dnf"] for r in rows) / len(rows)
         t = table.get(seed, {})
