@@ -18,11 +18,21 @@ every variant in turn (``drivebench perf racing``; see :mod:`benchmarks.perf`):
 - ``vec8_per_race`` (with ``--vec-per-race``): the same with one world per race
   (``shared_space=False``), the implementation before the shared space;
 - ``rays_numba`` / ``rays_pymunk``: the two sensors alone on the poses of a race;
+- ``floor_numba`` / ``floor_pymunk``, the **floors**: the compiled work of a race step alone
+  (the physics step, the body-state read and the sensor: numba lidar for ours, one pymunk
+  query per ray for the naive racer) on a world driven by seeded random actions (its cars put
+  back on the grid every 60 steps, as the race's 3 s stuck rule keeps them off the walls), with no
+  race logic, observation assembly or Python API. A race whose own Python cost nothing
+  would run at its floor, so the floors' ratio is the most our race could gain over the
+  naive racer, and Chipmunk alone over our floor the least the at-most-2 target could be;
 - ``selfplay_gym`` / ``selfplay_protocol``: a self-play race of a published model
   (``--selfplay-model``; every car driven by it, 0.5 m start jitter): through the
   gym view as the leaderboard evaluates it (one ``predict`` per car per step) and
   through :func:`racing.protocol.run_race` (one ``predict`` per step for all cars),
-  both cut at the same number of steps (before any car finishes), torch on one thread.
+  both cut at the same number of steps (before any car finishes), torch on one thread;
+- ``predict_batch`` / ``predict_each``: that model's ``predict`` alone on one step's 5
+  observations, in one call (the protocol's) and in one call per car (the gym view's):
+  their ratio is what batching gains where the env step costs nothing.
 
 All rates are agent-steps/s (env-steps/s x live cars).
 """
@@ -144,7 +154,29 @@ def _selfplay_works(model: str, track: str, steps: int) -> dict[str, Any]:
         assert row["steps"] == steps and row["cars_finished"] == 0
         return int(row["steps"]) * 5
 
-    return {"selfplay_gym": gym_view, "selfplay_protocol": protocol}
+    import racing
+
+    race = racing.parallel_env(track=track, start_jitter=START_JITTER)
+    first, _ = race.reset(seed=7)
+    batch = np.stack([first[a] for a in race.possible_agents])
+
+    def predict_batch() -> int:  # the protocol's model work: one call for all cars
+        for _ in range(steps):
+            agent.predict(batch, deterministic=True)
+        return steps * len(batch)
+
+    def predict_each() -> int:  # the gym view's model work: one call per car
+        for _ in range(steps):
+            for row in batch:
+                agent.predict(row, deterministic=True)
+        return steps * len(batch)
+
+    return {
+        "selfplay_gym": gym_view,
+        "selfplay_protocol": protocol,
+        "predict_batch": predict_batch,
+        "predict_each": predict_each,
+    }
 
 
 def profile_race(track: str, steps: int, top: int = 16) -> str:
@@ -313,6 +345,30 @@ def measure(args: argparse.Namespace) -> PerfResult:
         bare.world.events.clear()
         return steps * n
 
+    # The floors: what a race step costs in compiled physics and sensing alone (physics step,
+    # body-state read, the sensor), with no race logic and no Python API. A race whose Python
+    # cost nothing would run at these rates, so their ratio bounds race / naive racer.
+    floors = {name: racing.parallel_env(track=args.track, max_steps=10**9) for name in ("numba", "pymunk")}
+    for env in floors.values():
+        env.reset(seed=4)
+    floor_actions = np.random.default_rng(4).uniform(-1, 1, size=(max(steps, short), n, 2))
+
+    def floor(backend: str, count: int) -> int:
+        env = floors[backend]
+        w = env.world
+        for k in range(count):
+            if k % 60 == 0:  # back on the grid every 3 s, as the race's stuck rule keeps cars off the walls
+                for i in range(n):
+                    w.place(i, env.track.grid_slots[i])
+            w.step(floor_actions[k, :, 0], floor_actions[k, :, 1])
+            w.events.clear()
+            pose = w.state()[:, :3]
+            if backend == "numba":
+                lidar(pose, segs, env.car.length, env.car.width, w.active, 60.0, 40.0)
+            else:
+                pymunk_lidar(w.space, pose, w.active, 60.0, 40.0, obstacle_filter, car_filters)
+        return count * n
+
     chip = _chipmunk_world(args.track)
 
     def chipmunk() -> int:
@@ -329,6 +385,8 @@ def measure(args: argparse.Namespace) -> PerfResult:
         "vec8": lambda: _vec_stepper(vec, short, 1),
         "rays_numba": numba_rays,
         "rays_pymunk": pymunk_rays,
+        "floor_numba": lambda: floor("numba", steps),
+        "floor_pymunk": lambda: floor("pymunk", short),
     }
     labels = {
         "race_pymunk": "naive racer: the race with one pymunk query per ray",
@@ -338,12 +396,26 @@ def measure(args: argparse.Namespace) -> PerfResult:
         "vec8": "vec_env(num_races=8), 40 cars in one shared space",
         "rays_numba": "sensors alone, numba",
         "rays_pymunk": "sensors alone, one query per ray",
+        "floor_numba": "floor of our race: physics step, state read and numba lidar only",
+        "floor_pymunk": "floor of the naive racer: physics step, state read and one query per ray only",
     }
     ratios = [
         ("race_over_naive", "single race / naive racer (issue 19's target: 15)", "race_numba", "race_pymunk"),
         ("chipmunk_over_race", "Chipmunk alone / single race (target: at most 2)", "chipmunk", "race_numba"),
         ("vec8_over_race", "vec_env(num_races=8) / single race, per agent-step (target: 2)", "vec8", "race_numba"),
         ("rays_numba_over_pymunk", "sensors alone: numba / one query per ray", "rays_numba", "rays_pymunk"),
+        (
+            "floor_over_naive_floor",
+            "ceiling of single race / naive racer: the floors' ratio (no Python race logic in either)",
+            "floor_numba",
+            "floor_pymunk",
+        ),
+        (
+            "chipmunk_over_floor",
+            "Chipmunk alone / floor of our race (bounds the at-most-2 target)",
+            "chipmunk",
+            "floor_numba",
+        ),
     ]
     if per_race:
         works["vec8_per_race"] = lambda: _vec_stepper(vec_apart, short, 1)
@@ -369,6 +441,16 @@ def measure(args: argparse.Namespace) -> PerfResult:
         labels["selfplay_protocol"] = f"self-play race of {name}, protocol (one predict per step)"
         ratios.append(
             ("protocol_over_gym", "self-play: protocol / gym view (target: 3)", "selfplay_protocol", "selfplay_gym")
+        )
+        labels["predict_batch"] = f"{name}'s predict alone: 5 cars in one call (the protocol's)"
+        labels["predict_each"] = f"{name}'s predict alone: one call per car (the gym view's)"
+        ratios.append(
+            (
+                "batch_over_each",
+                "ceiling of protocol / gym view: the model's work alone, batched / per car",
+                "predict_batch",
+                "predict_each",
+            )
         )
     rates = timed_repeats(works, args.repeats)
     return PerfResult.build(

@@ -84,8 +84,12 @@ def test_perf_racing_writes_every_variant_and_every_ratio(tmp_path, capsys):
         "vec8",
         "rays_numba",
         "rays_pymunk",
+        "floor_numba",
+        "floor_pymunk",
         "selfplay_gym",
         "selfplay_protocol",
+        "predict_batch",
+        "predict_each",
     }
     assert all(r["unit"] == "agent-steps/s" and len(r["samples"]) == 2 for r in rows.values())
     assert {(q["numerator"], q["denominator"]) for q in doc["ratios"]} == {
@@ -93,7 +97,10 @@ def test_perf_racing_writes_every_variant_and_every_ratio(tmp_path, capsys):
         ("chipmunk", "race_numba"),
         ("vec8", "race_numba"),
         ("rays_numba", "rays_pymunk"),
+        ("floor_numba", "floor_pymunk"),
+        ("chipmunk", "floor_numba"),
         ("selfplay_protocol", "selfplay_gym"),
+        ("predict_batch", "predict_each"),
     }
     for q in doc["ratios"]:
         per_repeat = [
@@ -108,4 +115,4 @@ def test_perf_racing_without_a_selfplay_model_leaves_those_rows_out(tmp_path):
     path = tmp_path / "racing.json"
     assert main(["perf", "racing", "--steps", "40", "--repeats", "1", "--selfplay-model", "", "--out", str(path)]) == 0
     names = {r["name"] for r in json.loads(path.read_text())["rows"]}
-    assert "race_numba" in names and not any(n.startswith("selfplay") for n in names)
+    assert "race_numba" in names and not any(n.startswith(("selfplay", "predict")) for n in names)
