@@ -32,65 +32,49 @@ envs:
       - hrl-scratch
       - ppo
   nearaccident/HiddenIntent-v0:
-    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    # The scenario family (docs/nearaccident-family.md), 5 seeds x 200 episodes: its scripted
+    # agents and the learned ones of docs/results/family-learned.md (CoIL, BC, hrl, hrl-1, flat
+    # ppo), trained at the standard budget (nearaccident/family/learned.py), as the family suite
+    # nearaccident/suites/family.yaml trains them; the committed rows are merged from its sweeps.
     seeds: 5
     episodes: 200
-    agents:
+    agents: &family_agents
       - expert-timid
       - expert-aggressive
       - expert-switch
       - switch-rule
       - oracle
+      - hrl
+      - bc
+      - ppo
+      - coil-timid
+      - coil-aggressive
+      - hrl-1
   nearaccident/CrossTraffic-v0:
-    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    # The scenario family: as HiddenIntent-v0.
     seeds: 5
     episodes: 200
-    agents:
-      - expert-timid
-      - expert-aggressive
-      - expert-switch
-      - switch-rule
-      - oracle
+    agents: *family_agents
   nearaccident/HaltingCar-v0:
-    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    # The scenario family: as HiddenIntent-v0.
     seeds: 5
     episodes: 200
-    agents:
-      - expert-timid
-      - expert-aggressive
-      - expert-switch
-      - switch-rule
-      - oracle
+    agents: *family_agents
   nearaccident/WrongDirection-v0:
-    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    # The scenario family: as HiddenIntent-v0.
     seeds: 5
     episodes: 200
-    agents:
-      - expert-timid
-      - expert-aggressive
-      - expert-switch
-      - switch-rule
-      - oracle
+    agents: *family_agents
   nearaccident/UnprotectedTurn-v0:
-    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    # The scenario family: as HiddenIntent-v0.
     seeds: 5
     episodes: 200
-    agents:
-      - expert-timid
-      - expert-aggressive
-      - expert-switch
-      - switch-rule
-      - oracle
+    agents: *family_agents
   nearaccident/Merge-v0:
-    # The scenario family (docs/nearaccident-family.md): its scripted agents, 5 seeds x 200 episodes.
+    # The scenario family: as HiddenIntent-v0.
     seeds: 5
     episodes: 200
-    agents:
-      - expert-timid
-      - expert-aggressive
-      - expert-switch
-      - switch-rule
-      - oracle
+    agents: *family_agents
   racing/Oval-v0:
     # The racing paper's Table I (docs/results/racing.md): 3 training seeds, 20 races of
     # 5 laps per seed, every car driven by the agent under test (opponents: self).

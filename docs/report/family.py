@@ -79,10 +79,10 @@ def family_table(src: Sources) -> str:
 
 @section("family-learned")
 def family_learned(src: Sources) -> str:
-    """The learned agents on the family: tables and target checks from the committed family-learned sweep."""
+    """The learned agents on the family: tables and target checks from the standard leaderboard's family rows."""
     from nearaccident.family.learned_report import tables
 
-    return tables(src.path("docs/results/family-learned")).rstrip()
+    return (tables(src.path(STANDARD)).rstrip() + "\n\n" + source_line(src, f"`{STANDARD}/leaderboard.csv`")).rstrip()
 
 
 @section("family-summary")
@@ -101,9 +101,9 @@ def family_learned_readme(src: Sources) -> str:
     """README lead of the near-accident results: hrl on every measured scenario of the family."""
     from nearaccident.family.learned_report import summary
 
-    body = summary(src.path("docs/results/family-learned"))
+    body = summary(src.path(STANDARD))
     if not body:
-        raise ReportError("docs/results/family-learned has no hrl cell; run nearaccident/suites/family.yaml")
+        raise ReportError(f"{STANDARD} has no hrl cell of the family; run the standard suite's family envs")
     measured = {line.split("**")[1] for line in body.splitlines()}
     missing = [env for env in _scenarios(src) if env not in measured]
     if missing:
@@ -115,5 +115,5 @@ def family_learned_readme(src: Sources) -> str:
     return (
         body + "\n\nIQM over training seeds with the runner's stratified-bootstrap 95 % CI; score = -time - "
         "collision_cost_s x collision [s]. Tables, ablations and H-ReIL's Fig. 3 beside them: "
-        "`docs/results/family-learned.md`, generated from `docs/results/family-learned/leaderboard.csv`."
+        f"`docs/results/nearaccident.md` (how they were run: `docs/results/family-learned.md`), generated from `{STANDARD}/leaderboard.csv`."
     )

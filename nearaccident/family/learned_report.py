@@ -1,9 +1,10 @@
 """Tables and a mode-trace plot of the family's learned agents, generated from a sweep's CSVs.
 
-    python -m nearaccident.family.learned_report docs/results/family-learned [--trace runs/family-learned]
+    python -m nearaccident.family.learned_report docs/results/standard [--trace runs/family-learned]
 
-reads ``runs.csv`` and ``leaderboard.csv`` of a ``drivebench run`` sweep (the suite
-``nearaccident/suites/family.yaml``) and prints, per scenario: one row per agent with
+reads the family's rows of ``runs.csv`` and ``leaderboard.csv`` of a results directory (the
+standard leaderboard, into which the sweeps of ``nearaccident/suites/family.yaml`` are
+merged, or such a sweep) and prints, per scenario: one row per agent with
 success, collision rate, mean time and score (means over seeds with the runner's 95 %
 CIs over seeds), mode shares and episode counts; H-ReIL's Fig. 3 row where the scenario
 is one of its five (approximate, read off a figure: docs/provenance.md, "H-ReIL"); the
@@ -59,16 +60,24 @@ MAX_SHARE = 0.95  # above this, hrl has not really switched
 
 
 def read(sweep: Path) -> tuple[dict[tuple[str, str], dict[str, tuple[float, float, float, int]]], dict]:
-    """``{(env, agent): {metric: (value, ci_low, ci_high, n_runs)}}`` and ``{(env, agent): episodes}``."""
+    """``{(env, agent): {metric: (value, ci_low, ci_high, n_runs)}}`` and ``{(env, agent): episodes}``.
+
+    Only the family's scenarios (:data:`nearaccident.family.FAMILY_ENV_IDS`) are read, so
+    ``sweep`` may be a leaderboard of other envs too (the standard one).
+    """
+    from nearaccident.family import FAMILY_ENV_IDS
+
     board: dict[tuple[str, str], dict[str, tuple[float, float, float, int]]] = defaultdict(dict)
     with (sweep / "leaderboard.csv").open() as f:
         for row in csv.DictReader(f):
+            if row["env"] not in FAMILY_ENV_IDS:
+                continue
             value = tuple(float(row[k]) if row[k] != "" else float("nan") for k in ("value", "ci_low", "ci_high"))
             board[(row["env"], row["agent"])][row["metric"]] = (*value, int(row["n_runs"]))
     episodes: dict[tuple[str, str], int] = defaultdict(int)
     with (sweep / "runs.csv").open() as f:
         for row in csv.DictReader(f):
-            if row["status"] == "ok":
+            if row["status"] == "ok" and row["env"] in FAMILY_ENV_IDS:
                 episodes[(row["env"], row["agent"])] += int(row["episodes"])
     return board, episodes
 
@@ -91,7 +100,7 @@ def tables(sweep: Path) -> str:
     ]
     for env in envs:
         rows = {a: board[(env, a)] for a in AGENT_ORDER if (env, a) in board}
-        out.append(f"### {env}\n")
+        out.append(f"#### {env}\n")
         out.append(
             "| agent | success | collision | mean time [s] | score [s] | mode shares (timid / aggressive) | runs x episodes |"
         )

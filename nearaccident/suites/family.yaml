@@ -6,7 +6,8 @@
 #     --suite nearaccident/suites/family.yaml --out runs/family-learned --workers 2 --quiet
 # hrl-1 (a mode every step) runs last; the committed sweep (docs/results/family-learned.md)
 # has it on HiddenIntent seed 0 only, for lack of CPU time in that session.
-# Every scenario of the family is listed; the committed sweep covers what docs/results/family-learned.md says.
+# Every scenario of the family is listed; the committed sweeps (what docs/results/family-learned.md says)
+# are merged into the standard leaderboard (docs/results/standard/), whose suite lists the same cells.
 # Cells run agent by agent in this order (hrl's five seeds before the baselines that train).
 # A scenario added to nearaccident/scenarios/ gets the learned agents by registration;
 # list it here to measure it.

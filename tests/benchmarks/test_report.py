@@ -216,7 +216,8 @@ def test_a_page_section_in_docs_report_is_loaded_by_path(repo):
         "from benchmarks.runner.report import section\n\n\n"
         "@section('runs-of', argument=True)\n"
         "def runs_of(src, agent):\n"
-        "    rows = [r for r in src.csv('docs/results/standard/runs.csv') if r['agent'] == agent]\n"
+        "    rows = [r for r in src.csv('docs/results/standard/runs.csv')\n"
+        "            if r['agent'] == agent and r['env'] == 'nearaccident/Intersection-v0']\n"
         "    return f'{agent}: {len(rows)} runs'\n"
     )
     page = repo / "docs" / "mine.md"

@@ -100,9 +100,10 @@ def test_the_results_page_carries_the_tables_generated_from_the_committed_csvs()
     from nearaccident.family.learned_report import tables
 
     root = Path(__file__).resolve().parents[2] / "docs" / "results"
-    generated = tables(root / "family-learned")
+    generated = tables(root / "standard")
     assert "### nearaccident/HiddenIntent-v0" in generated and "price of not knowing" in generated
-    assert generated.strip() in (root / "family-learned.md").read_text()
+    assert "Intersection-v0" not in generated and "racing/" not in generated  # the family's rows only
+    assert generated.strip() in (root / "nearaccident.md").read_text()
 
 
 def test_the_score_collision_plot_has_one_panel_per_scenario_of_the_committed_sweep(tmp_path):
@@ -110,7 +111,7 @@ def test_the_score_collision_plot_has_one_panel_per_scenario_of_the_committed_sw
 
     from nearaccident.family.learned_report import read, score_plot
 
-    results = Path(__file__).resolve().parents[2] / "docs/results/family-learned"
+    results = Path(__file__).resolve().parents[2] / "docs/results/standard"
     envs = score_plot(results, tmp_path / "p.png")
     assert envs == sorted({e for e, _ in read(results)[0]}) and len(envs) >= 2
     assert (tmp_path / "p.png").stat().st_size > 10_000
