@@ -4,8 +4,8 @@
 # (nearaccident/family/learned.py). Run it niced, in the background; rerunning resumes:
 #   DRIVEBENCH_CACHE_DIR=runs/family-learned/cache nice -n 10 drivebench run \
 #     --suite nearaccident/suites/family.yaml --out runs/family-learned --workers 2 --quiet
-# hrl-1 (a mode every step) runs last; the committed sweep (docs/results/family-learned.md)
-# has it on HiddenIntent seed 0 only, for lack of CPU time in that session.
+# hrl-1 (a mode every step) runs last. The committed rows (every agent, 5 seeds, all six
+# scenarios) were run in pieces: docs/results/family-learned.md, "How it was run".
 # Every scenario of the family is listed; the committed sweeps (what docs/results/family-learned.md says)
 # are merged into the standard leaderboard (docs/results/standard/), whose suite lists the same cells.
 # Cells run agent by agent in this order (hrl's five seeds before the baselines that train).
