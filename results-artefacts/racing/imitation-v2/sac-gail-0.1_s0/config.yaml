@@ -35,7 +35,7 @@ config:
   demos:
     steps: 100000
     expert: docs/results/racing/models/sac_s{seed}
-    source: /work/pinned/docs/results/racing/models/sac_s0
+    source: docs/results/racing/models/sac_s0
   bc: null
   log_every: 5000
   checkpoint_every: 25000
