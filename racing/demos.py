@@ -84,10 +84,10 @@ def _expert(model_dir: str | Path | None) -> tuple[Any, str]:
         )
     from benchmarks.learners.sb3 import load_policy
 
-    path = Path(model_dir).resolve()  # recorded as a clone would type it: relative to the project if inside it
-    return load_policy(model_dir), str(path.relative_to(PROJECT_ROOT)) if path.is_relative_to(PROJECT_ROOT) else str(
-        path
-    )
+    path = Path(model_dir).resolve()
+    if path.is_relative_to(PROJECT_ROOT):  # recorded as a clone would type it
+        path = path.relative_to(PROJECT_ROOT)
+    return load_policy(model_dir), str(path)
 
 
 def record(

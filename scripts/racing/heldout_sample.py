@@ -37,8 +37,8 @@ def main() -> None:
     }
     tracks = [generate_track(check_heldout(s)) for s in range(*a.tracks)]
     print(f"{a.agent}, held-out tracks {a.tracks[0]}-{a.tracks[1] - 1} ({len(tracks)} races) against tracks 0-19")
+    models = str(ROOT / "docs/results/racing/models-general")
     for seed in a.seeds:
-        models = str(ROOT / "docs/results/racing/models-general")
         rows = race_tracks("procedural-v1", a.agent, seed, tracks, models)
         every = sum(r["dnf"] == 0 for r in rows) / len(rows)
         dnf = sum(r["dnf"] for r in rows) / len(rows)

@@ -101,7 +101,7 @@ def test_the_results_page_carries_the_tables_generated_from_the_committed_csvs()
 
     root = Path(__file__).resolve().parents[2] / "docs" / "results"
     generated = tables(root / "standard")
-    assert "### nearaccident/HiddenIntent-v0" in generated and "price of not knowing" in generated
+    assert "\n#### nearaccident/HiddenIntent-v0\n" in generated and "price of not knowing" in generated
     assert "Intersection-v0" not in generated and "racing/" not in generated  # the family's rows only
     assert generated.strip() in (root / "nearaccident.md").read_text()
 
