@@ -8,6 +8,8 @@
 #     mkdir -p runs/imitation-v2
 #     nohup nice -n 10 scripts/retrain_imitation.sh > runs/imitation-v2/chain.log 2>&1 &
 #
+# SEEDS (default "0 1 2") picks the seeds one chain trains, so two chains can share the work (for
+# example SEEDS=0 and SEEDS="1 2"); they never train the same run.
 # OUT (default runs/imitation-v2) holds <agent>_s<seed>/ run directories and logs/<agent>_s<seed>.log.
 # A finished run's publishable files (the inference-only policy, as benchmarks.learners.sb3.export_inference
 # writes it, its config, selection, timings and curves, under 1 MB) are copied to KEEP (default results-artefacts/racing/imitation-v2/<agent>_s<seed>/), which is
@@ -17,6 +19,7 @@ cd "$(dirname "$0")/.."
 OUT=${OUT:-runs/imitation-v2}
 KEEP=${KEEP:-results-artefacts/racing/imitation-v2}
 PY=${PY:-.venv/bin/python}
+SEEDS=${SEEDS:-0 1 2}
 KEPT_FILES=(config.yaml policy.json policy.safetensors selection.json timings.json training_curve.csv)
 mkdir -p "$OUT/logs"
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
@@ -41,7 +44,7 @@ keep_run() {  # copy a finished run's publishable files to KEEP, the policy as i
 }
 
 failed=0
-for seed in 0 1 2; do
+for seed in $SEEDS; do
     for agent in "${ORDER[@]}"; do
         run=${agent}_s${seed}
         dir=$OUT/$run
