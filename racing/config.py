@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from benchmarks.errors import ConfigError, InvalidActionError
 from racing.catalogue import OBSERVATIONS
@@ -162,6 +163,19 @@ def check_action(agent: str, action: Any) -> tuple[float, float]:
     return float(np.clip(a[0], -1.0, 1.0)), float(np.clip(a[1], -1.0, 1.0))
 
 
+@njit(cache=True)
+def _clipped(stacked):  # noqa: ANN001, ANN202
+    """Actions of shape (k, 2) as float64 rows ``steer, throttle`` clipped to [-1, 1], and whether all were finite."""
+    out = np.empty((2, stacked.shape[0]))
+    for i in range(stacked.shape[0]):
+        for j in range(2):
+            v = float(stacked[i, j])
+            if not math.isfinite(v):
+                return out, False
+            out[j, i] = min(max(v, -1.0), 1.0)
+    return out, True
+
+
 def check_actions(
     actions: dict[str, Any], agents: list[str], index: dict[str, int], n: int
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -171,6 +185,20 @@ def check_actions(
         InvalidActionError: an action for a parked or unknown agent, a live agent without
             one, or a bad action (:func:`check_action`); the message names the agent.
     """
+    if len(actions) == len(agents):  # the usual case, one array per live agent: checked and clipped at once
+        try:
+            stacked = np.array([actions[a] for a in agents])
+        except (KeyError, TypeError, ValueError):  # a live agent without an action, or ragged ones: checked below
+            stacked = None
+        if stacked is not None and stacked.dtype.char in "fd" and stacked.shape == (len(agents), 2):
+            clipped, finite = _clipped(stacked)
+            if finite:
+                if len(agents) == n:
+                    return clipped[0], clipped[1]
+                steer, throttle = np.zeros(n), np.zeros(n)
+                cars = [index[a] for a in agents]
+                steer[cars], throttle[cars] = clipped
+                return steer, throttle
     steer, throttle = [0.0] * n, [0.0] * n
     live = set(agents)
     for agent, action in actions.items():
@@ -179,13 +207,7 @@ def check_actions(
             raise InvalidActionError(
                 f"action for {agent!r} with value {action!r}: {agent!r} {known}; live agents: {agents}"
             )
-        i = index[agent]
-        if type(action) is np.ndarray and action.shape == (2,) and action.dtype.char in "fd":
-            a0, a1 = action.tolist()  # check_action's fast path, inline: the usual case
-            if math.isfinite(a0) and math.isfinite(a1):
-                steer[i], throttle[i] = min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
-                continue
-        steer[i], throttle[i] = check_action(agent, action)
+        steer[index[agent]], throttle[index[agent]] = check_action(agent, action)
     if len(actions) != len(live):  # every key is a live agent, so only then is one missing
         missing = live - set(actions)
         raise InvalidActionError(

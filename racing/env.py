@@ -24,7 +24,7 @@ from racing.metrics import step_infos
 from racing.observation import Observer
 from racing.physics import CarParams, World
 from racing.race import RaceState, draw_start
-from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, progress_term, term_dicts, term_table
+from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, term_dicts, term_table
 from racing.track import Track
 
 
@@ -205,6 +205,7 @@ class RacingEnv(RaceAttributes, ParallelEnv):
         self.agents: list[str] = []
         self.dt = 1.0 / cfg.control_hz
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._all_cars = list(range(n))
         self.np_random, self.np_random_seed = seeding.np_random(None)
         self.world: World | None = None
         self.race_state: RaceState | None = None
@@ -307,14 +308,9 @@ class RacingEnv(RaceAttributes, ParallelEnv):
             race.process_events(world.events, terms)
         self._contacts.score(world, terms)
         state = world.state()
-        proj = self.track.project(state[:, :2])
-        if rw.progress_per_m:
-            terms["progress"] += progress_term(
-                proj[:, 0], self._proj[:, 0], self.track.length, world.active, rw.progress_per_m, self.dt
-            )
-        self._proj = proj
-        to_reset = race.tick(state, world, terms, self.dt)  # infield, spin-out and stuck timers
-        if to_reset.any():  # spin-outs and stuck cars go back to their pit slot
+        # the projection, the progress term, and the infield, spin-out and stuck timers
+        self._proj, to_reset, n_reset = race.advance(state, world, self._proj[:, 0].copy(), terms, self.dt)
+        if n_reset:  # spin-outs and stuck cars go back to their pit slot
             for i in np.nonzero(to_reset)[0]:
                 self._reset_to_pit(int(i))
                 terms["reset"][i] += rw.reset
@@ -328,23 +324,26 @@ class RacingEnv(RaceAttributes, ParallelEnv):
 
     def _outputs(self, obs: np.ndarray, table: np.ndarray, reward: np.ndarray) -> tuple[dict[str, Any], ...]:
         """The step's dicts keyed by live agent; finished and timed-out cars are parked."""
-        out_obs, out_rew, out_term, out_trunc = {}, {}, {}, {}
+        agents = self.agents
         truncate = self.steps >= self.config.max_steps
-        finished = self.race_state.finished.tolist()
-        rewards = reward.tolist()
-        ended = []
-        cars = []
-        for agent in self.agents:
-            i = self._index[agent]
-            done = finished[i]
-            out_obs[agent] = obs[i]
-            out_rew[agent] = rewards[i]
-            out_term[agent] = done
-            out_trunc[agent] = truncate and not done
-            cars.append(i)
-            if done or truncate:
-                ended.append(agent)
-        out_info = dict(zip(self.agents, step_infos(self, cars, term_dicts(table, cars)), strict=True))
+        finished, rewards = self.race_state.finished.tolist(), reward.tolist()
+        if len(agents) == len(self.possible_agents):  # every car live: agent k is car k
+            cars = self._all_cars
+            out_obs = dict(zip(agents, obs, strict=True))
+            out_rew = dict(zip(agents, rewards, strict=True))
+            out_term = dict(zip(agents, finished, strict=True))
+        else:
+            cars = [self._index[a] for a in agents]
+            out_obs = {a: obs[i] for a, i in zip(agents, cars, strict=True)}
+            out_rew = {a: rewards[i] for a, i in zip(agents, cars, strict=True)}
+            out_term = {a: finished[i] for a, i in zip(agents, cars, strict=True)}
+        if truncate:
+            out_trunc = {a: not done for a, done in out_term.items()}
+            ended = list(agents)
+        else:
+            out_trunc = dict.fromkeys(agents, False)
+            ended = [a for a, done in out_term.items() if done]
+        out_info = dict(zip(agents, step_infos(self, cars, term_dicts(table, cars)), strict=True))
         if ended:
             for agent in ended:
                 self.world.park(self._index[agent])

@@ -48,7 +48,7 @@ from numba import njit
 from racing.catalogue import OBSERVATIONS
 from racing.config import RaceConfig
 from racing.physics import CAR_MASK, OBSTACLE_MASK, CarParams, World
-from racing.sensors import lidar, pymunk_lidar
+from racing.sensors import one_race, pymunk_lidar, sense_races
 from racing.track import Track, heading_at, smooth_heading_at
 
 OBS_SIZE = 44
@@ -143,6 +143,26 @@ def _vector_obs(state, proj, s_at, headings, length, lookahead, start_xy, start_
     return out
 
 
+@njit(cache=True)
+def _observe_races(state, proj, active, segments, seg_lo, seg_hi, car_length, car_width, obstacle_range, car_range, n, s_at, headings, length, lookahead, start_xy, start_heading, pos_scale, bound, v1, s_mid, total, road_bound):  # noqa: ANN001, ANN202, E501  # fmt: skip
+    """Every car's whole observation (shape (R n, 44) float32) of ``R`` races of ``n`` cars on one track, in one call.
+
+    The rays are :func:`racing.sensors.lidar_races`' (without noise), values 34-43 :func:`_vector_obs`'
+    (``v1``: 37-40 replaced by :func:`_road_ahead`), the same floats as those calls made one by one.
+    """
+    rays = sense_races(state, active, segments, seg_lo, seg_hi, car_length, car_width, obstacle_range, car_range, n)
+    vec = _vector_obs(state, proj, s_at, headings, length, lookahead, start_xy, start_heading, pos_scale, bound)
+    if v1:
+        road = _road_ahead(s_mid, headings, length, total, proj[:, 0].copy(), ROAD_AHEAD, CURVATURE_WINDOW, road_bound)
+        for i in range(vec.shape[0]):
+            for k in range(road.shape[1]):
+                vec[i, _ROAD.start + k] = road[i, k]
+    out = np.empty((rays.shape[0], OBS_SIZE), dtype=np.float32)
+    out[:, :N_RAYS] = rays
+    out[:, N_RAYS:] = vec
+    return out
+
+
 class Observer:
     """The observations of every car of a race on ``track``.
 
@@ -160,6 +180,8 @@ class Observer:
         self._road_bound = self._bound[_ROAD].astype(np.float64)
         self._heading_nodes = track.heading_nodes()
         self._static_segments = track.static_segments()[0]
+        self._segments = np.ascontiguousarray(self._static_segments, dtype=np.float64).reshape(-1, 4)
+        self._one_race = one_race(len(self._segments))
         start = track.pose_at(0.0)
         self._start_xy = start[:2].copy()
         self._start_heading = float(start[2])
@@ -205,31 +227,68 @@ class Observer:
         """
         cfg = self.config
         if cfg.lidar_backend == "numba":
-            rays = lidar(
-                state[:, :3],
-                self._static_segments,
-                self.car.length,
-                self.car.width,
-                world.active,
-                cfg.obstacle_range,
-                cfg.car_range,
-                rng,
-                cfg.ray_noise_std,
-            )
-        else:
-            rays = pymunk_lidar(
-                world.space,
-                state[:, :3],
-                world.active,
-                cfg.obstacle_range,
-                cfg.car_range,
-                self._obstacle_filter,
-                self._car_filters,
-            )
-            if cfg.ray_noise_std > 0.0:
-                rays = np.clip(rays + rng.normal(0.0, cfg.ray_noise_std, rays.shape), 0.0, 1.0).astype(np.float32)
+            obs = self.observe_races(state, proj, world.active, *self._one_race, cfg.num_agents)
+            if cfg.ray_noise_std > 0.0:  # as racing.sensors.lidar adds it
+                noise = rng.normal(0.0, cfg.ray_noise_std, size=(len(obs), N_RAYS))
+                obs[:, :N_RAYS] = np.clip(obs[:, :N_RAYS] + noise, 0.0, 1.0)
+            return obs
+        rays = pymunk_lidar(
+            world.space,
+            state[:, :3],
+            world.active,
+            cfg.obstacle_range,
+            cfg.car_range,
+            self._obstacle_filter,
+            self._car_filters,
+        )
+        if cfg.ray_noise_std > 0.0:
+            rays = np.clip(rays + rng.normal(0.0, cfg.ray_noise_std, rays.shape), 0.0, 1.0).astype(np.float32)
         vec = self.vector(state, proj)
         return np.concatenate([rays, vec], axis=1)
+
+    def observe_races(
+        self, state: np.ndarray, proj: np.ndarray, active: np.ndarray, seg_lo: np.ndarray, seg_hi: np.ndarray, n: int
+    ) -> np.ndarray:
+        """The numba backend's observations (without ray noise) of races of ``n`` cars on this track, in one compiled call.
+
+        Args:
+            state: shape (R n, 6), :meth:`racing.physics.World.state` of every race's cars.
+            proj: shape (R n, 4), :meth:`racing.track.Track.project` of their positions.
+            active: shape (R n,) bool (parked cars see nothing and are not seen).
+            seg_lo, seg_hi: shape (R,) int64, each race's rows of this track's wall segments
+                (``0`` and their count, for races that share one copy).
+            n: cars per race.
+
+        Returns:
+            Shape (R n, 44) float32: :func:`racing.sensors.lidar_races`' rays and :meth:`vector`.
+        """
+        cfg, t, car = self.config, self.track, self.car
+        s_mid, total = self._heading_nodes
+        return _observe_races(
+            state,
+            proj,
+            active,
+            self._segments,
+            seg_lo,
+            seg_hi,
+            car.length,
+            car.width,
+            cfg.obstacle_range,
+            cfg.car_range,
+            n,
+            t.s,
+            t.headings,
+            t.length,
+            LOOKAHEAD,
+            self._start_xy,
+            self._start_heading,
+            self._pos_scale,
+            self._bound,
+            self.version == "v1",
+            s_mid,
+            total,
+            self._road_bound,
+        )
 
 
 __all__ = [

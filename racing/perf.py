@@ -197,7 +197,6 @@ def profile_race(track: str, steps: int, top: int = 16) -> str:
     from numba import njit
 
     import racing
-    import racing.observation
     import racing.physics
     from racing import _native
 
@@ -224,7 +223,7 @@ def profile_race(track: str, steps: int, top: int = 16) -> str:
             f"  {calls:>7} {own / calls * 1e6:>11.1f} {cum / calls * 1e6:>11.1f} {100 * own / total:>6.1f}  {where}"
         )
 
-    spent = {"kernel": 0.0, "physics": 0.0, "state": 0.0, "lidar": 0.0}
+    spent = {"kernel": 0.0, "physics": 0.0, "state": 0.0, "advance": 0.0, "observe": 0.0}
 
     def clocked(name: str, f: Any) -> Any:
         def run(*args: Any, **kwargs: Any) -> Any:
@@ -236,25 +235,28 @@ def profile_race(track: str, steps: int, top: int = 16) -> str:
 
         return run
 
-    world, lidar, kernel = env.world, racing.observation.lidar, racing.physics.substeps
+    world, kernel = env.world, racing.physics.substeps
     world.step, world.state = clocked("physics", world.step), clocked("state", world.state)
-    racing.observation.lidar, racing.physics.substeps = clocked("lidar", lidar), clocked("kernel", kernel)
+    env._observer.observe = clocked("observe", env._observer.observe)
+    env.race_state.advance = clocked("advance", env.race_state.advance)
+    racing.physics.substeps = clocked("kernel", kernel)
     try:
         start = time.perf_counter()
         _race_stepper_on(env, steps, 2)
         whole = (time.perf_counter() - start) / steps * 1e6
     finally:
-        racing.observation.lidar, racing.physics.substeps = lidar, kernel
-        del world.step, world.state
+        racing.physics.substeps = kernel
+        del world.step, world.state, env._observer.observe, env.race_state.advance
     us = {k: v / steps * 1e6 for k, v in spent.items()}
     lines.append(f"One step, split ({steps} more steps, no profiler; us per step):")
     for label, value in (
         ("physics kernel (physics.substeps: batch, tyres, Chipmunk, its callbacks)", us["kernel"]),
         ("World.step's Python around the kernel", us["physics"] - us["kernel"]),
         ("body state read (World.state)", us["state"]),
-        ("lidar, 5 cars x 34 rays (sensors.lidar)", us["lidar"]),
+        ("projection, progress term and timers (RaceState.advance, one compiled call)", us["advance"]),
+        ("observation: lidar, 5 cars x 34 rays, and values 34-43 (Observer.observe, one compiled call)", us["observe"]),
         (
-            "the rest: actions, race logic, projection, observation and info assembly",
+            "the rest: actions, events, contacts, pit resets, race order and the PettingZoo dicts",
             whole - sum(us.values()) + us["kernel"],
         ),
         ("env.step, all of it", whole),

@@ -4,7 +4,7 @@
 this lap, laps and lap times, whether its race has started or finished, spin and
 stuck timers, pit resets and the race order. It turns the world's trigger-zone
 events into laps and checkpoint rewards (:meth:`RaceState.process_events`), its
-timers into pit resets (:meth:`RaceState.tick`) and the cars' arc lengths into
+timers into pit resets (:meth:`RaceState.advance`) and the cars' arc lengths into
 positions and overtakes (:meth:`RaceState.update_order`). The rules are those of
 :class:`racing.env.RacingEnv`'s docstring.
 """
@@ -19,8 +19,8 @@ from numba import njit
 
 from racing.config import RaceConfig, check_order
 from racing.physics import Contact, World
-from racing.rewards import RewardConfig
-from racing.track import Track
+from racing.rewards import MAX_PROGRESS_SPEED, RewardConfig, add_progress
+from racing.track import Track, project_points
 
 _OUTER, _INNER, _BUILDING = int(Contact.OUTER_BORDER), int(Contact.INNER_BORDER), int(Contact.BUILDING)
 
@@ -96,7 +96,58 @@ def race_orders(s, laps, started, passed, finished, finish_rank, lengths, n_laps
 
 
 timers = _timers
-"""The infield, spin and stuck timers of every car (:meth:`RaceState.tick`), for a batch of races' cars at once."""
+"""The infield, spin and stuck timers of every car (:meth:`RaceState.advance`), for a batch of races' cars at once."""
+
+
+@njit(cache=True)
+def _advance(state, prev_s, centreline, s_at, lengths, headings, half_width, active, progress, per_m, limit, infield_count, in_infield, contact_active, spin, stuck, infield_time, infield_reward, dt, spin_rate, spin_time, stuck_speed, stuck_time, infield_w, infield_rate):  # noqa: ANN001, ANN202, E501  # fmt: skip
+    """:meth:`RaceState.advance` in one compiled call: projection, progress term, timers; returns (proj, to_reset, resets)."""
+    proj = project_points(np.ascontiguousarray(state[:, :2]), centreline, s_at, lengths[0], headings, half_width)
+    if per_m != 0.0:
+        add_progress(progress, proj[:, 0].copy(), prev_s, lengths, active, per_m, limit)
+    inside, to_reset = _timers(state, active, infield_count, in_infield, contact_active, spin, stuck, infield_time, infield_reward, dt, spin_rate, spin_time, stuck_speed, stuck_time, infield_w, infield_rate)  # noqa: E501  # fmt: skip
+    in_infield[:] = inside
+    return proj, to_reset, int(to_reset.sum())
+
+
+def advance(
+    state: np.ndarray,
+    prev_s: np.ndarray,
+    track: Track,
+    lengths: np.ndarray,
+    world: Any,
+    timed: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    terms: dict[str, np.ndarray],
+    config: RaceConfig,
+    weights: RewardConfig,
+    dt: float,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """After one control step, in one compiled call: projection, progress term, infield term and time, spin and stuck timers.
+
+    For the cars of one race, or of several races on the same ``track``.
+
+    Args:
+        state: the world's :meth:`racing.physics.World.state` after the step.
+        prev_s: the cars' arc lengths before the step (the progress term's start).
+        track: the track they all race on.
+        lengths: its length [m], one per car.
+        world: the world (``active``, ``infield_count``, ``contact_active``).
+        timed: the cars' ``in_infield``, ``spin``, ``stuck`` and ``infield_time`` arrays, updated in place.
+        terms: the step's reward rows (``progress`` and ``infield`` are added to in place).
+        config, weights: the race's settings and reward weights.
+        dt: the control step [s].
+
+    Returns:
+        ``(proj, to_reset, resets)``: :meth:`racing.track.Track.project` of the cars' positions,
+        which cars go to the pit (spun out or stuck) and how many.
+    """
+    in_infield, spin, stuck, infield_time = timed
+    return _advance(
+        state, prev_s, track.centreline, track.s, lengths, track.headings, track.half_width, world.active,
+        terms["progress"], weights.progress_per_m, MAX_PROGRESS_SPEED * dt, world.infield_count, in_infield,
+        world.contact_active, spin, stuck, infield_time, terms["infield"], dt, config.spin_yaw_rate, config.spin_time,
+        config.stuck_speed, config.stuck_time, weights.infield, weights.infield_per_s,
+    )  # fmt: skip
 
 
 def draw_start(
@@ -190,6 +241,7 @@ class RaceState:
         self._ahead = own("ahead", np.zeros((n, n), dtype=np.bool_))
         self.dist = own("dist", np.zeros(n))
         self.ranks = own("ranks", np.ones(n, dtype=np.int64))
+        self._lengths = np.full(n, track.length)  # the progress term's track length, per car
 
     def start_order(self, s: np.ndarray, active: np.ndarray) -> None:
         """Take the grid order from the cars' arc lengths ``s``: no overtakes counted."""
@@ -272,29 +324,12 @@ class RaceState:
         self._spin[i] = self._stuck[i] = 0.0
 
     # ------------------------------------------------------------------ timers and order
-    def tick(self, state: np.ndarray, world: World, terms: dict[str, np.ndarray], dt: float) -> np.ndarray:
-        """Infield term and time, spin and stuck timers after one step; which cars go to the pit."""
-        cfg, rw = self.config, self.weights
-        inside, to_reset = _timers(
-            state,
-            world.active,
-            world.infield_count,
-            self._in_infield,
-            world.contact_active,
-            self._spin,
-            self._stuck,
-            self.infield_time,
-            terms["infield"],
-            dt,
-            cfg.spin_yaw_rate,
-            cfg.spin_time,
-            cfg.stuck_speed,
-            cfg.stuck_time,
-            rw.infield,
-            rw.infield_per_s,
-        )
-        self._in_infield[...] = inside
-        return to_reset
+    def advance(
+        self, state: np.ndarray, world: World, prev_s: np.ndarray, terms: dict[str, np.ndarray], dt: float
+    ) -> tuple[np.ndarray, np.ndarray, int]:
+        """After one step: the cars' projection, the progress and infield terms, the spin and stuck timers (:func:`advance`)."""
+        timed = (self._in_infield, self._spin, self._stuck, self.infield_time)
+        return advance(state, prev_s, self.track, self._lengths, world, timed, terms, self.config, self.weights, dt)
 
     def update_order(self, s: np.ndarray, active: np.ndarray, was_reset: np.ndarray) -> None:
         """Race distances, positions and overtakes from the cars' arc lengths ``s`` (see :func:`_race_order`)."""

@@ -15,6 +15,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from benchmarks.errors import ConfigError
 from racing.physics import Contact, World
@@ -161,15 +162,29 @@ track, where two parts run close. Such a step earns no progress reward, so short
 
 
 def progress_term(
-    s_new: np.ndarray, s_old: np.ndarray, length: float, active: np.ndarray, per_m: float, dt: float = 0.05
+    s_new: np.ndarray, s_old: np.ndarray, length: Any, active: np.ndarray, per_m: float, dt: float = 0.05
 ) -> np.ndarray:
     """``progress_per_m`` x metres of centreline gained since the last step (0 for parked cars).
 
     A step whose progress exceeds :data:`MAX_PROGRESS_SPEED` x ``dt`` (the control step [s])
     pays nothing: the car's projection jumped to another part of the track. Before this rule
     (2026-12-17), a car trained on generated tracks learned to cut across their infields for
-    the jump's progress reward and never completed a lap.
+    the jump's progress reward and never completed a lap. ``length`` is the track length [m],
+    one for all cars or one per car.
     """
-    ds = (s_new - s_old + length / 2) % length - length / 2
-    ds = np.where(np.abs(ds) <= MAX_PROGRESS_SPEED * dt, ds, 0.0)
-    return np.where(active, ds * per_m, 0.0)
+    s_new = np.ascontiguousarray(s_new, dtype=np.float64)
+    lengths = np.broadcast_to(np.asarray(length, dtype=np.float64), s_new.shape)
+    out = np.zeros(len(s_new))
+    add_progress(out, s_new, np.asarray(s_old, dtype=np.float64), lengths, np.asarray(active, dtype=np.bool_), per_m, MAX_PROGRESS_SPEED * dt)  # noqa: E501  # fmt: skip
+    return out
+
+
+@njit(cache=True)
+def add_progress(row, s_new, s_old, lengths, active, per_m, limit):  # noqa: ANN001, ANN201
+    """Add :func:`progress_term` to ``row`` in place (``limit`` = :data:`MAX_PROGRESS_SPEED` x dt [m])."""
+    for i in range(row.shape[0]):
+        half = lengths[i] / 2
+        ds = (s_new[i] - s_old[i] + half) % lengths[i] - half
+        if not abs(ds) <= limit:
+            ds = 0.0
+        row[i] += ds * per_m if active[i] else 0.0

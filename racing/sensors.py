@@ -208,6 +208,10 @@ def _sense_races(poses, active, segments, seg_lo, seg_hi, length, width, obstacl
     return out
 
 
+sense_races = _sense_races
+"""Both sensors of every car of several races, as compiled (for callers in numba; :func:`lidar_races` checks its inputs)."""
+
+
 def car_segments(poses: np.ndarray, length: float, width: float, visible: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The four edges of every visible car's box.
 
@@ -252,7 +256,7 @@ def lidar(
         and :data:`CAR_RAY_ANGLES`.
     """
     segments = _segments(static_segments)
-    seg_lo, seg_hi = _one_race(len(segments))
+    seg_lo, seg_hi = one_race(len(segments))
     out = _sense_races(*_inputs(poses, active), segments, seg_lo, seg_hi, float(car_length), float(car_width), float(obstacle_range), float(car_range), len(poses))  # noqa: E501  # fmt: skip
     if noise_std > 0.0 and rng is not None:
         out = np.clip(out + rng.normal(0.0, noise_std, size=out.shape), 0.0, 1.0).astype(np.float32)
@@ -309,7 +313,7 @@ def _segments(segments: np.ndarray) -> np.ndarray:
 _ONE_RACE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
-def _one_race(n_segments: int) -> tuple[np.ndarray, np.ndarray]:
+def one_race(n_segments: int) -> tuple[np.ndarray, np.ndarray]:
     """``seg_lo, seg_hi`` of one race of ``n_segments`` segments (cached: the same track every step; never written)."""
     if n_segments not in _ONE_RACE:
         _ONE_RACE[n_segments] = (np.zeros(1, dtype=np.int64), np.full(1, n_segments, dtype=np.int64))

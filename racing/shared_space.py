@@ -32,7 +32,7 @@ from racing.config import RaceConfig, checked_track
 from racing.env import RaceAttributes
 from racing.metrics import car_infos, step_infos
 from racing.observation import N_RAYS, Observer
-from racing.race import RaceState, draw_start, race_orders, timers
+from racing.race import RaceState, advance, draw_start, race_orders, timers
 from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, progress_term, term_dicts, term_table
 from racing.sensors import lidar_races
 from racing.shared_world import MAX_RACES, RaceWorld, SharedWorld
@@ -237,23 +237,24 @@ class SharedRaces:
 
     def _observe(self, state: np.ndarray, proj: np.ndarray) -> np.ndarray:
         cfg, car, n = self.config, self.world.car, self.n
-        rays = lidar_races(
-            state, self.segments, self.seg_lo, self.seg_hi, car.length, car.width, self.world.active,
-            cfg.obstacle_range, cfg.car_range, n,
-        )  # fmt: skip
-        if cfg.ray_noise_std > 0.0:  # each race's noise from its own np_random, as a race alone draws it
-            for r, race in enumerate(self.races):
-                sl = self._slice(r)
-                noise = race.np_random.normal(0.0, cfg.ray_noise_std, size=(n, N_RAYS))
-                rays[sl] = np.clip(rays[sl] + noise, 0.0, 1.0).astype(np.float32)
-        if self.same_track:
-            vec = self.races[0].observer.vector(state, proj)
+        if self.same_track:  # every race's observations in one compiled call
+            obs = self.races[0].observer.observe_races(state, proj, self.world.active, self.seg_lo, self.seg_hi, n)
         else:
+            rays = lidar_races(
+                state, self.segments, self.seg_lo, self.seg_hi, car.length, car.width, self.world.active,
+                cfg.obstacle_range, cfg.car_range, n,
+            )  # fmt: skip
             vec = np.empty((len(state), 10), dtype=np.float32)
             for r, race in enumerate(self.races):
                 sl = self._slice(r)
                 vec[sl] = race.observer.vector(state[sl], proj[sl])
-        return np.concatenate([rays, vec], axis=1)
+            obs = np.concatenate([rays, vec], axis=1)
+        if cfg.ray_noise_std > 0.0:  # each race's noise from its own np_random, as a race alone draws it
+            for r, race in enumerate(self.races):
+                sl = self._slice(r)
+                noise = race.np_random.normal(0.0, cfg.ray_noise_std, size=(n, N_RAYS))
+                obs[sl, :N_RAYS] = np.clip(obs[sl, :N_RAYS] + noise, 0.0, 1.0)
+        return obs
 
     def step(self, steer: np.ndarray, throttle: np.ndarray) -> tuple[np.ndarray, ...]:
         """One control step of every race (as :meth:`racing.env.RacingEnv.step` does for one).
@@ -279,19 +280,24 @@ class SharedRaces:
             if events:
                 self.races[r].race_state.process_events(events, self._race_terms[r])
         self.contacts.score(world, terms)
-        state = world.state()
-        proj = self._project(state)
-        if rw.progress_per_m:
-            terms["progress"] += progress_term(
-                proj[:, 0], self.proj[:, 0], self.length_of_car, world.active, rw.progress_per_m, 1.0 / cfg.control_hz
-            )
+        state, dt = world.state(), 1.0 / cfg.control_hz
+        timed = (a["in_infield"], a["spin"], a["stuck"], a["infield_time"])
+        if self.same_track:  # the projection, progress term and timers of every car in one compiled call
+            track = self.races[0].track
+            proj, to_reset, _ = advance(state, self.proj[:, 0].copy(), track, self.length_of_car, world, timed, terms, cfg, rw, dt)  # noqa: E501  # fmt: skip
+        else:
+            proj = self._project(state)
+            if rw.progress_per_m:
+                terms["progress"] += progress_term(
+                    proj[:, 0], self.proj[:, 0], self.length_of_car, world.active, rw.progress_per_m, dt
+                )
+            inside, to_reset = timers(
+                state, world.active, world.infield_count, a["in_infield"], world.contact_active, a["spin"], a["stuck"],
+                a["infield_time"], terms["infield"], dt, cfg.spin_yaw_rate, cfg.spin_time,
+                cfg.stuck_speed, cfg.stuck_time, rw.infield, rw.infield_per_s,
+            )  # fmt: skip
+            a["in_infield"][...] = inside
         self.proj = proj
-        inside, to_reset = timers(
-            state, world.active, world.infield_count, a["in_infield"], world.contact_active, a["spin"], a["stuck"],
-            a["infield_time"], terms["infield"], 1.0 / cfg.control_hz, cfg.spin_yaw_rate, cfg.spin_time,
-            cfg.stuck_speed, cfg.stuck_time, rw.infield, rw.infield_per_s,
-        )  # fmt: skip
-        a["in_infield"][...] = inside
         if to_reset.any():  # spin-outs and stuck cars go back to their pit slot
             for g in np.nonzero(to_reset)[0]:
                 r, i = divmod(int(g), self.n)

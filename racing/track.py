@@ -219,7 +219,7 @@ class Track:
             Shape (N, 4): ``s`` [m], lateral offset [m] (left positive), tangent
             heading [rad] and half width [m] at the projection.
         """
-        return _project(
+        return project_points(
             np.ascontiguousarray(points, dtype=np.float64),
             self.centreline,
             self.s,
@@ -230,7 +230,8 @@ class Track:
 
 
 @njit(cache=True)
-def _project(points, centreline, s_at, length, headings, half_width):  # noqa: ANN001, ANN202
+def project_points(points, centreline, s_at, length, headings, half_width):  # noqa: ANN001, ANN201
+    """:meth:`Track.project` of ``points`` (shape (N, 2), contiguous), compiled: for callers in numba."""
     m = centreline.shape[0]
     out = np.empty((points.shape[0], 4))
     for n in range(points.shape[0]):

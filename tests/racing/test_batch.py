@@ -184,13 +184,13 @@ def test_the_race_profile_names_the_compiled_step_and_splits_a_step():
     from racing.perf import profile_race
 
     text = profile_race("oval", 60, top=40)
-    assert "racing/physics.py" in text and "(substeps)" in text and "(_sense_races)" in text
+    assert "racing/physics.py" in text and "(substeps)" in text and "(_observe_races)" in text
     rows = [re.match(r"\s+([\d.]+) us\s+[\d.]+ %\s+(.+)", line) for line in text.splitlines()]
     split = {m.group(2): float(m.group(1)) for m in rows if m}
     parts = [us for label, us in split.items() if not label.startswith("env.step")]
-    assert len(parts) == 5 and all(
-        us > 0.0 for us in parts[:4]
-    )  # kernel, its wrapper, state read, lidar: each took time
+    assert len(parts) == 6 and all(
+        us > 0.0 for us in parts[:5]
+    )  # kernel, its wrapper, state read, advance, observation: each took time
     assert sum(parts) == pytest.approx(split["env.step, all of it"], rel=1e-3)  # the parts add up to the step
     chipmunk, kernel = (float(w) for w in re.findall(r"([\d.]+) us", text.splitlines()[-1]))
     assert 0.0 < chipmunk and 0.0 < kernel
