@@ -205,7 +205,6 @@ class RacingEnv(RaceAttributes, ParallelEnv):
         self.agents: list[str] = []
         self.dt = 1.0 / cfg.control_hz
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
-        self._all_cars = list(range(n))
         self.np_random, self.np_random_seed = seeding.np_random(None)
         self.world: World | None = None
         self.race_state: RaceState | None = None
@@ -324,26 +323,23 @@ class RacingEnv(RaceAttributes, ParallelEnv):
 
     def _outputs(self, obs: np.ndarray, table: np.ndarray, reward: np.ndarray) -> tuple[dict[str, Any], ...]:
         """The step's dicts keyed by live agent; finished and timed-out cars are parked."""
-        agents = self.agents
+        out_obs, out_rew, out_term, out_trunc = {}, {}, {}, {}
         truncate = self.steps >= self.config.max_steps
-        finished, rewards = self.race_state.finished.tolist(), reward.tolist()
-        if len(agents) == len(self.possible_agents):  # every car live: agent k is car k
-            cars = self._all_cars
-            out_obs = dict(zip(agents, obs, strict=True))
-            out_rew = dict(zip(agents, rewards, strict=True))
-            out_term = dict(zip(agents, finished, strict=True))
-        else:
-            cars = [self._index[a] for a in agents]
-            out_obs = {a: obs[i] for a, i in zip(agents, cars, strict=True)}
-            out_rew = {a: rewards[i] for a, i in zip(agents, cars, strict=True)}
-            out_term = {a: finished[i] for a, i in zip(agents, cars, strict=True)}
-        if truncate:
-            out_trunc = {a: not done for a, done in out_term.items()}
-            ended = list(agents)
-        else:
-            out_trunc = dict.fromkeys(agents, False)
-            ended = [a for a, done in out_term.items() if done]
-        out_info = dict(zip(agents, step_infos(self, cars, term_dicts(table, cars)), strict=True))
+        finished = self.race_state.finished.tolist()
+        rewards = reward.tolist()
+        ended = []
+        cars = []
+        for agent in self.agents:
+            i = self._index[agent]
+            done = finished[i]
+            out_obs[agent] = obs[i]
+            out_rew[agent] = rewards[i]
+            out_term[agent] = done
+            out_trunc[agent] = truncate and not done
+            cars.append(i)
+            if done or truncate:
+                ended.append(agent)
+        out_info = dict(zip(self.agents, step_infos(self, cars, term_dicts(table, cars)), strict=True))
         if ended:
             for agent in ended:
                 self.world.park(self._index[agent])
