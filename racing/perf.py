@@ -15,6 +15,8 @@ every variant in turn (``drivebench perf racing``; see :mod:`benchmarks.perf`):
 - ``race_numba``, **our single race** (the PettingZoo env);
 - ``vec8``: ``racing.vec_env(num_races=8)``, 40 cars, random actions, the races in one shared
   pymunk space (:mod:`racing.shared_space`, the default);
+- ``vec8_at_ends``: the same with ``infos="at_ends"`` (race infos only for the slots that are
+  done, as SB3's learners read them): what the per-car info dicts cost;
 - ``vec8_per_race`` (with ``--vec-per-race``): the same with one world per race
   (``shared_space=False``), the implementation before the shared space;
 - ``rays_numba`` / ``rays_pymunk``: the two sensors alone on the poses of a race;
@@ -309,7 +311,13 @@ def measure(args: argparse.Namespace) -> PerfResult:
     ours = racing.parallel_env(track=args.track, max_steps=10**9)
     per_ray = racing.parallel_env(track=args.track, max_steps=10**9, lidar_backend="pymunk")
     vec = racing.vec_env(num_races=8, track=args.track, max_steps=10**9, shared_space=True)
-    _race_stepper(ours, 50, 0), _race_stepper(per_ray, 50, 0), _vec_stepper(vec, 5, 0)  # warm-up (numba compiles)
+    lean = racing.vec_env(num_races=8, track=args.track, max_steps=10**9, shared_space=True, infos="at_ends")
+    (
+        _race_stepper(ours, 50, 0),
+        _race_stepper(per_ray, 50, 0),
+        _vec_stepper(vec, 5, 0),
+        _vec_stepper(lean, 5, 0),
+    )  # warm-up (numba compiles)
     per_race = getattr(args, "vec_per_race", False)
     if per_race:
         vec_apart = racing.vec_env(num_races=8, track=args.track, max_steps=10**9, shared_space=False)
@@ -385,6 +393,7 @@ def measure(args: argparse.Namespace) -> PerfResult:
         "physics": physics,
         "race_numba": lambda: _race_stepper(ours, steps, 1),
         "vec8": lambda: _vec_stepper(vec, short, 1),
+        "vec8_at_ends": lambda: _vec_stepper(lean, short, 1),
         "rays_numba": numba_rays,
         "rays_pymunk": pymunk_rays,
         "floor_numba": lambda: floor("numba", steps),
@@ -396,6 +405,7 @@ def measure(args: argparse.Namespace) -> PerfResult:
         "physics": "our physics alone (tyre forces, no rays, no race logic)",
         "race_numba": "our single race (numba lidar, batched physics)",
         "vec8": "vec_env(num_races=8), 40 cars in one shared space",
+        "vec8_at_ends": "vec_env(num_races=8, infos='at_ends'): race infos only for slots that are done",
         "rays_numba": "sensors alone, numba",
         "rays_pymunk": "sensors alone, one query per ray",
         "floor_numba": "floor of our race: physics step, state read and numba lidar only",
@@ -405,6 +415,12 @@ def measure(args: argparse.Namespace) -> PerfResult:
         ("race_over_naive", "single race / naive racer (issue 19's target: 15)", "race_numba", "race_pymunk"),
         ("chipmunk_over_race", "Chipmunk alone / single race (target: at most 2)", "chipmunk", "race_numba"),
         ("vec8_over_race", "vec_env(num_races=8) / single race, per agent-step (target: 2)", "vec8", "race_numba"),
+        (
+            "vec8_at_ends_over_race",
+            "vec_env(num_races=8, infos='at_ends') / single race (which builds every info)",
+            "vec8_at_ends",
+            "race_numba",
+        ),
         ("rays_numba_over_pymunk", "sensors alone: numba / one query per ray", "rays_numba", "rays_pymunk"),
         (
             "floor_over_naive_floor",

@@ -17,6 +17,9 @@ from racing.env import RacingEnv
 from racing.observation import OBS_SIZE
 from racing.shared_space import MAX_RACES, SharedRaces
 
+INFOS = ("every_step", "at_ends")
+"""What ``RacingVecEnv(infos=...)`` accepts: a live slot's race info at every step, or only when it is done."""
+
 SHARED_DEFAULT: bool | None = None
 """``shared_space``'s default: None picks the shared space whenever it can (numba lidar, no rendering, at most 32 races)."""
 
@@ -53,7 +56,12 @@ class RacingVecEnv(VecEnv):
       cannot mask them; use ``reset_race`` with stock SB3).
 
     Every info carries ``"parked"`` (bool), ``"race"`` and ``"car"``, and the car's
-    race info (laps, collisions, reward terms; see :class:`RacingEnv`).
+    race info (laps, collisions, reward terms; see :class:`RacingEnv`): at every step with
+    ``infos="every_step"`` (the default), or only at the step a slot is done with
+    ``infos="at_ends"``. The race infos are the per-car Python that a VecEnv cannot share
+    among its races (about a third of a step of 8 races); SB3's learners read them only at
+    episode ends (``"episode"``, ``"terminal_observation"``, ``"TimeLimit.truncated"``), and
+    the observations, rewards and dones do not depend on the choice.
 
     With ``track_seeds`` or ``track_seed`` among the keywords, every race is a
     :class:`racing.trackgen_env.ProceduralRacingEnv` (``racing/Procedural-v1``): each
@@ -74,6 +82,8 @@ class RacingVecEnv(VecEnv):
             rendering), ``False`` (one env per race) or ``None``: shared whenever it can be.
         spacing: with the shared space, race r lies ``r x spacing`` m along x (0: all in
             their own tracks' coordinates, which keeps a race alone's floats).
+        infos: ``"every_step"`` (every live slot's race info at every step) or ``"at_ends"``
+            (only a done slot's; the others carry ``"parked"``, ``"race"`` and ``"car"`` alone).
         **kwargs: :class:`RaceConfig` keywords, shared by all races; or
             :class:`racing.trackgen_env.ProceduralRacingEnv`'s (``track_seeds``,
             ``track_seed``, ``track_params`` and the RaceConfig keywords but ``track``).
@@ -85,6 +95,7 @@ class RacingVecEnv(VecEnv):
         on_finish: str = "reset_race",
         shared_space: bool | None = SHARED_DEFAULT,
         spacing: float = 0.0,
+        infos: str = "every_step",
         **kwargs: Any,
     ) -> None:
         if not isinstance(num_races, int) or num_races < 1:
@@ -93,7 +104,9 @@ class RacingVecEnv(VecEnv):
             raise ConfigError(f"on_finish must be 'reset_race' or 'park', got {on_finish!r}")
         if shared_space not in (None, True, False):
             raise ConfigError(f"shared_space must be True, False or None (automatic), got {shared_space!r}")
-        self.on_finish = on_finish
+        if infos not in INFOS:
+            raise ConfigError(f"infos must be one of {list(INFOS)}, got {infos!r}")
+        self.on_finish, self.every_step_infos = on_finish, infos == "every_step"
         template = _race_class(kwargs)(**kwargs)
         cfg = template.config
         shareable = cfg.lidar_backend == "numba" and cfg.render_mode is None and num_races <= MAX_RACES
@@ -175,9 +188,9 @@ class RacingVecEnv(VecEnv):
                     continue
                 self._obs[k] = obs[agent]
                 rewards[k] = rew[agent]
-                info = inf[agent]  # a fresh dict every step: extend it in place
-                info["parked"], info["race"], info["car"] = False, r, i
                 ended = terms[agent] or truncs[agent] or race_over
+                info = inf[agent] if ended or self.every_step_infos else {}  # a fresh dict: extend it in place
+                info["parked"], info["race"], info["car"] = False, r, i
                 if ended:
                     dones[k] = True
                     info["terminal_observation"] = obs[agent].copy()
@@ -191,7 +204,10 @@ class RacingVecEnv(VecEnv):
         """:meth:`step_wait` of the races in one shared space: the same outputs, computed for all races at once."""
         shared, cars, n_races = self.shared, self.cars, len(self.races)
         obs, table, reward, live, finished, truncated = shared.step(self._actions[:, 0], self._actions[:, 1])
-        infos: list[Any] = shared.infos(table, live)  # every live car's, "parked", "race" and "car" included
+        if self.every_step_infos:
+            infos: list[Any] = shared.infos(table, live)  # every live car's, "parked", "race" and "car" included
+        else:
+            infos = [{"parked": False, "race": k // cars, "car": k % cars} for k in range(self.num_envs)]
         all_live = bool(live.all())
         if all_live:
             rewards = reward.astype(np.float32)
@@ -205,11 +221,16 @@ class RacingVecEnv(VecEnv):
             return self._obs.copy(), rewards, np.zeros(self.num_envs, dtype=bool), infos
         cut = np.repeat(truncated, cars)
         terms = live & finished
-        shared.end_cars(live & (finished | cut))
-        over = ~shared.live.reshape(n_races, cars).any(axis=1)
+        ended = live & (finished | cut)
+        over = ~(live & ~ended).reshape(n_races, cars).any(axis=1)  # every car of the race parked or ended
         if self.on_finish == "reset_race":
             over |= terms.reshape(n_races, cars).any(axis=1)
         dones = live & (finished | cut | np.repeat(over, cars))
+        if not self.every_step_infos:  # the done slots' race infos, from the race before it parks or resets
+            for k, info in enumerate(shared.infos(table, dones)):
+                if info is not None:
+                    infos[k] = info
+        shared.end_cars(ended)
         terms_l = terms.tolist()
         for k in np.flatnonzero(dones).tolist():
             info = infos[k]

@@ -26,6 +26,10 @@ PPO gets the GAIL reward added at collection; SAC stores the extrinsic reward an
 replay buffer (:class:`~benchmarks.learners.gail.GailReplayBuffer`) adds the current
 discriminator's reward to every sampled minibatch. ``reward_offset`` (default 0) adds a
 constant per live car-step instead, the control for GAIL's offset (``ppo-offset-*``).
+The VecEnv is built with ``infos="at_ends"`` (since 2026-12-17): the learners, the monitor
+and the curve read a slot's race info only when it is done, and its observations, rewards
+and dones are those of ``infos="every_step"`` (``tests/racing/test_vec_env.py``), so this
+changes the wall time of a training, not what it learns.
 
 GAIL/BC demonstrations come from the expert the config names in ``demos.expert``
 (:func:`racing.demos.expert_source`: a model directory, ``{seed}`` substituted, or
@@ -449,7 +453,9 @@ def build(cfg: dict[str, Any], env_id: str, seed: int, demos: Any = None) -> Run
     import racing
     from benchmarks.learners.sb3 import make_model
 
-    venv: Any = racing.vec_env(num_races=int(cfg["num_races"]), **env_kwargs(env_id), **cfg["env"])
+    # the learners read a slot's race info only when it is done (episode, laps, terminal observation)
+    vec_kwargs = {"infos": "at_ends", **env_kwargs(env_id), **cfg["env"]}
+    venv: Any = racing.vec_env(num_races=int(cfg["num_races"]), **vec_kwargs)
     venv.seed(seed)
     venv = VecMonitor(venv)
     gail_wrapper, buffer_kwargs = None, {}

@@ -592,3 +592,124 @@ def racing_generalisation_readme(src: Sources) -> str:
         + ". Table: `docs/results/racing.md`, generalisation."
     )
     return "\n".join([*parts, "", _general_source(src)])
+
+
+PERF_AB = "docs/results/perf/racing-ab"
+"""Alternated ``drivebench perf racing`` runs of the code before and after a speed change (``about.json`` names both)."""
+
+
+@section("racing-perf-ab")
+def racing_perf_ab(src: Sources) -> str:
+    """Before and after a racing speed change: each row's and each ratio's median over alternated perf runs."""
+    about = src.json(f"{PERF_AB}/about.json")
+    if not isinstance(about, dict) or not {"before", "after", "runs", "how"} <= set(about):
+        raise ReportError(f"{PERF_AB}/about.json must name before, after, runs and how")
+    sides = {
+        side: [src.json(f"{PERF_AB}/{side}-{k}.json") for k in range(1, int(about["runs"]) + 1)]
+        for side in ("before", "after")
+    }
+
+    def medians(side: str, key: str, field: str) -> dict[str, tuple[str, float]]:
+        values: dict[str, list[float]] = {}
+        labels: dict[str, str] = {}
+        for doc in sides[side]:
+            for item in doc[key]:  # type: ignore[index]
+                values.setdefault(item["name"], []).append(float(item[field]))
+                labels[item["name"]] = item["label"]
+        return {name: (labels[name], sorted(v)[len(v) // 2]) for name, v in values.items()}
+
+    body = []
+    for key, field, fmt in (("rows", "steps_per_s", "{:,.0f}"), ("ratios", "median", "{:.2f}x")):
+        before, after = medians("before", key, field), medians("after", key, field)
+        for name, (label, b) in before.items():
+            if name in after:
+                a = after[name][1]
+                body.append([label, fmt.format(b), fmt.format(a), f"{a / b:.2f}"])
+    runs_n = int(about["runs"])
+    return "\n".join(
+        [
+            *table(["row", f"before (`{about['before']}`)", f"after (`{about['after']}`)", "after / before"], body),
+            "",
+            f"Median over {runs_n} runs of each side, alternated on one machine ({about['how']}). "
+            f"Sources: `{PERF_AB}/before-1..{runs_n}.json`, `after-1..{runs_n}.json`.",
+        ]
+    )
+
+
+IMITATION_V2 = "results-artefacts/racing/imitation-v2"
+"""The kept runs of the imitation retrain (issue 20): ``<agent>_s<seed>/`` as scripts/retrain_imitation.sh keeps them."""
+IMITATION_V2_AGENTS = (
+    "ppo-offset-0.1", "ppo-offset-0.5", "ppo-gail-0.1", "ppo-gail-0.5", "ppo-gail-bc-0.1", "ppo-gail-bc-0.5",
+    "sac-gail-0.1", "sac-gail-0.5", "sac-gail-bc-0.1", "sac-gail-bc-0.5",
+)  # fmt: skip
+"""Every variant the retrain trains, in the table's order (its chain trains them in another)."""
+
+
+def _curve_early(rows: Sequence[Mapping[str, str]], total: float) -> tuple[str, str]:
+    """A training curve's first finished lap (agent steps of the first row with mean laps > 0) and return at 25 %."""
+    first = next((number(r["timesteps"]) for r in rows if number(r.get("mean_laps")) > 0), math.nan)
+    later = [r for r in rows if number(r["timesteps"]) >= 0.25 * total and not math.isnan(number(r["mean_return"]))]
+    ret = number(later[0]["mean_return"]) if later else math.nan
+    return ("never" if math.isnan(first) else f"{first / 1e3:,.0f} k"), ("-" if math.isnan(ret) else f"{ret:.1f}")
+
+
+def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str) -> list[str]:
+    """One variant's cells: kept seeds, then per seed (``/``-joined) first lap, return at 25 %, selection, protocol."""
+    cells: dict[str, list[str]] = {k: [] for k in ("lap", "ret", "sel", "proto")}
+    for s in seeds:
+        d = f"{base}/{name}_s{s}"
+        timings = src.json(f"{d}/timings.json")
+        lap, ret = _curve_early(src.csv(f"{d}/training_curve.csv"), float(timings["timesteps"]))  # type: ignore[index]
+        cells["lap"].append(lap)
+        cells["ret"].append(ret)
+        if (src.root / d / "selection.json").exists():
+            sel = src.json(f"{d}/selection.json")
+            kept = next(c for c in sel["checkpoints"] if c["timesteps"] == sel["selected_timesteps"])  # type: ignore[index]
+            finished = int(sel["races"]) - int(kept["races_not_finished"])  # type: ignore[index]
+            time_s = "DNF" if finished == 0 else f"{float(kept['race_time_s']):.1f} s"
+            cells["sel"].append(f"{sel['selected_timesteps'] / 1e6:.1f} M: {finished}/{sel['races']}, {time_s}")  # type: ignore[index]
+        else:
+            cells["sel"].append("-")
+        if (src.root / d / "protocol-summary.json").exists():
+            p = src.json(f"{d}/protocol-summary.json")
+            cells["proto"].append(f"{float(p['race_time_s']):.2f} s, dnf {float(p['dnf']):.2f}")  # type: ignore[index]
+        elif base == RACING_MODELS:
+            row = next(r for r in src.csv(f"{RACING_OLD}/per_seed.csv") if r["agent"] == name and int(r["seed"]) == s)
+            cells["proto"].append(f"{number(row['race_time_s']):.2f} s, dnf {number(row['dnf']):.2f}")
+        else:
+            cells["proto"].append("not raced yet")
+    return [f"`{name}`", str(len(seeds)), *(" / ".join(v) for v in cells.values())]
+
+
+@section("racing-imitation-v2")
+def racing_imitation_v2(src: Sources) -> str:
+    """The imitation retrain's kept runs (issue 20), per variant and seed, beside the published ``ppo`` and ``sac``."""
+    root = src.path(IMITATION_V2)
+    kept: dict[str, list[int]] = {}
+    for d in sorted(p for p in root.iterdir() if p.is_dir() and (p / "timings.json").exists()):
+        name, _, seed = d.name.rpartition("_s")
+        if name not in IMITATION_V2_AGENTS:
+            raise ReportError(f"{IMITATION_V2}/{d.name} is not a run of a retrain variant {IMITATION_V2_AGENTS}")
+        kept.setdefault(name, []).append(int(seed))
+    body = [_imitation_row(src, RACING_MODELS, (0, 1, 2), name) for name in ("ppo", "sac")]
+    body += [
+        _imitation_row(src, IMITATION_V2, sorted(kept[name]), name) for name in IMITATION_V2_AGENTS if name in kept
+    ]
+    missing = [f"`{name}`" for name in IMITATION_V2_AGENTS if len(kept.get(name, [])) < 3]
+    n_runs = sum(len(v) for v in kept.values())
+    head = ["model", "seeds", "first finished lap (training)", "return at 25 % of the budget", "selection: kept checkpoint, races finished, mean time", "protocol: race time, dnf"]  # fmt: skip
+    return "\n".join(
+        [
+            f"{n_runs} of {3 * len(IMITATION_V2_AGENTS)} runs kept so far. Per seed, `/`-separated in seed order:",
+            "",
+            *table(head, body),
+            "",
+            "First finished lap: the agent steps of the first training-curve row (one per 5,000 steps) whose car-episodes "
+            "completed a lap on average more than 0; return at 25 %: the mean extrinsic training return of the first row "
+            "at or after a quarter of the run's steps. Selection: the kept checkpoint's 10 held-out races (seed 20,000; "
+            "`selection.json`). Protocol: 20 races of 5 laps, race seed 10,000 + training seed "
+            "(`scripts/racing/protocol_kept.sh`; the published `ppo` and `sac` from the historical protocol run, "
+            f"`{RACING_OLD}/per_seed.csv`). Still short of 3 seeds: {', '.join(missing) or 'none'}. "
+            f"Sources: `{IMITATION_V2}/<model>_s<seed>/` (timings, curve, selection, protocol) and `{RACING_MODELS}/`.",
+        ]
+    )

@@ -95,6 +95,30 @@ def test_bad_vec_actions_and_config(vec_env):
         venv.step(np.zeros((4, 2)))
     with pytest.raises(ConfigError, match="on_finish"):
         vec_env(num_races=1, on_finish="respawn")
+    with pytest.raises(ConfigError, match="infos must be one of.*'at_ends'.*got 'sometimes'"):
+        vec_env(num_races=1, infos="sometimes")
+
+
+@pytest.mark.parametrize("on_finish", ["reset_race", "park"])
+def test_infos_at_ends_only_drops_the_race_infos_of_slots_that_are_not_done(vec_env, on_finish):
+    driver = HeuristicDriver()
+    full, lean = (vec_env(num_races=2, laps=1, max_steps=560, on_finish=on_finish, infos=i) for i in ("every_step", "at_ends"))  # fmt: skip
+    for venv in (full, lean):
+        venv.seed(3)
+    obs_f, obs_l = full.reset(), lean.reset()
+    ends = 0
+    for _ in range(620):
+        actions = driver.predict(obs_f)[0]
+        obs_f, rew_f, done_f, info_f = full.step(actions)
+        obs_l, rew_l, done_l, info_l = lean.step(actions)
+        assert np.array_equal(obs_f, obs_l) and np.array_equal(rew_f, rew_l) and np.array_equal(done_f, done_l)
+        for k, (a, b) in enumerate(zip(info_f, info_l, strict=True)):
+            if done_f[k] or a["parked"]:
+                assert a.keys() == b.keys() and all(np.array_equal(a[key], b[key]) for key in a)
+            else:
+                assert b == {"parked": False, "race": k // 5, "car": k % 5} and "laps" in a
+        ends += int(done_f.sum())
+    assert ends >= 10  # finishes and time limits both happened
 
 
 def test_seeded_vec_env_is_reproducible_and_heuristic_scores(vec_env):

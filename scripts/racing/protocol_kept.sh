@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Race every kept run of the imitation retrain (issue 20) with the paper's protocol, as the published
+# models were raced: 20 races of 5 laps on the oval, every car driven by the run's policy, race seed
+# racing.protocol.EVAL_SEED_OFFSET (10,000) + the run's training seed. Writes, per run directory,
+# protocol.csv (one row per race) and protocol-summary.json (the summary racing.protocol prints),
+# each through a temporary file and a rename, so an interrupted run leaves nothing half-written and a
+# rerun races only the runs without a summary. Start it (one worker) with
+#
+#     nohup scripts/racing/protocol_kept.sh > runs/imitation-v2/protocol.log 2>&1 &
+#
+# KEEP (default results-artefacts/racing/imitation-v2) holds the kept <agent>_s<seed>/ directories.
+set -u
+cd "$(dirname "$0")/../.."
+KEEP=${KEEP:-results-artefacts/racing/imitation-v2}
+PY=${PY:-.venv/bin/python}
+export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
+failed=0
+for dir in "$KEEP"/*_s*/; do
+    dir=${dir%/}
+    run=$(basename "$dir")
+    agent=${run%_s*}
+    seed=${run##*_s}
+    [[ -f $dir/policy.safetensors && -f $dir/selection.json ]] || continue  # not a finished run
+    if [[ -f $dir/protocol-summary.json ]]; then
+        echo "$(date -u +%FT%TZ) skip $run (raced)"
+        continue
+    fi
+    echo "$(date -u +%FT%TZ) protocol $run"
+    if "$PY" -m racing.protocol "$agent" --model "$dir" --seed $((10000 + seed)) --csv "$dir/protocol.csv.tmp" \
+        > "$dir/protocol-summary.json.tmp"; then
+        mv "$dir/protocol.csv.tmp" "$dir/protocol.csv"
+        mv "$dir/protocol-summary.json.tmp" "$dir/protocol-summary.json"
+        echo "$(date -u +%FT%TZ) done $run"
+    else
+        echo "$(date -u +%FT%TZ) FAILED $run"
+        rm -f "$dir/protocol.csv.tmp" "$dir/protocol-summary.json.tmp"
+        failed=$((failed + 1))
+    fi
+done
+echo "$(date -u +%FT%TZ) protocol of the kept runs finished, $failed failed"
+[[ $failed -eq 0 ]]
