@@ -186,6 +186,7 @@ class Observer:
         self._start_xy = start[:2].copy()
         self._start_heading = float(start[2])
         self._pos_scale = float(np.ceil(np.max(np.linalg.norm(track.centreline - self._start_xy, axis=1)) + 20.0))
+        self._vector_args = (track.s, track.headings, track.length, LOOKAHEAD, self._start_xy, self._start_heading, self._pos_scale, self._bound)  # fmt: skip  # noqa: E501
         self._obstacle_filter = pymunk.ShapeFilter(mask=OBSTACLE_MASK)
         self._car_filters = [pymunk.ShapeFilter(group=i + 1, mask=CAR_MASK) for i in range(config.num_agents)]
 
@@ -197,18 +198,7 @@ class Observer:
             proj: :meth:`racing.track.Track.project` of their positions.
         """
         t = self.track
-        vec = _vector_obs(
-            state,
-            proj,
-            t.s,
-            t.headings,
-            t.length,
-            LOOKAHEAD,
-            self._start_xy,
-            self._start_heading,
-            self._pos_scale,
-            self._bound,
-        )
+        vec = _vector_obs(state, proj, *self._vector_args)
         if self.version == "v1":
             s_mid, total = self._heading_nodes
             vec[:, _ROAD] = _road_ahead(
@@ -262,33 +252,12 @@ class Observer:
         Returns:
             Shape (R n, 44) float32: :func:`racing.sensors.lidar_races`' rays and :meth:`vector`.
         """
-        cfg, t, car = self.config, self.track, self.car
+        cfg, car = self.config, self.car
         s_mid, total = self._heading_nodes
         return _observe_races(
-            state,
-            proj,
-            active,
-            self._segments,
-            seg_lo,
-            seg_hi,
-            car.length,
-            car.width,
-            cfg.obstacle_range,
-            cfg.car_range,
-            n,
-            t.s,
-            t.headings,
-            t.length,
-            LOOKAHEAD,
-            self._start_xy,
-            self._start_heading,
-            self._pos_scale,
-            self._bound,
-            self.version == "v1",
-            s_mid,
-            total,
-            self._road_bound,
-        )
+            state, proj, active, self._segments, seg_lo, seg_hi, car.length, car.width, cfg.obstacle_range,
+            cfg.car_range, n, *self._vector_args, self.version == "v1", s_mid, total, self._road_bound,
+        )  # fmt: skip
 
 
 __all__ = [
