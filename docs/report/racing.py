@@ -653,6 +653,11 @@ def _curve_early(rows: Sequence[Mapping[str, str]], total: float) -> tuple[str, 
     return ("never" if math.isnan(first) else f"{first / 1e3:,.0f} k"), ("-" if math.isnan(ret) else f"{ret:.1f}")
 
 
+def _protocol_cell(race_time: float, dnf: float) -> str:
+    """A protocol summary's race time of the finishers and DNF cars per race."""
+    return f"no car finished, {dnf:.2f} DNF" if math.isnan(race_time) else f"{race_time:.2f} s, {dnf:.2f} DNF"
+
+
 def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str) -> list[str]:
     """One variant's cells: kept seeds, then per seed (``/``-joined) first lap, return at 25 %, selection, protocol."""
     cells: dict[str, list[str]] = {k: [] for k in ("lap", "ret", "sel", "proto")}
@@ -672,10 +677,10 @@ def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str) -> 
             cells["sel"].append("-")
         if (src.root / d / "protocol-summary.json").exists():
             p = src.json(f"{d}/protocol-summary.json")
-            cells["proto"].append(f"{float(p['race_time_s']):.2f} s, dnf {float(p['dnf']):.2f}")  # type: ignore[index]
+            cells["proto"].append(_protocol_cell(number(p["race_time_s"]), number(p["dnf"])))  # type: ignore[index]
         elif base == RACING_MODELS:
             row = next(r for r in src.csv(f"{RACING_OLD}/per_seed.csv") if r["agent"] == name and int(r["seed"]) == s)
-            cells["proto"].append(f"{number(row['race_time_s']):.2f} s, dnf {number(row['dnf']):.2f}")
+            cells["proto"].append(_protocol_cell(number(row["race_time_s"]), number(row["dnf"])))
         else:
             cells["proto"].append("not raced yet")
     return [f"`{name}`", str(len(seeds)), *(" / ".join(v) for v in cells.values())]
@@ -697,7 +702,7 @@ def racing_imitation_v2(src: Sources) -> str:
     ]
     missing = [f"`{name}`" for name in IMITATION_V2_AGENTS if len(kept.get(name, [])) < 3]
     n_runs = sum(len(v) for v in kept.values())
-    head = ["model", "seeds", "first finished lap (training)", "return at 25 % of the budget", "selection: kept checkpoint, races finished, mean time", "protocol: race time, dnf"]  # fmt: skip
+    head = ["model", "seeds", "first finished lap (training)", "return at 25 % of the budget", "selection: kept checkpoint, races finished, mean time", "protocol: race time, DNF cars"]  # fmt: skip
     return "\n".join(
         [
             f"{n_runs} of {3 * len(IMITATION_V2_AGENTS)} runs kept so far. Per seed, `/`-separated in seed order:",
@@ -707,7 +712,8 @@ def racing_imitation_v2(src: Sources) -> str:
             "First finished lap: the agent steps of the first training-curve row (one per 5,000 steps) whose car-episodes "
             "completed a lap on average more than 0; return at 25 %: the mean extrinsic training return of the first row "
             "at or after a quarter of the run's steps. Selection: the kept checkpoint's 10 held-out races (seed 20,000; "
-            "`selection.json`). Protocol: 20 races of 5 laps, race seed 10,000 + training seed "
+            "`selection.json`). Protocol: 20 races of 5 laps, race seed 10,000 + training seed; the finishers' mean race "
+            "time and the cars per race (of 5) that did not finish "
             "(`scripts/racing/protocol_kept.sh`; the published `ppo` and `sac` from the historical protocol run, "
             f"`{RACING_OLD}/per_seed.csv`). Still short of 3 seeds: {', '.join(missing) or 'none'}. "
             f"Sources: `{IMITATION_V2}/<model>_s<seed>/` (timings, curve, selection, protocol) and `{RACING_MODELS}/`.",
