@@ -626,14 +626,35 @@ def racing_perf_ab(src: Sources) -> str:
                 a = after[name][1]
                 body.append([label, fmt.format(b), fmt.format(a), f"{a / b:.2f}"])
     runs_n = int(about["runs"])
-    return "\n".join(
-        [
-            *table(["row", f"before (`{about['before']}`)", f"after (`{about['after']}`)", "after / before"], body),
-            "",
-            f"Median over {runs_n} runs of each side, alternated on one machine ({about['how']}). "
-            f"Sources: `{PERF_AB}/before-1..{runs_n}.json`, `after-1..{runs_n}.json`.",
+    lines = [
+        *table(["row", f"before (`{about['before']}`)", f"after (`{about['after']}`)", "after / before"], body),
+        "",
+        f"Median over {runs_n} runs of each side, alternated on one machine ({about['how']}). "
+        f"Sources: `{PERF_AB}/before-1..{runs_n}.json`, `after-1..{runs_n}.json`.",
+    ]
+    ppo = about.get("ppo_quick")
+    if ppo:  # a short PPO training on each side: learning time and transitions/s, per run
+        k = range(1, int(ppo["runs"]) + 1)
+        t = {side: [src.json(f"{PERF_AB}/ppo-quick-{side}-{i}.json") for i in k] for side in ("before", "after")}
+        rows = [
+            [
+                f"run {i}",
+                *(
+                    f"{float(t[side][i - 1]['learn_s']):.1f} s, {float(t[side][i - 1]['transitions_per_s']):,.0f}/s"
+                    for side in ("before", "after")
+                ),
+            ]  # type: ignore[index]  # noqa: E501
+            for i in k
         ]
-    )
+        lines += [
+            "",
+            "PPO's learning phase (`learn_s`, transitions/s) on each side:",
+            "",
+            *table(["", f"before (`{about['before']}`)", f"after (`{ppo.get('after', about['after'])}`)"], rows),
+            "",
+            f"{ppo['how']}. Sources: `{PERF_AB}/ppo-quick-<side>-<k>.json`.",
+        ]
+    return "\n".join(lines)
 
 
 IMITATION_V2 = "results-artefacts/racing/imitation-v2"
