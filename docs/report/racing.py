@@ -666,14 +666,6 @@ IMITATION_V2_AGENTS = (
 """Every variant the retrain trains, in the table's order (its chain trains them in another)."""
 
 
-def _curve_early(rows: Sequence[Mapping[str, str]], total: float) -> tuple[str, str]:
-    """A training curve's first finished lap (agent steps of the first row with mean laps > 0) and return at 25 %."""
-    first = next((number(r["timesteps"]) for r in rows if number(r.get("mean_laps")) > 0), math.nan)
-    later = [r for r in rows if number(r["timesteps"]) >= 0.25 * total and not math.isnan(number(r["mean_return"]))]
-    ret = number(later[0]["mean_return"]) if later else math.nan
-    return ("never" if math.isnan(first) else f"{first / 1e3:,.0f} k"), ("-" if math.isnan(ret) else f"{ret:.1f}")
-
-
 def _protocol_cell(race_time: float, dnf: float) -> str:
     """A protocol summary's race time of the finishers and DNF cars per race."""
     return f"no car finished, {dnf:.2f} DNF" if math.isnan(race_time) else f"{race_time:.2f} s, {dnf:.2f} DNF"
@@ -684,10 +676,10 @@ def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str) -> 
     cells: dict[str, list[str]] = {k: [] for k in ("lap", "ret", "sel", "proto")}
     for s in seeds:
         d = f"{base}/{name}_s{s}"
-        timings = src.json(f"{d}/timings.json")
-        lap, ret = _curve_early(src.csv(f"{d}/training_curve.csv"), float(timings["timesteps"]))  # type: ignore[index]
-        cells["lap"].append(lap)
-        cells["ret"].append(ret)
+        m = _run_metrics(src, name, s) or {}
+        lap, ret = m.get("first_lap_k", math.nan), m.get("return_25", math.nan)
+        cells["lap"].append("never" if math.isinf(lap) else f"{lap:,.0f} k")
+        cells["ret"].append("-" if math.isnan(ret) else f"{ret:.1f}")
         if (src.root / d / "selection.json").exists():
             sel = src.json(f"{d}/selection.json")
             kept = next(c for c in sel["checkpoints"] if c["timesteps"] == sel["selected_timesteps"])  # type: ignore[index]
@@ -696,14 +688,8 @@ def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str) -> 
             cells["sel"].append(f"{sel['selected_timesteps'] / 1e6:.1f} M: {finished}/{sel['races']}, {time_s}")  # type: ignore[index]
         else:
             cells["sel"].append("-")
-        if (src.root / d / "protocol-summary.json").exists():
-            p = src.json(f"{d}/protocol-summary.json")
-            cells["proto"].append(_protocol_cell(number(p["race_time_s"]), number(p["dnf"])))  # type: ignore[index]
-        elif base == RACING_MODELS:
-            row = next(r for r in src.csv(f"{RACING_OLD}/per_seed.csv") if r["agent"] == name and int(r["seed"]) == s)
-            cells["proto"].append(_protocol_cell(number(row["race_time_s"]), number(row["dnf"])))
-        else:
-            cells["proto"].append("not raced yet")
+        has_protocol = "race_time_s" in m
+        cells["proto"].append(_protocol_cell(m["race_time_s"], m["dnf"]) if has_protocol else "not raced yet")
     return [f"`{name}`", str(len(seeds)), *(" / ".join(v) for v in cells.values())]
 
 
@@ -738,5 +724,106 @@ def racing_imitation_v2(src: Sources) -> str:
             "(`scripts/racing/protocol_kept.sh`; the published `ppo` and `sac` from the historical protocol run, "
             f"`{RACING_OLD}/per_seed.csv`). Still short of 3 seeds: {', '.join(missing) or 'none'}. "
             f"Sources: `{IMITATION_V2}/<model>_s<seed>/` (timings, curve, selection, protocol) and `{RACING_MODELS}/`.",
+        ]
+    )
+
+
+def _run_metrics(src: Sources, name: str, seed: int) -> dict[str, float] | None:
+    """One run's early and final figures (see :func:`racing_imitation_questions`); None if it is not kept (yet)."""
+    base = RACING_MODELS if name in ("ppo", "sac") else IMITATION_V2
+    d = f"{base}/{name}_s{seed}"
+    if not (src.root / d / "timings.json").exists():
+        return None
+    total = float(src.json(f"{d}/timings.json")["timesteps"])  # type: ignore[index]
+    rows = src.csv(f"{d}/training_curve.csv")
+    first = next((number(r["timesteps"]) for r in rows if number(r.get("mean_laps")) > 0), math.inf)
+    later = [r for r in rows if number(r["timesteps"]) >= 0.25 * total and not math.isnan(number(r["mean_return"]))]
+    out = {"first_lap_k": first / 1e3, "return_25": number(later[0]["mean_return"]) if later else math.nan}
+    if base == RACING_MODELS:
+        row = next(r for r in src.csv(f"{RACING_OLD}/per_seed.csv") if r["agent"] == name and int(r["seed"]) == seed)
+        out["race_time_s"], out["dnf"] = number(row["race_time_s"]), number(row["dnf"])
+    elif (src.root / d / "protocol-summary.json").exists():
+        p = src.json(f"{d}/protocol-summary.json")
+        out["race_time_s"], out["dnf"] = number(p["race_time_s"]), number(p["dnf"])  # type: ignore[index]
+    return out
+
+
+_QUESTIONS = (
+    ("Does GAIL help early?", "gail", "", ("first_lap_k", "return_25")),
+    ("Does GAIL help at the end?", "gail", "", ("race_time_s", "dnf")),
+    ("Does BC hurt?", "gail-bc", "gail", ("race_time_s", "dnf", "return_25")),
+    ("Is SAC faster than PPO?", "sac", "ppo", ("race_time_s", "dnf")),
+    ("Does a constant offset alone stop PPO? (the control)", "offset", "", ("first_lap_k", "dnf")),
+)
+_METRIC = {
+    "first_lap_k": "first finished lap [k steps]",
+    "return_25": "return at 25 %",
+    "race_time_s": "protocol race time [s]",
+    "dnf": "protocol DNF cars per race",
+}
+
+
+def _pairs(kind: str, against: str) -> list[tuple[str, str]]:
+    """The (model, baseline) pairs of one question, compared seed by seed."""
+    if kind == "sac":
+        return [("sac-gail-0.1", "ppo-gail-0.1"), ("sac-gail-0.5", "ppo-gail-0.5"), ("sac-gail-bc-0.1", "ppo-gail-bc-0.1"), ("sac-gail-bc-0.5", "ppo-gail-bc-0.5")]  # fmt: skip  # noqa: E501
+    if kind == "offset":
+        return [("ppo-offset-0.1", "ppo"), ("ppo-offset-0.5", "ppo")]
+    algos = ("ppo", "sac")
+    return [(f"{a}-{kind}-{s}", f"{a}-{against}-{s}" if against else a) for a in algos for s in ("0.1", "0.5")]
+
+
+def _difference_cell(x: float, y: float) -> str:
+    """Model minus baseline on one seed; a first lap that never came (infinite) is named, not subtracted."""
+    if math.isinf(x) and math.isinf(y):
+        return "both never"
+    if math.isinf(x):
+        return f"never (baseline {y:,.0f})"
+    if math.isinf(y):
+        return f"baseline never ({x:,.0f})"
+    return f"{x - y:+.2f}"
+
+
+@section("racing-imitation-questions")
+def racing_imitation_questions(src: Sources) -> str:
+    """The paper's imitation questions from the retrain: per question, model - baseline per training seed, t-interval over 3."""
+    body = []
+    for question, kind, against, metrics in _QUESTIONS:
+        for model, baseline in _pairs(kind, against):
+            for metric in metrics:
+                diffs, cells = [], []
+                for seed in (0, 1, 2):
+                    a, b = _run_metrics(src, model, seed), _run_metrics(src, baseline, seed)
+                    if a is None or b is None or metric not in a or metric not in b:
+                        continue
+                    x, y = a[metric], b[metric]
+                    cells.append(f"s{seed}: {_difference_cell(x, y)}")
+                    diffs.append(x - y if not (math.isinf(x) or math.isinf(y)) else math.nan)
+                if not cells:
+                    continue
+                mean_d, half = t_interval(diffs)
+                if len(cells) < 3:
+                    reading = f"pending ({len(cells)} of 3 seeds)"
+                elif not all(map(math.isfinite, diffs)):
+                    reading = "not comparable on every seed (see per seed)"
+                elif abs(mean_d) > half:
+                    reading = f"{'lower' if mean_d < 0 else 'higher'} than the baseline (interval excludes 0)"
+                else:
+                    reading = "no difference shown (interval includes 0)"
+                summary = "-" if math.isnan(half) else f"{mean_d:+.2f} ± {half:.2f}"
+                body.append(
+                    [question, f"`{model}` - `{baseline}`", _METRIC[metric], " / ".join(cells), summary, reading]
+                )
+    head = ["question", "model - baseline", "metric", "per seed", "mean ± 95 % t (3 seeds)", "reading"]
+    return "\n".join(
+        [
+            *table(head, body),
+            "",
+            "Each cell compares a model with its baseline trained on the same seed (0, 1, 2). Early: the first "
+            'training-curve row whose car-episodes completed a lap ("never" when none did) and the training return at '
+            "a quarter of the budget. End: the protocol's 20 races of 5 laps (the finishers' mean race time, and the "
+            "cars per race that did not finish). The published `ppo` and `sac` are the baselines without imitation "
+            f"(the defects did not touch them). A question is answered only when all 3 seeds are in. Sources: "
+            f"`{IMITATION_V2}/`, `{RACING_MODELS}/`, `{RACING_OLD}/per_seed.csv`.",
         ]
     )
