@@ -4,10 +4,12 @@
 does its bookkeeping in Python once per race and step. Here ``R`` races of ``n`` cars
 share one :class:`racing.shared_world.SharedWorld` (one pymunk space, one body batch, each
 race isolated by its own ``ShapeFilter`` bit and kept in its own track's coordinates).
-After the physics, the lidar (:func:`racing.sensors.lidar_races`), the projection onto
-the centreline, the timers (:func:`racing.race.timers`), the race order
-(:func:`racing.race.race_orders`), the contact terms and the observation values are
-computed for all cars of all races in one call each (:class:`SharedRaces`). Only events
+After the physics, the projection onto the centreline with the progress term and the
+timers (:func:`racing.race.advance`), the race order (:func:`racing.race.race_orders`), the
+contact terms and the observations (:meth:`racing.observation.Observer.observe_races`: both
+sensors and values 34-43) are computed for all cars of all races in one compiled call each
+when the races share a track (:class:`SharedRaces`); races on different tracks share the
+lidar and the race order, and take one call per race for the rest. Only events
 (checkpoint crossings, pit resets, finishes) and the per-car ``info`` dicts remain
 Python work, as in a single race.
 
@@ -32,8 +34,8 @@ from racing.config import RaceConfig, checked_track
 from racing.env import RaceAttributes
 from racing.metrics import car_infos, step_infos
 from racing.observation import N_RAYS, Observer
-from racing.race import RaceState, advance, draw_start, race_orders, timers
-from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, progress_term, term_dicts, term_table
+from racing.race import RaceState, advance, draw_start, race_orders
+from racing.rewards import REWARD_TERMS, ContactScorer, RewardConfig, term_dicts, term_table
 from racing.sensors import lidar_races
 from racing.shared_world import MAX_RACES, RaceWorld, SharedWorld
 from racing.track import Track
@@ -285,18 +287,12 @@ class SharedRaces:
         if self.same_track:  # the projection, progress term and timers of every car in one compiled call
             track = self.races[0].track
             proj, to_reset, _ = advance(state, self.proj[:, 0].copy(), track, self.length_of_car, world, timed, terms, cfg, rw, dt)  # noqa: E501  # fmt: skip
-        else:
-            proj = self._project(state)
-            if rw.progress_per_m:
-                terms["progress"] += progress_term(
-                    proj[:, 0], self.proj[:, 0], self.length_of_car, world.active, rw.progress_per_m, dt
-                )
-            inside, to_reset = timers(
-                state, world.active, world.infield_count, a["in_infield"], world.contact_active, a["spin"], a["stuck"],
-                a["infield_time"], terms["infield"], dt, cfg.spin_yaw_rate, cfg.spin_time,
-                cfg.stuck_speed, cfg.stuck_time, rw.infield, rw.infield_per_s,
-            )  # fmt: skip
-            a["in_infield"][...] = inside
+        else:  # one call per race, each on its own track (every array here a view of the race's cars)
+            proj, to_reset = np.empty_like(self.proj), np.zeros(len(state), dtype=bool)
+            for r, race in enumerate(self.races):
+                sl = self._slice(r)
+                race_timed = tuple(x[sl] for x in timed)
+                proj[sl], to_reset[sl], _ = advance(state[sl], self.proj[sl, 0].copy(), race.track, self.length_of_car[sl], race.world, race_timed, self._race_terms[r], cfg, rw, dt)  # noqa: E501  # fmt: skip
         self.proj = proj
         if to_reset.any():  # spin-outs and stuck cars go back to their pit slot
             for g in np.nonzero(to_reset)[0]:
