@@ -4,7 +4,8 @@
 # racing.protocol.EVAL_SEED_OFFSET (10,000) + the run's training seed. Writes, per run directory,
 # protocol.csv (one row per race) and protocol-summary.json (the summary racing.protocol prints),
 # each through a temporary file and a rename, so an interrupted run leaves nothing half-written and a
-# rerun races only the runs without a summary. Start it (one worker) with
+# rerun races only the runs without a summary. Runs none of whose selection races had a finisher are
+# raced last (every race runs to the cut). Start it (one worker) with
 #
 #     nohup scripts/racing/protocol_kept.sh > runs/imitation-v2/protocol.log 2>&1 &
 #
@@ -14,13 +15,19 @@ cd "$(dirname "$0")/../.."
 KEEP=${KEEP:-results-artefacts/racing/imitation-v2}
 PY=${PY:-.venv/bin/python}
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
+never_finished() {  # no car of any selection race of the run finished: its protocol races all run to the 10,000-step cut
+    "$PY" -c "import json, sys; s = json.load(open(sys.argv[1])); sys.exit(0 if all(c['dnf'] >= 5 for c in s['checkpoints']) else 1)" "$1/selection.json"
+}
+
 failed=0
+for pass in racing never; do  # runs that race first, the slow never-finishing ones (the offset controls) after
 for dir in "$KEEP"/*_s*/; do
     dir=${dir%/}
     run=$(basename "$dir")
     agent=${run%_s*}
     seed=${run##*_s}
     [[ -f $dir/policy.safetensors && -f $dir/selection.json ]] || continue  # not a finished run
+    if never_finished "$dir"; then [[ $pass == never ]] || continue; else [[ $pass == racing ]] || continue; fi
     if [[ -f $dir/protocol-summary.json ]]; then
         echo "$(date -u +%FT%TZ) skip $run (raced)"
         continue
@@ -36,6 +43,7 @@ for dir in "$KEEP"/*_s*/; do
         rm -f "$dir/protocol.csv.tmp" "$dir/protocol-summary.json.tmp"
         failed=$((failed + 1))
     fi
+done
 done
 echo "$(date -u +%FT%TZ) protocol of the kept runs finished, $failed failed"
 [[ $failed -eq 0 ]]
