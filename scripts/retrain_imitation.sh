@@ -8,8 +8,10 @@
 #     mkdir -p runs/imitation-v2
 #     nohup nice -n 10 scripts/retrain_imitation.sh > runs/imitation-v2/chain.log 2>&1 &
 #
-# SEEDS (default "0 1 2") picks the seeds one chain trains, so two chains can share the work (for
-# example SEEDS=0 and SEEDS="1 2"); they never train the same run.
+# SEEDS (default "0 1 2") picks the seeds one chain trains. Two chains can share the work, on
+# disjoint SEEDS or on the same ones: a chain claims a run with an atomic lock directory
+# ($OUT/locks/<run>, holding the claiming chain's PID) and skips a run another live chain holds; a
+# lock whose PID is no longer alive (a stopped session) is taken over.
 # OUT (default runs/imitation-v2) holds <agent>_s<seed>/ run directories and logs/<agent>_s<seed>.log.
 # A finished run's publishable files (the inference-only policy, as benchmarks.learners.sb3.export_inference
 # writes it, its config, selection, timings and curves, under 1 MB) are copied to KEEP (default results-artefacts/racing/imitation-v2/<agent>_s<seed>/), which is
@@ -21,7 +23,7 @@ KEEP=${KEEP:-results-artefacts/racing/imitation-v2}
 PY=${PY:-.venv/bin/python}
 SEEDS=${SEEDS:-0 1 2}
 KEPT_FILES=(config.yaml policy.json policy.safetensors selection.json timings.json training_curve.csv)
-mkdir -p "$OUT/logs"
+mkdir -p "$OUT/logs" "$OUT/locks"
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 
 ORDER=(ppo-offset-0.1 ppo-offset-0.5 sac-gail-0.1 ppo-gail-0.1 ppo-gail-bc-0.1 sac-gail-bc-0.1
@@ -43,6 +45,17 @@ keep_run() {  # copy a finished run's publishable files to KEEP, the policy as i
         "$OUT/$run" "$KEEP/$run"
 }
 
+claim() {  # atomically claim a run for this chain; false if another live chain holds it
+    local lock=$OUT/locks/$1 pid
+    if mkdir "$lock" 2>/dev/null; then echo $$ > "$lock/pid"; return 0; fi
+    pid=$(cat "$lock/pid" 2>/dev/null || true)
+    [[ $pid == "$$" ]] && return 0
+    if [[ -n $pid ]] && kill -0 "$pid" 2>/dev/null; then return 1; fi
+    echo $$ > "$lock/pid"  # a stale lock: its chain has gone
+    return 0
+}
+release() { rm -rf "$OUT/locks/$1"; }
+
 failed=0
 for seed in $SEEDS; do
     for agent in "${ORDER[@]}"; do
@@ -52,8 +65,13 @@ for seed in $SEEDS; do
             echo "$(date -u +%FT%TZ) skip $run (finished, kept in $KEEP)"
             continue
         fi
+        if ! claim "$run"; then
+            echo "$(date -u +%FT%TZ) skip $run (another chain is on it)"
+            continue
+        fi
         if done_run "$dir"; then
             keep_run "$run"
+            release "$run"
             echo "$(date -u +%FT%TZ) skip $run (finished)"
             continue
         fi
@@ -61,6 +79,7 @@ for seed in $SEEDS; do
             echo "$(date -u +%FT%TZ) finish selection of $run"
             if "$PY" -m racing.training "$agent" --out "$dir" --finish-selection --threads 1 >> "$OUT/logs/$run.log" 2>&1; then
                 keep_run "$run"
+                release "$run"
                 echo "$(date -u +%FT%TZ) done $run (selection resumed)"
                 continue
             fi
@@ -70,10 +89,12 @@ for seed in $SEEDS; do
         echo "$(date -u +%FT%TZ) train $run"
         if "$PY" -m racing.training "$agent" --budget standard --seed "$seed" --out "$dir" --threads 1 > "$OUT/logs/$run.log" 2>&1; then
             keep_run "$run"
+            release "$run"
             echo "$(date -u +%FT%TZ) done $run: $("$PY" -c "import json,sys; t=json.load(open(sys.argv[1])); print(f\"learn {t['learn_s']/60:.1f} min, total {t['total_s']/60:.1f} min, selected {t.get('selected_timesteps')}\")" "$dir/timings.json")"
         else
             echo "$(date -u +%FT%TZ) FAILED $run (see $OUT/logs/$run.log)"
             failed=$((failed + 1))
+            release "$run"
         fi
     done
 done
