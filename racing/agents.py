@@ -47,7 +47,8 @@ def _describe(agent: str) -> str:
     cfg = training.load_config(agent, "standard")
     parts = [f"SB3 {cfg['algo']}, one policy for all cars"]
     if cfg["gail"]:
-        parts.append(f"+ GAIL {cfg['gail']['strength']}")
+        centred = " (centred: the logit)" if cfg["gail"].get("reward") == "logit" else ""
+        parts.append(f"+ GAIL {cfg['gail']['strength']}{centred}")
     if cfg["bc"]:
         parts.append(f"+ BC (lr x {cfg['bc']['strength']}, decaying to 0 over the first {cfg['bc']['fraction']:.0%})")
     if cfg.get("reward_offset"):

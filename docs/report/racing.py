@@ -661,7 +661,7 @@ IMITATION_V2 = "results-artefacts/racing/imitation-v2"
 """The kept runs of the imitation retrain (issue 20): ``<agent>_s<seed>/`` as scripts/retrain_imitation.sh keeps them."""
 IMITATION_V2_AGENTS = (
     "ppo-offset-0.1", "ppo-offset-0.5", "ppo-gail-0.1", "ppo-gail-0.5", "ppo-gail-bc-0.1", "ppo-gail-bc-0.5",
-    "sac-gail-0.1", "sac-gail-0.5", "sac-gail-bc-0.1", "sac-gail-bc-0.5",
+    "sac-gail-0.1", "sac-gail-0.5", "sac-gail-bc-0.1", "sac-gail-bc-0.5", "ppo-gail-logit-0.1", "ppo-gail-logit-0.5",
 )  # fmt: skip
 """Every variant the retrain trains, in the table's order (its chain trains them in another)."""
 
@@ -754,6 +754,7 @@ _QUESTIONS = (
     ("Does BC hurt?", "gail-bc", "gail", ("race_time_s", "dnf", "return_25")),
     ("Is SAC faster than PPO?", "sac", "ppo", ("race_time_s", "dnf")),
     ("Does a constant offset alone stop PPO? (the control)", "offset", "", ("first_lap_k", "dnf")),
+    ("Does centring the GAIL reward help PPO?", "logit", "", ("first_lap_k", "race_time_s", "dnf")),
 )
 _METRIC = {
     "first_lap_k": "first finished lap [k steps]",
@@ -769,6 +770,8 @@ def _pairs(kind: str, against: str) -> list[tuple[str, str]]:
         return [("sac-gail-0.1", "ppo-gail-0.1"), ("sac-gail-0.5", "ppo-gail-0.5"), ("sac-gail-bc-0.1", "ppo-gail-bc-0.1"), ("sac-gail-bc-0.5", "ppo-gail-bc-0.5")]  # fmt: skip  # noqa: E501
     if kind == "offset":
         return [("ppo-offset-0.1", "ppo"), ("ppo-offset-0.5", "ppo")]
+    if kind == "logit":  # the centred reward against the uncentred softplus, same strength
+        return [("ppo-gail-logit-0.1", "ppo-gail-0.1"), ("ppo-gail-logit-0.5", "ppo-gail-0.5")]
     algos = ("ppo", "sac")
     return [(f"{a}-{kind}-{s}", f"{a}-{against}-{s}" if against else a) for a in algos for s in ("0.1", "0.5")]
 

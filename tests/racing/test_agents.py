@@ -29,6 +29,8 @@ EXPECTED = {
     "sac-gail-bc-0.5",
     "ppo-offset-0.1",
     "ppo-offset-0.5",
+    "ppo-gail-logit-0.1",
+    "ppo-gail-logit-0.5",
 }
 
 
