@@ -18,6 +18,7 @@ from benchmarks.learners.gail import (
     GailReplayBuffer,
     GailRewardWrapper,
     GailTrainer,
+    gail_reward,
 )
 
 torch.set_num_threads(1)
@@ -65,6 +66,25 @@ def test_gail_config_rejects_unknown_keys_and_values():
         GailConfig(penalty="zero")
     with pytest.raises(ConfigError, match="gail.reward must be one of"):
         GailConfig(reward="exp")
+
+
+def test_centred_reward_is_the_logit_signed_by_the_discriminator_and_softplus_is_always_positive():
+    rng = np.random.default_rng(0)
+    expert = rng.normal(1.0, 1.0, size=(2000, 3)).astype(np.float32)  # states only, shifted apart
+    policy = rng.normal(-1.0, 1.0, size=(2000, 3)).astype(np.float32)
+    zeros = np.zeros((2000, 1), np.float32)
+    trainer = GailTrainer(expert, zeros, GailConfig(batch_size=64, learning_rate=1e-3, reward="logit"), seed=0)
+    for _ in range(150):
+        trainer.update(policy, zeros, rounds=1)
+    states = np.concatenate([expert, policy])
+    d = trainer.discriminator.logits(states, np.zeros((4000, 1)))
+    logit, soft = trainer.reward(states, np.zeros((4000, 1))), gail_reward(d, "softplus")
+    np.testing.assert_allclose(logit, d, rtol=1e-6)
+    np.testing.assert_allclose(soft - logit, np.logaddexp(0.0, -d), rtol=1e-4, atol=1e-5)  # softplus(D) - D
+    assert soft.min() > 0.0  # softplus pays every step: partly a constant offset
+    assert logit[:2000].mean() > 1.0 and logit[2000:].mean() < -1.0  # centred: signed by the discriminator
+    held = trainer.heldout(policy[:500], zeros[:500])
+    assert held["heldout_expert_reward"] > 0.0 > held["heldout_policy_reward"], held
 
 
 @pytest.mark.parametrize("strength", [0.0, 0.5])
