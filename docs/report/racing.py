@@ -777,13 +777,15 @@ def _pairs(kind: str, against: str) -> list[tuple[str, str]]:
 
 
 def _difference_cell(x: float, y: float) -> str:
-    """Model minus baseline on one seed; a first lap that never came (infinite) is named, not subtracted."""
-    if math.isinf(x) and math.isinf(y):
-        return "both never"
-    if math.isinf(x):
-        return f"never (baseline {y:,.0f})"
-    if math.isinf(y):
-        return f"baseline never ({x:,.0f})"
+    """Model minus baseline on one seed; a first lap that never came (infinite) or a race time with no
+    finisher (NaN) is named, not subtracted."""
+    for missing, word, fmt in ((math.isinf, "never", ",.0f"), (math.isnan, "no finisher", ",.2f")):
+        if missing(x) and missing(y):
+            return f"both {word}"
+        if missing(x):
+            return f"{word} (baseline {y:{fmt}})"
+        if missing(y):
+            return f"baseline {word} ({x:{fmt}})"
     return f"{x - y:+.2f}"
 
 

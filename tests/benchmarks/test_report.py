@@ -230,3 +230,63 @@ def test_a_page_section_in_docs_report_is_loaded_by_path(repo):
     run(repo, check=False)
     assert page.read_text() == "<!-- report:runs-of:hrl -->\nhrl: 5 runs\n<!-- /report:runs-of:hrl -->\n"
     assert "runs-of" not in report.load_sections(ROOT)  # each repository's sections are its own
+
+
+def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds(tmp_path):
+    """The retrain's question table (docs/report/racing.py), on hand-made kept runs."""
+    from benchmarks.io import write_csv
+
+    def run_dir(base, name, seed, first_lap_k, return_25, race=None):
+        d = tmp_path / base / f"{name}_s{seed}"
+        d.mkdir(parents=True)
+        (d / "timings.json").write_text(json.dumps({"timesteps": 1_000_000}))
+        rows = [
+            {"timesteps": t, "mean_return": return_25, "mean_laps": float(t >= first_lap_k * 1000)}
+            for t in range(0, 1_000_001, 100_000)
+        ]
+        write_csv(d / "training_curve.csv", rows)
+        if race is not None:
+            (d / "protocol-summary.json").write_text(json.dumps({"race_time_s": race[0], "dnf": race[1]}))
+
+    never, nan = math.inf, math.nan
+    published, kept = "docs/results/racing/models", "results-artefacts/racing/imitation-v2"
+    for seed, ret in enumerate([40, 30, 35]):
+        run_dir(published, "ppo", seed, 500, ret)
+    write_csv(
+        tmp_path / "docs/results/racing/per_seed.csv",
+        [{"agent": "ppo", "seed": s, "race_time_s": t, "dnf": 0.0} for s, t in enumerate([120.0, 118.0, 121.0])],
+    )
+    for seed, (lap, ret, race) in enumerate(
+        [(600, 10, (130.0, 0.4)), (never, 12, (nan, 5.0)), (700, 11, (128.0, 0.2))]
+    ):
+        run_dir(kept, "ppo-gail-0.1", seed, lap, ret, race)
+    for seed, lap in enumerate([300, 320, 310]):
+        run_dir(kept, "ppo-gail-logit-0.1", seed, lap, 20, (119.0, 0.0))
+    run_dir(kept, "ppo-gail-0.5", 0, 900, 5, (140.0, 1.0))
+    run_dir(kept, "ppo-gail-logit-0.5", 0, 400, 25, (125.0, 0.0))
+
+    text = report.compute(report.load_sections(ROOT), "racing-imitation-questions", report.Sources(tmp_path))
+    rows = {}
+    for line in text.split("\n")[2:]:
+        if line.startswith("| "):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            rows[(cells[1], cells[2])] = cells[3:]
+    half = 4.3027 * 6.0 / math.sqrt(3)  # t(0.975, 2) * sd(-30, -18, -24) / sqrt(3)
+    assert rows[("`ppo-gail-0.1` - `ppo`", "return at 25 %")] == [
+        "s0: -30.00 / s1: -18.00 / s2: -24.00",
+        f"-24.00 ± {half:.2f}",
+        "lower than the baseline (interval excludes 0)",
+    ]
+    lap = rows[("`ppo-gail-0.1` - `ppo`", "first finished lap [k steps]")]
+    assert lap[0] == "s0: +100.00 / s1: never (baseline 500) / s2: +200.00"
+    assert lap[2] == "not comparable on every seed (see per seed)"
+    time = rows[("`ppo-gail-logit-0.1` - `ppo-gail-0.1`", "protocol race time [s]")]
+    assert time[0] == "s0: -11.00 / s1: baseline no finisher (119.00) / s2: -9.00"
+    dnf = rows[("`ppo-gail-logit-0.1` - `ppo-gail-0.1`", "protocol DNF cars per race")]
+    assert dnf[2] == "no difference shown (interval includes 0)"  # -0.4, -5.0, -0.2: too spread for 3 seeds
+    assert rows[("`ppo-gail-logit-0.5` - `ppo-gail-0.5`", "first finished lap [k steps]")] == [
+        "s0: -500.00",
+        "-",
+        "pending (1 of 3 seeds)",
+    ]
+    assert not any("sac" in model for model, _ in rows)  # no kept SAC runs: no rows
