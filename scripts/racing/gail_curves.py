@@ -45,40 +45,57 @@ def curve(run: Path) -> dict[str, list[float]]:
     return {k: [float(r[k]) if r[k] not in ("", None) else math.nan for r in rows] for k in rows[0]}
 
 
+def _shade(color: str, seed: int) -> tuple[float, ...]:
+    """``color`` lightened towards white by seed (0 darkest), so one variant's seeds share a hue."""
+    from matplotlib.colors import to_rgb
+
+    t = (0.0, 0.4, 0.65)[seed % 3]
+    return tuple(c + (1.0 - c) * t for c in to_rgb(color))
+
+
 def draw(runs: list[Path], png: Path) -> list[str]:
-    """Draw the panels of ``runs`` into ``png``; returns one summary line per run."""
+    """Draw the panels of ``runs`` into ``png``, PPO's runs in one row and SAC's in another (their budgets
+    differ tenfold); a colour per variant, its seeds from dark (0) to light (2). Returns one summary line per run."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(4.6 * len(PANELS), 3.8))
+    groups = [(algo, [r for r in runs if r.name.startswith(algo)]) for algo in ("ppo", "sac")]
+    groups = [(algo, rs) for algo, rs in groups if rs] or [("", runs)]
+    fig, axes = plt.subplots(len(groups), len(PANELS), figsize=(4.6 * len(PANELS), 3.6 * len(groups)), squeeze=False)
     lines = []
-    for k, run in enumerate(runs):
-        c = curve(run)
-        steps = [t / 1e3 for t in c["timesteps"]]
-        color = f"C{k % 10}"
-        for ax, (_, keys) in zip(axes, PANELS, strict=True):
-            for j, key in enumerate(keys):
-                ax.plot(
-                    steps, c[key], color=color, ls="-" if j == 0 else "--", lw=1.2, label=run.name if j == 0 else None
-                )
-        last = {key: c[key][-1] for _, keys in PANELS for key in keys}
-        lines.append(
-            f"{run.name}: {int(c['timesteps'][-1])} steps, {int(c['gail_updates'][-1])} discriminator updates; "
-            + ", ".join(f"{key.removeprefix('gail_')} {v:.3f}" for key, v in last.items())
-        )
-    for ax, (title, _) in zip(axes, PANELS, strict=True):
-        ax.set_title(title, fontsize=10)
-        ax.set_xlabel("training steps [thousands]")
-        ax.grid(alpha=0.3)
-        if title in CHANCE:
-            ax.axhline(CHANCE[title], color="0.5", lw=0.8, ls=":")
-        else:
-            ax.axhline(0.0, color="0.5", lw=0.8, ls=":")
-    axes[0].legend(fontsize=7)
+    for row, (algo, group) in zip(axes, groups, strict=True):
+        variants = sorted({run.name.rsplit("_s", 1)[0] for run in group})
+        for run in group:
+            variant, _, seed = run.name.rpartition("_s")
+            c = curve(run)
+            steps = [t / 1e3 for t in c["timesteps"]]
+            color = _shade(f"C{variants.index(variant) % 10}", int(seed) if seed.isdigit() else 0)
+            for ax, (_, keys) in zip(row, PANELS, strict=True):
+                for j, key in enumerate(keys):
+                    ax.plot(
+                        steps,
+                        c[key],
+                        color=color,
+                        ls="-" if j == 0 else "--",
+                        lw=1.1,
+                        label=run.name if j == 0 else None,
+                    )
+            last = {key: c[key][-1] for _, keys in PANELS for key in keys}
+            lines.append(
+                f"{run.name}: {int(c['timesteps'][-1])} steps, {int(c['gail_updates'][-1])} discriminator updates; "
+                + ", ".join(f"{key.removeprefix('gail_')} {v:.3f}" for key, v in last.items())
+            )
+        for ax, (title, _) in zip(row, PANELS, strict=True):
+            ax.set_title(f"{algo.upper()}: {title}" if algo else title, fontsize=10)
+            ax.set_xlabel("training steps [thousands]")
+            ax.grid(alpha=0.3)
+            ax.axhline(CHANCE.get(title, 0.0), color="0.5", lw=0.8, ls=":")
+        row[0].legend(fontsize=6.5, ncol=2 if len(group) > 8 else 1)
     fig.suptitle(
-        "The fixed GAIL discriminator over training (solid: expert samples, dashed: policy samples; dotted: chance)"
+        "The fixed GAIL discriminator over training (solid: expert samples, dashed: policy samples; dotted: chance; "
+        "a colour per variant, seeds 0-2 dark to light)"
     )
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
