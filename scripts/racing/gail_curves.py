@@ -66,7 +66,7 @@ def draw(runs: list[Path], png: Path) -> list[str]:
     fig, axes = plt.subplots(len(groups), len(PANELS), figsize=(4.6 * len(PANELS), 3.6 * len(groups)), squeeze=False)
     lines = []
     for row, (algo, group) in zip(axes, groups, strict=True):
-        variants = sorted({run.name.rsplit("_s", 1)[0] for run in group})
+        variants = sorted({run.name.rpartition("_s")[0] for run in group})
         for run in group:
             variant, _, seed = run.name.rpartition("_s")
             c = curve(run)
