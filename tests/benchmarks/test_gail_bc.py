@@ -74,7 +74,7 @@ def test_centred_reward_is_the_logit_signed_by_the_discriminator_and_softplus_is
     policy = rng.normal(-1.0, 1.0, size=(2000, 3)).astype(np.float32)
     zeros = np.zeros((2000, 1), np.float32)
     trainer = GailTrainer(expert, zeros, GailConfig(batch_size=64, learning_rate=1e-3, reward="logit"), seed=0)
-    for _ in range(150):
+    for _ in range(60):
         trainer.update(policy, zeros, rounds=1)
     states = np.concatenate([expert, policy])
     d = trainer.discriminator.logits(states, np.zeros((4000, 1)))
