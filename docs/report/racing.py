@@ -684,7 +684,8 @@ def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str) -> 
             sel = src.json(f"{d}/selection.json")
             kept = next(c for c in sel["checkpoints"] if c["timesteps"] == sel["selected_timesteps"])  # type: ignore[index]
             finished = int(sel["races"]) - int(kept["races_not_finished"])  # type: ignore[index]
-            time_s = "DNF" if finished == 0 else f"{float(kept['race_time_s']):.1f} s"
+            race_time = float(kept["race_time_s"])  # type: ignore[index]
+            time_s = "no car finished" if math.isnan(race_time) else f"{race_time:.1f} s"
             cells["sel"].append(f"{sel['selected_timesteps'] / 1e6:.1f} M: {finished}/{sel['races']}, {time_s}")  # type: ignore[index]
         else:
             cells["sel"].append("-")
@@ -719,7 +720,7 @@ def racing_imitation_v2(src: Sources) -> str:
             "First finished lap: the agent steps of the first training-curve row (one per 5,000 steps) whose car-episodes "
             "completed a lap on average more than 0; return at 25 %: the mean extrinsic training return of the first row "
             "at or after a quarter of the run's steps. Selection: the kept checkpoint's 10 held-out races (seed 20,000; "
-            "`selection.json`). Protocol: 20 races of 5 laps, race seed 10,000 + training seed; the finishers' mean race "
+            "`selection.json`): the races every car finished, and the finishers' mean race time. Protocol: 20 races of 5 laps, race seed 10,000 + training seed; the finishers' mean race "
             "time and the cars per race (of 5) that did not finish "
             "(`scripts/racing/protocol_kept.sh`; the published `ppo` and `sac` from the historical protocol run, "
             f"`{RACING_OLD}/per_seed.csv`). Still short of 3 seeds: {', '.join(missing) or 'none'}. "
