@@ -686,7 +686,9 @@ def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str) -> 
             finished = int(sel["races"]) - int(kept["races_not_finished"])  # type: ignore[index]
             race_time = float(kept["race_time_s"])  # type: ignore[index]
             time_s = "no car finished" if math.isnan(race_time) else f"{race_time:.1f} s"
-            cells["sel"].append(f"{sel['selected_timesteps'] / 1e6:.1f} M: {finished}/{sel['races']}, {time_s}")  # type: ignore[index]
+            at = int(sel["selected_timesteps"])  # type: ignore[index]
+            at_s = f"{at / 1e6:.1f} M" if at >= 1_000_000 else f"{at / 1e3:.0f} k"
+            cells["sel"].append(f"{at_s}: {finished}/{sel['races']}, {time_s}")  # type: ignore[index]
         else:
             cells["sel"].append("-")
         has_protocol = "race_time_s" in m
