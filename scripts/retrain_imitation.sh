@@ -9,9 +9,9 @@
 #     nohup nice -n 10 scripts/retrain_imitation.sh > runs/imitation-v2/chain.log 2>&1 &
 #
 # SEEDS (default "0 1 2") picks the seeds one chain trains. Two chains can share the work, on
-# disjoint SEEDS or on the same ones: a chain claims a run with an atomic lock directory
-# ($OUT/locks/<run>, holding the claiming chain's PID) and skips a run another live chain holds; a
-# lock whose PID is no longer alive (a stopped session) is taken over.
+# disjoint SEEDS or on the same ones: a chain claims a run with an exclusive flock on
+# $OUT/locks/<run>.lock and skips a run another live chain holds (see claim). To keep chains from
+# starting a run, hold its lock yourself: flock -n $OUT/locks/<run>.lock sleep 100000 &
 # OUT (default runs/imitation-v2) holds <agent>_s<seed>/ run directories and logs/<agent>_s<seed>.log.
 # A finished run's publishable files (the inference-only policy, as benchmarks.learners.sb3.export_inference
 # writes it, its config, selection, timings and curves, under 1 MB) are copied to KEEP (default results-artefacts/racing/imitation-v2/<agent>_s<seed>/), which is
@@ -46,16 +46,17 @@ keep_run() {  # copy a finished run's publishable files to KEEP, the policy as i
         "$OUT/$run" "$KEEP/$run"
 }
 
-claim() {  # atomically claim a run for this chain; false if another live chain holds it
-    local lock=$OUT/locks/$1 pid
-    if mkdir "$lock" 2>/dev/null; then echo $$ > "$lock/pid"; return 0; fi
-    pid=$(cat "$lock/pid" 2>/dev/null || true)
-    [[ $pid == "$$" ]] && return 0
-    if [[ -n $pid ]] && kill -0 "$pid" 2>/dev/null; then return 1; fi
-    echo $$ > "$lock/pid"  # a stale lock: its chain has gone
-    return 0
+claim() {  # claim a run for this chain; false if another live chain holds it
+    # An exclusive flock on $OUT/locks/<run>.lock, held on an open descriptor for as long as this chain
+    # (and the trainer it starts, which inherits the descriptor) works on the run. The kernel drops it when
+    # the holder exits, so a stopped session leaves no stale lock to take over, and flock -n is atomic:
+    # two chains reaching the same run at the same instant cannot both get it.
+    exec {LOCK_FD}>"$OUT/locks/$1.lock"
+    flock -n "$LOCK_FD" && return 0
+    exec {LOCK_FD}>&-
+    return 1
 }
-release() { rm -rf "$OUT/locks/$1"; }
+release() { exec {LOCK_FD}>&-; }  # closing the descriptor drops the lock; the empty lock file stays
 
 failed=0
 for seed in $SEEDS; do
