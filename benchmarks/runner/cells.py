@@ -2,7 +2,8 @@
 
 A cell's directory ``DIR/cells/<env>__<agent>__<seed>/`` holds:
 
-- ``cell.json``: what the cell is (env, agent, seed, budget, episodes, eval seed);
+- ``cell.json``: what the cell is (env, agent, seed, budget, episodes, eval seed, and the
+  SHA-256 of the published model it evaluates, ``model_digest``);
 - ``model/``: the trainer's output directory (learned agents only), including
   ``training_curve.csv`` if the trainer writes one (see docs/csv-schemas.md); or,
   if the cell names a ``models`` directory holding ``<agent>_s<seed>/``, a copy of
@@ -21,6 +22,7 @@ directory with a ``done`` file counts.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -66,13 +68,38 @@ class Cell:
         """Run seed passed to :func:`benchmarks.evaluation.evaluate`."""
         return self.seed + EVAL_SEED_OFFSET
 
+    @property
+    def model_source(self) -> Path | None:
+        """The published model this cell evaluates instead of training: ``models/<agent>_s<seed>/``, if it exists."""
+        if self.models is None:
+            return None
+        source = Path(self.models) / f"{self.agent}_s{self.seed}"
+        return source if source.is_dir() else None
+
     def to_json(self) -> dict[str, Any]:
         """The cell as a JSON-ready dict (written to ``cell.json``)."""
         data = asdict(self)
         data["env_kwargs"] = dict(self.env_kwargs)
         data["eval_seed"] = self.eval_seed
         data["id"] = self.id
+        source = self.model_source
+        data["model_digest"] = model_digest(source) if source is not None else None
         return data
+
+
+def model_digest(directory: str | Path) -> str:
+    """SHA-256 over a model directory's files (relative paths and contents, in sorted order).
+
+    Part of a cell's definition: a published model that was replaced (retrained, re-selected) under
+    the same ``<agent>_s<seed>`` name is a different cell, so its old results are never reused."""
+    root = Path(directory)
+    h = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.is_file()):
+        rel = path.relative_to(root).as_posix().encode()
+        h.update(len(rel).to_bytes(8, "little") + rel)
+        data = path.read_bytes()
+        h.update(len(data).to_bytes(8, "little") + data)
+    return h.hexdigest()
 
 
 @dataclass(frozen=True)
@@ -91,7 +118,7 @@ def cell_dir(out: str | Path, cell: Cell) -> Path:
     return Path(out) / CELLS_DIR / cell.id
 
 
-DEFINING_FIELDS = ("env_id", "agent", "seed", "budget", "episodes", "env_kwargs", "models", "eval_seed")
+DEFINING_FIELDS = ("env_id", "agent", "seed", "budget", "episodes", "env_kwargs", "models", "model_digest", "eval_seed")
 """What a cell's results depend on: a finished cell is reused only if all of them match."""
 
 
@@ -100,8 +127,9 @@ def is_done(out: str | Path, cell: Cell) -> bool:
 
     Raises:
         ConfigError: the finished cell was defined differently (another budget, number of
-            episodes, ``env_kwargs`` or ``models``): its results would be reported for a
-            cell they do not belong to. The message names the fields and the fix.
+            episodes, ``env_kwargs``, ``models``, or a published model whose files have changed
+            since: ``model_digest``): its results would be reported for a cell they do not
+            belong to. The message names the fields and the fix.
     """
     from benchmarks.errors import ConfigError
 
@@ -204,8 +232,8 @@ def run_cell(cell: Cell, out: str | Path, event: CellEvent | None = None) -> Cel
     try:
         spec = agents.get(cell.agent, cell.env_id)
         model_dir = None
-        source = Path(cell.models) / f"{cell.agent}_s{cell.seed}" if cell.models else None
-        if spec.trainable and source is not None and source.is_dir():
+        source = cell.model_source
+        if spec.trainable and source is not None:
             model_dir = partial / "model"
             shutil.copytree(source, model_dir)  # a published model: evaluated, not retrained
             model_source = str(source)

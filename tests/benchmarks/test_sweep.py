@@ -179,6 +179,30 @@ def test_a_cell_evaluates_a_published_model_instead_of_training(tmp_path):
     )
 
 
+def test_a_cell_whose_published_model_was_replaced_is_refused_not_reused(tmp_path):
+    import json as _json
+
+    from benchmarks.errors import ConfigError
+
+    model = tmp_path / "published" / "test-search_s0"
+    model.mkdir(parents=True)
+    (model / "params.json").write_text(_json.dumps({"throttle": 0.0}))
+    data = {
+        "budget": "smoke",
+        "seeds": 1,
+        "episodes": 2,
+        "envs": {ENV: {"agents": ["test-search"], "models": str(tmp_path / "published")}},
+    }
+    cells = parse_suite(data).cells()
+    assert run_sweep(cells, tmp_path / "sweep", display=False).exit_code == 0
+    stored = _json.loads((cell_dir(tmp_path / "sweep", cells[0]) / "cell.json").read_text())
+    assert stored["model_digest"] == cells[0].to_json()["model_digest"] and len(stored["model_digest"]) == 64
+    assert run_sweep(cells, tmp_path / "sweep", display=False).skipped == [cells[0].id]  # same model: reused
+    (model / "params.json").write_text(_json.dumps({"throttle": 0.5}))  # retrained under the same name
+    with pytest.raises(ConfigError, match=r"test-search__0 .* finished with another definition \(model_digest"):
+        run_sweep(parse_suite(data).cells(), tmp_path / "sweep", display=False)
+
+
 def test_a_finished_cell_defined_differently_is_refused_not_reported(tmp_path):
     from benchmarks.errors import ConfigError
 
