@@ -14,7 +14,7 @@
 # starting a run, hold its lock yourself: flock -n $OUT/locks/<run>.lock sleep 100000 &
 # OUT (default runs/imitation-v2) holds <agent>_s<seed>/ run directories and logs/<agent>_s<seed>.log.
 # A finished run's publishable files (the inference-only policy, as benchmarks.learners.sb3.export_inference
-# writes it, its config, selection, timings and curves, under 1 MB) are copied to KEEP (default results-artefacts/racing/imitation-v2/<agent>_s<seed>/), which is
+# writes it, its config, demonstrations' provenance (demos.json; GAIL/BC runs), selection, timings and curves, under 1 MB) are copied to KEEP (default results-artefacts/racing/imitation-v2/<agent>_s<seed>/), which is
 # committed: runs/ does not outlive a session, so a run kept there counts as finished in the next one.
 set -u
 cd "$(dirname "$0")/.."
@@ -22,7 +22,7 @@ OUT=${OUT:-runs/imitation-v2}
 KEEP=${KEEP:-results-artefacts/racing/imitation-v2}
 PY=${PY:-.venv/bin/python}
 SEEDS=${SEEDS:-0 1 2}
-KEPT_FILES=(config.yaml policy.json policy.safetensors selection.json timings.json training_curve.csv)
+KEPT_FILES=(config.yaml demos.json policy.json policy.safetensors selection.json timings.json training_curve.csv)
 mkdir -p "$OUT/logs" "$OUT/locks"
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 

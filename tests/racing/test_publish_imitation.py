@@ -1,0 +1,62 @@
+"""scripts/racing/publish_imitation.py: publishing the imitation retrain refuses an incomplete retrain
+without touching anything, moves each old model to the history and puts the kept run in its place
+(its published files only), and is idempotent."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+_spec = importlib.util.spec_from_file_location("publish_imitation", ROOT / "scripts/racing/publish_imitation.py")
+pub = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(pub)
+
+AGENTS, SEEDS = ("sac-gail-0.1", "ppo-gail-bc-0.5"), (0, 1)
+
+
+def _run(d: Path, tag: str, protocol: bool = True) -> None:
+    d.mkdir(parents=True)
+    for f in pub.PUBLISHED_FILES:
+        (d / f).write_text(f"{tag} {f}\n")
+    if protocol:
+        (d / "protocol-summary.json").write_text("{}\n")
+        (d / "protocol.csv").write_text("race\n")
+
+
+@pytest.fixture
+def dirs(tmp_path):
+    kept, published, history = tmp_path / "kept", tmp_path / "models", tmp_path / "history"
+    for a in AGENTS:
+        for s in SEEDS:
+            _run(kept / f"{a}_s{s}", "new")
+            _run(published / f"{a}_s{s}", "old", protocol=False)
+            (published / f"{a}_s{s}" / "policy.safetensors").write_text(f"old weights {a} {s}\n")
+    _run(published / "sac_s0", "expert", protocol=False)  # not an imitation model: never touched
+    return kept, published, history
+
+
+def test_an_incomplete_retrain_is_refused_and_nothing_moves(dirs):
+    kept, published, history = dirs
+    (kept / "ppo-gail-bc-0.5_s1" / "protocol-summary.json").unlink()  # trained, not raced yet
+    with pytest.raises(pub.PublishError, match=r"1 of 4 runs .*ppo-gail-bc-0.5_s1\. Finish them"):
+        pub.publish(kept, published, history, AGENTS, SEEDS)
+    assert not history.exists()
+    assert (published / "sac-gail-0.1_s0" / "config.yaml").read_text() == "old config.yaml\n"
+
+
+def test_publish_moves_the_old_models_to_history_copies_the_kept_runs_and_is_idempotent(dirs):
+    kept, published, history = dirs
+    done = pub.publish(kept, published, history, AGENTS, SEEDS)
+    assert sum("old model moved" in line for line in done) == 4 and sum("published from" in line for line in done) == 4
+    for a in AGENTS:
+        for s in SEEDS:
+            run = f"{a}_s{s}"
+            assert (history / run / "policy.safetensors").read_text() == f"old weights {a} {s}\n"
+            assert sorted(p.name for p in (published / run).iterdir()) == sorted(pub.PUBLISHED_FILES)
+            assert (published / run / "policy.safetensors").read_text() == "new policy.safetensors\n"
+    assert (published / "sac_s0" / "config.yaml").read_text() == "expert config.yaml\n"
+    assert not list(published.glob(".*.partial"))
+    again = pub.publish(kept, published, history, AGENTS, SEEDS)
+    assert again == [f"{a}_s{s}: already published" for a in AGENTS for s in SEEDS]
+    assert (history / "sac-gail-0.1_s0" / "policy.safetensors").read_text() == "old weights sac-gail-0.1 0\n"
