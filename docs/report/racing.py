@@ -765,6 +765,32 @@ _METRIC = {
     "race_time_s": "protocol race time [s]",
     "dnf": "protocol DNF cars per race",
 }
+_BETTER = {"first_lap_k": -1, "return_25": 1, "race_time_s": -1, "dnf": -1}
+"""The sign of model - baseline when the model is the better one: an earlier lap, a higher return, a faster race, fewer DNF."""
+
+
+def _seed_verdict(x: float, y: float, metric: str) -> int:
+    """+1 if the model beat its baseline on this seed, -1 if it lost, 0 on a tie. A first lap that never
+    came or a race with no finisher counts as the worst value, so it loses to any real one."""
+    worst = math.inf if _BETTER[metric] < 0 else -math.inf
+    xv, yv = (worst if math.isinf(v) or math.isnan(v) else v for v in (x, y))
+    if xv == yv:
+        return 0
+    return 1 if (xv - yv) * _BETTER[metric] > 0 else -1
+
+
+def _reading(diffs: Sequence[float], verdicts: Sequence[int], metric: str) -> str:
+    """What 3 seeds say: the t-interval of model - baseline (when every seed has a number), then the seed count."""
+    mean_d, half = t_interval(diffs)
+    if not all(map(math.isfinite, diffs)):
+        interval = "no interval (a seed never lapped or had no finisher)"
+    elif abs(mean_d) > half:
+        interval = f"{'better' if mean_d * _BETTER[metric] > 0 else 'worse'} (interval excludes 0)"
+    else:
+        interval = "no difference shown (interval includes 0)"
+    counts = [(sum(v == k for v in verdicts), word) for k, word in ((1, "better"), (-1, "worse"), (0, "tied"))]
+    seeds = ", ".join(f"{word} on {n}" for n, word in counts if n)
+    return f"{interval}; {seeds} of {len(verdicts)} seeds"
 
 
 def _pairs(kind: str, against: str) -> list[tuple[str, str]]:
@@ -799,7 +825,7 @@ def racing_imitation_questions(src: Sources) -> str:
     for question, kind, against, metrics in _QUESTIONS:
         for model, baseline in _pairs(kind, against):
             for metric in metrics:
-                diffs, cells = [], []
+                diffs, cells, verdicts = [], [], []
                 for seed in (0, 1, 2):
                     a, b = _run_metrics(src, model, seed), _run_metrics(src, baseline, seed)
                     if a is None or b is None or metric not in a or metric not in b:
@@ -807,17 +833,11 @@ def racing_imitation_questions(src: Sources) -> str:
                     x, y = a[metric], b[metric]
                     cells.append(f"s{seed}: {_difference_cell(x, y)}")
                     diffs.append(x - y if not (math.isinf(x) or math.isinf(y)) else math.nan)
+                    verdicts.append(_seed_verdict(x, y, metric))
                 if not cells:
                     continue
                 mean_d, half = t_interval(diffs)
-                if len(cells) < 3:
-                    reading = f"pending ({len(cells)} of 3 seeds)"
-                elif not all(map(math.isfinite, diffs)):
-                    reading = "not comparable on every seed (see per seed)"
-                elif abs(mean_d) > half:
-                    reading = f"{'lower' if mean_d < 0 else 'higher'} than the baseline (interval excludes 0)"
-                else:
-                    reading = "no difference shown (interval includes 0)"
+                reading = f"pending ({len(cells)} of 3 seeds)" if len(cells) < 3 else _reading(diffs, verdicts, metric)
                 summary = "-" if math.isnan(half) else f"{mean_d:+.2f} ± {half:.2f}"
                 body.append(
                     [question, f"`{model}` - `{baseline}`", _METRIC[metric], " / ".join(cells), summary, reading]
@@ -831,7 +851,11 @@ def racing_imitation_questions(src: Sources) -> str:
             'training-curve row whose car-episodes completed a lap ("never" when none did) and the training return at '
             "a quarter of the budget. End: the protocol's 20 races of 5 laps (the finishers' mean race time, and the "
             "cars per race that did not finish). The published `ppo` and `sac` are the baselines without imitation "
-            f"(the defects did not touch them). A question is answered only when all 3 seeds are in. Sources: "
+            "(the defects did not touch them). A question is answered only when all 3 seeds are in. Reading: "
+            "better or worse for the model (an earlier first lap, a higher return, a faster race, fewer cars DNF "
+            "are better) when the 95 % t-interval of the 3 seeds' differences excludes 0; then on how many seeds "
+            "the model beat its baseline, a lap that never came or a race with no finisher counting as the worst "
+            "(with 3 seeds, 3 of 3 is descriptive, not significant: a two-sided sign test on 3 seeds cannot go below p = 0.25). Sources: "
             f"`{IMITATION_V2}/`, `{RACING_MODELS}/`, `{RACING_OLD}/per_seed.csv`.",
         ]
     )

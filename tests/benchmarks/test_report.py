@@ -275,15 +275,17 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
     assert rows[("`ppo-gail-0.1` - `ppo`", "return at 25 %")] == [
         "s0: -30.00 / s1: -18.00 / s2: -24.00",
         f"-24.00 ± {half:.2f}",
-        "lower than the baseline (interval excludes 0)",
+        "worse (interval excludes 0); worse on 3 of 3 seeds",  # a lower return is worse
     ]
     lap = rows[("`ppo-gail-0.1` - `ppo`", "first finished lap [k steps]")]
     assert lap[0] == "s0: +100.00 / s1: never (baseline 500) / s2: +200.00"
-    assert lap[2] == "not comparable on every seed (see per seed)"
+    assert lap[2] == "no interval (a seed never lapped or had no finisher); worse on 3 of 3 seeds"  # never: the worst
     time = rows[("`ppo-gail-logit-0.1` - `ppo-gail-0.1`", "protocol race time [s]")]
     assert time[0] == "s0: -11.00 / s1: baseline no finisher (119.00) / s2: -9.00"
+    assert time[2] == "no interval (a seed never lapped or had no finisher); better on 3 of 3 seeds"
     dnf = rows[("`ppo-gail-logit-0.1` - `ppo-gail-0.1`", "protocol DNF cars per race")]
-    assert dnf[2] == "no difference shown (interval includes 0)"  # -0.4, -5.0, -0.2: too spread for 3 seeds
+    # -0.4, -5.0, -0.2: fewer DNF on every seed, but too spread for an interval over 3 seeds
+    assert dnf[2] == "no difference shown (interval includes 0); better on 3 of 3 seeds"
     assert rows[("`ppo-gail-logit-0.5` - `ppo-gail-0.5`", "first finished lap [k steps]")] == [
         "s0: -500.00",
         "-",
