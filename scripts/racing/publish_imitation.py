@@ -1,9 +1,10 @@
 """Publish the imitation retrain (issue 20): its kept runs replace the defective GAIL/BC models.
 
 The standard suite's eight GAIL/BC agents (``racing/Oval-v0`` in benchmarks/suites/standard.yaml)
-are evaluated from ``docs/results/racing/models/<agent>_s<seed>/``. This moves the models there that
-the defective GAIL/BC trained to ``docs/results/racing/models-history/imitation-v1/`` (kept, as the
-labelled history of docs/results/racing.md) and copies each retrained run kept in
+are evaluated from ``docs/results/racing/models/<agent>_s<seed>/``. This keeps the defective GAIL/BC
+as a labelled history in ``docs/results/racing/history/imitation-v1/``: their standard-run rows
+(``runs.csv``, copied from ``docs/results/standard/runs.csv`` before the merge below replaces them)
+and their models (``models/``, moved there), then copies each retrained run kept in
 ``results-artefacts/racing/imitation-v2/`` in its place: the files a published model has (the
 inference-only policy, config, demonstrations' provenance, selection, timings, training curve), not
 the protocol races, which stay with the kept run. It refuses unless every (agent, seed) is kept and
@@ -37,6 +38,7 @@ AGENTS = (
     "ppo-gail-bc-0.1", "ppo-gail-bc-0.5", "sac-gail-bc-0.1", "sac-gail-bc-0.5",
 )  # fmt: skip
 SEEDS = (0, 1, 2)
+ENV = "racing/Oval-v0"
 PUBLISHED_FILES = (
     "config.yaml", "demos.json", "policy.json", "policy.safetensors", "selection.json", "timings.json",
     "training_curve.csv",
@@ -57,9 +59,15 @@ def _same(a: Path, b: Path) -> bool:
 
 
 def publish(
-    kept: Path, published: Path, history: Path, agents: Sequence[str] = AGENTS, seeds: Sequence[int] = SEEDS
+    kept: Path,
+    published: Path,
+    history: Path,
+    standard_runs: Path,
+    agents: Sequence[str] = AGENTS,
+    seeds: Sequence[int] = SEEDS,
 ) -> list[str]:
-    """Move each old model to ``history`` and copy its kept run into ``published``; returns what was done.
+    """Freeze the old models' standard rows in ``history/runs.csv``, move each old model to
+    ``history/models/`` and copy its kept run into ``published``; returns what was done.
 
     Raises:
         PublishError: a kept run is missing, unfinished or not raced with the protocol; nothing is moved.
@@ -76,18 +84,26 @@ def publish(
             f"protocol: {', '.join(missing)}. Finish them (scripts/retrain_imitation.sh, then "
             "scripts/racing/protocol_kept.sh) before publishing"
         )
+    from benchmarks.io import read_csv, write_csv
+
     done = []
+    if not (history / "runs.csv").is_file():
+        old = [row for row in read_csv(standard_runs) if row["env"] == ENV and row["agent"] in agents]
+        history.mkdir(parents=True, exist_ok=True)
+        write_csv(history / "runs.csv", old)  # atomic
+        done.append(f"{len(old)} standard-run rows of the old models frozen in {history / 'runs.csv'}")
     for r in runs:
         target = published / r
         if target.is_dir() and _same(kept / r, target):
             done.append(f"{r}: already published")
             continue
         if target.is_dir():
-            if (history / r).exists():
-                raise PublishError(f"{history / r} exists and {target} is not the kept run: resolve by hand")
-            history.mkdir(parents=True, exist_ok=True)
-            target.rename(history / r)
-            done.append(f"{r}: old model moved to {history / r}")
+            old = history / "models" / r
+            if old.exists():
+                raise PublishError(f"{old} exists and {target} is not the kept run: resolve by hand")
+            old.parent.mkdir(parents=True, exist_ok=True)
+            target.rename(old)
+            done.append(f"{r}: old model moved to {old}")
         partial = published / f".{r}.partial"
         shutil.rmtree(partial, ignore_errors=True)
         partial.mkdir(parents=True)
@@ -102,10 +118,11 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--kept", default=str(ROOT / "results-artefacts/racing/imitation-v2"))
     p.add_argument("--published", default=str(ROOT / "docs/results/racing/models"))
-    p.add_argument("--history", default=str(ROOT / "docs/results/racing/models-history/imitation-v1"))
+    p.add_argument("--history", default=str(ROOT / "docs/results/racing/history/imitation-v1"))
+    p.add_argument("--standard-runs", default=str(ROOT / "docs/results/standard/runs.csv"))
     a = p.parse_args(argv)
     try:
-        for line in publish(Path(a.kept), Path(a.published), Path(a.history)):
+        for line in publish(Path(a.kept), Path(a.published), Path(a.history), Path(a.standard_runs)):
             print(line)
     except PublishError as e:
         print(f"publish_imitation: {e}", file=sys.stderr)
