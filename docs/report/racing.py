@@ -796,7 +796,7 @@ def _reading(diffs: Sequence[float], verdicts: Sequence[int], metric: str) -> st
 def _pairs(kind: str, against: str) -> list[tuple[str, str]]:
     """The (model, baseline) pairs of one question, compared seed by seed."""
     if kind == "sac":
-        return [("sac-gail-0.1", "ppo-gail-0.1"), ("sac-gail-0.5", "ppo-gail-0.5"), ("sac-gail-bc-0.1", "ppo-gail-bc-0.1"), ("sac-gail-bc-0.5", "ppo-gail-bc-0.5")]  # fmt: skip  # noqa: E501
+        return [("sac", "ppo"), ("sac-gail-0.1", "ppo-gail-0.1"), ("sac-gail-0.5", "ppo-gail-0.5"), ("sac-gail-bc-0.1", "ppo-gail-bc-0.1"), ("sac-gail-bc-0.5", "ppo-gail-bc-0.5")]  # fmt: skip  # noqa: E501
     if kind == "offset":
         return [("ppo-offset-0.1", "ppo"), ("ppo-offset-0.5", "ppo")]
     if kind == "logit":  # the centred reward against the uncentred softplus, same strength
