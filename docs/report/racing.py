@@ -741,7 +741,13 @@ def _run_metrics(src: Sources, name: str, seed: int) -> dict[str, float] | None:
     rows = src.csv(f"{d}/training_curve.csv")
     first = next((number(r["timesteps"]) for r in rows if number(r.get("mean_laps")) > 0), math.inf)
     later = [r for r in rows if number(r["timesteps"]) >= 0.25 * total and not math.isnan(number(r["mean_return"]))]
-    out = {"first_lap_k": first / 1e3, "return_25": number(later[0]["mean_return"]) if later else math.nan}
+    late = [number(r["mean_return"]) for r in rows if number(r["timesteps"]) >= 0.8 * total]
+    late = [v for v in late if not math.isnan(v)]
+    out = {
+        "first_lap_k": first / 1e3,
+        "return_25": number(later[0]["mean_return"]) if later else math.nan,
+        "return_end": sum(late) / len(late) if late else math.nan,
+    }
     if base == RACING_MODELS:
         row = next(r for r in src.csv(f"{RACING_OLD}/per_seed.csv") if r["agent"] == name and int(r["seed"]) == seed)
         out["race_time_s"], out["dnf"] = number(row["race_time_s"]), number(row["dnf"])
@@ -753,8 +759,14 @@ def _run_metrics(src: Sources, name: str, seed: int) -> dict[str, float] | None:
 
 _QUESTIONS = (
     ("Does GAIL help early?", "gail", "", ("first_lap_k", "return_25")),
-    ("Does GAIL help at the end?", "gail", "", ("race_time_s", "dnf")),
-    ("Does BC hurt?", "gail-bc", "gail", ("race_time_s", "dnf", "return_25")),
+    ("Does GAIL help at the end?", "gail", "", ("race_time_s", "dnf", "return_end")),
+    ("Does BC hurt?", "gail-bc", "gail", ("race_time_s", "dnf", "return_25", "return_end")),
+    (
+        "Does BC hurt? (against the plain algorithm, as the paper compares)",
+        "gail-bc",
+        "",
+        ("race_time_s", "dnf", "return_end"),
+    ),
     ("Is SAC faster than PPO?", "sac", "ppo", ("race_time_s", "dnf")),
     ("Does a constant offset alone stop PPO? (the control)", "offset", "", ("first_lap_k", "dnf")),
     ("Does centring the GAIL reward help PPO?", "logit", "", ("first_lap_k", "race_time_s", "dnf")),
@@ -762,10 +774,11 @@ _QUESTIONS = (
 _METRIC = {
     "first_lap_k": "first finished lap [k steps]",
     "return_25": "return at 25 %",
+    "return_end": "training return, last 20 %",
     "race_time_s": "protocol race time [s]",
     "dnf": "protocol DNF cars per race",
 }
-_BETTER = {"first_lap_k": -1, "return_25": 1, "race_time_s": -1, "dnf": -1}
+_BETTER = {"first_lap_k": -1, "return_25": 1, "return_end": 1, "race_time_s": -1, "dnf": -1}
 """The sign of model - baseline when the model is the better one: an earlier lap, a higher return, a faster race, fewer DNF."""
 
 
@@ -850,12 +863,15 @@ def racing_imitation_questions(src: Sources) -> str:
             "Each cell compares a model with its baseline trained on the same seed (0, 1, 2). Early: the first "
             'training-curve row whose car-episodes completed a lap ("never" when none did) and the training return at '
             "a quarter of the budget. End: the protocol's 20 races of 5 laps (the finishers' mean race time, and the "
-            "cars per race that did not finish). The published `ppo` and `sac` are the baselines without imitation "
+            "cars per race that did not finish), and the mean extrinsic training return over the last 20 % of the "
+            "run's steps (the paper's \"cumulative reward\" at the end of training). The published `ppo` and `sac` "
+            "are the baselines without imitation "
             "(the defects did not touch them). A question is answered only when all 3 seeds are in. Reading: "
             "better or worse for the model (an earlier first lap, a higher return, a faster race, fewer cars DNF "
             "are better) when the 95 % t-interval of the 3 seeds' differences excludes 0; then on how many seeds "
             "the model beat its baseline, a lap that never came or a race with no finisher counting as the worst "
-            "(with 3 seeds, 3 of 3 is descriptive, not significant: a two-sided sign test on 3 seeds cannot go below p = 0.25). Sources: "
+            "(with 3 seeds, 3 of 3 is descriptive, not significant: a two-sided sign test on 3 seeds cannot go "
+            "below p = 0.25). Sources: "
             f"`{IMITATION_V2}/`, `{RACING_MODELS}/`, `{RACING_OLD}/per_seed.csv`.",
         ]
     )

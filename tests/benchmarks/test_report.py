@@ -236,12 +236,16 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
     """The retrain's question table (docs/report/racing.py), on hand-made kept runs."""
     from benchmarks.io import write_csv
 
-    def run_dir(base, name, seed, first_lap_k, return_25, race=None):
+    def run_dir(base, name, seed, first_lap_k, return_25, race=None, late=100):
         d = tmp_path / base / f"{name}_s{seed}"
         d.mkdir(parents=True)
         (d / "timings.json").write_text(json.dumps({"timesteps": 1_000_000}))
         rows = [
-            {"timesteps": t, "mean_return": return_25, "mean_laps": float(t >= first_lap_k * 1000)}
+            {
+                "timesteps": t,
+                "mean_return": return_25 + late * (t >= 800_000),
+                "mean_laps": float(t >= first_lap_k * 1000),
+            }
             for t in range(0, 1_000_001, 100_000)
         ]
         write_csv(d / "training_curve.csv", rows)
@@ -259,7 +263,7 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
     for seed, (lap, ret, race) in enumerate(
         [(600, 10, (130.0, 0.4)), (never, 12, (nan, 5.0)), (700, 11, (128.0, 0.2))]
     ):
-        run_dir(kept, "ppo-gail-0.1", seed, lap, ret, race)
+        run_dir(kept, "ppo-gail-0.1", seed, lap, ret, race, late=50)
     for seed, lap in enumerate([300, 320, 310]):
         run_dir(kept, "ppo-gail-logit-0.1", seed, lap, 20, (119.0, 0.0))
     run_dir(kept, "ppo-gail-0.5", 0, 900, 5, (140.0, 1.0))
@@ -277,6 +281,8 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
         f"-24.00 ± {half:.2f}",
         "worse (interval excludes 0); worse on 3 of 3 seeds",  # a lower return is worse
     ]
+    # the last 20 % of the run (800 k to 1 M): 50 above return_25 for the model, 100 for the baseline
+    assert rows[("`ppo-gail-0.1` - `ppo`", "training return, last 20 %")][0] == "s0: -80.00 / s1: -68.00 / s2: -74.00"
     lap = rows[("`ppo-gail-0.1` - `ppo`", "first finished lap [k steps]")]
     assert lap[0] == "s0: +100.00 / s1: never (baseline 500) / s2: +200.00"
     assert lap[2] == "no interval (a seed never lapped or had no finisher); worse on 3 of 3 seeds"  # never: the worst
