@@ -851,7 +851,10 @@ def racing_imitation_questions(src: Sources) -> str:
                     continue
                 mean_d, half = t_interval(diffs)
                 reading = f"pending ({len(cells)} of 3 seeds)" if len(cells) < 3 else _reading(diffs, verdicts, metric)
-                summary = "-" if math.isnan(half) else f"{mean_d:+.2f} ± {half:.2f}"
+                # An interval only over seeds that all have a number: one that never lapped or had no finisher
+                # is not dropped from it silently (t_interval would), it leaves the cell empty.
+                partial = "" if len(diffs) == 3 else f" ({len(diffs)} seeds)"
+                summary = f"{mean_d:+.2f} ± {half:.2f}{partial}" if all(map(math.isfinite, [*diffs, half])) else "-"
                 body.append(
                     [question, f"`{model}` - `{baseline}`", _METRIC[metric], " / ".join(cells), summary, reading]
                 )

@@ -286,9 +286,11 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
     lap = rows[("`ppo-gail-0.1` - `ppo`", "first finished lap [k steps]")]
     assert lap[0] == "s0: +100.00 / s1: never (baseline 500) / s2: +200.00"
     assert lap[2] == "no interval (a seed never lapped or had no finisher); worse on 3 of 3 seeds"  # never: the worst
+    assert lap[1] == "-"  # not an interval over the two seeds that lapped
     time = rows[("`ppo-gail-logit-0.1` - `ppo-gail-0.1`", "protocol race time [s]")]
     assert time[0] == "s0: -11.00 / s1: baseline no finisher (119.00) / s2: -9.00"
     assert time[2] == "no interval (a seed never lapped or had no finisher); better on 3 of 3 seeds"
+    assert time[1] == "-"
     dnf = rows[("`ppo-gail-logit-0.1` - `ppo-gail-0.1`", "protocol DNF cars per race")]
     # -0.4, -5.0, -0.2: fewer DNF on every seed, but too spread for an interval over 3 seeds
     assert dnf[2] == "no difference shown (interval includes 0); better on 3 of 3 seeds"
