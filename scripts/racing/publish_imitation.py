@@ -58,6 +58,27 @@ def _same(a: Path, b: Path) -> bool:
     )
 
 
+def freeze_history(standard_runs: Path, history: Path, agents: Sequence[str] = AGENTS) -> str | None:
+    """Copy the old models' ``racing/Oval-v0`` rows of the standard run to ``history/runs.csv``, with
+    where they came from in ``history/source.json``; None if they are frozen already. Run it before the
+    merge that replaces those rows (``publish`` does, and ``--freeze-history`` alone)."""
+    from benchmarks.io import atomic_write_json, read_csv, write_csv
+    from benchmarks.runner.manifest import git_commit, now
+
+    if (history / "runs.csv").is_file():
+        return None
+    old = [row for row in read_csv(standard_runs) if row["env"] == ENV and row["agent"] in agents]
+    if sorted({row["agent"] for row in old}) != sorted(agents):
+        raise PublishError(f"{standard_runs} lacks {ENV} rows of {sorted(set(agents) - {r['agent'] for r in old})}")
+    history.mkdir(parents=True, exist_ok=True)
+    write_csv(history / "runs.csv", old)  # atomic
+    path = standard_runs.resolve()
+    copied_from = str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+    source = {"copied_from": copied_from, "env": ENV, "agents": list(agents), "rows": len(old)}
+    atomic_write_json(history / "source.json", {**source, "date": now(), "git": git_commit()})
+    return f"{len(old)} standard-run rows of the old models frozen in {history / 'runs.csv'}"
+
+
 def publish(
     kept: Path,
     published: Path,
@@ -84,14 +105,8 @@ def publish(
             f"protocol: {', '.join(missing)}. Finish them (scripts/retrain_imitation.sh, then "
             "scripts/racing/protocol_kept.sh) before publishing"
         )
-    from benchmarks.io import read_csv, write_csv
-
-    done = []
-    if not (history / "runs.csv").is_file():
-        old = [row for row in read_csv(standard_runs) if row["env"] == ENV and row["agent"] in agents]
-        history.mkdir(parents=True, exist_ok=True)
-        write_csv(history / "runs.csv", old)  # atomic
-        done.append(f"{len(old)} standard-run rows of the old models frozen in {history / 'runs.csv'}")
+    frozen = freeze_history(standard_runs, history, agents)
+    done = [frozen] if frozen else []
     for r in runs:
         target = published / r
         if target.is_dir() and _same(kept / r, target):
@@ -120,8 +135,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--published", default=str(ROOT / "docs/results/racing/models"))
     p.add_argument("--history", default=str(ROOT / "docs/results/racing/history/imitation-v1"))
     p.add_argument("--standard-runs", default=str(ROOT / "docs/results/standard/runs.csv"))
+    p.add_argument(
+        "--freeze-history", action="store_true", help="only copy the old models' standard rows to the history"
+    )
     a = p.parse_args(argv)
     try:
+        if a.freeze_history:
+            print(freeze_history(Path(a.standard_runs), Path(a.history)) or "already frozen")
+            return 0
         for line in publish(Path(a.kept), Path(a.published), Path(a.history), Path(a.standard_runs)):
             print(line)
     except PublishError as e:

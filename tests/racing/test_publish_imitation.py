@@ -3,6 +3,7 @@ without touching anything, moves each old model to the history and puts the kept
 (its published files only), and is idempotent."""
 
 import importlib.util
+import json
 from pathlib import Path
 
 import pytest
@@ -58,6 +59,8 @@ def test_publish_moves_the_old_models_to_history_copies_the_kept_runs_and_is_ide
     frozen = read_csv(history / "runs.csv")  # the old models' Oval rows only, before a merge replaces them
     assert sorted((r["agent"], r["seed"]) for r in frozen) == sorted((a, str(s)) for a in AGENTS for s in SEEDS)
     assert {r["env"] for r in frozen} == {pub.ENV}
+    source = json.loads((history / "source.json").read_text())
+    assert source["rows"] == len(frozen) and source["copied_from"].endswith("runs.csv") and "commit" in source["git"]
     for a in AGENTS:
         for s in SEEDS:
             run = f"{a}_s{s}"
@@ -70,3 +73,12 @@ def test_publish_moves_the_old_models_to_history_copies_the_kept_runs_and_is_ide
     assert again == [f"{a}_s{s}: already published" for a in AGENTS for s in SEEDS]  # and runs.csv stays frozen
     assert read_csv(history / "runs.csv") == frozen
     assert (history / "models" / "sac-gail-0.1_s0" / "policy.safetensors").read_text() == "old weights sac-gail-0.1 0\n"
+
+
+def test_freezing_refuses_a_standard_run_without_the_old_rows(dirs):
+    kept, published, history, standard = dirs
+    with pytest.raises(pub.PublishError, match=r"lacks racing/Oval-v0 rows of \['ppo-gail-9'\]"):
+        pub.freeze_history(standard, history, (*AGENTS, "ppo-gail-9"))
+    assert not history.exists()
+    assert pub.freeze_history(standard, history, AGENTS).startswith("4 standard-run rows")
+    assert pub.freeze_history(standard, history, AGENTS) is None  # frozen once: a later merge cannot refreeze it
