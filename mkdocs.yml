@@ -46,5 +46,6 @@ nav:
       - Near-accident family, scripted: results/family/summary.md
       - Near-accident family, learned: results/family-learned.md
       - Racing: results/racing.md
+      - "Racing history: the defective GAIL and BC": results/racing-imitation-v1.md
       - Racing reproducibility: results/racing-reproducibility.md
       - Racing speed profile: racing-perf-profile.md

@@ -51,7 +51,62 @@ def _paper(agent: str) -> str:
 @section("racing-table-i")
 def racing_table_i(src: Sources) -> str:
     """Table I on the oval from the standard run, per-seed t-intervals, beside the paper's."""
-    rows = runs(src, OVAL)
+    return _table_i(runs(src, OVAL), source_line(src, f"`{STANDARD}/runs.csv`"))
+
+
+IMITATION_V1 = "docs/results/racing/history/imitation-v1"
+"""The defective GAIL/BC's standard rows, frozen before the retrain replaced them (scripts/racing/publish_imitation.py)."""
+
+
+@section("racing-imitation-v1-table")
+def racing_imitation_v1_table(src: Sources) -> str:
+    """Table I's rows of the defective GAIL/BC models (history), from their frozen standard-run rows."""
+    meta = src.json(f"{IMITATION_V1}/source.json")
+    rows = [r for r in src.csv(f"{IMITATION_V1}/runs.csv") if r["status"] == "ok"]
+    commit = str(meta["git"]["commit"])[:7]  # type: ignore[index]
+    if (src.root / IMITATION_V1 / "models").is_dir():
+        where = f"now in `{IMITATION_V1}/models/` (moved there when the retrain was published)"
+    else:
+        where = f"still published in `{RACING_MODELS}/` (until the retrain replaces them)"
+    source = (
+        f"Source: `{IMITATION_V1}/runs.csv`, the {meta['rows']} rows of `{meta['copied_from']}` at commit `{commit}` "  # type: ignore[index]
+        f"({str(meta['date'])[:10]}; `python scripts/racing/publish_imitation.py --freeze-history`), written there by "  # type: ignore[index]
+        f"the standard run of the models {where}."
+    )
+    return _table_i(rows, source)
+
+
+@section("racing-imitation-v1-chance")
+def racing_imitation_v1_chance(src: Sources) -> str:
+    """The evidence that the defective discriminator stayed at chance: each old GAIL model's final loss and GAIL reward."""
+    base = f"{IMITATION_V1}/models" if (src.root / IMITATION_V1 / "models").is_dir() else RACING_MODELS
+    body, losses, rewards = [], [], []
+    for agent in ("sac-gail-0.1", "sac-gail-0.5", "ppo-gail-0.1", "ppo-gail-0.5", *IMITATION_BC):
+        cells = []
+        for seed in (0, 1, 2):
+            d = f"{base}/{agent}_s{seed}"
+            loss = float(src.json(f"{d}/timings.json")["gail_last_loss"])  # type: ignore[index]
+            curve = [number(r["mean_gail_reward"]) for r in src.csv(f"{d}/training_curve.csv")]
+            curve = [v for v in curve if math.isfinite(v)]
+            losses.append(loss)
+            rewards += curve
+            cells.append(f"{loss:.3f}, {min(curve):.2f}-{max(curve):.2f}")
+        body.append([f"`{agent}`", *cells])
+    return "\n".join(
+        [
+            *table(["model", "seed 0", "seed 1", "seed 2"], body),
+            "",
+            f"Per run: the discriminator's last loss (`gail_last_loss` in `timings.json`; chance, D = 1/2 on every "
+            f"sample, is 2 ln 2 = {2 * math.log(2):.3f}), then the range of the mean GAIL reward per step over the "
+            f"run's training curve (`mean_gail_reward` in `training_curve.csv`; at chance, softplus(0) = ln 2 = "
+            f"{math.log(2):.3f}). Over all {len(losses)} runs: last losses {min(losses):.3f}-{max(losses):.3f}, "
+            f"mean GAIL reward {min(rewards):.2f}-{max(rewards):.2f}. Source: `{base}/<model>_s<seed>/`.",
+        ]
+    )
+
+
+def _table_i(rows: Sequence[Mapping[str, str]], source: str) -> str:
+    """Table I's rows (one per agent, t-intervals over seeds) beside the paper's, ending with ``source``."""
     body = []
     for agent in agents_of(rows):
         rs = by_agent(rows, agent)
@@ -91,7 +146,7 @@ def racing_table_i(src: Sources) -> str:
             body,
         ),
         "",
-        source_line(src, f"`{STANDARD}/runs.csv`"),
+        source,
     ]
     return "\n".join(lines)
 
