@@ -847,10 +847,10 @@ def _seed_verdict(x: float, y: float, metric: str) -> int:
     return 1 if (xv - yv) * _BETTER[metric] > 0 else -1
 
 
-def _reading(diffs: Sequence[float], verdicts: Sequence[int], metric: str) -> str:
-    """What 3 seeds say: the t-interval of model - baseline (when every seed has a number), then the seed count."""
-    mean_d, half = t_interval(diffs)
-    if not all(map(math.isfinite, diffs)):
+def _reading(mean_d: float, half: float, complete: bool, verdicts: Sequence[int], metric: str) -> str:
+    """What 3 seeds say: the t-interval of model - baseline (if ``complete``: every seed has a number), then the
+    seed count."""
+    if not complete:
         interval = "no interval (a seed never lapped or had no finisher)"
     elif abs(mean_d) > half:
         interval = f"{'better' if mean_d * _BETTER[metric] > 0 else 'worse'} (interval excludes 0)"
@@ -904,12 +904,16 @@ def racing_imitation_questions(src: Sources) -> str:
                     verdicts.append(_seed_verdict(x, y, metric))
                 if not cells:
                     continue
-                mean_d, half = t_interval(diffs)
-                reading = f"pending ({len(cells)} of 3 seeds)" if len(cells) < 3 else _reading(diffs, verdicts, metric)
                 # An interval only over seeds that all have a number: one that never lapped or had no finisher
                 # is not dropped from it silently (t_interval would), it leaves the cell empty.
+                mean_d, half = t_interval(diffs)
+                complete = all(map(math.isfinite, diffs))
+                if len(cells) < 3:
+                    reading = f"pending ({len(cells)} of 3 seeds)"
+                else:
+                    reading = _reading(mean_d, half, complete, verdicts, metric)
                 partial = "" if len(diffs) == 3 else f" ({len(diffs)} seeds)"
-                summary = f"{mean_d:+.2f} ± {half:.2f}{partial}" if all(map(math.isfinite, [*diffs, half])) else "-"
+                summary = f"{mean_d:+.2f} ± {half:.2f}{partial}" if complete and math.isfinite(half) else "-"
                 body.append(
                     [question, f"`{model}` - `{baseline}`", _METRIC[metric], " / ".join(cells), summary, reading]
                 )
