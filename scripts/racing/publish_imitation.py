@@ -95,10 +95,8 @@ def publish(
     """
     runs = [f"{a}_s{s}" for a in agents for s in seeds]
     missing = [
-        r
-        for r in runs
-        if not all((kept / r / f).is_file() for f in ("policy.safetensors", "policy.json", "selection.json", "timings.json", "demos.json", "protocol-summary.json"))
-    ]  # fmt: skip
+        r for r in runs if not all((kept / r / f).is_file() for f in (*PUBLISHED_FILES, "protocol-summary.json"))
+    ]  # every file it copies, before anything moves
     if missing:
         raise PublishError(
             f"{len(missing)} of {len(runs)} runs in {kept} are not finished, kept with demos.json, and raced with the "
