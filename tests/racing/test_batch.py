@@ -191,6 +191,7 @@ def test_the_race_profile_names_the_compiled_step_and_splits_a_step():
     assert len(parts) == 6 and all(
         us > 0.0 for us in parts[:5]
     )  # kernel, its wrapper, state read, advance, observation: each took time
-    assert sum(parts) == pytest.approx(split["env.step, all of it"], rel=1e-3)  # the parts add up to the step
+    # the parts add up to the step, up to the printed rounding (0.1 us each, 7 numbers)
+    assert sum(parts) == pytest.approx(split["env.step, all of it"], abs=0.05 * (len(parts) + 1))
     chipmunk, kernel = (float(w) for w in re.findall(r"([\d.]+) us", text.splitlines()[-1]))
     assert 0.0 < chipmunk and 0.0 < kernel
