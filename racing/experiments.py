@@ -317,7 +317,10 @@ def markdown(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: Path) -> list[Path]:
-    """The paper's Fig. 6: mean return and episode length against training steps, one curve per model."""
+    """The paper's Fig. 6: mean return, episode length and laps against training steps, one curve per model.
+
+    A panel per algorithm (the agent name's first part: ``ppo``, ``sac``), whose budgets differ ~7x.
+    """
     import csv
 
     import matplotlib
@@ -325,32 +328,35 @@ def fig6(agents: Sequence[str], seeds: Sequence[int], models: str | Path, out: P
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    families = sorted({a.split("-")[0] for a in agents})
     written = []
     for column, name in (
         ("mean_return", "fig6_return.png"),
         ("mean_episode_length", "fig6_episode_length.png"),
         ("mean_laps", "fig6_laps.png"),
     ):
-        fig, ax = plt.subplots(figsize=(7, 4))
-        for agent in agents:
-            curves = []
-            for seed in seeds:
-                f = model_dir(models, agent, seed) / "training_curve.csv"
-                if f.is_file():
-                    with f.open() as fh:
-                        rs = [r for r in csv.DictReader(fh) if r.get(column) not in (None, "", "nan")]
-                    curves.append(
-                        (np.array([float(r["timesteps"]) for r in rs]), np.array([float(r[column]) for r in rs]))
-                    )
-            curves = [c for c in curves if len(c[0])]
-            if not curves:
-                continue
-            grid = np.linspace(0, min(c[0].max() for c in curves), 100)  # the steps every seed covers
-            ys = np.mean([np.interp(grid, t, y) for t, y in curves], axis=0)
-            ax.plot(grid, ys, label=f"{agent} ({len(curves)} seeds)")
-        ax.set_xlabel("training steps (agent transitions)")
-        ax.set_ylabel(column.replace("_", " ") + " per car-episode")
-        ax.legend(fontsize=7)
+        fig, axes = plt.subplots(1, len(families), figsize=(5 * len(families), 4), squeeze=False)
+        for ax, family in zip(axes[0], families, strict=True):
+            for agent in (a for a in agents if a.split("-")[0] == family):
+                curves = []
+                for seed in seeds:
+                    f = model_dir(models, agent, seed) / "training_curve.csv"
+                    if f.is_file():
+                        with f.open() as fh:
+                            rs = [r for r in csv.DictReader(fh) if r.get(column) not in (None, "", "nan")]
+                        curves.append(
+                            (np.array([float(r["timesteps"]) for r in rs]), np.array([float(r[column]) for r in rs]))
+                        )
+                curves = [c for c in curves if len(c[0])]
+                if not curves:
+                    continue
+                grid = np.linspace(0, min(c[0].max() for c in curves), 100)  # the steps every seed covers
+                ys = np.mean([np.interp(grid, t, y) for t, y in curves], axis=0)
+                ax.plot(grid, ys, label=f"{agent} ({len(curves)} seeds)")
+            ax.set_title(family)
+            ax.set_xlabel("training steps (agent transitions)")
+            ax.set_ylabel(column.replace("_", " ") + " per car-episode")
+            ax.legend(fontsize=7)
         fig.tight_layout()
         path = out / name
         fig.savefig(path, dpi=100)

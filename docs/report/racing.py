@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from typing import NamedTuple
 
 from benchmarks.runner.report import ReportError, Sources, section
 from benchmarks.runner.report_sections import (
@@ -193,8 +194,39 @@ def _timings(src: Sources, agent: str, seeds: Sequence[int]) -> list[dict]:
     return out
 
 
+RETRAIN_COMMAND = (
+    "`scripts/retrain_imitation.sh` (kept in `results-artefacts/racing/imitation-v2/`, published by "
+    "`python scripts/racing/publish_imitation.py`)"
+)
+"""What trained the published GAIL/BC models after issue 20's retrain."""
+
+
+def _retrained(src: Sources, agent: str, seeds: Sequence[int]) -> bool:
+    """Whether every seed's published model is the retrain's kept run (byte-identical policy weights)."""
+    for s in seeds:
+        published = src.root / RACING_MODELS / f"{agent}_s{s}" / "policy.safetensors"
+        kept = src.root / IMITATION_V2 / f"{agent}_s{s}" / "policy.safetensors"
+        if not (published.is_file() and kept.is_file() and published.read_bytes() == kept.read_bytes()):
+            return False
+    return True
+
+
+def _models_source(src: Sources, agents: Sequence[str], files: str) -> str:
+    """The source line of a block read from the published models: which command made which of them."""
+    retrained = [a for a in agents if _retrained(src, a, _racing_seeds(src, a))]
+    old = [a for a in agents if a not in retrained]
+    by = [f"{', '.join(f'`{a}`' for a in old)} by `{RACING_OLD_COMMAND}`"] if old else []
+    by += [f"{', '.join(f'`{a}`' for a in retrained)} by {RETRAIN_COMMAND}"] if retrained else []
+    return f"Source: `{RACING_MODELS}/*/{files}`, written for {'; for '.join(by)}."
+
+
 def _racing_seeds(src: Sources, agent: str) -> list[int]:
     return [int(r["seed"]) for r in by_agent(runs(src, OVAL), agent)]
+
+
+def _learned(src: Sources) -> list[str]:
+    """The learned agents of the standard run's oval rows (the scripted references have no model)."""
+    return [a for a in agents_of(runs(src, OVAL)) if a not in ("heuristic", "random")]
 
 
 @section("racing-sac-bar")
@@ -223,11 +255,9 @@ def racing_sac_bar(src: Sources) -> str:
 @section("racing-training")
 def racing_training(src: Sources) -> str:
     """Per learned agent: learning and selection minutes and the checkpoint kept, from the models' ``timings.json``."""
-    rows = runs(src, OVAL)
+    learned = _learned(src)
     body = []
-    for agent in agents_of(rows):
-        if agent in ("heuristic", "random"):
-            continue
+    for agent in learned:
         seeds = _racing_seeds(src, agent)
         ts = _timings(src, agent, seeds)
         learn = [t.get("learn_s", math.nan) / 60 for t in ts]
@@ -249,7 +279,7 @@ def racing_training(src: Sources) -> str:
         "",
         *table(["agent", "transitions", "learn [min]", "select [min]", "checkpoint kept"], body),
         "",
-        f"Source: `{RACING_MODELS}/*/timings.json`, written by `{RACING_OLD_COMMAND}`.",
+        _models_source(src, learned, "timings.json"),
     ]
     return "\n".join(lines)
 
@@ -259,11 +289,9 @@ def racing_curve_phases(src: Sources) -> str:
     """Training return early and late in training, mean over seeds, from the published models' curves."""
     from racing.experiments import curve_phases
 
-    rows = runs(src, OVAL)
+    learned = _learned(src)
     body = []
-    for agent in agents_of(rows):
-        if agent in ("heuristic", "random"):
-            continue
+    for agent in learned:
         phases = curve_phases([agent], _racing_seeds(src, agent), src.path(RACING_MODELS))
         if not phases:
             raise ReportError(f"{RACING_MODELS}/{agent}_s*/training_curve.csv: no training curve")
@@ -283,7 +311,7 @@ def racing_curve_phases(src: Sources) -> str:
         "",
         *table(["agent", "seeds", "early", "late", "early per seed", "late per seed"], body),
         "",
-        f"Source: `{RACING_MODELS}/*/training_curve.csv`, written by `{RACING_OLD_COMMAND}`.",
+        _models_source(src, learned, "training_curve.csv"),
     ]
     return "\n".join(lines)
 
@@ -292,6 +320,7 @@ def racing_curve_phases(src: Sources) -> str:
 def racing_bc_losses(src: Sources) -> str:
     """The imitation loss of the BC agents, first and last BC round, per seed."""
     seeds = _racing_seeds(src, IMITATION_BC[0])
+    fell: dict[str, list[bool]] = {"sac": [], "ppo": []}
     body = []
     for s in seeds:
         cells = [str(s)]
@@ -301,6 +330,7 @@ def racing_bc_losses(src: Sources) -> str:
             if not losses:
                 raise ReportError(f"{RACING_MODELS}/{agent}_s{s}/timings.json has no bc_losses")
             cells.append(f"{losses[0]:.2f} -> {losses[-1]:.2f}")
+            fell[agent.split("-")[0]].append(losses[-1] < losses[0])
         body.append(cells)
     lines = [
         "Imitation loss on the demonstrations (nats per action), first -> last BC round, from each published "
@@ -308,7 +338,16 @@ def racing_bc_losses(src: Sources) -> str:
         "",
         *table(["seed", *(f"`{a}`" for a in IMITATION_BC)], body),
         "",
-        f"Source: `{RACING_MODELS}/*/timings.json`, written by `{RACING_OLD_COMMAND}`.",
+        "BC rounds per run: "
+        + "; ".join(
+            f"`{a}` {per_seed([len(_timings(src, a, [s])[0]['bc_losses']) for s in seeds], '{:.0f}')}"
+            for a in IMITATION_BC
+        )
+        + ". The loss fell from the first round to the last on "
+        + "; ".join(f"{sum(fell[algo])} of {len(fell[algo])} {algo.upper()} runs" for algo in ("sac", "ppo"))
+        + ".",
+        "",
+        _models_source(src, IMITATION_BC, "timings.json"),
     ]
     return "\n".join(lines)
 
@@ -327,45 +366,97 @@ def _old(r: Mapping[str, str], name: str, digits: int = 2) -> str:
     return f"{m:.{digits}f}" if math.isnan(h) else f"{m:.{digits}f} ± {h:.{digits}f}"
 
 
-HISTORICAL = (
-    "**Historical, from the older protocol pipeline**: `racing.protocol` on the same published models, run "
-    f"by `{RACING_OLD_COMMAND}` (2026-12-16, commit `6021cc1`), which records what the runner does not. "
-    "Mean over training seeds ± 95 % t half-width. Its headline columns (race times, collisions) are not "
-    "repeated here: those are Table I above, from the standard run."
-)
+PROTOCOL_COLUMNS = ("border_collisions", "car_collisions", "lap_time_s", "dnf", "races_not_finished", "border_collisions_per_lap", "overtakes", "gap_m")  # fmt: skip
+
+
+def _protocol_rows(src: Sources, track: str) -> tuple[list[dict[str, str]], list[str]]:
+    """The protocol run's per-model rows on ``track`` (oval or circuit) and the agents whose rows are the retrain's.
+
+    The older pipeline's ``summary.csv`` row of every model, except the GAIL/BC models published from the
+    imitation retrain: theirs are the mean and 95 % t half-width over seeds of each kept run's own protocol
+    summary (``protocol-summary.json`` on the oval, ``protocol-circuit-summary.json`` on the circuit, written by
+    ``scripts/racing/protocol_kept.sh`` with the same races: 20 of 5 laps, race seed 10,000 + training seed).
+    """
+    name = "protocol-summary.json" if track == "oval" else f"protocol-{track}-summary.json"
+    rows, retrained = [], []
+    for r in _old_summary(src, track):
+        agent = r["agent"]
+        seeds = _racing_seeds(src, agent) if agent not in ("heuristic", "random") else []
+        if not seeds or not _retrained(src, agent, seeds):
+            rows.append(dict(r))
+            continue
+        summaries = [src.json(f"{IMITATION_V2}/{agent}_s{s}/{name}") for s in seeds]
+        row = {"track": track, "agent": agent, "seeds": str(len(seeds))}
+        for c in PROTOCOL_COLUMNS:
+            m, h = t_interval([float(d[c]) for d in summaries])  # type: ignore[index]
+            row[c], row[f"{c}_ci95"] = str(m), str(h)
+        rows.append(row)
+        retrained.append(agent)
+    return rows, retrained
+
+
+def _protocol_note(retrained: Sequence[str], headline: str) -> str:
+    """What the protocol tables' rows come from."""
+    old = (
+        f"**Historical, from the older protocol pipeline**: `racing.protocol` on the published models, run by "
+        f"`{RACING_OLD_COMMAND}` (2026-12-16, commit `6021cc1`), which records what the runner does not"
+    )
+    new = (
+        f", except the retrained {', '.join(f'`{a}`' for a in retrained)}: the same protocol (20 races of 5 laps, "
+        f"race seed 10,000 + training seed) on each of their kept runs by `scripts/racing/protocol_kept.sh` "
+        '(marked "retrained")'
+        if retrained
+        else ""
+    )
+    return (
+        f"{old}{new}. Mean over training seeds ± 95 % t half-width. Its headline columns (race times, collisions) "
+        f"are not repeated here: those are {headline}, from the standard run."
+    )
+
+
+def _protocol_source(track: str, retrained: Sequence[str]) -> str:
+    name = "protocol-summary.json" if track == "oval" else f"protocol-{track}-summary.json"
+    kept = f" and `{IMITATION_V2}/<model>_s<seed>/{name}`" if retrained else ""
+    return f"Source: `{RACING_OLD}/summary.csv`{kept}."
+
+
+def _agent_cell(agent: str, retrained: Sequence[str]) -> str:
+    return f"{agent} (retrained)" if agent in retrained else agent
 
 
 @section("racing-protocol-extras")
 def racing_protocol_extras(src: Sources) -> str:
-    """Gap, overtakes and races with an unfinished car on the oval, from the older protocol run."""
+    """Gap, overtakes and races with an unfinished car on the oval, from the protocol runs."""
+    rows, retrained = _protocol_rows(src, "oval")
     body = [
         [
-            r["agent"],
+            _agent_cell(r["agent"], retrained),
             r["seeds"],
             _old(r, "races_not_finished", 1),
             _old(r, "border_collisions_per_lap", 3),
             _old(r, "overtakes", 1),
             _old(r, "gap_m", 1),
         ]
-        for r in _old_summary(src, "oval")
+        for r in rows
     ]
     lines = [
-        HISTORICAL,
+        _protocol_note(retrained, "Table I above"),
         "",
         *table(["model", "seeds", "races not finished (of 20)", "border/lap", "overtakes/race", "gap [m]"], body),
         "",
-        f"Source: `{RACING_OLD}/summary.csv`.",
+        _protocol_source("oval", retrained),
     ]
     return "\n".join(lines)
 
 
 @section("racing-circuit")
 def racing_circuit(src: Sources) -> str:
-    """The oval-trained models raced on the circuit, from the older protocol run (the runner races only scripted agents there)."""
-    rows = [r for r in _old_summary(src, "circuit") if r["agent"] != "heuristic"]
+    """The oval-trained models raced on the circuit, from the protocol runs (the runner races only scripted agents there)."""
+    rows, retrained = _protocol_rows(src, "circuit")
+    rows = [r for r in rows if r["agent"] != "heuristic"]
     body = [
         [
-            r["agent"],
+            _agent_cell(r["agent"], retrained),
             r["seeds"],
             _old(r, "border_collisions"),
             _old(r, "car_collisions"),
@@ -382,7 +473,7 @@ def racing_circuit(src: Sources) -> str:
         else f"Models with a finishing car: {', '.join(finished)}."
     )
     lines = [
-        HISTORICAL.replace("Table I above", "the leaderboard"),
+        _protocol_note(retrained, "the leaderboard"),
         "",
         *table(
             [
@@ -399,7 +490,7 @@ def racing_circuit(src: Sources) -> str:
         "",
         verdict,
         "",
-        f"Source: `{RACING_OLD}/summary.csv`.",
+        _protocol_source("circuit", retrained),
     ]
     return "\n".join(lines)
 
@@ -767,10 +858,14 @@ def racing_imitation_v2(src: Sources) -> str:
     ]
     missing = [f"`{name}`" for name in IMITATION_V2_AGENTS if len(kept.get(name, [])) < 3]
     n_runs = sum(len(v) for v in kept.values())
+    kept_line = (
+        f"All {n_runs} runs kept." if not missing else f"{n_runs} of {3 * len(IMITATION_V2_AGENTS)} runs kept so far."
+    )
+    short = f"Still short of 3 seeds: {', '.join(missing)}. " if missing else ""
     head = ["model", "seeds", "first finished lap (training)", "return at 25 % of the budget", "selection: kept checkpoint, races finished, mean time", "protocol: race time, DNF cars"]  # fmt: skip
     return "\n".join(
         [
-            f"{n_runs} of {3 * len(IMITATION_V2_AGENTS)} runs kept so far. Per seed, `/`-separated in seed order:",
+            f"{kept_line} Per seed, `/`-separated in seed order:",
             "",
             *table(head, body),
             "",
@@ -780,7 +875,7 @@ def racing_imitation_v2(src: Sources) -> str:
             "`selection.json`): the races every car finished, and the finishers' mean race time. Protocol: 20 races of 5 laps, race seed 10,000 + training seed; the finishers' mean race "
             "time and the cars per race (of 5) that did not finish "
             "(`scripts/racing/protocol_kept.sh`; the published `ppo` and `sac` from the historical protocol run, "
-            f"`{RACING_OLD}/per_seed.csv`). Still short of 3 seeds: {', '.join(missing) or 'none'}. "
+            f"`{RACING_OLD}/per_seed.csv`). {short}"
             f"Sources: `{IMITATION_V2}/<model>_s<seed>/` (timings, curve, selection, protocol) and `{RACING_MODELS}/`.",
         ]
     )
@@ -820,7 +915,7 @@ _QUESTIONS = (
         "Does BC hurt? (against the plain algorithm, as the paper compares)",
         "gail-bc",
         "",
-        ("race_time_s", "dnf", "return_end"),
+        ("first_lap_k", "return_25", "race_time_s", "dnf", "return_end"),
     ),
     ("Is SAC faster than PPO?", "sac", "ppo", ("race_time_s", "dnf")),
     ("Does a constant offset alone stop PPO? (the control)", "offset", "", ("first_lap_k", "dnf")),
@@ -886,10 +981,35 @@ def _difference_cell(x: float, y: float) -> str:
     return f"{x - y:+.2f}"
 
 
-@section("racing-imitation-questions")
-def racing_imitation_questions(src: Sources) -> str:
-    """The paper's imitation questions from the retrain: per question, model - baseline per training seed, t-interval over 3."""
-    body = []
+class _Comparison(NamedTuple):
+    """One row of the question table: a model against its baseline on one metric, seed by seed."""
+
+    question: str
+    model: str
+    baseline: str
+    metric: str
+    cells: tuple[str, ...]
+    mean_d: float
+    half: float
+    complete: bool
+    verdicts: tuple[int, ...]
+
+    @property
+    def shown(self) -> int:
+        """+1 / -1 if the 3 seeds' interval excludes 0 in the model's favour / against it, else 0."""
+        if len(self.cells) < 3 or not self.complete or not abs(self.mean_d) > self.half:
+            return 0
+        return 1 if self.mean_d * _BETTER[self.metric] > 0 else -1
+
+    def interval(self) -> str:
+        partial = "" if len(self.cells) == 3 else f" ({len(self.cells)} seeds)"
+        ok = self.complete and math.isfinite(self.half)
+        return f"{self.mean_d:+.2f} ± {self.half:.2f}{partial}" if ok else "-"
+
+
+def _comparisons(src: Sources) -> list[_Comparison]:
+    """Every (question, model, baseline, metric) of :data:`_QUESTIONS` with at least one seed of both runs."""
+    out = []
     for question, kind, against, metrics in _QUESTIONS:
         for model, baseline in _pairs(kind, against):
             for metric in metrics:
@@ -908,15 +1028,26 @@ def racing_imitation_questions(src: Sources) -> str:
                 # is not dropped from it silently (t_interval would), it leaves the cell empty.
                 mean_d, half = t_interval(diffs)
                 complete = all(map(math.isfinite, diffs))
-                if len(cells) < 3:
-                    reading = f"pending ({len(cells)} of 3 seeds)"
-                else:
-                    reading = _reading(mean_d, half, complete, verdicts, metric)
-                partial = "" if len(diffs) == 3 else f" ({len(diffs)} seeds)"
-                summary = f"{mean_d:+.2f} ± {half:.2f}{partial}" if complete and math.isfinite(half) else "-"
-                body.append(
-                    [question, f"`{model}` - `{baseline}`", _METRIC[metric], " / ".join(cells), summary, reading]
+                out.append(
+                    _Comparison(
+                        question, model, baseline, metric, tuple(cells), mean_d, half, complete, tuple(verdicts)
+                    )
                 )
+    return out
+
+
+@section("racing-imitation-questions")
+def racing_imitation_questions(src: Sources) -> str:
+    """The paper's imitation questions from the retrain: per question, model - baseline per training seed, t-interval over 3."""
+    body = []
+    for c in _comparisons(src):
+        if len(c.cells) < 3:
+            reading = f"pending ({len(c.cells)} of 3 seeds)"
+        else:
+            reading = _reading(c.mean_d, c.half, c.complete, c.verdicts, c.metric)
+        body.append(
+            [c.question, f"`{c.model}` - `{c.baseline}`", _METRIC[c.metric], " / ".join(c.cells), c.interval(), reading]
+        )
     head = ["question", "model - baseline", "metric", "per seed", "mean ± 95 % t (3 seeds)", "reading"]
     return "\n".join(
         [
@@ -935,5 +1066,52 @@ def racing_imitation_questions(src: Sources) -> str:
             "(with 3 seeds, 3 of 3 is descriptive, not significant: a two-sided sign test on 3 seeds cannot go "
             "below p = 0.25). Sources: "
             f"`{IMITATION_V2}/`, `{RACING_MODELS}/`, `{RACING_OLD}/per_seed.csv`.",
+        ]
+    )
+
+
+@section("racing-imitation-answers")
+def racing_imitation_answers(src: Sources) -> str:
+    """Per question of the table above: the comparisons whose interval excludes 0, the ones every seed agrees on
+    without an interval, and how many show no difference."""
+    by_question: dict[str, list[_Comparison]] = {}
+    for c in _comparisons(src):
+        by_question.setdefault(c.question.split(" (")[0], []).append(c)
+    body = []
+    for question, cs in by_question.items():
+        if any(len(c.cells) < 3 for c in cs):
+            body.append([question, "pending: a run is not kept yet", "", ""])
+            continue
+        shown = [
+            f"`{c.model}` - `{c.baseline}` {'better' if c.shown > 0 else 'worse'} on {_METRIC[c.metric]}: {c.interval()}"
+            for c in cs
+            if c.shown
+        ]
+        unanimous = [
+            f"`{c.model}` - `{c.baseline}` {'better' if c.verdicts[0] > 0 else 'worse'} on {_METRIC[c.metric]}"
+            for c in cs
+            if not c.complete and len(set(c.verdicts)) == 1 and c.verdicts[0] != 0
+        ]
+        none = sum(1 for c in cs if c.complete and not c.shown)
+        body.append(
+            [
+                question,
+                "; ".join(shown) or "none",
+                "; ".join(unanimous) or "none",
+                f"{none} of {len(cs)}",
+            ]
+        )
+    head = [
+        "question",
+        "differences shown (mean ± 95 % t over 3 seeds, model - baseline)",
+        "no interval (a seed never lapped or had no finisher), same direction on 3 of 3 seeds",
+        "comparisons with no difference shown",
+    ]
+    return "\n".join(
+        [
+            *table(head, body),
+            "",
+            'Generated from the comparisons of the table above (the two "Does BC hurt?" baselines together). '
+            f"Sources: `{IMITATION_V2}/`, `{RACING_MODELS}/`, `{RACING_OLD}/per_seed.csv`.",
         ]
     )

@@ -10,40 +10,53 @@
 #     nohup scripts/racing/protocol_kept.sh > runs/imitation-v2/protocol.log 2>&1 &
 #
 # KEEP (default results-artefacts/racing/imitation-v2) holds the kept <agent>_s<seed>/ directories.
+# TRACK=circuit races them on the track they were not trained on instead, into protocol-circuit.csv and
+# protocol-circuit-summary.json; RUNS (a glob, default every run) restricts which runs are raced, and
+# SHARD=i/n races every n-th of them from the i-th (0-based), for n workers side by side:
+#
+#     TRACK=circuit RUNS='*-gail-*' SHARD=0/2 nohup scripts/racing/protocol_kept.sh > circuit0.log 2>&1 &
 set -u
 cd "$(dirname "$0")/../.."
 KEEP=${KEEP:-results-artefacts/racing/imitation-v2}
 PY=${PY:-.venv/bin/python}
+TRACK=${TRACK:-oval}
+RUNS=${RUNS:-*}
+SHARD=${SHARD:-0/1}
+shard=${SHARD%/*} shards=${SHARD#*/}
+if [[ $TRACK == oval ]]; then out=protocol; else out=protocol-$TRACK; fi
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 never_finished() {  # no car of any selection race of the run finished: its protocol races all run to the 10,000-step cut
     "$PY" -c "import json, sys; s = json.load(open(sys.argv[1])); sys.exit(0 if all(c['dnf'] >= 5 for c in s['checkpoints']) else 1)" "$1/selection.json"
 }
 
 failed=0
+i=-1
 for pass in racing never; do  # runs that race first, the slow never-finishing ones (the offset controls) after
-for dir in "$KEEP"/*_s*/; do
+for dir in "$KEEP"/$RUNS/; do
     dir=${dir%/}
     run=$(basename "$dir")
     agent=${run%_s*}
     seed=${run##*_s}
-    [[ -f $dir/policy.safetensors && -f $dir/selection.json ]] || continue  # not a finished run
+    [[ $run == *_s[0-9]* && -f $dir/policy.safetensors && -f $dir/selection.json ]] || continue  # not a finished run
+    i=$((i + 1))
+    (( i % shards == shard )) || continue
     if never_finished "$dir"; then [[ $pass == never ]] || continue; else [[ $pass == racing ]] || continue; fi
-    if [[ -f $dir/protocol-summary.json ]]; then
+    if [[ -f $dir/$out-summary.json ]]; then
         echo "$(date -u +%FT%TZ) skip $run (raced)"
         continue
     fi
-    echo "$(date -u +%FT%TZ) protocol $run"
-    if "$PY" -m racing.protocol "$agent" --model "$dir" --seed $((10000 + seed)) --csv "$dir/protocol.csv.tmp" \
-        > "$dir/protocol-summary.json.tmp"; then
-        mv "$dir/protocol.csv.tmp" "$dir/protocol.csv"
-        mv "$dir/protocol-summary.json.tmp" "$dir/protocol-summary.json"
+    echo "$(date -u +%FT%TZ) $out $run"
+    if "$PY" -m racing.protocol "$agent" --model "$dir" --track "$TRACK" --seed $((10000 + seed)) \
+        --csv "$dir/$out.csv.tmp" > "$dir/$out-summary.json.tmp"; then
+        mv "$dir/$out.csv.tmp" "$dir/$out.csv"
+        mv "$dir/$out-summary.json.tmp" "$dir/$out-summary.json"
         echo "$(date -u +%FT%TZ) done $run"
     else
         echo "$(date -u +%FT%TZ) FAILED $run"
-        rm -f "$dir/protocol.csv.tmp" "$dir/protocol-summary.json.tmp"
+        rm -f "$dir/$out.csv.tmp" "$dir/$out-summary.json.tmp"
         failed=$((failed + 1))
     fi
 done
 done
-echo "$(date -u +%FT%TZ) protocol of the kept runs finished, $failed failed"
+echo "$(date -u +%FT%TZ) $out of the kept runs finished, $failed failed"
 [[ $failed -eq 0 ]]

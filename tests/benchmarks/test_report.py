@@ -300,3 +300,84 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
         "pending (1 of 3 seeds)",
     ]
     assert not any("sac" in model for model, _ in rows)  # no kept SAC runs: no rows
+
+    # The answers block sums up each question's comparisons; a question with a run not yet kept is pending.
+    for seed, (lap, dnf) in enumerate([(never, 5.0), (never, 5.0), (never, 5.0)]):
+        run_dir(kept, "ppo-offset-0.1", seed, lap, 0, (nan, dnf))
+    for seed, (lap, dnf) in enumerate([(700, 0.2), (800, 0.0), (900, 0.1)]):
+        run_dir(kept, "ppo-offset-0.5", seed, lap, 0, (120.0, dnf))
+    text = report.compute(report.load_sections(ROOT), "racing-imitation-answers", report.Sources(tmp_path))
+    answers = {}
+    for line in text.split("\n")[2:]:
+        if line.startswith("| "):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            answers[cells[0]] = cells[1:]
+    assert answers["Does GAIL help early?"][0] == "pending: a run is not kept yet"  # ppo-gail-0.5 has 1 seed
+    lap_half = (
+        4.302653 * 100.0 / math.sqrt(3)
+    )  # t(0.975, 2) = 4.302653; first lap +200, +300, +400 k steps (the curve has a row per 100 k)
+    assert answers["Does a constant offset alone stop PPO?"] == [
+        "`ppo-offset-0.1` - `ppo` worse on protocol DNF cars per race: +5.00 ± 0.00; "
+        f"`ppo-offset-0.5` - `ppo` worse on first finished lap [k steps]: +300.00 ± {lap_half:.2f}",
+        "`ppo-offset-0.1` - `ppo` worse on first finished lap [k steps]",  # never lapped: no interval
+        "1 of 4",  # ppo-offset-0.5's DNF (+0.2, 0, +0.1)
+    ]
+
+
+def test_blocks_of_the_published_models_name_the_command_that_made_each(tmp_path):
+    """A published model whose weights are the imitation retrain's kept run is credited to the retrain, and the
+    protocol tables take its row from the kept runs; any other model, to the older pipeline's command."""
+    from benchmarks.io import write_csv
+
+    write_csv(
+        tmp_path / "docs/results/standard/runs.csv",
+        [
+            {"env": "racing/Oval-v0", "agent": a, "seed": 0, "status": "ok"}
+            for a in ("heuristic", "sac", "sac-gail-0.5")
+        ],
+    )
+    timings = {"learn_s": 60, "select_s": 30, "timesteps": 300_000, "selected_timesteps": 250_000}
+    for base in ("docs/results/racing/models/sac_s0", "docs/results/racing/models/sac-gail-0.5_s0"):
+        (tmp_path / base).mkdir(parents=True)
+        (tmp_path / base / "timings.json").write_text(json.dumps(timings))
+        (tmp_path / base / "policy.safetensors").write_bytes(b"weights of " + base.encode())
+    kept = tmp_path / "results-artefacts/racing/imitation-v2/sac-gail-0.5_s0"
+    kept.mkdir(parents=True)
+    (kept / "protocol-summary.json").write_text(
+        json.dumps(
+            {"races_not_finished": 2, "border_collisions_per_lap": 0.5, "overtakes": 3.0, "gap_m": 9.0}
+            | {"border_collisions": 2.5, "car_collisions": 1.0, "lap_time_s": 23.0, "dnf": 0.1}
+        )
+    )
+    old = {"border_collisions_per_lap": 0.1, "races_not_finished": 0, "overtakes": 1.0, "gap_m": 20.0}
+    write_csv(
+        tmp_path / "docs/results/racing/summary.csv",
+        [
+            {
+                "track": "oval",
+                "agent": a,
+                "seeds": 1,
+                **{k: v for name, x in old.items() for k, v in ((name, x), (f"{name}_ci95", "nan"))},
+            }
+            for a in ("heuristic", "sac", "sac-gail-0.5")
+        ],
+    )
+    sections = report.load_sections(ROOT)
+
+    def blocks():
+        src = report.Sources(tmp_path)
+        return report.compute(sections, "racing-training", src), report.compute(sections, "racing-protocol-extras", src)
+
+    training, extras = blocks()
+    assert (
+        "written for `sac`, `sac-gail-0.5` by `python -m racing.experiments" in training
+    )  # not the kept run's weights
+    assert "retrained" not in extras and "| sac-gail-0.5 | 1 | 0.0 | 0.100 | 1.0 | 20.0 |" in extras
+
+    (kept / "policy.safetensors").write_bytes(b"weights of docs/results/racing/models/sac-gail-0.5_s0")
+    training, extras = blocks()
+    assert "written for `sac` by `python -m racing.experiments" in training
+    assert "; for `sac-gail-0.5` by `scripts/retrain_imitation.sh`" in training
+    assert "| sac-gail-0.5 (retrained) | 1 | 2.0 | 0.500 | 3.0 | 9.0 |" in extras
+    assert "| sac | 1 | 0.0 | 0.100 | 1.0 | 20.0 |" in extras
+    assert "imitation-v2/<model>_s<seed>/protocol-summary.json" in extras

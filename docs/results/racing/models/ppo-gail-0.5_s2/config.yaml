@@ -2,7 +2,7 @@ agent: ppo-gail-0.5
 env_id: racing/Oval-v0
 seed: 2
 budget: standard
-code_version: drivebench 0.1.0+g02bf715
+code_version: drivebench 0.1.0+g8c9cfe3
 sb3_kwargs:
   learning_rate: linear
   seed: 2
@@ -26,10 +26,13 @@ config:
     update_every: 50
     updates_per_round: 1
     gradient_penalty: 10.0
+    penalty: sigmoid-one-centred
+    use_actions: false
+    reward: softplus
   demos:
     steps: 100000
-    expert: auto
-    source: runs/racing-selected/sac_s2
+    expert: docs/results/racing/models/sac_s{seed}
+    source: docs/results/racing/models/sac_s2
   bc: null
   log_every: 5000
   checkpoint_every: 100000
@@ -38,6 +41,7 @@ config:
     races: 10
     laps: 5
     max_steps: 6000
+  reward_offset: 0.0
   total_timesteps: 2000000
   num_races: 4
   env:

@@ -2,7 +2,7 @@ agent: ppo-gail-bc-0.5
 env_id: racing/Oval-v0
 seed: 2
 budget: standard
-code_version: drivebench 0.1.0+g02bf715
+code_version: drivebench 0.1.0+g8c9cfe3
 sb3_kwargs:
   learning_rate: linear
   seed: 2
@@ -26,17 +26,19 @@ config:
     update_every: 50
     updates_per_round: 1
     gradient_penalty: 10.0
+    penalty: sigmoid-one-centred
+    use_actions: false
+    reward: softplus
   demos:
     steps: 100000
-    expert: auto
-    source: runs/racing-selected/sac_s2
+    expert: docs/results/racing/models/sac_s{seed}
+    source: docs/results/racing/models/sac_s2
   bc:
     strength: 0.5
     fraction: 0.3333
     every: 2000
     gradient_steps: 10
     batch_size: 256
-    learning_rate: 0.0003
   log_every: 5000
   checkpoint_every: 100000
   select:
@@ -44,6 +46,7 @@ config:
     races: 10
     laps: 5
     max_steps: 6000
+  reward_offset: 0.0
   total_timesteps: 2000000
   num_races: 4
   env:

@@ -2,7 +2,7 @@ agent: sac-gail-0.5
 env_id: racing/Oval-v0
 seed: 1
 budget: standard
-code_version: drivebench 0.1.0+g72fe8eb
+code_version: drivebench 0.1.0+ga266f2f
 sb3_kwargs:
   learning_rate: linear
   seed: 1
@@ -26,13 +26,16 @@ config:
     - 128
     learning_rate: 0.0003
     batch_size: 256
-    update_every: 50
+    update_every: 1
     updates_per_round: 1
     gradient_penalty: 10.0
+    penalty: sigmoid-one-centred
+    use_actions: false
+    reward: softplus
   demos:
     steps: 100000
-    expert: auto
-    source: runs/racing-selected/sac_s1
+    expert: docs/results/racing/models/sac_s{seed}
+    source: docs/results/racing/models/sac_s1
   bc: null
   log_every: 5000
   checkpoint_every: 25000
@@ -41,6 +44,7 @@ config:
     races: 10
     laps: 5
     max_steps: 6000
+  reward_offset: 0.0
   total_timesteps: 300000
   num_races: 1
   env:

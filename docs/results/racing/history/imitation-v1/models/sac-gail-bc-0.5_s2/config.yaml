@@ -1,0 +1,78 @@
+agent: sac-gail-bc-0.5
+env_id: racing/Oval-v0
+seed: 2
+budget: standard
+code_version: drivebench 0.1.0+g72fe8eb
+sb3_kwargs:
+  learning_rate: linear
+  seed: 2
+  device: cpu
+  verbose: 0
+  train_freq:
+  - 1
+  - step
+  gradient_steps: 1
+  gamma: 0.995
+  batch_size: 128
+  tau: 0.005
+  ent_coef: auto_0.05
+  buffer_size: 1000000
+  learning_starts: 5000
+config:
+  gail:
+    strength: 0.5
+    hidden:
+    - 128
+    - 128
+    learning_rate: 0.0003
+    batch_size: 256
+    update_every: 50
+    updates_per_round: 1
+    gradient_penalty: 10.0
+  demos:
+    steps: 100000
+    expert: auto
+    source: runs/racing-selected/sac_s2
+  bc:
+    strength: 0.5
+    fraction: 0.3333
+    every: 2000
+    gradient_steps: 10
+    batch_size: 256
+    learning_rate: 0.0003
+  log_every: 5000
+  checkpoint_every: 25000
+  select:
+    from_timesteps: 150000
+    races: 10
+    laps: 5
+    max_steps: 6000
+  total_timesteps: 300000
+  num_races: 1
+  env:
+    laps: 5
+    max_steps: 1000
+    start_jitter: 0.5
+    rewards:
+      progress_per_m: 0.1
+  normalize:
+    norm_obs: true
+    norm_reward: false
+    clip_obs: 10.0
+  policy:
+    net_arch:
+    - 256
+    - 256
+    - 256
+    activation: relu
+  hyperparams:
+    learning_rate: 0.0003
+    learning_rate_schedule: linear
+    gamma: 0.995
+    batch_size: 128
+    tau: 0.005
+    ent_coef: auto_0.05
+    steps_per_update: 4
+    buffer_size: 1000000
+    learning_starts: 5000
+  algo: SAC
