@@ -942,18 +942,17 @@ def _seed_verdict(x: float, y: float, metric: str) -> int:
     return 1 if (xv - yv) * _BETTER[metric] > 0 else -1
 
 
-def _reading(mean_d: float, half: float, complete: bool, verdicts: Sequence[int], metric: str) -> str:
-    """What 3 seeds say: the t-interval of model - baseline (if ``complete``: every seed has a number), then the
-    seed count."""
-    if not complete:
+def _reading(c: _Comparison) -> str:
+    """What 3 seeds say: the t-interval of model - baseline (if every seed has a number), then the seed count."""
+    if not c.complete:
         interval = "no interval (a seed never lapped or had no finisher)"
-    elif abs(mean_d) > half:
-        interval = f"{'better' if mean_d * _BETTER[metric] > 0 else 'worse'} (interval excludes 0)"
+    elif c.shown:
+        interval = f"{'better' if c.shown > 0 else 'worse'} (interval excludes 0)"
     else:
         interval = "no difference shown (interval includes 0)"
-    counts = [(sum(v == k for v in verdicts), word) for k, word in ((1, "better"), (-1, "worse"), (0, "tied"))]
+    counts = [(sum(v == k for v in c.verdicts), word) for k, word in ((1, "better"), (-1, "worse"), (0, "tied"))]
     seeds = ", ".join(f"{word} on {n}" for n, word in counts if n)
-    return f"{interval}; {seeds} of {len(verdicts)} seeds"
+    return f"{interval}; {seeds} of {len(c.verdicts)} seeds"
 
 
 def _pairs(kind: str, against: str) -> list[tuple[str, str]]:
@@ -1044,7 +1043,7 @@ def racing_imitation_questions(src: Sources) -> str:
         if len(c.cells) < 3:
             reading = f"pending ({len(c.cells)} of 3 seeds)"
         else:
-            reading = _reading(c.mean_d, c.half, c.complete, c.verdicts, c.metric)
+            reading = _reading(c)
         body.append(
             [c.question, f"`{c.model}` - `{c.baseline}`", _METRIC[c.metric], " / ".join(c.cells), c.interval(), reading]
         )
