@@ -29,6 +29,9 @@ export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 ORDER=(ppo-offset-0.1 ppo-offset-0.5 sac-gail-0.1 ppo-gail-0.1 ppo-gail-bc-0.1 sac-gail-bc-0.1
        sac-gail-0.5 ppo-gail-0.5 ppo-gail-bc-0.5 sac-gail-bc-0.5 ppo-gail-logit-0.1 ppo-gail-logit-0.5)
 # The last two (the centred GAIL reward) were added when the offset controls showed that an offset stops PPO.
+# AGENTS (a space-separated list) trains those instead: AGENTS="ppo sac" retrains the baselines without
+# imitation with the same code as the variants (the published ppo and sac predate a reward rule, 5e3fb2c).
+if [[ -n ${AGENTS:-} ]]; then read -ra ORDER <<< "$AGENTS"; fi
 
 done_run() {
     local d=$1

@@ -817,12 +817,12 @@ def _protocol_cell(race_time: float, dnf: float) -> str:
     return f"no car finished, {dnf:.2f} DNF" if math.isnan(race_time) else f"{race_time:.2f} s, {dnf:.2f} DNF"
 
 
-def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str) -> list[str]:
+def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str, label: str = "") -> list[str]:
     """One variant's cells: kept seeds, then per seed (``/``-joined) first lap, return at 25 %, selection, protocol."""
     cells: dict[str, list[str]] = {k: [] for k in ("lap", "ret", "sel", "proto")}
     for s in seeds:
         d = f"{base}/{name}_s{s}"
-        m = _run_metrics(src, name, s) or {}
+        m = _run_metrics(src, name, s, base) or {}
         lap, ret = m.get("first_lap_k", math.nan), m.get("return_25", math.nan)
         cells["lap"].append("never" if math.isinf(lap) else f"{lap:,.0f} k")
         cells["ret"].append("-" if math.isnan(ret) else f"{ret:.1f}")
@@ -839,7 +839,7 @@ def _imitation_row(src: Sources, base: str, seeds: Sequence[int], name: str) -> 
             cells["sel"].append("-")
         has_protocol = "race_time_s" in m
         cells["proto"].append(_protocol_cell(m["race_time_s"], m["dnf"]) if has_protocol else "not raced yet")
-    return [f"`{name}`", str(len(seeds)), *(" / ".join(v) for v in cells.values())]
+    return [f"`{name}`{label}", str(len(seeds)), *(" / ".join(v) for v in cells.values())]
 
 
 @section("racing-imitation-v2")
@@ -849,15 +849,18 @@ def racing_imitation_v2(src: Sources) -> str:
     kept: dict[str, list[int]] = {}
     for d in sorted(p for p in root.iterdir() if p.is_dir() and (p / "timings.json").exists()):
         name, _, seed = d.name.rpartition("_s")
-        if name not in IMITATION_V2_AGENTS:
-            raise ReportError(f"{IMITATION_V2}/{d.name} is not a run of a retrain variant {IMITATION_V2_AGENTS}")
+        if name not in (*IMITATION_V2_AGENTS, *BASELINES):
+            raise ReportError(
+                f"{IMITATION_V2}/{d.name} is not a run of a retrain variant {IMITATION_V2_AGENTS} or baseline {BASELINES}"
+            )
         kept.setdefault(name, []).append(int(seed))
-    body = [_imitation_row(src, RACING_MODELS, (0, 1, 2), name) for name in ("ppo", "sac")]
+    body = [_imitation_row(src, RACING_MODELS, (0, 1, 2), name, " (published)") for name in BASELINES]
+    body += [_imitation_row(src, IMITATION_V2, sorted(kept[n]), n, " (retrained)") for n in BASELINES if n in kept]
     body += [
         _imitation_row(src, IMITATION_V2, sorted(kept[name]), name) for name in IMITATION_V2_AGENTS if name in kept
     ]
     missing = [f"`{name}`" for name in IMITATION_V2_AGENTS if len(kept.get(name, [])) < 3]
-    n_runs = sum(len(v) for v in kept.values())
+    n_runs = sum(len(kept.get(name, [])) for name in IMITATION_V2_AGENTS)
     kept_line = (
         f"All {n_runs} runs kept." if not missing else f"{n_runs} of {3 * len(IMITATION_V2_AGENTS)} runs kept so far."
     )
@@ -865,7 +868,7 @@ def racing_imitation_v2(src: Sources) -> str:
     head = ["model", "seeds", "first finished lap (training)", "return at 25 % of the budget", "selection: kept checkpoint, races finished, mean time", "protocol: race time, DNF cars"]  # fmt: skip
     return "\n".join(
         [
-            f"{kept_line} Per seed, `/`-separated in seed order:",
+            f"{kept_line} {_baselines_note(src)} Per seed, `/`-separated in seed order:",
             "",
             *table(head, body),
             "",
@@ -881,9 +884,33 @@ def racing_imitation_v2(src: Sources) -> str:
     )
 
 
-def _run_metrics(src: Sources, name: str, seed: int) -> dict[str, float] | None:
-    """One run's early and final figures (see :func:`racing_imitation_questions`); None if it is not kept (yet)."""
-    base = RACING_MODELS if name in ("ppo", "sac") else IMITATION_V2
+BASELINES = ("ppo", "sac")
+"""The algorithms without imitation: published (trained at 02bf715) and retrained with the variants' code."""
+
+
+def _baseline_base(src: Sources, name: str) -> str:
+    """Where the question table takes a baseline from: the retrain's own runs of it once all 3 seeds are kept and
+    raced (the same code as the variants), else the published models."""
+    kept = all((src.root / IMITATION_V2 / f"{name}_s{s}" / "protocol-summary.json").exists() for s in (0, 1, 2))
+    return IMITATION_V2 if kept else RACING_MODELS
+
+
+def _baselines_note(src: Sources) -> str:
+    """Which ``ppo`` and ``sac`` the comparisons use."""
+    parts = [
+        f"`{n}` retrained with the variants' code (`{IMITATION_V2}/{n}_s*`)"
+        if _baseline_base(src, n) == IMITATION_V2
+        else f"the published `{n}` (trained before the progress-jump reward rule of commit `5e3fb2c`)"
+        for n in BASELINES
+    ]
+    return f"Baselines without imitation in the comparisons: {' and '.join(parts)}."
+
+
+def _run_metrics(src: Sources, name: str, seed: int, base: str | None = None) -> dict[str, float] | None:
+    """One run's early and final figures (see :func:`racing_imitation_questions`); None if it is not kept (yet).
+    ``base``: the directory of the run (default: the baselines' per :func:`_baseline_base`, else the retrain's)."""
+    if base is None:
+        base = _baseline_base(src, name) if name in BASELINES else IMITATION_V2
     d = f"{base}/{name}_s{seed}"
     if not (src.root / d / "timings.json").exists():
         return None
@@ -1056,9 +1083,8 @@ def racing_imitation_questions(src: Sources) -> str:
             'training-curve row whose car-episodes completed a lap ("never" when none did) and the training return at '
             "a quarter of the budget. End: the protocol's 20 races of 5 laps (the finishers' mean race time, and the "
             "cars per race that did not finish), and the mean extrinsic training return over the last 20 % of the "
-            "run's steps (the paper's \"cumulative reward\" at the end of training). The published `ppo` and `sac` "
-            "are the baselines without imitation "
-            "(the defects did not touch them). A question is answered only when all 3 seeds are in. Reading: "
+            "run's steps (the paper's \"cumulative reward\" at the end of training). "
+            f"{_baselines_note(src)} A question is answered only when all 3 seeds are in. Reading: "
             "better or worse for the model (an earlier first lap, a higher return, a faster race, fewer cars DNF "
             "are better) when the 95 % t-interval of the 3 seeds' differences excludes 0; then on how many seeds "
             "the model beat its baseline, a lap that never came or a race with no finisher counting as the worst "

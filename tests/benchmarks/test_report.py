@@ -323,6 +323,13 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
         "1 of 4",  # ppo-offset-0.5's DNF (+0.2, 0, +0.1)
     ]
 
+    # Once the baseline is retrained with the variants' code (3 seeds kept and raced), the comparisons use it.
+    for seed in range(3):
+        run_dir(kept, "ppo", seed, 400, 45, (117.0, 0.0))
+    text = report.compute(report.load_sections(ROOT), "racing-imitation-questions", report.Sources(tmp_path))
+    assert "s0: +200.00 / s1: never (baseline 400) / s2: +300.00" in text  # ppo-gail-0.1's first lap against it
+    assert "`ppo` retrained with the variants' code" in text and "the published `sac`" in text
+
 
 def test_blocks_of_the_published_models_name_the_command_that_made_each(tmp_path):
     """A published model whose weights are the imitation retrain's kept run is credited to the retrain, and the
