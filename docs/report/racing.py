@@ -906,9 +906,16 @@ def _baselines_note(src: Sources) -> str:
     return f"Baselines without imitation in the comparisons: {' and '.join(parts)}."
 
 
+PUBLISHED = "@published"
+"""Suffix naming the published model of a baseline (``ppo@published``) where a comparison needs both."""
+
+
 def _run_metrics(src: Sources, name: str, seed: int, base: str | None = None) -> dict[str, float] | None:
     """One run's early and final figures (see :func:`racing_imitation_questions`); None if it is not kept (yet).
-    ``base``: the directory of the run (default: the baselines' per :func:`_baseline_base`, else the retrain's)."""
+    ``base``: the directory of the run (default: the baselines' per :func:`_baseline_base`, else the retrain's);
+    ``<baseline>@published`` is the published model whatever the default."""
+    if name.endswith(PUBLISHED):
+        name, base = name.removesuffix(PUBLISHED), RACING_MODELS
     if base is None:
         base = _baseline_base(src, name) if name in BASELINES else IMITATION_V2
     d = f"{base}/{name}_s{seed}"
@@ -947,6 +954,12 @@ _QUESTIONS = (
     ("Is SAC faster than PPO?", "sac", "ppo", ("race_time_s", "dnf")),
     ("Does a constant offset alone stop PPO? (the control)", "offset", "", ("first_lap_k", "dnf")),
     ("Does centring the GAIL reward help PPO?", "logit", "", ("first_lap_k", "race_time_s", "dnf")),
+    (
+        "Does the code version change the baselines? (retrained with the variants' code - published)",
+        "code",
+        "",
+        ("first_lap_k", "return_25", "race_time_s", "dnf", "return_end"),
+    ),
 )
 _METRIC = {
     "first_lap_k": "first finished lap [k steps]",
@@ -990,6 +1003,8 @@ def _pairs(kind: str, against: str) -> list[tuple[str, str]]:
         return [("ppo-offset-0.1", "ppo"), ("ppo-offset-0.5", "ppo")]
     if kind == "logit":  # the centred reward against the uncentred softplus, same strength
         return [("ppo-gail-logit-0.1", "ppo-gail-0.1"), ("ppo-gail-logit-0.5", "ppo-gail-0.5")]
+    if kind == "code":  # each baseline retrained with the variants' code against the published one
+        return [(a, f"{a}{PUBLISHED}") for a in BASELINES]
     algos = ("ppo", "sac")
     return [(f"{a}-{kind}-{s}", f"{a}-{against}-{s}" if against else a) for a in algos for s in ("0.1", "0.5")]
 
@@ -1038,6 +1053,8 @@ def _comparisons(src: Sources) -> list[_Comparison]:
     out = []
     for question, kind, against, metrics in _QUESTIONS:
         for model, baseline in _pairs(kind, against):
+            if baseline.endswith(PUBLISHED) and _baseline_base(src, model) == RACING_MODELS:
+                continue  # not retrained (yet): it is the published model itself
             for metric in metrics:
                 diffs, cells, verdicts = [], [], []
                 for seed in (0, 1, 2):

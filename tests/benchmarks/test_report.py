@@ -329,6 +329,11 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
     text = report.compute(report.load_sections(ROOT), "racing-imitation-questions", report.Sources(tmp_path))
     assert "s0: +200.00 / s1: never (baseline 400) / s2: +300.00" in text  # ppo-gail-0.1's first lap against it
     assert "`ppo` retrained with the variants' code" in text and "the published `sac`" in text
+    # and the retrained baseline is compared with the published one; sac, not retrained, is not
+    assert (
+        "| `ppo` - `ppo@published` | first finished lap [k steps] | s0: -100.00 / s1: -100.00 / s2: -100.00 |" in text
+    )
+    assert "sac@published" not in text
 
 
 def test_blocks_of_the_published_models_name_the_command_that_made_each(tmp_path):
