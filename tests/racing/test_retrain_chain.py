@@ -102,3 +102,12 @@ def test_a_held_run_is_skipped_then_trained_once_its_holder_is_gone_and_kept_run
     assert again.returncode == 0, again.stdout + again.stderr
     assert _trained(tmp_path).count("sac-gail-0.1_s0") == 1 and len(_trained(tmp_path)) == AGENTS
     assert again.stdout.count("(finished, kept in") == AGENTS - 1
+
+
+def test_agents_picks_the_runs_a_chain_trains(chain_env):
+    tmp_path, env = chain_env
+    env.update(SEEDS="0 2", AGENTS="ppo sac")  # the baselines, retrained with the variants' code
+    result = subprocess.run(["bash", str(SCRIPT)], env=env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert _trained(tmp_path) == ["ppo_s0", "sac_s0", "ppo_s2", "sac_s2"]
+    assert sorted(p.name for p in (tmp_path / "keep").iterdir()) == ["ppo_s0", "ppo_s2", "sac_s0", "sac_s2"]
