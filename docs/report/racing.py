@@ -369,6 +369,11 @@ def _old(r: Mapping[str, str], name: str, digits: int = 2) -> str:
 PROTOCOL_COLUMNS = ("border_collisions", "car_collisions", "lap_time_s", "dnf", "races_not_finished", "border_collisions_per_lap", "overtakes", "gap_m")  # fmt: skip
 
 
+def _protocol_file(track: str) -> str:
+    """A kept run's protocol summary on ``track``, as ``scripts/racing/protocol_kept.sh`` names it."""
+    return "protocol-summary.json" if track == "oval" else f"protocol-{track}-summary.json"
+
+
 def _protocol_rows(src: Sources, track: str) -> tuple[list[dict[str, str]], list[str]]:
     """The protocol run's per-model rows on ``track`` (oval or circuit) and the agents whose rows are the retrain's.
 
@@ -377,7 +382,7 @@ def _protocol_rows(src: Sources, track: str) -> tuple[list[dict[str, str]], list
     summary (``protocol-summary.json`` on the oval, ``protocol-circuit-summary.json`` on the circuit, written by
     ``scripts/racing/protocol_kept.sh`` with the same races: 20 of 5 laps, race seed 10,000 + training seed).
     """
-    name = "protocol-summary.json" if track == "oval" else f"protocol-{track}-summary.json"
+    name = _protocol_file(track)
     rows, retrained = [], []
     for r in _old_summary(src, track):
         agent = r["agent"]
@@ -415,8 +420,7 @@ def _protocol_note(retrained: Sequence[str], headline: str) -> str:
 
 
 def _protocol_source(track: str, retrained: Sequence[str]) -> str:
-    name = "protocol-summary.json" if track == "oval" else f"protocol-{track}-summary.json"
-    kept = f" and `{IMITATION_V2}/<model>_s<seed>/{name}`" if retrained else ""
+    kept = f" and `{IMITATION_V2}/<model>_s<seed>/{_protocol_file(track)}`" if retrained else ""
     return f"Source: `{RACING_OLD}/summary.csv`{kept}."
 
 
