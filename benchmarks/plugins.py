@@ -52,6 +52,8 @@ class Suite:
             and ``measure(args) -> benchmarks.perf.PerfResult``; the first line of its
             docstring is the subcommand's help (``None``: no perf command).
         description: one line for ``drivebench list``.
+        report_module: module whose import registers the suite's ``drivebench report``
+            sections with :func:`benchmarks.runner.report.section` (``None``: no sections).
     """
 
     name: str
@@ -61,6 +63,7 @@ class Suite:
     metrics: MetricSpec | None = None
     perf: Any = None
     description: str = ""
+    report_module: str | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not _NAME.match(self.name):
@@ -73,7 +76,7 @@ class Suite:
                 f"suite {self.name!r}: env_prefix must be the part of its env IDs before '/', "
                 f"e.g. 'mysuite' for 'mysuite/Env-v0'; got {self.env_prefix!r}"
             )
-        for key in ("envs_module", "agents_module"):
+        for key in ("envs_module", "agents_module", "report_module"):
             value = getattr(self, key)
             if value is not None and (not isinstance(value, str) or not value):
                 raise ConfigError(
@@ -108,6 +111,11 @@ class Suite:
         """Import :attr:`agents_module`, which registers the suite's agents."""
         if self.agents_module is not None:
             importlib.import_module(self.agents_module)
+
+    def load_report(self) -> None:
+        """Import :attr:`report_module`, which registers the suite's report sections."""
+        if self.report_module is not None:
+            importlib.import_module(self.report_module)
 
     def load_perf(self) -> Any:
         """The object behind ``drivebench perf NAME`` (importing :attr:`perf` if it is a name).

@@ -30,4 +30,5 @@ SUITE = Suite(
     metrics=METRICS,
     perf="nearaccident.perf",
     description="an ego car crossing an intersection in front of a car that never yields",
+    report_module="nearaccident.report",
 )

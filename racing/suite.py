@@ -29,4 +29,5 @@ SUITE = Suite(
     metrics=METRICS,
     perf="racing.perf",
     description="five cars on a top-down pymunk track",
+    report_module="racing.report",
 )

@@ -26,81 +26,36 @@ Where the sections live:
 - generic ones, which know no suite, in :mod:`benchmarks.runner.report_sections`:
   ``leaderboard`` (every env of ``leaderboard.csv``) and ``perf:SUITE`` (the table of
   ``docs/results/perf/SUITE.json``; the part after ``:`` is the section's argument);
-- the pages' own, which read a suite's results and may import the suites, beside the
-  pages: every ``docs/report/*.py`` of the repository, loaded by file path on each run
-  (as mkdocs loads ``docs/hooks/``). The core and the runner import no suite; those
-  files are where suite-specific figures are computed.
+- each suite's own in the module its ``Suite.report_module`` names (``nearaccident.report``,
+  ``racing.report``), imported through the same plug-in that registers its envs and
+  agents. The runner names no suite.
 
-A new section is a function decorated with :func:`section` in one of those files.
+A new section is a function decorated with :func:`benchmarks.report.section` in such a module.
 """
 
 from __future__ import annotations
 
 import argparse
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from benchmarks.errors import DrivebenchError
+from benchmarks.report import _SECTIONS, ReportError, Section, Sources, section  # noqa: F401  (re-exported)
 
 OPEN = re.compile(r"^<!-- report:(?P<name>[^ ]*) -->$")
 CLOSE = re.compile(r"^<!-- /report:(?P<name>[^ ]*) -->$")
 ANY_MARKER = re.compile(r"<!--\s*/?\s*report:")
 
 
-class ReportError(DrivebenchError, ValueError):
-    """A page's report markers are malformed, or a section cannot be computed from the committed outputs."""
-
-
-Section = Callable[..., str]
-"""``fn(sources) -> str``, or ``fn(sources, argument) -> str`` for a section registered with ``argument=True``."""
-
-_GENERIC: dict[str, tuple[Section, bool]] = {}
-_target: dict[str, tuple[Section, bool]] | None = None  # where @section registers while a page module loads
-
-
-def section(name: str, *, argument: bool = False) -> Callable[[Section], Section]:
-    """Register the decorated function as the section ``name``.
-
-    Args:
-        name: the ``NAME`` of ``<!-- report:NAME -->``.
-        argument: the marker carries an argument, ``<!-- report:NAME:ARG -->``, passed to
-            the function as its second parameter.
-    """
-
-    def register(fn: Section) -> Section:
-        registry = _GENERIC if _target is None else _target
-        if name in registry and registry[name][0] is not fn:
-            raise ReportError(
-                f"report section {name!r} is defined twice ({registry[name][0].__module__} and "
-                f"{fn.__module__}); rename one"
-            )
-        registry[name] = (fn, argument)
-        return fn
-
-    return register
-
-
-def load_sections(root: str | Path) -> dict[str, tuple[Section, bool]]:
-    """The generic sections plus those of ``root/docs/report/*.py`` (each file executed afresh)."""
-    import importlib.util
-
+def load_sections() -> dict[str, tuple[Section, bool]]:
+    """The generic sections plus those of every registered suite's ``report_module``."""
     import benchmarks.runner.report_sections  # noqa: F401  (registers the generic sections)
+    from benchmarks.plugins import suites
 
-    global _target
-    registry = dict(_GENERIC)
-    for path in sorted((Path(root) / "docs" / "report").glob("*.py")):
-        spec = importlib.util.spec_from_file_location(f"drivebench_report_{path.stem}", path)
-        if spec is None or spec.loader is None:
-            raise ReportError(f"{path} cannot be loaded as a Python module")
-        module = importlib.util.module_from_spec(spec)
-        _target = registry
-        try:
-            spec.loader.exec_module(module)
-        finally:
-            _target = None
-    return registry
+    for suite in suites():
+        suite.load_report()
+    return dict(_SECTIONS)
 
 
 def compute(registry: Mapping[str, tuple[Section, bool]], name: str, sources: Sources) -> str:
@@ -117,42 +72,6 @@ def compute(registry: Mapping[str, tuple[Section, bool]], name: str, sources: So
             )
         )
     return fn(sources, arg) if takes_argument else fn(sources)
-
-
-class Sources:
-    """The committed outputs sections read, relative to the repository root ``root``; each file is read once."""
-
-    def __init__(self, root: str | Path) -> None:
-        self.root = Path(root)
-        self._cache: dict[str, object] = {}
-
-    def path(self, relative: str) -> Path:
-        """``root / relative``; a missing file is a :class:`ReportError` naming it."""
-        p = self.root / relative
-        if not p.exists():
-            raise ReportError(
-                f"{relative} does not exist under {self.root}: the block needs it (commit the output, "
-                "or remove the block)"
-            )
-        return p
-
-    def csv(self, relative: str) -> list[dict[str, str]]:
-        """Rows of a committed CSV file, as strings."""
-        from benchmarks.io import read_csv
-
-        key = f"csv:{relative}"
-        if key not in self._cache:
-            self._cache[key] = read_csv(self.path(relative))
-        return self._cache[key]  # type: ignore[return-value]
-
-    def json(self, relative: str) -> object:
-        """A committed JSON file."""
-        import json
-
-        key = f"json:{relative}"
-        if key not in self._cache:
-            self._cache[key] = json.loads(self.path(relative).read_text(encoding="utf-8"))
-        return self._cache[key]
 
 
 @dataclass(frozen=True)
@@ -270,7 +189,7 @@ def run(root: str | Path, check: bool) -> list[Problem]:
     from benchmarks.io import atomic_write_text
 
     root = Path(root)
-    registry = load_sections(root)
+    registry = load_sections()
     sources = Sources(root)
     computed: dict[str, str | ReportError] = {}
     problems: list[Problem] = []

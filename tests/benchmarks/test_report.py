@@ -169,7 +169,7 @@ def test_seed_table_is_the_t_interval_of_runs_csv(repo):
         repo / STANDARD / "runs.csv",
         [row("oracle", 0, 1.0, 2.0), row("oracle", 1, 1.0, 4.0), row("a", 0, 1.0, 3.0), row("a", 1, 0.75, 5.0)],
     )
-    text = report.compute(report.load_sections(ROOT), "nearaccident-seeds", report.Sources(repo))
+    text = report.compute(report.load_sections(), "nearaccident-seeds", report.Sources(repo))
     (line,) = [x for x in text.split("\n") if x.startswith("| a |")]
     cells = [c.strip() for c in line.strip("|").split("|")]
     half = 12.7062 * (25 / math.sqrt(2)) / math.sqrt(2)  # t(0.975, 1) * sd(100 %, 75 %) / sqrt(2 seeds)
@@ -203,37 +203,44 @@ def test_sac_ppo_ratio_is_per_seed_race_time_over_the_same_seed(repo):
             row("ppo", 2, 120.0),
         ],
     )
-    text = report.compute(report.load_sections(ROOT), "racing-ratio", report.Sources(repo))
+    text = report.compute(report.load_sections(), "racing-ratio", report.Sources(repo))
     assert "| 0 | 0.800 |" in text and "| 1 | 1.100 |" in text and "| 2 |" not in text  # seed 2: no sac race finished
     half = 12.7062 * (0.3 / math.sqrt(2)) / math.sqrt(2)
     assert f"**0.950 ± {half:.3f}**" in text and "includes 1" in text
 
 
-def test_a_page_section_in_docs_report_is_loaded_by_path(repo):
-    """The pages' own sections live in docs/report/*.py; a marker's ':ARG' is passed to a section that takes one."""
-    (repo / "docs" / "report").mkdir()
-    (repo / "docs" / "report" / "mine.py").write_text(
-        "from benchmarks.runner.report import section\n\n\n"
+def test_a_suites_report_module_registers_its_sections(repo, tmp_path, monkeypatch):
+    """A suite's sections come from its Suite.report_module; a marker's ':ARG' is passed to a section that takes one."""
+    from benchmarks.plugins import Suite, register_suite, unregister_suite
+
+    (tmp_path / "mine_report.py").write_text(
+        "from benchmarks.report import section\n\n\n"
         "@section('runs-of', argument=True)\n"
         "def runs_of(src, agent):\n"
         "    rows = [r for r in src.csv('docs/results/standard/runs.csv')\n"
         "            if r['agent'] == agent and r['env'] == 'nearaccident/Intersection-v0']\n"
         "    return f'{agent}: {len(rows)} runs'\n"
     )
-    page = repo / "docs" / "mine.md"
-    page.write_text(
-        "<!-- report:runs-of:hrl -->\n<!-- /report:runs-of:hrl -->\n<!-- report:perf -->\n<!-- /report:perf -->\n"
-    )
-    (problem,) = [p for p in run(repo, check=True) if "cannot be computed" in p.message]
-    assert problem.line == 3 and "needs an argument" in problem.message
-    page.write_text("<!-- report:runs-of:hrl -->\n<!-- /report:runs-of:hrl -->\n")
-    run(repo, check=False)
-    assert page.read_text() == "<!-- report:runs-of:hrl -->\nhrl: 5 runs\n<!-- /report:runs-of:hrl -->\n"
-    assert "runs-of" not in report.load_sections(ROOT)  # each repository's sections are its own
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert "runs-of" not in report.load_sections()  # not registered before the suite is
+    register_suite(Suite(name="mine", env_prefix="mine", report_module="mine_report"))
+    try:
+        page = repo / "docs" / "mine.md"
+        page.write_text(
+            "<!-- report:runs-of:hrl -->\n<!-- /report:runs-of:hrl -->\n<!-- report:perf -->\n<!-- /report:perf -->\n"
+        )
+        (problem,) = [p for p in run(repo, check=True) if "cannot be computed" in p.message]
+        assert problem.line == 3 and "needs an argument" in problem.message
+        page.write_text("<!-- report:runs-of:hrl -->\n<!-- /report:runs-of:hrl -->\n")
+        run(repo, check=False)
+        assert page.read_text() == "<!-- report:runs-of:hrl -->\nhrl: 5 runs\n<!-- /report:runs-of:hrl -->\n"
+    finally:
+        unregister_suite("mine")
+        report._SECTIONS.pop("runs-of", None)
 
 
 def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds(tmp_path):
-    """The retrain's question table (docs/report/racing.py), on hand-made kept runs."""
+    """The retrain's question table (racing.report), on hand-made kept runs."""
     from benchmarks.io import write_csv
 
     def run_dir(base, name, seed, first_lap_k, return_25, race=None, late=100):
@@ -269,7 +276,7 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
     run_dir(kept, "ppo-gail-0.5", 0, 900, 5, (140.0, 1.0))
     run_dir(kept, "ppo-gail-logit-0.5", 0, 400, 25, (125.0, 0.0))
 
-    text = report.compute(report.load_sections(ROOT), "racing-imitation-questions", report.Sources(tmp_path))
+    text = report.compute(report.load_sections(), "racing-imitation-questions", report.Sources(tmp_path))
     rows = {}
     for line in text.split("\n")[2:]:
         if line.startswith("| "):
@@ -306,7 +313,7 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
         run_dir(kept, "ppo-offset-0.1", seed, lap, 0, (nan, dnf))
     for seed, (lap, dnf) in enumerate([(700, 0.2), (800, 0.0), (900, 0.1)]):
         run_dir(kept, "ppo-offset-0.5", seed, lap, 0, (120.0, dnf))
-    text = report.compute(report.load_sections(ROOT), "racing-imitation-answers", report.Sources(tmp_path))
+    text = report.compute(report.load_sections(), "racing-imitation-answers", report.Sources(tmp_path))
     answers = {}
     for line in text.split("\n")[2:]:
         if line.startswith("| "):
@@ -326,7 +333,7 @@ def test_imitation_questions_compare_same_seed_runs_and_answer_only_with_3_seeds
     # Once the baseline is retrained with the variants' code (3 seeds kept and raced), the comparisons use it.
     for seed in range(3):
         run_dir(kept, "ppo", seed, 400, 45, (117.0, 0.0))
-    text = report.compute(report.load_sections(ROOT), "racing-imitation-questions", report.Sources(tmp_path))
+    text = report.compute(report.load_sections(), "racing-imitation-questions", report.Sources(tmp_path))
     assert "s0: +200.00 / s1: never (baseline 400) / s2: +300.00" in text  # ppo-gail-0.1's first lap against it
     assert "`ppo` retrained with the variants' code" in text and "the published `sac`" in text
     # and the retrained baseline is compared with the published one; sac, not retrained, is not
@@ -374,7 +381,7 @@ def test_blocks_of_the_published_models_name_the_command_that_made_each(tmp_path
             for a in ("heuristic", "sac", "sac-gail-0.5")
         ],
     )
-    sections = report.load_sections(ROOT)
+    sections = report.load_sections()
 
     def blocks():
         src = report.Sources(tmp_path)

@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 
-from benchmarks.runner.report import ReportError, Sources, section
-from benchmarks.runner.report_sections import (
+from benchmarks.report import ReportError, Sources, section
+from benchmarks.report import (
     STANDARD,
     agents_of,
     by_agent,

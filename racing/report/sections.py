@@ -14,8 +14,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
-from benchmarks.runner.report import ReportError, Sources, section
-from benchmarks.runner.report_sections import (
+from benchmarks.report import ReportError, Sources, section
+from benchmarks.report import (
     STANDARD,
     agents_of,
     by_agent,

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import yaml
 
-from benchmarks.runner.report import ReportError, Sources, section
-from benchmarks.runner.report_sections import STANDARD, by_agent, column, pm, source_line, table
+from benchmarks.report import ReportError, Sources, section
+from benchmarks.report import STANDARD, by_agent, column, pm, source_line, table
 
 SCENARIOS = "nearaccident/scenarios"
 AGENTS = ("expert-timid", "expert-aggressive", "expert-switch", "switch-rule", "oracle")
