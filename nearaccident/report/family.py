@@ -17,8 +17,7 @@ from pathlib import Path
 
 import yaml
 
-from benchmarks.report import ReportError, Sources, section
-from benchmarks.report import STANDARD, by_agent, column, pm, source_line, table
+from benchmarks.report import STANDARD, ReportError, Sources, by_agent, column, pm, section, source_line, table
 
 SCENARIOS = "nearaccident/scenarios"
 AGENTS = ("expert-timid", "expert-aggressive", "expert-switch", "switch-rule", "oracle")

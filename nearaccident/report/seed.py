@@ -11,9 +11,10 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 
-from benchmarks.report import ReportError, Sources, section
 from benchmarks.report import (
     STANDARD,
+    ReportError,
+    Sources,
     agents_of,
     by_agent,
     column,
@@ -24,6 +25,7 @@ from benchmarks.report import (
     per_seed,
     pm,
     runs,
+    section,
     source_line,
     table,
 )

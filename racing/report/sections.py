@@ -14,9 +14,10 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
-from benchmarks.report import ReportError, Sources, section
 from benchmarks.report import (
     STANDARD,
+    ReportError,
+    Sources,
     agents_of,
     by_agent,
     column,
@@ -26,6 +27,7 @@ from benchmarks.report import (
     per_seed,
     pm,
     runs,
+    section,
     source_line,
     table,
 )

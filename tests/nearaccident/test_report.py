@@ -1,0 +1,59 @@
+"""The near-accident suite's report sections (nearaccident.report), on hand-made runner outputs."""
+
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+
+from benchmarks.runner import report
+from benchmarks.runner.report import main
+
+ROOT = Path(__file__).resolve().parents[2]
+STANDARD = "docs/results/standard"
+
+
+@pytest.fixture
+def repo(tmp_path):
+    """A minimal repository: the committed standard outputs and a README with a leaderboard block."""
+    (tmp_path / STANDARD).mkdir(parents=True)
+    for name in ("leaderboard.csv", "runs.csv", "manifest.json"):
+        shutil.copy(ROOT / STANDARD / name, tmp_path / STANDARD / name)
+    (tmp_path / "docs").mkdir(exist_ok=True)
+    (tmp_path / "README.md").write_text(
+        "# title\n\ntext\n\n<!-- report:leaderboard -->\n<!-- /report:leaderboard -->\n\nend\n"
+    )
+    assert main(["--root", str(tmp_path)]) == 0
+    return tmp_path
+
+
+def test_seed_table_is_the_t_interval_of_runs_csv(repo):
+    """The near-accident per-seed columns, checked by hand on a two-seed runs.csv."""
+    from benchmarks.io import write_csv
+
+    def row(agent, seed, success, time_s):
+        return {
+            "env": "nearaccident/Intersection-v0",
+            "agent": agent,
+            "seed": seed,
+            "episodes": 100,
+            "status": "ok",
+            "success_rate": success,
+            "collision_rate": 1 - success,
+            "timeout_rate": 0.0,
+            "mean_time_s": time_s,
+            "mean_return": 1.0,
+        }
+
+    write_csv(
+        repo / STANDARD / "runs.csv",
+        [row("oracle", 0, 1.0, 2.0), row("oracle", 1, 1.0, 4.0), row("a", 0, 1.0, 3.0), row("a", 1, 0.75, 5.0)],
+    )
+    text = report.compute(report.load_sections(), "nearaccident-seeds", report.Sources(repo))
+    (line,) = [x for x in text.split("\n") if x.startswith("| a |")]
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    half = 12.7062 * (25 / math.sqrt(2)) / math.sqrt(2)  # t(0.975, 1) * sd(100 %, 75 %) / sqrt(2 seeds)
+    assert cells[2] == f"87.5 ± {half:.1f}"
+    assert cells[5] == "200 (175/25/0)"  # pooled counts
+    assert cells[6] == "75.0 / 25.0"  # worst seed
+    assert cells[8].startswith("1.38 ± ")  # time / oracle per seed: 3/2 and 5/4
