@@ -11,7 +11,7 @@ from benchmarks.errors import ConfigError
 from racing.catalogue import PROCEDURAL_ENV_ID, env_id
 from racing.env import RacingEnv
 from racing.heuristic import HeuristicDriver
-from racing.metrics import episode_metrics
+from racing.metrics import GapMeter, episode_metrics, race_metrics
 from racing.track import Track, track_file
 
 
@@ -57,7 +57,10 @@ class RacingGymEnv(gym.Env):
     ``infield_time_s``, ``resets``, ``overtakes`` and ``cars``: car 0's values, or,
     with ``opponents="self"``, **means over all cars** (``dnf`` is then the fraction
     of cars that did not finish; ``race_time_s`` the mean over finishers), plus
-    ``position`` (car 0's finishing position).
+    ``position`` (car 0's finishing position) and the race's own figures over the same
+    cars (:func:`racing.metrics.race_metrics`): ``cars_finished``, ``all_finished``,
+    ``race_overtakes``, ``border_per_lap``, ``car_per_lap`` and ``gap_m`` (the mean
+    along-track gap to the nearest other racing car, over steps and racing cars).
 
     ## Arguments
 
@@ -166,6 +169,7 @@ class RacingGymEnv(gym.Env):
             seed = int(self.np_random.integers(2**31))
         self._seeded = True
         self._obs, infos = self.race.reset(seed=seed, options=options)
+        self._gap = GapMeter()
         return self._obs["car_0"], infos["car_0"]
 
     def _opponent_actions(self) -> dict[str, np.ndarray]:
@@ -193,6 +197,7 @@ class RacingGymEnv(gym.Env):
         actions["car_0"] = action
         obs, rewards, terms, truncs, infos = self.race.step(actions)
         self._obs = obs
+        self._gap.add(self.race)
         info = dict(infos["car_0"])
         terminated, truncated = terms["car_0"], truncs["car_0"]
         if terminated or truncated:
@@ -200,9 +205,10 @@ class RacingGymEnv(gym.Env):
             if self.self_play:
                 while self.race.agents:  # run the rest of the race: metrics over all cars
                     self._obs, _, _, _, _ = self.race.step(self._opponent_actions())
+                    self._gap.add(self.race)
                 cars = list(range(self.race.config.num_agents))
             info["outcome"] = "finished" if terminated else "timeout"
-            metrics = episode_metrics(self.race, cars)
+            metrics = {**episode_metrics(self.race, cars), **race_metrics(self.race, cars, self._gap)}
             state = self.race.race_state
             metrics["position"] = float(state.finish_rank[0]) if state.finished[0] else float("nan")
             info["episode_metrics"] = metrics

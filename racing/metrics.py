@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from racing.physics import CONTACT_COLUMNS, Contact
 
@@ -97,6 +98,74 @@ def car_infos(
 def step_info(env: Any, i: int, terms: dict[str, float]) -> dict[str, Any]:
     """Car ``i``'s ``info`` with this step's reward ``terms`` (see :func:`step_infos`)."""
     return step_infos(env, [i], [terms])[0]
+
+
+@njit(cache=True)
+def gaps(dist: np.ndarray, racing: np.ndarray, length: float) -> np.ndarray:
+    """For every racing car, the circular along-track distance [m] to the nearest other racing car.
+
+    ``dist``: each car's race distance [m]; ``racing``: which cars count (on track, past the
+    line, not finished); ``length``: the track length [m]. Empty below two racing cars.
+    Circular, so a lapped car right behind counts as close.
+    """
+    idx = np.nonzero(racing)[0]
+    n = idx.shape[0]
+    if n < 2:
+        return np.empty(0)
+    d = np.empty(n)
+    for k in range(n):
+        d[k] = dist[idx[k]] % length
+    out = np.empty(n)
+    for a in range(n):
+        best = np.inf
+        for b in range(n):
+            if a != b:
+                diff = abs(d[a] - d[b])
+                diff = min(diff, length - diff)
+                best = min(best, diff)
+        out[a] = best
+    return out
+
+
+class GapMeter:
+    """The mean along-track gap of a race [m], over its steps and racing cars (:func:`gaps` after every step)."""
+
+    def __init__(self) -> None:
+        self.total, self.count = 0.0, 0
+
+    def add(self, env: Any) -> None:
+        """Add the gaps of ``env`` (a :class:`racing.env.RacingEnv`) as it is now."""
+        race = env.race_state
+        g = gaps(race.dist, env.world.active & ~race.finished & race.started, env.track.length)
+        self.total += float(g.sum())
+        self.count += g.shape[0]
+
+    @property
+    def mean(self) -> float:
+        """The mean gap so far (NaN before two cars raced at once)."""
+        return self.total / self.count if self.count else float("nan")
+
+
+def race_metrics(env: Any, cars: list[int], gap: GapMeter) -> dict[str, float]:
+    """What the whole race of ``cars`` gives, beyond their means (:func:`episode_metrics`).
+
+    ``cars_finished`` (of ``cars``), ``all_finished`` (1.0 if every one finished, else 0.0),
+    ``race_overtakes`` (overtakes summed over the cars), ``border_per_lap`` and ``car_per_lap``
+    (border / car-car contact begins summed over the cars per car-lap they completed; NaN
+    with no lap completed) and ``gap_m`` (``gap``'s mean).
+    """
+    w, race = env.world, env.race_state
+    begins = w.contact_begins[cars]
+    laps = float(np.sum(race.laps[cars]))
+    finished = int(np.sum(race.finished[cars]))
+    return {
+        "cars_finished": float(finished),
+        "all_finished": float(finished == len(cars)),
+        "race_overtakes": float(np.sum(race.overtakes[cars])),
+        "border_per_lap": float(np.sum(begins[:, OUTER] + begins[:, INNER]) / laps) if laps else float("nan"),
+        "car_per_lap": float(np.sum(begins[:, CAR]) / laps) if laps else float("nan"),
+        "gap_m": gap.mean,
+    }
 
 
 def episode_metrics(env: Any, cars: list[int]) -> dict[str, float]:

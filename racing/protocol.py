@@ -30,10 +30,10 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 from benchmarks.errors import ConfigError
 from racing.catalogue import TRACKS, env_id
+from racing.metrics import gaps
 from racing.physics import Contact
 
 RACES = 20
@@ -55,29 +55,7 @@ def _seed(seed: int, race: int) -> int:
 
 def _along_track_gap(dist: np.ndarray, racing: np.ndarray, length: float) -> list[float]:
     """For every racing car, the circular along-track distance to the nearest other racing car."""
-    return _gaps(np.asarray(dist, dtype=np.float64), np.asarray(racing, dtype=np.bool_), float(length)).tolist()
-
-
-@njit(cache=True)
-def _gaps(dist: np.ndarray, racing: np.ndarray, length: float) -> np.ndarray:
-    """:func:`_along_track_gap` as an array (empty below two racing cars), the same floats as numpy's ``%`` and ``min``."""
-    idx = np.nonzero(racing)[0]
-    n = idx.shape[0]
-    if n < 2:
-        return np.empty(0)
-    d = np.empty(n)
-    for k in range(n):
-        d[k] = dist[idx[k]] % length
-    out = np.empty(n)
-    for a in range(n):
-        best = np.inf
-        for b in range(n):
-            if a != b:
-                diff = abs(d[a] - d[b])
-                diff = min(diff, length - diff)
-                best = min(best, diff)
-        out[a] = best
-    return out
+    return gaps(np.asarray(dist, dtype=np.float64), np.asarray(racing, dtype=np.bool_), float(length)).tolist()
 
 
 @lru_cache(maxsize=8)
@@ -124,7 +102,7 @@ def run_race(
         after_reset(env)
     n = num_agents
     returns = np.zeros(n)
-    gaps: list[float] = []
+    gap_values: list[float] = []
     steps = 0
     index = {a: i for i, a in enumerate(env.possible_agents)}
     race, active, length = env.race_state, env.world.active, env.track.length
@@ -138,7 +116,7 @@ def run_race(
         for a, r in rewards.items():
             returns[index[a]] += r
         # env.racing, without its temporaries: on track, past the line, not finished
-        gaps += _gaps(race.dist, active & ~race.finished & race.started, length).tolist()
+        gap_values += gaps(race.dist, active & ~race.finished & race.started, length).tolist()
     begins = env.world.contact_begins
     car, outer, inner, building = (begins[:, c] for c in Contact)
     all_laps = [t for times in env.lap_times for t in times]
@@ -158,7 +136,7 @@ def run_race(
         "dnf": float(n - finished.sum()),
         "return": float(returns.mean()),
         "overtakes": float(np.sum(env.overtakes)),
-        "gap_m": float(np.mean(gaps)) if gaps else float("nan"),
+        "gap_m": float(np.mean(gap_values)) if gap_values else float("nan"),
         "resets": float(np.mean(env.resets)),
     }
     env.close()
