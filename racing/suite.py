@@ -17,6 +17,13 @@ METRICS = MetricSpec(
         Metric("lap_time_s", "mean", "lap_time_s", False, "s"),
         Metric("dnf_rate", "mean", "dnf", False),
         Metric("mean_return", "mean", "return", True),
+        # The race's own figures (racing.metrics.race_metrics), over every car of a self-play race.
+        Metric("cars_finished", "mean", "cars_finished", True, "count"),
+        Metric("all_finished_rate", "mean", "all_finished", True),
+        Metric("border_per_lap", "mean", "border_per_lap", False, "count"),
+        Metric("car_per_lap", "mean", "car_per_lap", False, "count"),
+        Metric("overtakes", "mean", "race_overtakes", True, "count"),
+        Metric("gap_m", "mean", "gap_m", True, "m"),
     ),
     headline=("border_collisions", "car_collisions", "race_time_s", "dnf_rate"),
 )
