@@ -90,6 +90,10 @@ class AgentSpec:
         train: optional trainer, ``train(env_id, seed, budget, out_dir)``. An agent
             with a trainer needs a ``model_dir`` to be built.
         description: one line shown by ``drivebench list``.
+        needs: agents whose trained model the trainer reads (e.g. GAIL's demonstrations
+            come from ``sac``): the runner trains the same env's and seed's cell of each
+            first (or takes its published model) and passes their model directories to
+            the trainer as ``inputs={name: path}``.
     """
 
     name: str
@@ -97,6 +101,7 @@ class AgentSpec:
     envs: str = "*"
     train: Trainer | None = None
     description: str = ""
+    needs: tuple[str, ...] = ()
 
     @property
     def trainable(self) -> bool:
@@ -120,6 +125,7 @@ def register(
     train: Trainer | None = None,
     description: str = "",
     overwrite: bool = False,
+    needs: tuple[str, ...] = (),
 ) -> AgentSpec:
     """Register an agent under ``name`` for the env IDs matching ``envs``.
 
@@ -134,6 +140,7 @@ def register(
         train: ``train(env_id, seed, budget, out_dir)``, for learned agents.
         description: one line for ``drivebench list``.
         overwrite: replace an existing, different spec of the same name and pattern.
+        needs: agents whose trained models the trainer reads (see :class:`AgentSpec`).
 
     Returns:
         The registered spec.
@@ -147,12 +154,14 @@ def register(
     if not description:
         doc = inspect.getdoc(factory) or ""
         description = doc.splitlines()[0] if doc else ""
-    spec = AgentSpec(name=name, factory=factory, envs=envs, train=train, description=description)
+    if needs and train is None:
+        raise ValueError(f"agent {name!r} needs {needs!r} but has no trainer: only training reads other models")
+    spec = AgentSpec(name=name, factory=factory, envs=envs, train=train, description=description, needs=tuple(needs))
     specs = _REGISTRY.setdefault(name, [])
     for i, old in enumerate(specs):
         if old.envs != envs:
             continue
-        if old.factory is factory and old.train is train:
+        if old.factory is factory and old.train is train and old.needs == spec.needs:
             return old
         if not overwrite:
             raise ValueError(

@@ -102,6 +102,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         plots=not args.no_plots,
         # report every finished cell of the suite in DIR, not only this invocation's
         report_cells=suite.cells(seeds=args.seeds, episodes=args.episodes, check_models=False),
+        publish=args.publish,
     )
     text = (Path(args.out) / "leaderboard.md").read_text(encoding="utf-8")
     print(text)
@@ -207,6 +208,12 @@ def _perf_parsers(perf_sub: argparse._SubParsersAction) -> None:
         sp.set_defaults(func=_cmd_perf, argv=None)
 
 
+def _cmd_publish(args: argparse.Namespace) -> int:
+    from benchmarks.runner.publish import main as publish_main
+
+    return publish_main(args)
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
     from benchmarks.runner.report import main as report_main
 
@@ -254,6 +261,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="sweep directory; rerun to resume")
     p.add_argument("--no-plots", action="store_true", help="skip plots/")
     p.add_argument("--quiet", action="store_true", help="no progress display")
+    p.add_argument(
+        "--publish",
+        action="store_true",
+        help="publish each trained model into its env's `models:` directory as soon as it is trained "
+        "(a rerun, here or from a fresh clone, evaluates it instead of training again)",
+    )
     p.set_defaults(func=_cmd_run, argv=None)
 
     p = sub.add_parser("compare", help="compare two sweeps: IQMs and probability of improvement")
@@ -276,6 +289,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", choices=BUDGETS, default="standard")
     p.add_argument("--out", type=Path, required=True)
     p.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("publish", help="copy a sweep's trained models, inference-only, into a models directory")
+    from benchmarks.runner.publish import add_arguments as publish_arguments
+
+    publish_arguments(p)
+    p.set_defaults(func=_cmd_publish)
 
     p = sub.add_parser("perf", help="time a suite's env against a baseline in the same process")
     _perf_parsers(p.add_subparsers(dest="suite", required=True))

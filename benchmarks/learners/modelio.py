@@ -13,6 +13,13 @@ A model ``NAME`` in a directory is two files:
   refused as well as an edited tensor. Version 1 files (no ``meta_sha256``) still
   load; ``python -m benchmarks.learners.modelio upgrade DIR`` adds it.
 
+Several published models may share one network (the CoIL net of a seed serves the
+``coil-*`` agents and the hierarchies built on it). A published model directory then
+holds only ``NAME.json``, and the tensors live once in the models directory's
+content-addressed store, ``<models>/blobs/<sha256>.safetensors`` (:data:`BLOBS_DIR`),
+found by the ``sha256`` the metadata records and checked against it like a local file
+(:func:`weights_file`; written by ``drivebench publish``).
+
 A loader rebuilds the network from ``config`` only after checking it against the
 stored tensors: :func:`meta_state_shapes` builds the network on torch's ``meta``
 device (no memory) and :func:`check_state_shapes` compares every parameter's shape.
@@ -96,6 +103,39 @@ def code_version() -> str:
         return f"drivebench {version}+g{commit}{'-dirty' if dirty else ''}"
     except (OSError, subprocess.SubprocessError):
         return f"drivebench {version}"
+
+
+BLOBS_DIR = "blobs"
+"""The content-addressed store of a models directory: ``blobs/<sha256>.safetensors``."""
+
+
+def blob_path(models_dir: str | Path, digest: str) -> Path:
+    """Where the store of ``models_dir`` keeps the weights whose SHA-256 is ``digest``."""
+    return Path(models_dir) / BLOBS_DIR / f"{digest}.safetensors"
+
+
+def weights_file(directory: str | Path, name: str, meta: Mapping[str, Any]) -> Path:
+    """The weights of model ``name``: ``directory/NAME.safetensors``, else the shared store's copy.
+
+    The store is the parent directory's ``blobs/`` (a published model sits in
+    ``<models>/<agent>_s<seed>/``). Either file is verified against ``meta["sha256"]`` by
+    :func:`load_model`; a missing one is named with both places looked in.
+    """
+    local = paths(directory, name)[0]
+    if local.is_file():
+        return local
+    digest = meta.get("sha256")
+    if isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest):
+        shared = blob_path(Path(directory).parent, digest)
+        if shared.is_file():
+            return shared
+        where = f"{local} or {shared}"
+    else:
+        where = str(local)
+    raise ModelFileError(
+        f"model {name!r} in {directory}: its weights are in neither {where}. "
+        "Copy the whole models directory (with its blobs/), or re-publish it with `drivebench publish`"
+    )
 
 
 def paths(directory: str | Path, name: str) -> tuple[Path, Path]:
@@ -222,7 +262,7 @@ def load_model(directory: str | Path, name: str, *, kind: str | None = None) -> 
     from safetensors.torch import load
 
     weights_path, meta_path = paths(directory, name)
-    if not meta_path.is_file() or not weights_path.is_file():
+    if not meta_path.is_file():
         missing = [str(p) for p in (meta_path, weights_path) if not p.is_file()]
         raise ModelFileError(
             f"model {name!r} not found in {directory}: missing {missing}. "
@@ -251,6 +291,7 @@ def load_model(directory: str | Path, name: str, *, kind: str | None = None) -> 
         )
     if kind is not None and meta.get("kind") != kind:
         raise ModelFileError(f"{meta_path} holds a {meta.get('kind')!r} model; expected a {kind!r} model")
+    weights_path = weights_file(directory, name, meta)
     blob = weights_path.read_bytes()
     _sniff(blob, weights_path)
     if hashlib.sha256(blob).hexdigest() != meta.get("sha256"):

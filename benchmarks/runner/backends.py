@@ -136,7 +136,28 @@ def _import_ray() -> Any:
     return ray
 
 
-def _ray_cell(cell: Cell, spec: Any) -> tuple[CellResult, bytes]:
+def _inputs_archive(cell: Cell, spec: Any, out: str | Path) -> bytes:
+    """The models ``cell``'s trainer needs, as a tar of ``<provider cell id>/model`` (empty if it needs none).
+
+    A Ray node may share no file system with the driver: the worker unpacks them into its
+    own sweep directory, where :func:`benchmarks.runner.cells.inputs_of` finds them.
+    """
+    from benchmarks.runner.cells import DONE, inputs_of, provider
+
+    if not spec.needs:
+        return b""
+    buffer = io.BytesIO()
+    with tarfile.open(fileobj=buffer, mode="w") as tar:
+        for agent, path in inputs_of(cell, spec.needs, out).items():
+            cell_id = provider(cell, agent).id
+            tar.add(path, arcname=f"{cell_id}/model")
+            info = tarfile.TarInfo(f"{cell_id}/{DONE}")
+            info.size = 3
+            tar.addfile(info, io.BytesIO(b"ok\n"))
+    return buffer.getvalue()
+
+
+def _ray_cell(cell: Cell, spec: Any, inputs: bytes = b"") -> tuple[CellResult, bytes]:
     """Run one cell in a Ray worker, in a private temp dir, and return it as a tar archive."""
     from benchmarks import agents
     from benchmarks.errors import UnknownAgentError
@@ -145,9 +166,14 @@ def _ray_cell(cell: Cell, spec: Any) -> tuple[CellResult, bytes]:
     try:
         agents.get(cell.agent, cell.env_id)
     except UnknownAgentError:  # registered only in the driver (a script): ship it
-        agents.register(spec.name, spec.factory, envs=spec.envs, train=spec.train, description=spec.description)
+        agents.register(
+            spec.name, spec.factory, envs=spec.envs, train=spec.train, description=spec.description, needs=spec.needs
+        )
     tmp = tempfile.mkdtemp(prefix="drivebench-ray-")
     try:
+        if inputs:
+            with tarfile.open(fileobj=io.BytesIO(inputs), mode="r") as tar:
+                tar.extractall(Path(tmp) / CELLS_DIR, filter="data")
         result = run_cell(cell, tmp)
         buffer = io.BytesIO()
         with tarfile.open(fileobj=buffer, mode="w") as tar:
@@ -192,7 +218,8 @@ def run_ray(cells: Sequence[Cell], out: str | Path, workers: int, event: CellEve
         remote = ray.remote(num_cpus=1, max_retries=MAX_ATTEMPTS - 1)(_ray_cell)
         pending: dict[Any, Cell] = {}
         for cell in cells:
-            pending[remote.remote(cell, agents.get(cell.agent, cell.env_id))] = cell
+            spec = agents.get(cell.agent, cell.env_id)
+            pending[remote.remote(cell, spec, _inputs_archive(cell, spec, out))] = cell
             event("start", cell.id, {})
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)

@@ -4,7 +4,8 @@ A cell's directory ``DIR/cells/<env>__<agent>__<seed>/`` holds:
 
 - ``cell.json``: what the cell is (env, agent, seed, budget, episodes, eval seed, and the
   SHA-256 of the published model it evaluates, ``model_digest``);
-- ``model/``: the trainer's output directory (learned agents only), including
+- ``model/``: the trainer's output directory (learned agents only; an agent that
+  ``needs`` others' models gets them as ``inputs``: :func:`inputs_of`), including
   ``training_curve.csv`` if the trainer writes one (see docs/csv-schemas.md); or,
   if the cell names a ``models`` directory holding ``<agent>_s<seed>/``, a copy of
   that model, which is then evaluated instead of trained (``timing.json`` says
@@ -161,7 +162,39 @@ def limit_threads() -> None:
         sys.modules["torch"].set_num_threads(1)
 
 
-def _train(cell: Cell, spec: Any, model_dir: Path, event: CellEvent | None) -> None:
+def provider(cell: Cell, agent: str) -> Cell:
+    """The cell of ``agent`` whose trained model ``cell`` reads: same env, seed, budget and models directory."""
+    return Cell(cell.env_id, agent, cell.seed, cell.budget, cell.episodes, cell.env_kwargs, cell.models)
+
+
+def inputs_of(cell: Cell, needs: tuple[str, ...], out: str | Path) -> dict[str, Path]:
+    """``{agent: model directory}`` of what ``cell``'s trainer reads: each needed agent's published model, else its
+    finished cell's ``model/`` in ``out``.
+
+    Raises:
+        ConfigError: a needed model is in neither place; the message names the fix.
+    """
+    from benchmarks.errors import ConfigError
+
+    found: dict[str, Path] = {}
+    for agent in needs:
+        need = provider(cell, agent)
+        published = need.model_source
+        trained = cell_dir(out, need) / "model"
+        if published is not None:
+            found[agent] = published
+        elif (cell_dir(out, need) / DONE).is_file() and trained.is_dir():
+            found[agent] = trained
+        else:
+            raise ConfigError(
+                f"{cell.agent} on {cell.env_id} (seed {cell.seed}) trains from {agent}'s model of the same seed, which is "
+                f"neither published ({cell.models or 'the env has no models: directory'}) nor finished in {out}: "
+                f"add {agent} to the sweep (--agents ... {agent}) or publish its model"
+            )
+    return found
+
+
+def _train(cell: Cell, spec: Any, model_dir: Path, event: CellEvent | None, out: str | Path) -> None:
     from benchmarks.agents import accepted_kwargs
 
     limit_threads()
@@ -184,6 +217,9 @@ def _train(cell: Cell, spec: Any, model_dir: Path, event: CellEvent | None) -> N
         "out_dir": model_dir,
         "progress": progress,
     }
+    needs = tuple(getattr(spec, "needs", ()))
+    if needs:
+        offered["inputs"] = inputs_of(cell, needs, out)
     spec.train(**accepted_kwargs(spec.train, offered))
 
 
@@ -240,7 +276,7 @@ def run_cell(cell: Cell, out: str | Path, event: CellEvent | None = None) -> Cel
         elif spec.trainable:
             model_dir = partial / "model"
             t0 = time.perf_counter()
-            _train(cell, spec, model_dir, event)
+            _train(cell, spec, model_dir, event, out)
             train_s = time.perf_counter() - t0
         t0 = time.perf_counter()
         records = _evaluate(cell, spec, model_dir)

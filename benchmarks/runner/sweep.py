@@ -84,6 +84,7 @@ def run_sweep(
     display: bool = True,
     plots: bool = True,
     report_cells: Sequence[Cell] | None = None,
+    publish: bool = False,
 ) -> SweepResult:
     """Run ``cells`` into ``out``, skipping those already done, and rebuild every output.
 
@@ -100,6 +101,10 @@ def run_sweep(
             (default ``cells``). The CLI passes the whole suite, so a run filtered to
             some envs or agents still reports every cell already finished in ``out``;
             cells never run are left out. ``cells`` missing from it are appended.
+        publish: publish each learned cell's model into its env's ``models`` directory as
+            soon as it is trained (:mod:`benchmarks.runner.publish`), so a sweep that
+            outlives its ``out`` (another machine, a lost ``runs/``) resumes from the
+            committed models: a rerun evaluates them instead of training again.
 
     Returns:
         A :class:`SweepResult`; its ``exit_code`` is non-zero if any cell failed.
@@ -120,6 +125,9 @@ def run_sweep(
         todo = [c for c in cells if not is_done(out, c)]  # refuses a finished cell defined differently
         for c in report_cells or ():
             is_done(out, c)  # so does the report, for every finished cell it would read
+        waits = dependencies(todo, out)  # refuses a cell whose needed model is nowhere, before anything runs
+        if publish:
+            check_publishable(todo)
         manifest_path = out / "manifest.json"
         manifest = json.loads(manifest_path.read_text()) if manifest_path.is_file() else {}
         invocation = {
@@ -137,7 +145,11 @@ def run_sweep(
         result.skipped = [c.id for c in cells if c not in todo]
         screen = SweepDisplay(len(cells), len(result.skipped), enabled=display)
 
+        by_id = {c.id: c for c in todo}
+
         def on_result(r: CellResult) -> None:
+            if r.status == "ok" and publish:
+                publish_cell(out, by_id[r.cell_id])
             screen.finished(r)
             if r.status == "ok":
                 result.ok.append(r.cell_id)
@@ -145,8 +157,8 @@ def run_sweep(
                 result.failed.append((r.cell_id, r.error))
 
         try:
-            if todo:
-                run_backend(backend, todo, out, workers, screen.event, on_result)
+            for wave in waves(todo, waits, result.failed, on_result):
+                run_backend(backend, wave, out, workers, screen.event, on_result)
         finally:
             screen.close()
             try:
@@ -170,3 +182,87 @@ def run_sweep(
             )
             atomic_write_json(manifest_path, manifest)
     return result
+
+
+def dependencies(todo: Sequence[Cell], out: str | Path) -> dict[str, list[str]]:
+    """``{cell id: [ids of this sweep's cells it must wait for]}`` of the cells whose trainer ``needs`` other models.
+
+    A needed model is a published one (the env's ``models`` directory), a finished cell in
+    ``out``, or a cell of ``todo``, which then runs first.
+
+    Raises:
+        ConfigError: a needed model is in none of those places (before any cell runs).
+    """
+    from benchmarks import agents
+    from benchmarks.runner.cells import inputs_of, provider
+
+    ids = {c.id for c in todo}
+    waits: dict[str, list[str]] = {}
+    for cell in todo:
+        needs = agents.get(cell.agent, cell.env_id).needs
+        pending = [provider(cell, n) for n in needs]
+        later = [p.id for p in pending if p.id in ids and p.model_source is None]
+        rest = tuple(p.agent for p in pending if p.id not in later)
+        inputs_of(cell, rest, out)  # raises, naming the fix, if a needed model is nowhere
+        if later:
+            waits[cell.id] = later
+    return waits
+
+
+def waves(todo: Sequence[Cell], waits: dict[str, list[str]], failed: list[tuple[str, str]], on_result: Any) -> Any:
+    """Yield the cells of ``todo`` in waves: each wave's cells wait only for cells of earlier waves.
+
+    A cell whose needed cell failed is failed itself (through ``on_result``), naming it.
+    """
+    remaining = list(todo)
+    while remaining:
+        failed_ids = {cell_id for cell_id, _ in failed}
+        left = {c.id for c in remaining}
+        ready, blocked = [], []
+        for cell in remaining:
+            needed = waits.get(cell.id, [])
+            broken = [n for n in needed if n in failed_ids]
+            if broken:
+                on_result(CellResult(cell.id, "failed", f"DependencyFailed: it trains from {broken[0]}, which failed"))
+            elif any(n in left for n in needed):
+                blocked.append(cell)
+            else:
+                ready.append(cell)
+        if not ready:
+            for cell in blocked:  # a cycle in `needs`: refuse rather than wait forever
+                on_result(CellResult(cell.id, "failed", "DependencyCycle: its agents' `needs` form a cycle"))
+            return
+        yield ready
+        remaining = blocked
+
+
+def check_publishable(todo: Sequence[Cell]) -> None:
+    """Refuse ``--publish`` for a learned cell whose env names no ``models`` directory to publish into."""
+    from benchmarks import agents
+    from benchmarks.errors import ConfigError
+
+    for cell in todo:
+        if agents.get(cell.agent, cell.env_id).trainable and cell.models is None:
+            raise ConfigError(
+                f"--publish: {cell.env_id} has no `models:` directory in the suite, so {cell.agent}'s trained model "
+                "has nowhere to go; add `models: DIR` to the env's entry"
+            )
+
+
+def publish_cell(out: str | Path, cell: Cell) -> None:
+    """Publish a just-trained cell's model into ``cell.models`` and record its digest in the cell's ``cell.json``.
+
+    The digest makes the finished cell one defined by that published model, so the same
+    command run again (here, or from a fresh clone where ``out`` is gone) reuses it.
+    """
+    from benchmarks.io import atomic_write_json
+    from benchmarks.runner.cells import cell_dir
+    from benchmarks.runner.publish import publish
+
+    d = cell_dir(out, cell)
+    if cell.models is None or cell.model_source is not None or not (d / "model").is_dir():
+        return  # scripted, or evaluated from a model published already
+    publish(out, [cell.agent], cell.models, envs=[cell.env_id], only=cell.id)
+    meta = json.loads((d / "cell.json").read_text(encoding="utf-8"))
+    meta["model_digest"] = cell.to_json()["model_digest"]
+    atomic_write_json(d / "cell.json", meta)

@@ -6,6 +6,9 @@
 - ``test-fail``: raises in ``predict``.
 - ``test-slow``: coasts, but when ``DRIVEBENCH_TEST_SLOW`` names a file it touches it
   on its first step and then sleeps every step (so a test can kill it mid-cell).
+- ``test-follow``: ``needs`` ``test-search``: its trainer reads the same seed's
+  ``test-search`` model (``inputs``) and drives at half its throttle.
+- ``test-train-fail`` (its trainer raises) and ``test-follow-fail`` (needs it).
 """
 
 from __future__ import annotations
@@ -90,6 +93,23 @@ class Slow:
         return np.array([0.0], dtype=np.float32), state
 
 
+class Follow(Search):
+    """Half the throttle of the same seed's ``test-search`` model, read at training time."""
+
+    @staticmethod
+    def train(env_id, seed, budget, out_dir, inputs):
+        source = Path(inputs["test-search"])
+        throttle = json.loads((source / "params.json").read_text())["throttle"]
+        atomic_write_json(Path(out_dir) / "params.json", {"throttle": throttle / 2, "from": str(source)})
+
+
+def _train_fail(env_id, seed, budget, out_dir):
+    raise RuntimeError("test-train-fail always fails to train")
+
+
 agents.register("test-search", Search, envs=ENVS)
+agents.register("test-follow", Follow, envs=ENVS, needs=("test-search",))
+agents.register("test-train-fail", Search, envs=ENVS, train=_train_fail)
+agents.register("test-follow-fail", Follow, envs=ENVS, needs=("test-train-fail",))
 agents.register("test-fail", Fail, envs=ENVS)
 agents.register("test-slow", Slow, envs=ENVS)

@@ -34,3 +34,19 @@ def test_missing_ray_names_the_extra(tmp_path, monkeypatch):
     cells = load_suite("smoke").cells()[:1]
     with pytest.raises(MissingExtraError, match=r"drivebench\[ray\]"):
         run_sweep(cells, tmp_path, backend="ray", display=False, plots=False)
+
+
+def test_on_ray_a_cell_gets_the_model_it_trains_from_shipped_to_its_worker(tmp_path, monkeypatch):
+    import json
+
+    import tests.benchmarks.runner_agents  # noqa: F401 - registers test-search and test-follow
+    from benchmarks.runner import parse_suite
+
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    env = "nearaccident/Intersection-v0"
+    suite = {"budget": "smoke", "seeds": 1, "episodes": 1, "envs": {env: {"agents": ["test-follow", "test-search"]}}}
+    cells = parse_suite(suite).cells()
+    result = run_sweep(cells, tmp_path, backend="ray", workers=2, display=False, plots=False)
+    assert result.exit_code == 0, result.failed
+    follow, search = (json.loads((tmp_path / "cells" / c.id / "model" / "params.json").read_text()) for c in cells)
+    assert follow["throttle"] == search["throttle"] / 2
