@@ -1,4 +1,4 @@
-"""``drivebench report`` sections of the near-accident results (loaded by path: see benchmarks.runner.report).
+"""``drivebench report`` sections of the seed scenario's results (``nearaccident/Intersection-v0``).
 
 Every figure comes from the standard run's ``docs/results/standard/runs.csv``
 (``drivebench run --suite standard``). The leaderboard's headline figure is the IQM
@@ -9,7 +9,6 @@ same runs, and say which statistic each column is.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
 
 from benchmarks.report import (
     STANDARD,
@@ -29,18 +28,10 @@ from benchmarks.report import (
     source_line,
     table,
 )
+from nearaccident.analysis import HRL_TIME_RATIO_TARGET, counts, hrl_target, same_outcome_seeds, same_runs, time_ratios
+from nearaccident.papers import REPORT_CLAIMS
 
 NEAR = "nearaccident/Intersection-v0"
-
-
-def _same_runs(a: Sequence[Mapping[str, str]], b: Sequence[Mapping[str, str]], metrics: Sequence[str]) -> bool:
-    return len(a) == len(b) and all(
-        ra["seed"] == rb["seed"] and all(number(ra[m]) == number(rb[m]) for m in metrics)
-        for ra, rb in zip(a, b, strict=True)
-    )
-
-
-NEAR_METRICS = ("success_rate", "collision_rate", "timeout_rate", "mean_time_s", "mean_return")
 
 
 @section("nearaccident-hrl")
@@ -49,7 +40,7 @@ def nearaccident_hrl(src: Sources) -> str:
     rows = runs(src, NEAR)
     hrl, aggressive = by_agent(rows, "hrl"), by_agent(rows, "coil-aggressive")
     share = mean(column(hrl, "mode_share_aggressive"))
-    same = _same_runs(hrl, aggressive, NEAR_METRICS)
+    same = same_runs(hrl, aggressive)
     verdict = (
         f"`hrl` equals `coil-aggressive`: on all {len(hrl)} seeds its success, collision and timeout rates, "
         "mean time and mean return are identical to `coil-aggressive`'s"
@@ -64,24 +55,6 @@ def nearaccident_hrl(src: Sources) -> str:
     )
 
 
-def _counts(rows: Sequence[Mapping[str, str]]) -> tuple[int, int, int, int]:
-    """Pooled (episodes, successes, collisions, timeouts) over runs."""
-    n = s = c = t = 0
-    for r in rows:
-        e = int(r["episodes"])
-        n += e
-        s += round(number(r["success_rate"]) * e)
-        c += round(number(r["collision_rate"]) * e)
-        t += round(number(r["timeout_rate"]) * e)
-    return n, s, c, t
-
-
-def time_ratios(rows: Sequence[Mapping[str, str]], agent: str) -> list[float]:
-    """Per seed, ``agent``'s mean time over the oracle's (same seed, so the same start states)."""
-    oracle = {r["seed"]: number(r["mean_time_s"]) for r in by_agent(rows, "oracle")}
-    return [number(r["mean_time_s"]) / oracle.get(r["seed"], math.nan) for r in by_agent(rows, agent)]
-
-
 @section("nearaccident-seeds")
 def nearaccident_seeds(src: Sources) -> str:
     """Per-seed t-intervals of every near-accident agent, from ``runs.csv``."""
@@ -89,7 +62,7 @@ def nearaccident_seeds(src: Sources) -> str:
     body = []
     for agent in agents_of(rows):
         rs = by_agent(rows, agent)
-        n, s, c, t = _counts(rs)
+        k = counts(rs)
         shares = [mean(column(rs, f"mode_share_{m}")) for m in ("timid", "normal", "aggressive")]
         body.append(
             [
@@ -98,7 +71,7 @@ def nearaccident_seeds(src: Sources) -> str:
                 pm(column(rs, "success_rate"), 1, 100),
                 pm(column(rs, "collision_rate"), 1, 100),
                 pm(column(rs, "timeout_rate"), 1, 100),
-                f"{n} ({s}/{c}/{t})",
+                f"{k.episodes} ({k.successes}/{k.collisions}/{k.timeouts})",
                 f"{100 * min(column(rs, 'success_rate')):.1f} / {100 * max(column(rs, 'collision_rate')):.1f}",
                 pm(column(rs, "mean_time_s")),
                 pm(time_ratios(rows, agent)),
@@ -136,42 +109,23 @@ def nearaccident_seeds(src: Sources) -> str:
     return "\n".join(lines)
 
 
-def collision_upper_bound(collisions: int, episodes: int, confidence: float = 0.95) -> float:
-    """One-sided Clopper-Pearson upper bound on a collision rate from ``collisions`` of ``episodes``."""
-    from scipy import stats
-
-    if collisions >= episodes:
-        return 1.0
-    return float(stats.beta.ppf(confidence, collisions + 1, episodes - collisions))
-
-
-HRL_TIME_RATIO_TARGET = 1.25
-"""The project's target for ``hrl``: at most 1.25x the oracle's mean time, with no collision."""
-
-
 @section("nearaccident-targets")
 def nearaccident_targets(src: Sources) -> str:
     """``hrl`` against its targets: collisions per seed, pooled upper bound, time ratio per seed."""
     rows = runs(src, NEAR)
     hrl = by_agent(rows, "hrl")
-    n, s, c, _ = _counts(hrl)
-    ratios = time_ratios(rows, "hrl")
-    met = all(number(r["collision_rate"]) == 0 for r in hrl) and all(x <= HRL_TIME_RATIO_TARGET for x in ratios)
-    seeds = len(hrl)
+    got = hrl_target(rows)
+    k = got.counts
     lines = [
-        f"- **`hrl`: {'met on every seed' if met else 'not met on every seed'}.** {s} successes and {c} collisions in "
-        f"{n} episodes ({seeds} seeds; one-sided Clopper-Pearson 95 % upper bound on the collision rate "
-        f"{pct(collision_upper_bound(c, n))}). Time ratio to the oracle per seed: {per_seed(ratios)} "
-        f"(mean ± 95 % t half-width {pm(ratios)}; target {HRL_TIME_RATIO_TARGET}).",
+        f"- **`hrl`: {'met on every seed' if got.met else 'not met on every seed'}.** {k.successes} successes and "
+        f"{k.collisions} collisions in {k.episodes} episodes ({len(hrl)} seeds; one-sided Clopper-Pearson 95 % upper "
+        f"bound on the collision rate {pct(got.collision_bound)}). Time ratio to the oracle per seed: "
+        f"{per_seed(got.ratios)} (mean ± 95 % t half-width {pm(got.ratios)}; target {HRL_TIME_RATIO_TARGET}).",
     ]
     hrl5 = by_agent(rows, "hrl-5")
     lines.append(
         "- `hrl-5` (H-ReIL's 0.5 s interval) gives "
-        + (
-            "the same numbers on every seed."
-            if _same_runs(hrl, hrl5, NEAR_METRICS)
-            else "different numbers: see the table."
-        )
+        + ("the same numbers on every seed." if same_runs(hrl, hrl5) else "different numbers: see the table.")
     )
     lines += ["", source_line(src, f"`{STANDARD}/runs.csv`")]
     return "\n".join(lines)
@@ -180,19 +134,17 @@ def nearaccident_targets(src: Sources) -> str:
 @section("nearaccident-vs-report")
 def nearaccident_vs_report(src: Sources) -> str:
     """The seed report's claims beside our measurement of the matching agent."""
-    from nearaccident.experiments import REPORT_CLAIMS
-
     rows = runs(src, NEAR)
     body = []
     for claim in REPORT_CLAIMS:
         rs = by_agent(rows, claim.agent)
-        n, s, c, t = _counts(rs)
+        k = counts(rs)
         ours = "/".join(f"{100 * mean(column(rs, k)):.1f}" for k in ("success_rate", "collision_rate", "timeout_rate"))
         body.append(
             [
                 claim.system,
                 claim.claim,
-                f"`{claim.agent}` {ours} ({s}/{c}/{t} of {n})",
+                f"`{claim.agent}` {ours} ({k.successes}/{k.collisions}/{k.timeouts} of {k.episodes})",
                 f"{mean(column(rs, 'mean_time_s')):.2f}",
             ]
         )
@@ -223,17 +175,11 @@ def nearaccident_findings(src: Sources) -> str:
     def m(agent: str, col: str) -> float:
         return mean(column(by_agent(rows, agent), col))
 
-    ppo_is_ft = _same_runs(by_agent(rows, "ppo"), by_agent(rows, "full-throttle"), NEAR_METRICS)
+    ppo_is_ft = same_runs(by_agent(rows, "ppo"), by_agent(rows, "full-throttle"))
     scratch, ft = by_agent(rows, "hrl-scratch"), by_agent(rows, "full-throttle")
-    same_outcomes = sum(
-        number(a["success_rate"]) == number(b["success_rate"])
-        and number(a["collision_rate"]) == number(b["collision_rate"])
-        for a, b in zip(scratch, ft, strict=True)
-    )
-    n, s, _, _ = _counts(by_agent(rows, "oracle"))
-    from nearaccident.experiments import REPORT_CLAIMS
-
-    claimed_time = next(c.claim for c in REPORT_CLAIMS if c.agent == "hrl").split(", ")[-1]
+    same_outcomes = same_outcome_seeds(scratch, ft)
+    oracle = counts(by_agent(rows, "oracle"))
+    claimed_time = next(c.time for c in REPORT_CLAIMS if c.agent == "hrl")
     lines = [
         f"- Mean times (means over seeds): `hrl` {m('hrl', 'mean_time_s'):.2f} s, `expert-normal` "
         f"{m('expert-normal', 'mean_time_s'):.2f} s, `oracle` {m('oracle', 'mean_time_s'):.2f} s; the report "
@@ -244,7 +190,7 @@ def nearaccident_findings(src: Sources) -> str:
         f"{pct(m('hrl-scratch', 'collision_rate'))} collisions) has `full-throttle`'s success and collision rates "
         f"on {same_outcomes} of {len(ft)} seeds; its high level chose timid in "
         f"{pct(m('hrl-scratch', 'mode_share_timid'))} of steps.",
-        f"- `oracle`: {s} of {n} episodes succeed, {m('oracle', 'mean_time_s'):.2f} s; `full-throttle`: "
+        f"- `oracle`: {oracle.successes} of {oracle.episodes} episodes succeed, {m('oracle', 'mean_time_s'):.2f} s; `full-throttle`: "
         f"{pct(m('full-throttle', 'success_rate'))} success, {m('full-throttle', 'mean_time_s'):.2f} s.",
         "",
         source_line(src, f"`{STANDARD}/runs.csv`"),

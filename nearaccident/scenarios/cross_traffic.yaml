@@ -19,5 +19,5 @@ config:
   noise_position_m: 0.3
   noise_speed_mps: 0.3
   # lambda [s], fixed once before any learned agent: the timid/aggressive break-even, 7.82 s in
-  # `scripts/family_lambda.py --episodes 300` (run seed 99), rounded. See docs/nearaccident-family.md.
+  # `python -m nearaccident.family.choose_lambda --episodes 300` (run seed 99), rounded. See docs/nearaccident-family.md.
   collision_cost_s: 8.0

@@ -17,6 +17,6 @@ config:
   noise_speed_mps: 0.3
   # lambda [s], fixed once before any learned agent: the timid/aggressive break-even
   # (time_timid - time_aggressive) / (collisions_aggressive - collisions_timid) of a pilot run
-  # of the two modes alone, rounded: `scripts/family_lambda.py --episodes 1000` (run seed 99)
+  # of the two modes alone, rounded: `python -m nearaccident.family.choose_lambda --episodes 1000` (run seed 99)
   # gave 12.51 s (the first 300-episode pilot gave 12.29 s). See docs/nearaccident-family.md.
   collision_cost_s: 13.0

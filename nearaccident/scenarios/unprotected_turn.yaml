@@ -34,7 +34,7 @@ config:
   noise_speed_mps: 0.3
   # lambda [s], fixed once before any learned agent: the timid/aggressive break-even
   # (time_timid - time_aggressive) / (collisions_aggressive - collisions_timid) of a pilot run of
-  # the two modes alone, rounded: `scripts/family_lambda.py --episodes 500 --env
+  # the two modes alone, rounded: `python -m nearaccident.family.choose_lambda --episodes 500 --env
   # nearaccident/UnprotectedTurn-v0` (run seed 99) gave 11.82 s (re-fixed when the pocket and the
   # truck's position were introduced; no learned agent existed for this scenario). See
   # docs/nearaccident-family.md.

@@ -20,6 +20,6 @@ config:
   noise_speed_mps: 0.3
   # lambda [s], fixed once before any learned agent: the timid/aggressive break-even
   # (time_timid - time_aggressive) / (collisions_aggressive - collisions_timid) of a pilot run of
-  # the two modes alone, rounded: `scripts/family_lambda.py --episodes 500` (run seed 99) gave
+  # the two modes alone, rounded: `python -m nearaccident.family.choose_lambda --episodes 500` (run seed 99) gave
   # 17.96 s. See docs/nearaccident-family.md.
   collision_cost_s: 18.0

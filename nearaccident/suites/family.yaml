@@ -1,5 +1,5 @@
 # family: the seed report's and H-ReIL's learned agents on the near-accident scenario family
-# (issue 17; docs/results/family-learned.md), beside the family's scripted agents.
+# (docs/results/family-learned.md), beside the family's scripted agents.
 # 5 training seeds x 200 evaluation episodes per scenario, at the family's standard budget
 # (nearaccident/family/learned.py). Run it niced, in the background; rerunning resumes:
 #   DRIVEBENCH_CACHE_DIR=runs/family-learned/cache nice -n 10 drivebench run \

@@ -233,7 +233,7 @@ def test_phantom_sits_at_the_nearest_hidden_point() -> None:
 # ------------------------------------------------------------ targets, small sample
 @pytest.mark.parametrize("env_id", [HIDDEN, CROSS])
 def test_targets_on_a_small_sample(env_id: str) -> None:
-    """Issue 16's targets on 40 episodes; the 5 x 200 measurement is scripts/family_table.py.
+    """The scenario's design targets on 40 episodes; the 5 x 200 measurement is the standard suite's.
 
     On 40 episodes aggressive's score has a standard error of about 0.6 s (its collisions
     cost lambda each), comparable to CrossTraffic's gap to switch-rule, so "switch-rule

@@ -95,7 +95,7 @@ def test_oracle_never_collides(env_id: str) -> None:
 
 @pytest.mark.parametrize("env_id", NEW)
 def test_targets_on_a_small_sample(env_id: str) -> None:
-    """Issue 16's targets on 30 seeded episodes (the 5 x 200 measurement is scripts/family_table.py)."""
+    """The scenario's design targets on 30 seeded episodes (the 5 x 200 measurement is the standard suite's)."""
     n = 30
 
     def run(agent: object) -> tuple[float, float, float]:
