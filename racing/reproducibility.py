@@ -1,15 +1,18 @@
-"""How far a racing protocol row reproduces: replay a committed row, nudge a start by ulps.
+"""How far a racing episode reproduces: replay a committed runner row, nudge a start by ulps.
 
-A row of ``docs/results/racing/per_race.csv`` names its race by ``race_seed``, so it
-replays alone with :func:`racing.protocol.run_race`. :func:`replay` does that for a
-scripted agent or a published model and compares every column exactly.
-:func:`nudge` measures how sensitive a race is to floating-point noise: it moves one
-car's start by a few units in the last place (ulps) of its x coordinate, the size of
-the rounding differences between two CPUs' maths kernels, and reruns the race.
+A row of the protocol suite's ``docs/results/racing/protocol/episodes.csv`` is episode
+``k`` of a cell of training seed ``s``: the runner raced it with run seed ``10000 + s``
+(``benchmarks.runner.cells.EVAL_SEED_OFFSET``), and its ``episode_seed`` is that race's
+reset seed. :func:`replay` races it again through the same evaluation loop and compares
+every column exactly. :func:`nudge` measures how sensitive a race is to floating-point
+noise: it moves one car's start by a few units in the last place (ulps) of its x
+coordinate, or the agent's actions, the size of the rounding differences between two
+CPUs' maths kernels, and reruns the race (through :func:`racing.protocol.run_race`, whose
+race of an ``episode_seed`` is the runner's for a row-independent agent).
 
-    python -m racing.reproducibility replay heuristic --seed 0 --race 0
-    python -m racing.reproducibility replay sac --model docs/results/racing/models/sac_s0 --seed 0 --race 0
-    python -m racing.reproducibility nudge sac --model docs/results/racing/models/sac_s0 --seed 0 --races 0 1 2 --what action
+    python -m racing.reproducibility replay heuristic --seed 0 --episodes 0
+    python -m racing.reproducibility replay sac --model docs/results/racing/models/sac_s0 --seed 0 --episodes 0
+    python -m racing.reproducibility nudge sac --model docs/results/racing/models/sac_s0 --seed 0 --episodes 0 1 2 --what action
 
 The findings are on docs/results/racing-reproducibility.md.
 """
@@ -26,13 +29,16 @@ import numpy as np
 
 from benchmarks.errors import ConfigError
 
-PER_RACE = Path(__file__).resolve().parents[1] / "docs" / "results" / "racing" / "per_race.csv"
-"""The committed protocol rows of the published racing models."""
+EPISODES = Path(__file__).resolve().parents[1] / "docs" / "results" / "racing" / "protocol" / "episodes.csv"
+"""The committed episode rows of the racing protocol suite (``racing/suites/protocol.yaml``)."""
+RUN_SEED_OFFSET = 10_000
+"""A cell of training seed ``s`` is evaluated with run seed ``s + RUN_SEED_OFFSET`` (the runner's ``EVAL_SEED_OFFSET``)."""
+PROTOCOL_ENV_KWARGS = {"opponents": "self", "laps": 5, "start_jitter": 0.5}
+"""The protocol cells' ``env_kwargs`` (``racing/suites/protocol.yaml``; a test checks they agree)."""
 
 COMMITTED_TORCH_CPU_CAPABILITY = "AVX512"
-"""torch's CPU kernel level on the machine that raced :data:`PER_RACE` (an Intel Xeon with AVX-512;
-docs/results/racing-reproducibility.md). A learned policy's rows replay bit for bit only at this level:
-on an AVX2 machine (AMD EPYC) the published ``sac_s0``'s race 0 is another race (2,319 steps, not 2,749)."""
+"""torch's CPU kernel level on the machine that raced :data:`EPISODES` (an AMD EPYC whose torch picks AVX-512
+kernels). A learned policy's rows replay bit for bit only at this level (docs/results/racing-reproducibility.md)."""
 
 
 def on_committed_machine() -> bool:
@@ -43,20 +49,24 @@ def on_committed_machine() -> bool:
 
 
 def committed_row(
-    agent: str, seed: int, race: int, track: str = "oval", path: str | Path = PER_RACE
+    agent: str, seed: int, episode: int, env: str = "racing/Oval-v0", path: str | Path = EPISODES
 ) -> dict[str, float]:
-    """The committed row of (``track``, ``agent``, ``seed``, ``race``), numbers as floats.
+    """The committed row of (``env``, ``agent``, ``seed``, ``episode``), its numeric columns as floats.
 
     Raises:
         ConfigError: no such row in ``path``.
     """
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
-            if (row["track"], row["agent"], int(row["seed"]), int(row["race"])) == (track, agent, seed, race):
-                return {k: float(v) for k, v in row.items() if k not in ("track", "agent", "seed", "race")}
+            if (row["env"], row["agent"], int(row["seed"]), int(row["episode"])) == (env, agent, seed, episode):
+                return {k: _float(v) for k, v in row.items() if k not in ("env", "agent", "seed", "outcome")}
     raise ConfigError(
-        f"no row track={track!r} agent={agent!r} seed={seed} race={race} in {path}; see its columns for what exists"
+        f"no row env={env!r} agent={agent!r} seed={seed} episode={episode} in {path}; see its rows for what exists"
     )
+
+
+def _float(value: str) -> float:
+    return float(value) if value != "" else math.nan
 
 
 def make_agent(agent: str, track: str = "oval", model: str | Path | None = None, seed: int = 0) -> Any:
@@ -70,11 +80,25 @@ def make_agent(agent: str, track: str = "oval", model: str | Path | None = None,
     return agents.make(agent, racing.env_id(track), model_dir=model, seed=seed)
 
 
-def replay(agent: Any, row: dict[str, float], track: str = "oval", after_reset: Any = None) -> dict[str, float]:
-    """Rerun the race of a committed ``row`` (its ``race_seed``) with ``agent``; the new row."""
+def replay(agent: Any, row: dict[str, float], seed: int, env: str = "racing/Oval-v0") -> dict[str, float]:
+    """Race a committed ``row`` (episode ``row["episode"]`` of training seed ``seed``) again as the runner did; the new row."""
+    from benchmarks.evaluation import evaluate
+
+    episode = int(row["episode"])
+    records = evaluate(env, agent, episode + 1, RUN_SEED_OFFSET + seed, env_kwargs=PROTOCOL_ENV_KWARGS)
+    new = {k: float(v) for k, v in records[episode].items() if k != "outcome"}
+    if new["episode_seed"] != row["episode_seed"]:
+        raise ConfigError(
+            f"episode {episode} of seed {seed} resets with {new['episode_seed']:.0f}, the row with {row['episode_seed']:.0f}"
+        )
+    return new
+
+
+def race(agent: Any, row: dict[str, float], track: str = "oval", after_reset: Any = None) -> dict[str, float]:
+    """The protocol race of a row's ``episode_seed`` (:func:`racing.protocol.run_race`), nudged by ``after_reset``."""
     from racing.protocol import run_race
 
-    return run_race(agent, track, int(row["race_seed"]), after_reset=after_reset)
+    return run_race(agent, track, int(row["episode_seed"]), after_reset=after_reset)
 
 
 def differences(new: dict[str, float], old: dict[str, float]) -> dict[str, tuple[float, float]]:
@@ -140,7 +164,7 @@ def nudger(ulps: int, car: int = 0) -> Any:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """``python -m racing.reproducibility replay|nudge AGENT [--model DIR] [--seed S] [--race R | --races R ...]``."""
+    """``python -m racing.reproducibility replay|nudge AGENT [--model DIR] [--seed S] [--episodes K ...]``."""
     import argparse
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -151,7 +175,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     p.add_argument("--track", default="oval")
     p.add_argument("--seed", type=int, default=0, help="the row's seed column (the model's training seed)")
-    p.add_argument("--races", type=int, nargs="+", default=[0], help="the rows' race column")
+    p.add_argument("--episodes", type=int, nargs="+", default=[0], help="the rows' episode column")
     p.add_argument("--ulps", type=int, nargs="+", default=[1, -1], help="nudge sizes (nudge mode)")
     p.add_argument(
         "--what",
@@ -161,30 +185,35 @@ def main(argv: list[str] | None = None) -> None:
         " or car 0's start x (float64 ulps)",
     )
     a = p.parse_args(argv)
+    import racing
+
+    env = racing.env_id(a.track)
     policy = make_agent(a.agent, a.track, a.model, a.seed)
-    for race in a.races:
-        old = committed_row(a.agent, a.seed, race, a.track)
-        t0 = time.perf_counter()
-        new = replay(policy, old, a.track)
-        took = time.perf_counter() - t0
-        diff = differences(new, old)
-        print(
-            f"race {race}: steps {new['steps']} vs {old['steps']:.0f}, race_time_s {new['race_time_s']!r} vs {old['race_time_s']!r},"
-            f" {'identical' if not diff else f'{len(diff)} columns differ'} ({took:.1f} s)",
-            flush=True,
-        )
-        if a.mode == "nudge":
-            for ulps in a.ulps:
-                if a.what in ("action", "actions"):
-                    moved = replay(NudgedActions(policy, ulps, every_step=a.what == "actions"), old, a.track)
-                else:
-                    moved = replay(policy, old, a.track, after_reset=nudger(ulps))
-                print(
-                    f"  {a.what} nudged {ulps:+d} ulp: steps {moved['steps'] - new['steps']:+d}, race_time_s"
-                    f" {moved['race_time_s'] - new['race_time_s']:+.3e} s, return {moved['return'] - new['return']:+.3e},"
-                    f" car_collisions {moved['car_collisions']} vs {new['car_collisions']}",
-                    flush=True,
-                )
+    for episode in a.episodes:
+        old = committed_row(a.agent, a.seed, episode, env)
+        if a.mode == "replay":
+            t0 = time.perf_counter()
+            new = replay(policy, old, a.seed, env)
+            diff = differences(new, old)
+            print(
+                f"episode {episode}: steps {new['steps']:.0f} vs {old['steps']:.0f}, race_time_s {new['race_time_s']!r} vs "
+                f"{old['race_time_s']!r}, {'identical' if not diff else f'{len(diff)} columns differ'} "
+                f"({time.perf_counter() - t0:.1f} s)",
+                flush=True,
+            )
+            continue
+        base = race(policy, old, a.track)
+        for ulps in a.ulps:
+            if a.what in ("action", "actions"):
+                moved = race(NudgedActions(policy, ulps, every_step=a.what == "actions"), old, a.track)
+            else:
+                moved = race(policy, old, a.track, after_reset=nudger(ulps))
+            print(
+                f"episode {episode}, {a.what} nudged {ulps:+d} ulp: steps {moved['steps'] - base['steps']:+d}, race_time_s"
+                f" {moved['race_time_s'] - base['race_time_s']:+.3e} s, return {moved['return'] - base['return']:+.3e},"
+                f" car_collisions {moved['car_collisions']} vs {base['car_collisions']}",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

@@ -1,3 +1,11 @@
-"""The racing suite's ``drivebench report`` sections (registered on import by the suite's plug-in)."""
+"""The racing suite's ``drivebench report`` sections (registered on import by the suite's plug-in).
 
-from racing.report import sections  # noqa: F401  (the module registers its sections)
+Each module places one kind of result; what they compute lives in :mod:`racing.analysis`:
+
+- :mod:`racing.report.table_i`: Table I, the SAC/PPO ratio and the protocol's extras;
+- :mod:`racing.report.training`: the published models' training times, curves and BC losses;
+- :mod:`racing.report.generalisation`: the generalisation table and its targets;
+- :mod:`racing.report.perf`: before/after a speed change.
+"""
+
+from racing.report import generalisation, perf, table_i, training  # noqa: F401  (the modules register their sections)

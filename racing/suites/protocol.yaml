@@ -38,7 +38,7 @@ envs:
       - sac
       - ppo
   racing/Procedural-v1:
-    # Generalisation: a new held-out generated track per race (racing.generalisation.TRACK_SETS);
+    # Generalisation: a new held-out generated track per race (racing.generalisation.RACED_ON);
     # the same cells as the standard suite's.
     env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, track_seeds: heldout}
     models: docs/results/racing/models-general

@@ -19,57 +19,62 @@ from racing.reproducibility import (
 )
 
 MODELS = Path(__file__).resolve().parents[2] / "docs" / "results" / "racing" / "models"
-CROSS_MACHINE = MODELS.parent / "cross-machine"
 
 
-def test_every_committed_row_is_its_models_seed_plus_the_offset():
-    # A row of (agent, seed s, race k) was raced with evaluate(seed=EVAL_SEED_OFFSET + s):
-    # evaluate(seed=s) races other races (the "another machine" report of issue 15).
+def test_the_replay_uses_the_protocol_suites_own_cells():
+    from benchmarks.runner.suites import load_suite
+    from racing.reproducibility import EPISODES, PROTOCOL_ENV_KWARGS, RUN_SEED_OFFSET
+
+    (oval,) = [
+        e
+        for e in load_suite(str(EPISODES.parents[4] / "racing/suites/protocol.yaml")).envs
+        if e.env_id == "racing/Oval-v0"
+    ]
+    assert dict(oval.env_kwargs) == PROTOCOL_ENV_KWARGS
+    from benchmarks.runner.cells import EVAL_SEED_OFFSET
+
+    assert RUN_SEED_OFFSET == EVAL_SEED_OFFSET
+
+
+def test_every_committed_row_is_its_cells_run_seed_episode():
     import csv
 
-    from racing.protocol import EVAL_SEED_OFFSET, _seed
-    from racing.reproducibility import PER_RACE
+    from benchmarks.evaluation import episode_seed
+    from racing.reproducibility import EPISODES, RUN_SEED_OFFSET
 
-    with open(PER_RACE, newline="") as f:
+    with open(EPISODES, newline="") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) > 1000
+    assert len(rows) >= 60
     for r in rows:
-        assert int(r["race_seed"]) == _seed(EVAL_SEED_OFFSET + int(r["seed"]), int(r["race"])), r
-    assert _seed(0, 0) != _seed(EVAL_SEED_OFFSET, 0)
+        assert int(r["episode_seed"]) == episode_seed(RUN_SEED_OFFSET + int(r["seed"]), int(r["episode"])), r
 
 
 def test_heuristic_replays_its_committed_row_exactly():
-    from racing.protocol import EVAL_SEED_OFFSET, evaluate
-
     row = committed_row("heuristic", 0, 0)
-    assert row["steps"] == 2740 and row["race_time_s"] == 134.28580455697048
-    (new,) = evaluate(HeuristicDriver(), "oval", races=1, seed=EVAL_SEED_OFFSET + 0)  # model seed 0's protocol seed
-    assert differences(new, {"race": 0.0, **row}) == {}
+    new = replay(HeuristicDriver(), row, seed=0)
+    assert differences(new, row) == {}
+    assert differences({**new, "steps": new["steps"] + 1}, row) == {"steps": (new["steps"] + 1, row["steps"])}
 
 
 @pytest.mark.slow
 def test_published_sac_model_replays_its_committed_row_exactly_on_its_machine():
     # Bit for bit where torch picks the recording machine's kernels; elsewhere a learned policy's race is
     # another draw from the same distribution (docs/results/racing-reproducibility.md): every car
-    # finishes, within the range of race times measured on both machines.
-    import json
-
+    # finishes, within the range of race times of the committed races.
     import torch
 
     threads = torch.get_num_threads()
     try:
         agent = make_agent("sac", "oval", MODELS / "sac_s0", seed=0)  # as `drivebench eval --model` builds it
         row = committed_row("sac", 0, 0)
-        new = replay(agent, row)
+        new = replay(agent, row, seed=0)
     finally:
         torch.set_num_threads(threads)
     if on_committed_machine():
         assert differences(new, row) == {}
         return
     times = [committed_row("sac", 0, k)["race_time_s"] for k in range(20)]
-    for path in CROSS_MACHINE.glob("sac_s0_*.json"):
-        times += json.loads(path.read_text())["here_races"]["race_time_s"]
-    assert new["dnf"] == 0 and new["cars_finished"] == 5, new
+    assert new["dnf"] == 0, new
     assert min(times) <= new["race_time_s"] <= max(times), (new["race_time_s"], min(times), max(times))
 
 
