@@ -365,15 +365,24 @@ def check_state_shapes(
 
 
 def upgrade(directory: str | Path, name: str) -> Path:
-    """Rewrite a version 1 model's metadata as version 2 (adds ``meta_sha256``), weights untouched.
+    """Rewrite a version 1 model's metadata as version 2 (adds ``meta_sha256``), tensors untouched.
 
-    The weights are verified against the stored ``sha256`` first.
+    The weights are verified against the stored ``sha256`` first. A weights file written
+    before its header's metadata was canonical (:func:`_canonical_header`) is rewritten
+    with the canonical header (same tensors, same length), so equal networks become equal
+    files that a models directory can store once; ``sha256`` follows.
 
     Raises:
         ModelFileError: the model does not load (see :func:`load_model`).
     """
     loaded = load_model(directory, name)
     meta = dict(loaded.meta)
+    weights = weights_file(directory, name, meta)
+    blob = weights.read_bytes()
+    canonical = _canonical_header(blob)
+    if canonical != blob:
+        atomic_write_bytes(weights, canonical)
+        meta["sha256"] = hashlib.sha256(canonical).hexdigest()
     meta["format_version"] = FORMAT_VERSION
     meta["meta_sha256"] = meta_checksum(meta)
     return atomic_write_json(paths(directory, name)[1], meta)

@@ -16,11 +16,11 @@ seeds: [0]
 episodes: 1
 envs:
   nearaccident/Intersection-v0:
-    # Every published model (docs/results/nearaccident/models: 8 agents x seeds 0-4), on the
+    # Every published model (docs/results/nearaccident/models/Intersection-v0: 8 agents x seeds 0-4), on the
     # first 20 of each seed's standard evaluation episodes (same evaluation seed, 10000 + seed).
     seeds: [0, 1, 2, 3, 4]
     episodes: 20
-    models: docs/results/nearaccident/models
+    models: docs/results/nearaccident/models/Intersection-v0
     agents:
       - random
       - coast

@@ -10,10 +10,10 @@ envs:
   nearaccident/Intersection-v0:
     seeds: 5
     episodes: 200
-    # Published models (python -m nearaccident.publish; docs/results/nearaccident/models/README.md)
+    # Published models (drivebench publish; docs/results/nearaccident/models/README.md)
     # are evaluated instead of retrained; an agent without one there is trained at the standard
     # budget (a few minutes per seed; the expert data and CoIL net of a seed are built once).
-    models: docs/results/nearaccident/models
+    models: docs/results/nearaccident/models/Intersection-v0
     agents:
       - random
       - coast

@@ -198,7 +198,7 @@ def nearaccident_findings(src: Sources) -> str:
     return "\n".join(lines)
 
 
-NEAR_MODELS = "docs/results/nearaccident/models"
+NEAR_MODELS = "docs/results/nearaccident/models/Intersection-v0"
 
 
 @section("nearaccident-expert-data")
@@ -254,6 +254,7 @@ def nearaccident_expert_data(src: Sources) -> str:
         ),
         "",
         f"Source: `{NEAR_MODELS}/hrl_s*/`, trained by the standard near-accident sweep and published by "
-        f"`python -m nearaccident.publish runs/na-std {NEAR_MODELS}` (commands in `{NEAR_MODELS}/README.md`).",
+        f"`drivebench publish` (commands in `docs/results/nearaccident/models/README.md`, each model's own in its "
+        "`provenance.json`).",
     ]
     return "\n".join(lines)

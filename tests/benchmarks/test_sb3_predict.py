@@ -20,8 +20,8 @@ ROOT = Path(__file__).resolve().parents[2]
 MODELS = {
     "racing/sac_s0": ("docs/results/racing/models/sac_s0", "racing/Oval-v0"),
     "racing/ppo_s0": ("docs/results/racing/models/ppo_s0", "racing/Oval-v0"),
-    "nearaccident/ppo_s0": ("docs/results/nearaccident/models/ppo_s0", "nearaccident/Intersection-v0"),
-    "nearaccident/hrl_s0": ("docs/results/nearaccident/models/hrl_s0", "nearaccident/Intersection-v0"),
+    "nearaccident/ppo_s0": ("docs/results/nearaccident/models/Intersection-v0/ppo_s0", "nearaccident/Intersection-v0"),
+    "nearaccident/hrl_s0": ("docs/results/nearaccident/models/Intersection-v0/hrl_s0", "nearaccident/Intersection-v0"),
 }
 
 

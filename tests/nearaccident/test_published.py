@@ -1,6 +1,7 @@
 """The published near-accident models load, stay small, and replay their committed standard-leaderboard rows."""
 
 import csv
+import json
 from pathlib import Path
 
 import numpy as np
@@ -10,11 +11,11 @@ from benchmarks import agents
 from benchmarks.evaluation import evaluate
 
 ROOT = Path(__file__).resolve().parents[2]
-MODELS = ROOT / "docs" / "results" / "nearaccident" / "models"
+MODELS = ROOT / "docs" / "results" / "nearaccident" / "models" / "Intersection-v0"
 RUNS = ROOT / "docs" / "results" / "standard" / "runs.csv"
 ENV = "nearaccident/Intersection-v0"
 EVAL_SEED_OFFSET = 10_000  # the runner's evaluation seed of cell seed s is s + 10,000 (runs.csv eval_seed)
-PUBLISHED = sorted(p.name for p in MODELS.iterdir() if p.is_dir()) if MODELS.is_dir() else []
+PUBLISHED = sorted(p.name for p in MODELS.iterdir() if p.is_dir() and p.name != "blobs") if MODELS.is_dir() else []
 
 
 def _committed_row(agent, seed):
@@ -28,7 +29,8 @@ def _committed_row(agent, seed):
 @pytest.mark.parametrize("name", PUBLISHED)
 def test_published_model_is_small_and_loads(name):
     d = MODELS / name
-    assert sum(f.stat().st_size for f in d.iterdir()) < 1_000_000
+    shared = json.loads((d / "provenance.json").read_text())["shared"].values()
+    assert sum(f.stat().st_size for f in d.iterdir()) + sum((MODELS / b).stat().st_size for b in shared) < 1_000_000
     assert not (d / "expert_data.npz").exists()
     agent_name, seed = name.rsplit("_s", 1)
     agent = agents.make(agent_name, ENV, model_dir=d, seed=int(seed))
@@ -53,17 +55,16 @@ def test_hrl_seed_0_is_published():
     assert "hrl_s0" in PUBLISHED
 
 
-def test_publish_leaves_out_the_demonstrations_and_refuses_big_models(tmp_path):
-    from benchmarks.errors import ConfigError
-    from nearaccident.publish import MAX_BYTES, publish_cell
-
-    src = tmp_path / "model"
-    src.mkdir()
-    (src / "policy.json").write_text("{}")
-    (src / "expert_data.npz").write_bytes(b"x" * 2 * MAX_BYTES)
-    assert publish_cell(src, tmp_path / "out" / "ppo_s0") == 2
-    assert sorted(p.name for p in (tmp_path / "out" / "ppo_s0").iterdir()) == ["policy.json"]
-    (src / "policy.safetensors").write_bytes(b"x" * MAX_BYTES)
-    with pytest.raises(ConfigError, match="1 MB"):
-        publish_cell(src, tmp_path / "out" / "big_s0")
-    assert not (tmp_path / "out" / "big_s0").exists()
+def test_each_network_is_stored_once():
+    """The CoIL net of a seed serves coil-*, hrl and hrl-5: one copy in blobs/, none in the model directories."""
+    blobs = sorted((MODELS / "blobs").iterdir())
+    assert len({b.read_bytes() for b in blobs}) == len(blobs)
+    assert not list(MODELS.glob("*/coil.safetensors")) and not list(MODELS.glob("*/bc.safetensors"))
+    users = [
+        json.loads((MODELS / n / "provenance.json").read_text())["shared"].get("coil.safetensors") for n in PUBLISHED
+    ]
+    per_seed = {n.rsplit("_s", 1)[1]: set() for n in PUBLISHED}
+    for name, blob in zip(PUBLISHED, users, strict=True):
+        if blob is not None:
+            per_seed[name.rsplit("_s", 1)[1]].add(blob)
+    assert all(len(b) == 1 for b in per_seed.values())  # one CoIL net per seed
