@@ -4,6 +4,11 @@ Every car of a race is driven by the same agent, deterministically; race ``k`` o
 protocol run with seed ``s`` resets with ``SeedSequence((s, k))``, so a row replays
 alone. Each race runs until every car has finished or ``max_steps`` is reached.
 
+What it is for: checkpoint selection (:func:`racing.training.select_checkpoint`'s races), the
+reproducibility tools and quick looks (``python -m racing.protocol AGENT --model DIR``).
+The published protocol figures are the runner's cells (``racing/suites/protocol.yaml``),
+whose every episode row carries the same per-race figures (:mod:`racing.metrics`).
+
 Per race (means over the 5 cars unless said otherwise):
 
 | column | meaning |
@@ -39,10 +44,13 @@ from racing.physics import Contact
 RACES = 20
 LAPS = 5
 EVAL_SEED_OFFSET = 10_000
-"""The published rows of a model trained with seed ``s`` are :func:`evaluate` with
-``seed=EVAL_SEED_OFFSET + s`` (so its races are not those of a training seed):
-``evaluate(agent, track, seed=s)`` races other races. ``race_seed`` in a row is the
-reset seed of its race, whatever the protocol seed."""
+"""A model trained with seed ``s`` is raced with protocol seed ``EVAL_SEED_OFFSET + s`` (so its
+races are not those of a training seed), as the runner evaluates its cell with run seed
+``s + 10_000``. The published rows are the runner's (``racing/suites/protocol.yaml``):
+its episode ``k`` resets with ``benchmarks.evaluation.episode_seed(10_000 + s, k)``, the
+full 32-bit state of the same ``SeedSequence`` this module takes modulo 2**31, so about
+half of :func:`evaluate`'s races are the runner's (docs/results/racing.md, "The protocol").
+``race_seed`` in a row is the reset seed of its race, whatever the protocol seed."""
 START_JITTER = 0.5
 """[m] grid-position jitter (``RaceConfig.start_jitter``): without it, 5 copies of one
 deterministic driver run the same race whatever the seed, up to the slot permutation."""
@@ -224,17 +232,12 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument(
         "--max-steps", type=int, default=10_000, help="steps before every car still racing is cut (10,000 = 500 s)"
     )
-    p.add_argument("--csv", default=None, help="write the per-race rows here")
     a = p.parse_args(argv)
     import torch
 
     torch.set_num_threads(1)  # more threads only contend on a shared 2-core machine (10x slower here)
     agent = agents.make(a.agent, env_id(a.track), model_dir=a.model, seed=a.seed)
     rows = evaluate(agent, a.track, races=a.races, laps=a.laps, seed=a.seed, max_steps=a.max_steps)
-    if a.csv:
-        from benchmarks.io import write_csv
-
-        write_csv(a.csv, rows)
     print(json.dumps(summarize(rows), indent=2))
 
 
