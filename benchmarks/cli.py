@@ -47,7 +47,7 @@ def _parse_config(text: str | None) -> dict:
 def _cmd_eval(args: argparse.Namespace) -> int:
     from benchmarks import agents, envs
     from benchmarks.evaluation import evaluate, summarize
-    from benchmarks.io import write_csv
+    from benchmarks.runner.leaderboard import write_episodes
     from benchmarks.summary import format_summary
 
     config = _parse_config(args.config)
@@ -63,7 +63,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     records = [{"env": args.env_id, "agent": args.agent, "seed": args.seed, **r} for r in records]
     print(format_summary(args.env_id, args.agent, args.seed, summary))
     if args.out:
-        path = write_csv(Path(args.out) / "episodes.csv", records)
+        path = write_episodes(args.out, records)
         print(f"\nwrote {path}")
     if args.video:
         from benchmarks.runner.video import record
@@ -118,13 +118,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from benchmarks.io import write_csv
-    from benchmarks.runner.compare import COMPARE_COLUMNS, compare, format_table
+    from benchmarks.runner.compare import compare, format_table, write_comparison
 
     rows = compare(args.dir_a, args.dir_b)
     print(format_table(rows, str(args.dir_a), str(args.dir_b)))
     if args.csv:
-        print(f"\nwrote {write_csv(args.csv, rows, COMPARE_COLUMNS)}")
+        print(f"\nwrote {write_comparison(args.csv, rows)}")
     return 0
 
 

@@ -106,3 +106,11 @@ def format_table(rows: Sequence[Mapping[str, Any]], label_a: str, label_b: str) 
         p = "" if r["p_improvement"] == "" else f"{r['p_improvement']:.2f} [{r['p_low']:.2f}, {r['p_high']:.2f}]"
         lines.append(f"{r['env']:<30} {r['agent']:<16} {r['metric']:<22} {r['a']:>10.4g} {r['b']:>10.4g}  {p}")
     return "\n".join(lines)
+
+
+def write_comparison(path: str | Path, rows: Sequence[Mapping[str, Any]]) -> Path:
+    """Write ``drivebench compare --csv``'s rows (columns :data:`COMPARE_COLUMNS`), atomically."""
+    from benchmarks.io import write_csv
+
+    return write_csv(path, rows, COMPARE_COLUMNS)
+

@@ -170,3 +170,11 @@ def _columns(rows: Sequence[Mapping[str, Any]], first: Sequence[str]) -> list[st
     for row in rows:
         seen.update(dict.fromkeys(row))
     return list(seen)
+
+
+def write_episodes(out: str | Path, records: Sequence[Mapping[str, Any]]) -> Path:
+    """``drivebench eval --out DIR``'s ``DIR/episodes.csv``, the runner's episode schema (docs/csv-schemas.md)."""
+    from benchmarks.io import write_csv
+
+    return write_csv(Path(out) / "episodes.csv", records)
+
