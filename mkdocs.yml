@@ -32,6 +32,7 @@ nav:
       - racing/Oval-v1: envs/racing-oval-v1.md
       - racing/Circuit-v1: envs/racing-circuit-v1.md
       - racing/Procedural-v1: envs/racing-procedural-v1.md
+      - racing/Procedural-v2: envs/racing-procedural-v2.md
       - Near-accident agents: nearaccident-agents.md
   - Running benchmarks: running.md
   - Adding an agent: adding-an-agent.md

@@ -4,7 +4,8 @@ Importing this package registers Gymnasium env IDs for every track file in
 ``racing/tracks/``, one per observation version (``racing/Oval-v0``,
 ``racing/Circuit-v0``, ``racing/Oval-v1``, ``racing/Circuit-v1``; idempotently, see
 :mod:`racing.catalogue`), and ``racing/Procedural-v1``, a new generated track at
-every reset. :func:`generate_track` draws a procedural track (:mod:`racing.trackgen`). The multi-agent race is :func:`parallel_env` (PettingZoo),
+every reset (``racing/Procedural-v2``: the generator's full shape set, with hairpins
+and chicanes). :func:`generate_track` draws a procedural track (:mod:`racing.trackgen`). The multi-agent race is :func:`parallel_env` (PettingZoo),
 the SB3 adapter with one slot per car is :func:`vec_env`. The ``heuristic`` agent
 registers with :mod:`benchmarks.agents` when :mod:`racing.agents` is imported, which
 the registry does on demand.
@@ -29,6 +30,8 @@ from racing.catalogue import (
     ENV_IDS,
     OBSERVATIONS,
     PROCEDURAL_ENV_ID,
+    PROCEDURAL_SHAPES,
+    PROCEDURAL_V2_ENV_ID,
     TRACKS,
     TRACKS_DIR,
     V1_ENV_IDS,
@@ -63,15 +66,17 @@ def register_tracks(directory: str | Path = TRACKS_DIR) -> dict[str, str]:
 
 
 register_tracks()
-if PROCEDURAL_ENV_ID not in gym.registry:
-    gym.register(id=PROCEDURAL_ENV_ID, entry_point=PROCEDURAL_ENTRY_POINT)
+for _id, _shapes in PROCEDURAL_SHAPES.items():
+    if _id not in gym.registry:
+        _kwargs = {} if _shapes == "basic" else {"shapes": _shapes, "observation": "v1"}  # v1's as it always was
+        gym.register(id=_id, entry_point=PROCEDURAL_ENTRY_POINT, kwargs=_kwargs)
 
 
-def generate_track(seed: int, **params: Any) -> Any:
+def generate_track(seed: int, shapes: str = "basic", **params: Any) -> Any:
     """A procedural :class:`racing.track.Track`, the same for the same seed (see :func:`racing.trackgen.generate_track`)."""
     from racing.trackgen import generate_track as generate
 
-    return generate(seed, **params)
+    return generate(seed, shapes, **params)
 
 
 def parallel_env(**kwargs: Any) -> Any:
@@ -91,6 +96,7 @@ def vec_env(num_races: int = 4, **kwargs: Any) -> Any:
 __all__ = [
     "ENV_IDS",
     "PROCEDURAL_ENV_ID",
+    "PROCEDURAL_V2_ENV_ID",
     "TRACKS",
     "V1_ENV_IDS",
     "env_id",

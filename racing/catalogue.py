@@ -51,3 +51,9 @@ V1_ENV_IDS: dict[str, str] = {env_id(t, "v1"): t for t in TRACKS}
 
 PROCEDURAL_ENV_ID = "racing/Procedural-v1"
 """A new generated track at every reset (:mod:`racing.trackgen_env`), observation v1."""
+
+PROCEDURAL_V2_ENV_ID = "racing/Procedural-v2"
+"""As ``racing/Procedural-v1`` on the generator's full shape set (hairpins, chicanes), observation v1."""
+
+PROCEDURAL_SHAPES: dict[str, str] = {PROCEDURAL_ENV_ID: "basic", PROCEDURAL_V2_ENV_ID: "full"}
+"""Procedural env ID -> the :func:`racing.trackgen.generate_track` shape set it races on."""

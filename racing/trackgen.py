@@ -82,12 +82,45 @@ PIECE = 25.0
 """[m] longest straight piece of the centreline (the shipped tracks' 20-25 m)."""
 MAX_ATTEMPTS = 400
 
+SHAPES: tuple[str, ...] = ("basic", "full")
+"""The shape sets of :func:`generate_track`: ``basic`` (``racing/Procedural-v1``), ``full`` (``racing/Procedural-v2``)."""
+FEATURES: tuple[str, ...] = ("chicane", "hairpin", "double_hairpin")
+"""What ``shapes="full"`` cuts into a basic track's straights (:func:`_feature`)."""
+HAIRPIN_RADIUS = (16.0, 20.0)
+"""[m] centreline radius range of the full set's hairpins: from the circuit's tightest, 16 m
+(the walls allow 15: half_width + inner_margin + 5), where the heuristic still finishes."""
+FEATURE_ENTRY_RADIUS = (25.0, 40.0)
+"""[m] radius range of the turns into and out of a hairpin feature (the circuit's are 30-40 m)."""
+FULL_CORNER_SPACING = (110.0, 220.0)
+"""[m] of lap per polygon corner of a full track's base: fewer, longer straights to cut features into."""
+FULL_FEATURE_LENGTH = 300.0
+"""[m] a full track's base polygon is drawn this much shorter than ``max_length``: room for its features."""
+FULL_SEPARATION = 30.0
+"""[m] ``separation`` of a full track (at most): the legs of a 16 m hairpin run 32 m apart."""
+MAX_FEATURES = 3
+FEATURE_MARGIN = 20.0
+"""[m] of straight kept before and after a feature."""
+
 HELDOUT_TRACK_SEEDS = range(0, 1_000)
 """Track seeds kept for evaluation: never trained on (the gallery and the validation use some of them)."""
 TRAIN_TRACK_SEEDS = range(1_000, 1_000_000)
 """Track seeds training draws from (``racing/Procedural-v1``'s default); disjoint from :data:`HELDOUT_TRACK_SEEDS`."""
 GENERALISATION_TRACK_SEEDS = range(0, 20)
 """The 20 held-out tracks of the generalisation table (:mod:`racing.generalisation`), one race each."""
+LARGE_HELDOUT_TRACK_SEEDS = range(0, 100)
+"""The 100 held-out tracks of issue 34's targets, one race each (a subset of :data:`HELDOUT_TRACK_SEEDS`,
+so disjoint from :data:`TRAIN_TRACK_SEEDS`); ``track_seeds="heldout-100"`` of the procedural envs."""
+
+
+def check_shapes(shapes: str) -> str:
+    """``shapes`` if it names a shape set of :data:`SHAPES`.
+
+    Raises:
+        ConfigError: any other value (the message lists the sets).
+    """
+    if not isinstance(shapes, str) or shapes not in SHAPES:
+        raise ConfigError(f"shapes must be one of {list(SHAPES)}, got {shapes!r}")
+    return shapes
 
 
 def check_heldout(seed: int) -> int:
@@ -237,10 +270,15 @@ def _polygon(rng: np.random.Generator, n: int) -> np.ndarray:
     return np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
 
 
-def _recipe(rng: np.random.Generator, p: TrackParams) -> list[list[Any]] | None:
-    """One draw of a rounded polygon as turtle commands from the start line, or None if it fails a check."""
+def _recipe(
+    rng: np.random.Generator, p: TrackParams, spacing: tuple[float, float] = (75.0, 150.0)
+) -> list[list[Any]] | None:
+    """One draw of a rounded polygon as turtle commands from the start line, or None if it fails a check.
+
+    ``spacing`` is the range of lap metres per polygon corner (``basic``'s 75-150 m).
+    """
     target = rng.uniform(p.min_length, p.max_length)
-    n = int(rng.integers(max(5, round(target / 150)), max(6, round(target / 75)) + 1))
+    n = int(rng.integers(max(5, round(target / spacing[1])), max(6, round(target / spacing[0])) + 1))
     corners = _polygon(rng, n)
     edges = np.roll(corners, -1, axis=0) - corners  # edge k runs from corner k to corner k + 1
     edge_len = np.linalg.norm(edges, axis=1)
@@ -269,6 +307,90 @@ def _recipe(rng: np.random.Generator, p: TrackParams) -> list[list[Any]] | None:
         if run > 1e-6:
             recipe.append(["S", run, PIECE])
     return recipe
+
+
+# ----------------------------------------------------------------- the full shape set
+def _end(pieces: list[list[Any]]) -> tuple[np.ndarray, float]:
+    """Where turtle ``pieces`` end, from (0, 0) heading +x: the exact position and heading [rad]."""
+    pos, h = np.zeros(2), 0.0
+    for c in pieces:
+        if c[0] == "S":
+            pos = pos + c[1] * np.array([math.cos(h), math.sin(h)])
+        else:
+            r, turn = float(c[1]), math.radians(c[2])
+            pos = pos + math.copysign(r, turn) * np.array(
+                [math.sin(h + turn) - math.sin(h), math.cos(h) - math.cos(h + turn)]
+            )
+            h += turn
+    return pos, h
+
+
+def _feature(rng: np.random.Generator, kind: str) -> list[list[Any]]:
+    """The turtle pieces of one feature of :data:`FEATURES`, leaving on the line and heading it arrived on.
+
+    Each feature turns by 0 in all and ends on the straight it was cut into (no lateral
+    offset), so inserting it into a straight keeps the lap closed: the straight only
+    gets shorter by the feature's forward length. ``side`` -1 bulges to the right of
+    the direction of travel, which on these counter-clockwise laps is away from the infield.
+    """
+    side = -1.0 if rng.uniform() < 0.75 else 1.0
+    lo, hi = HAIRPIN_RADIUS
+    if kind == "chicane":  # right-left-right (or mirrored), symmetric: no lateral offset
+        r, angle, gap = rng.uniform(25.0, 40.0), rng.uniform(20.0, 35.0), rng.uniform(0.0, 10.0)
+        pieces = [["A", r, side * angle], ["S", gap, PIECE], ["A", r, -2 * side * angle], ["S", gap, PIECE]]
+        return [*pieces, ["A", r, side * angle]]
+    if kind == "hairpin":  # a long straight into a hairpin of 2 x psi (120-180 deg) and back out: a V
+        psi, r = rng.uniform(60.0, 90.0), rng.uniform(lo, hi)
+        entry, leg = rng.uniform(*FEATURE_ENTRY_RADIUS), rng.uniform(40.0, 150.0)
+        pieces = [["A", entry, side * psi], ["S", leg, PIECE], ["A", r, -2 * side * psi], ["S", leg, PIECE]]
+        return [*pieces, ["A", entry, side * psi]]
+    if kind == "double_hairpin":  # two 180-degree hairpins back to back (the circuit's), a zigzag of 3 legs
+        while True:  # the middle leg's length cancels the lateral offset; draw until it is >= 20 m
+            psi, r, entry = rng.uniform(45.0, 75.0), rng.uniform(lo, hi), rng.uniform(*FEATURE_ENTRY_RADIUS)
+            first, last = rng.uniform(25.0, 50.0), rng.uniform(25.0, 50.0)
+
+            def zigzag(middle: float) -> list[list[Any]]:
+                head = [["A", entry, side * psi], ["S", first, PIECE], ["A", r, -side * 180.0]]  # noqa: B023
+                tail = [["A", r, side * 180.0], ["S", last, PIECE], ["A", entry, -side * psi]]  # noqa: B023
+                return [*head, ["S", middle, PIECE], *tail]
+
+            lateral0, lateral1 = _end(zigzag(0.0))[0][1], _end(zigzag(1.0))[0][1]
+            middle = lateral0 / (lateral0 - lateral1)  # lateral is linear in the middle leg's length
+            if middle >= 20.0:
+                return zigzag(float(middle))
+    raise ValueError(f"unknown feature {kind!r}; features: {FEATURES}")
+
+
+def _decorate(rng: np.random.Generator, recipe: list[list[Any]]) -> list[list[Any]] | None:
+    """``recipe`` with :data:`FEATURES` cut into its straights, or None if the first (a hairpin) fits nowhere.
+
+    Up to :data:`MAX_FEATURES` features, the first a ``hairpin`` or ``double_hairpin``,
+    each into a different straight long enough for it and :data:`FEATURE_MARGIN` of
+    straight before and after; the start straight (the recipe's first and last
+    command) is never cut.
+    """
+    count = int(rng.integers(1, MAX_FEATURES + 1))
+    kinds = [str(rng.choice(FEATURES[1:]))] + [str(k) for k in rng.choice(FEATURES, size=count - 1)]
+    out = [list(c) for c in recipe]
+    free = [i for i in range(1, len(out) - 1) if out[i][0] == "S"]
+    for n, kind in enumerate(kinds):
+        pieces = _feature(rng, kind)
+        (forward, lateral), heading = _end(pieces)
+        assert abs(lateral) < 1e-9 and abs(heading) < 1e-12, (kind, lateral, heading)  # a feature keeps the line
+        fits = [i for i in free if out[i][1] >= forward + 2 * FEATURE_MARGIN]
+        if not fits:
+            if n == 0:
+                return None
+            continue
+        i = int(rng.choice(fits))
+        free.remove(i)
+        before = FEATURE_MARGIN + rng.uniform() * (out[i][1] - forward - 2 * FEATURE_MARGIN)
+        after = out[i][1] - forward - before
+        out[i] = [["S", float(before), PIECE], *pieces, ["S", float(after), PIECE]]
+    flat: list[list[Any]] = []
+    for c in out:
+        flat.extend(c if isinstance(c[0], list) else [c])
+    return [[c[0], float(c[1]), *c[2:]] for c in flat]
 
 
 def _inner_border(recipe: list[list[Any]]) -> list[list[float]]:
@@ -322,20 +444,26 @@ def _buildings(rng: np.random.Generator, track: Track, count: int, clearance: fl
     ]
 
 
-def track_data(seed: int, **params: Any) -> dict[str, Any]:
+def track_data(seed: int, shapes: str = "basic", **params: Any) -> dict[str, Any]:
     """The data (a track file's JSON) of generated track ``seed``; see :func:`generate_track`."""
-    return _generate(seed, params)[0]
+    return _generate(seed, params, shapes)[0]
 
 
-def _generate(seed: int, params: dict[str, Any]) -> tuple[dict[str, Any], Track]:
-    """Generated track ``seed``: its data and the track built from it."""
+def _generate(seed: int, params: dict[str, Any], shapes: str = "basic") -> tuple[dict[str, Any], Track]:
+    """Generated track ``seed`` of shape set ``shapes``: its data and the track built from it."""
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ConfigError(f"track seed must be a non-negative integer, got {seed!r}")
+    check_shapes(shapes)
     p = TrackParams.from_kwargs(params)
+    full = shapes == "full"
     rng = np.random.default_rng(int(seed))
     hw = p.half_width
+    separation = min(p.separation, FULL_SEPARATION) if full else p.separation
+    base = replace(p, max_length=max(p.min_length, p.max_length - FULL_FEATURE_LENGTH)) if full else p
     for _ in range(MAX_ATTEMPTS):
-        recipe = _recipe(rng, p)
+        recipe = _recipe(rng, base, FULL_CORNER_SPACING) if full else _recipe(rng, p)
+        if recipe is not None and full:
+            recipe = _decorate(rng, recipe)
         if recipe is None:
             continue
         points = turtle_centreline(recipe)
@@ -344,7 +472,9 @@ def _generate(seed: int, params: dict[str, Any]) -> tuple[dict[str, Any], Track]
             continue
         seg = np.linalg.norm(np.roll(points, -1, axis=0) - points, axis=1)
         length = float(seg.sum())
-        if _too_close(points, np.concatenate([[0.0], np.cumsum(seg)[:-1]]), length, p.separation, 120.0):
+        if full and not p.min_length <= length <= p.max_length:
+            continue
+        if _too_close(points, np.concatenate([[0.0], np.cumsum(seg)[:-1]]), length, separation, 120.0):
             continue
         data: dict[str, Any] = {
             "name": f"gen-{seed}",
@@ -366,6 +496,8 @@ def _generate(seed: int, params: dict[str, Any]) -> tuple[dict[str, Any], Track]
             continue
         if p.buildings:
             data["buildings"] = _buildings(rng, track, p.buildings, hw + FIXED["inner_margin"] + 4.0)
+        if full:
+            data["description"] += " Shapes: full (hairpins, chicanes)."
         if non_default := {k: v for k, v in asdict(p).items() if v != getattr(TrackParams, k)}:
             data["description"] += f" Parameters: {non_default}."
         # What build_track(data) gives, without deriving the geometry a second time.
@@ -375,16 +507,19 @@ def _generate(seed: int, params: dict[str, Any]) -> tuple[dict[str, Any], Track]
         )
         return data, replace(track, buildings=buildings, description=data["description"], _cache={})
     raise TrackGenerationError(
-        f"no valid track in {MAX_ATTEMPTS} draws for seed {seed} with {p}; "
+        f"no valid track in {MAX_ATTEMPTS} draws for seed {seed} with {p}, shapes={shapes!r}; "
         "widen the length or radius range, or lower separation or max_turn_deg's strictness"
     )
 
 
-def generate_track(seed: int, **params: Any) -> Track:
-    """A procedural track, the same for the same seed and parameters.
+def generate_track(seed: int, shapes: str = "basic", **params: Any) -> Track:
+    """A procedural track, the same for the same seed, shape set and parameters.
 
     Args:
         seed: which track (a non-negative integer).
+        shapes: ``"basic"`` (rounded star polygons: ``racing/Procedural-v1``'s tracks) or
+            ``"full"`` (those with hairpins, back-to-back hairpins and chicanes cut into
+            their straights: ``racing/Procedural-v2``'s); see :data:`SHAPES`.
         **params: :class:`TrackParams` fields (table in the module docstring).
 
     Returns:
@@ -396,13 +531,13 @@ def generate_track(seed: int, **params: Any) -> Track:
         ConfigError: a bad seed or parameter, or (:class:`TrackGenerationError`) no
             valid track for these parameters.
     """
-    return _generate(seed, params)[1]
+    return _generate(seed, params, shapes)[1]
 
 
-def write_track(path: str | Path, seed: int, **params: Any) -> Path:
+def write_track(path: str | Path, seed: int, shapes: str = "basic", **params: Any) -> Path:
     """Write generated track ``seed`` as a track file (the format of ``racing/tracks/*.json``)."""
     path = Path(path)
-    path.write_text(dumps_track(track_data(seed, **params)))
+    path.write_text(dumps_track(track_data(seed, shapes, **params)))
     return path
 
 
@@ -415,15 +550,16 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--seed", type=int, required=True, help="which track")
     parser.add_argument("--out", required=True, help="the .json file to write")
+    parser.add_argument("--shapes", default="basic", choices=SHAPES, help="the shape set")
     for f in fields(TrackParams):
         parser.add_argument(f"--{f.name.replace('_', '-')}", type=type(f.default), default=f.default, help=f.name)
     args = vars(parser.parse_args(argv))
-    seed, out = args.pop("seed"), args.pop("out")
+    seed, out, shapes = args.pop("seed"), args.pop("out"), args.pop("shapes")
     if not out.endswith(".json"):
         parser.error(f"--out must name a .json file (parallel_env(track=...) reads paths ending in .json), got {out!r}")
     params = {k: v for k, v in args.items() if v != getattr(TrackParams, k)}
-    path = write_track(out, seed, **params)
-    track = generate_track(seed, **params)
+    path = write_track(out, seed, shapes, **params)
+    track = generate_track(seed, shapes, **params)
     print(f"{path}: {track.name}, {track.length:.0f} m, {len(track.checkpoints)} checkpoints")
     return 0
 

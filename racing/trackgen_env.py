@@ -1,10 +1,12 @@
-"""Races on a new generated track at every reset: ``racing/Procedural-v1``.
+"""Races on a new generated track at every reset: ``racing/Procedural-v1`` and ``racing/Procedural-v2``.
 
 :class:`ProceduralRacingEnv` is :class:`racing.env.RacingEnv` with one change: each
 ``reset`` draws a track seed from ``track_seeds`` with the env's ``np_random`` and
 races on :func:`racing.trackgen.generate_track` of it. :class:`ProceduralGymEnv` is
 the Gymnasium view (:class:`racing.gym_env.RacingGymEnv`) over it, registered as
-``racing/Procedural-v1``. The observation is v1 (track-agnostic) by default.
+``racing/Procedural-v1`` (``shapes="basic"``) and ``racing/Procedural-v2``
+(``shapes="full"``: hairpins, back-to-back hairpins, chicanes; see
+:func:`racing.trackgen.generate_track`). The observation is v1 (track-agnostic) by default.
 
 The track seeds are split once, in :mod:`racing.trackgen`: training draws from
 :data:`racing.trackgen.TRAIN_TRACK_SEEDS`, evaluation from
@@ -19,12 +21,23 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from benchmarks.errors import ConfigError
-from racing.catalogue import PROCEDURAL_ENV_ID
+from racing.catalogue import PROCEDURAL_SHAPES
 from racing.env import RacingEnv
 from racing.gym_env import RacingGymEnv
-from racing.trackgen import HELDOUT_TRACK_SEEDS, TRAIN_TRACK_SEEDS, TrackParams, generate_track
+from racing.trackgen import (
+    HELDOUT_TRACK_SEEDS,
+    LARGE_HELDOUT_TRACK_SEEDS,
+    TRAIN_TRACK_SEEDS,
+    TrackParams,
+    check_shapes,
+    generate_track,
+)
 
-SEED_SETS: dict[str, range] = {"train": TRAIN_TRACK_SEEDS, "heldout": HELDOUT_TRACK_SEEDS}
+SEED_SETS: dict[str, range] = {
+    "train": TRAIN_TRACK_SEEDS,
+    "heldout": HELDOUT_TRACK_SEEDS,
+    "heldout-100": LARGE_HELDOUT_TRACK_SEEDS,
+}
 
 
 def _seed_range(track_seeds: str | range) -> range:
@@ -46,6 +59,7 @@ class ProceduralRacingEnv(RacingEnv):
             It must be one of ``track_seeds``: a training env refuses a held-out
             track, a held-out one a training track (:class:`ConfigError`).
         track_params: :class:`racing.trackgen.TrackParams` overrides.
+        shapes: the generator's shape set, ``"basic"`` (default) or ``"full"``.
         **kwargs: :class:`racing.config.RaceConfig` keywords except ``track``;
             ``observation`` defaults to ``"v1"``.
     """
@@ -55,17 +69,19 @@ class ProceduralRacingEnv(RacingEnv):
         track_seeds: str | range = "train",
         track_seed: int | None = None,
         track_params: dict[str, Any] | None = None,
+        shapes: str = "basic",
         **kwargs: Any,
     ) -> None:
         if "track" in kwargs:
             raise ConfigError("ProceduralRacingEnv draws its own tracks; pass track_seed=N to fix one, not track=")
         self.track_seeds = _seed_range(track_seeds)
+        self.shapes = check_shapes(shapes)
         self.track_params = dict(track_params or {})
         TrackParams.from_kwargs(self.track_params)
         self.fixed_track_seed = None if track_seed is None else self._check_seed(track_seed)
         kwargs.setdefault("observation", "v1")
         self.track_seed = self.track_seeds[0] if track_seed is None else int(track_seed)
-        super().__init__(track=generate_track(self.track_seed, **self.track_params), **kwargs)
+        super().__init__(track=generate_track(self.track_seed, self.shapes, **self.track_params), **kwargs)
 
     def _check_seed(self, seed: Any) -> int:
         """A fixed track seed must be one of ``track_seeds``: evaluation never races a training track, nor training a held-out one."""
@@ -83,7 +99,7 @@ class ProceduralRacingEnv(RacingEnv):
         if seed == self.track_seed and self.track.name == f"gen-{seed}":
             return
         self.track_seed = seed
-        self.set_track(generate_track(seed, **self.track_params))
+        self.set_track(generate_track(seed, self.shapes, **self.track_params))
 
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
         """Draw a track (``options["track_seed"]`` or ``track_seed`` fixes it), then start a race on it.
@@ -146,9 +162,10 @@ class ProceduralGymEnv(RacingGymEnv):
 
     | key | default | meaning |
     |---|---|---|
-    | track_seeds | "train" | ``"train"`` (:data:`racing.trackgen.TRAIN_TRACK_SEEDS`), ``"heldout"`` (:data:`racing.trackgen.HELDOUT_TRACK_SEEDS`) or a ``range`` |
+    | track_seeds | "train" | ``"train"`` (:data:`racing.trackgen.TRAIN_TRACK_SEEDS`), ``"heldout"`` (:data:`racing.trackgen.HELDOUT_TRACK_SEEDS`), ``"heldout-100"`` (:data:`racing.trackgen.LARGE_HELDOUT_TRACK_SEEDS`) or a ``range`` |
     | track_seed | None | race on this one track at every reset (``reset(options={"track_seed": n})`` fixes it for one reset); it must be one of ``track_seeds`` |
     | track_params | {} | overrides of :class:`racing.trackgen.TrackParams` |
+    | shapes | "basic" (v1), "full" (v2) | the generator's shape set (:data:`racing.trackgen.SHAPES`) |
     | opponents | "heuristic" | as :class:`racing.gym_env.RacingGymEnv` |
 
     and every keyword of :class:`racing.config.RaceConfig` except ``track``
@@ -157,6 +174,8 @@ class ProceduralGymEnv(RacingGymEnv):
     ## Version History
 
     - v1: initial release (observation v1; there is no v0 of this env).
+    - v2: the generator's full shape set (``shapes="full"``): hairpins up to 180 degrees at
+      16-20 m, back-to-back hairpins, chicanes and long straights into a hairpin (issue 34).
 
     Example:
         >>> import gymnasium as gym, racing
@@ -173,16 +192,22 @@ class ProceduralGymEnv(RacingGymEnv):
         track_seeds: str | range = "train",
         track_seed: int | None = None,
         track_params: dict[str, Any] | None = None,
+        shapes: str = "basic",
         **kwargs: Any,
     ) -> None:
         if "track" in kwargs:
             raise ConfigError("racing/Procedural-v1 draws its own tracks; pass track_seed=N to fix one, not track=")
         kwargs.setdefault("observation", "v1")
-        self._track_kwargs = {"track_seeds": track_seeds, "track_seed": track_seed, "track_params": track_params}
+        self._track_kwargs = {
+            "track_seeds": track_seeds,
+            "track_seed": track_seed,
+            "track_params": track_params,
+            "shapes": check_shapes(shapes),
+        }
         super().__init__(opponents=opponents, render_mode=render_mode, **kwargs)
 
     def _make_race(self, **kwargs: Any) -> ProceduralRacingEnv:
         return ProceduralRacingEnv(**self._track_kwargs, **kwargs)
 
     def _env_id(self) -> str:
-        return PROCEDURAL_ENV_ID
+        return next(k for k, v in PROCEDURAL_SHAPES.items() if v == self._track_kwargs["shapes"])

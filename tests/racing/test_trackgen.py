@@ -15,8 +15,11 @@ from racing.heuristic import HeuristicDriver
 from racing.protocol import run_race
 from racing.track import build_track, load_track, rebuild, turtle_centreline
 from racing.trackgen import (
+    HAIRPIN_RADIUS,
     HELDOUT_TRACK_SEEDS,
+    LARGE_HELDOUT_TRACK_SEEDS,
     PIECE,
+    SHAPES,
     STRAIGHT_AFTER_LINE,
     STRAIGHT_BEFORE_LINE,
     TRAIN_TRACK_SEEDS,
@@ -310,3 +313,117 @@ def test_procedural_env_renders_each_new_track():
         assert frames[-1].std() > 10.0
     assert frames[0].shape != frames[1].shape or not np.array_equal(frames[0], frames[1])  # the camera follows
     env.close()
+
+
+# ----------------------------------------------------------------- shapes="full" (racing/Procedural-v2)
+BASIC_DIGESTS = Path(__file__).parent / "data" / "trackgen_basic_sha256.json"
+"""sha256 of the track file text of 204 seeds, written by the generator before the ``shapes`` setting existed."""
+FULL_SEEDS = range(0, 40)
+
+
+def test_basic_shapes_are_the_tracks_of_before_the_setting():
+    import hashlib
+
+    from racing.track import dumps_track
+
+    digests = json.loads(BASIC_DIGESTS.read_text())
+    assert len(digests) == 204 and {"0", "149", "1000", "999999"} <= set(digests)
+    for seed, digest in digests.items():
+        assert hashlib.sha256(dumps_track(track_data(int(seed))).encode()).hexdigest() == digest, seed
+    assert track_data(7, "basic") == track_data(7) and track_data(7, shapes="basic") == track_data(7)
+
+
+def test_shapes_is_checked():
+    assert SHAPES == ("basic", "full")
+    with pytest.raises(ConfigError, match=r"shapes must be one of \['basic', 'full'\], got 'hard'"):
+        generate_track(0, "hard")
+    with pytest.raises(ConfigError, match="shapes must be one of"):
+        ProceduralRacingEnv(shapes="Full")
+
+
+def _arcs(recipe):
+    return [(i, c[1], c[2]) for i, c in enumerate(recipe) if c[0] == "A"]
+
+
+def _features(recipe):
+    """Which of the circuit's shapes a recipe has, read off its commands."""
+    found = set()
+    for i, r, turn in _arcs(recipe):
+        if abs(turn) >= 175.0 and r <= 17.0:
+            found.add("hairpin 180 at <= 17 m")
+        if abs(turn) >= 120.0 and r <= HAIRPIN_RADIUS[1] and recipe[i - 1][0] == "S" and recipe[i - 1][1] >= 100.0:
+            found.add("straight >= 100 m into a hairpin")
+        nxt = recipe[i + 1 : i + 3]
+        if abs(turn) >= 175.0 and len(nxt) == 2 and nxt[0][0] == "S" and nxt[0][1] <= 100.0 and nxt[1][0] == "A":
+            if nxt[1][2] == -turn:
+                found.add("back-to-back hairpins")
+        chicane = [c for c in recipe[i : i + 5] if c[0] == "A"][:3]
+        if len(chicane) == 3 and chicane[0][2] == chicane[2][2] == -chicane[1][2] / 2 and abs(chicane[0][2]) <= 45:
+            found.add("chicane")
+    return found
+
+
+def test_full_shapes_contain_the_circuits_shapes():
+    circuit = json.loads((Path(racing.__file__).parent / "tracks" / "circuit.json").read_text())["recipe"]
+    assert {"hairpin 180 at <= 17 m", "back-to-back hairpins"} <= _features(circuit)  # what the test reads
+    assert "back-to-back hairpins" not in set().union(*(_features(track_data(s)["recipe"]) for s in FULL_SEEDS))
+    found = [_features(track_data(s, "full")["recipe"]) for s in FULL_SEEDS]
+    assert set().union(*found) == {
+        "hairpin 180 at <= 17 m",
+        "straight >= 100 m into a hairpin",
+        "back-to-back hairpins",
+        "chicane",
+    }
+    assert sum("back-to-back hairpins" in f for f in found) >= 8  # not a rarity: a fifth of the tracks at least
+    assert all(any(abs(t) >= 120.0 for _, _, t in _arcs(track_data(s, "full")["recipe"])) for s in FULL_SEEDS)
+
+
+@pytest.mark.parametrize("seed", [0, 7, 19, 123, 4242, 999_999])
+def test_full_tracks_are_valid_closed_tracks(seed):
+    data, t = track_data(seed, "full"), generate_track(seed, "full")
+    assert np.array_equal(t.centreline, generate_track(seed, "full").centreline)  # deterministic
+    assert not np.array_equal(t.centreline[:50], generate_track(seed).centreline[:50])
+    turns = [c[2] for c in data["recipe"] if c[0] == "A"]
+    assert sum(turns) == pytest.approx(360.0, abs=1e-6)
+    raw = turtle_centreline(data["recipe"] + [["S", 1e-3]])
+    assert np.linalg.norm(raw[-2] - raw[0]) < 1e-6  # closes exactly
+    assert border_crossings(t) == 0
+    p = TrackParams()
+    assert all(HAIRPIN_RADIUS[0] - 1e-9 <= c[1] for c in data["recipe"] if c[0] == "A")
+    assert all(abs(c[2]) <= 180.0 + 1e-9 for c in data["recipe"] if c[0] == "A")
+    assert _min_radius(t) >= 0.99 * HAIRPIN_RADIUS[0]
+    assert p.min_length <= t.length <= p.max_length
+    assert data["recipe"][0][1] >= STRAIGHT_AFTER_LINE and data["recipe"][-1][1] >= STRAIGHT_BEFORE_LINE
+    assert "Shapes: full" in t.description and len(t.grid_slots) == 5 and len(t.pit_slots) == 5
+
+
+def test_procedural_v2_races_full_tracks_and_v1_is_unchanged():
+    assert gym.spec("racing/Procedural-v1").kwargs == {}
+    assert gym.spec("racing/Procedural-v2").kwargs == {"shapes": "full", "observation": "v1"}
+    v2 = gym.make("racing/Procedural-v2", track_seeds="heldout-100", laps=1)
+    obs, info = v2.reset(seed=3)
+    seed = info["track_seed"]
+    assert seed in LARGE_HELDOUT_TRACK_SEEDS and v2.unwrapped.env_id == "racing/Procedural-v2"
+    assert np.array_equal(v2.unwrapped.race.track.centreline, generate_track(seed, "full").centreline)
+    assert v2.unwrapped.race.config.observation == "v1" and obs.shape == (44,)
+    v1 = gym.make("racing/Procedural-v1", track_seeds="heldout", track_seed=seed)
+    v1.reset(seed=3)
+    assert v1.unwrapped.env_id == "racing/Procedural-v1"
+    assert np.array_equal(v1.unwrapped.race.track.centreline, generate_track(seed).centreline)
+    assert set(LARGE_HELDOUT_TRACK_SEEDS) <= set(HELDOUT_TRACK_SEEDS) and len(LARGE_HELDOUT_TRACK_SEEDS) == 100
+
+
+@pytest.mark.slow
+def test_heuristic_finishes_every_car_on_200_full_validation_tracks():
+    """5 cars, one lap on each of the 200 held-out tracks 0-199 of ``shapes="full"`` (~2 min of one core).
+
+    One lap, not the protocol's five, keeps it to a test's cost; every shape of a track is
+    met in its first lap. The five-lap run is in docs/racing.md.
+    """
+    failed = []
+    for seed in range(200):
+        t = generate_track(seed, "full")
+        row = run_race(HeuristicDriver.for_track(t), t, seed=seed, laps=1, max_steps=4000)
+        if row["cars_finished"] != 5 or row["resets"] != 0:
+            failed.append((seed, row["cars_finished"], row["resets"]))
+    assert failed == []
