@@ -5,6 +5,7 @@
 - ``sac-gail-0.1``, ``sac-gail-0.5``, ``ppo-gail-0.1``, ``ppo-gail-0.5``: + GAIL reward.
 - ``ppo-gail-bc-0.1``, ``ppo-gail-bc-0.5``: + BC for the first third of the budget.
 - ``sac-gail-bc-0.1``, ``sac-gail-bc-0.5``: the same on SAC (the paper could not run it).
+- ``dagger``: the SAC actor's network taught by DAgger from the heuristic (:mod:`racing.dagger`).
 
 Every learned agent trains with :func:`racing.training.trainer` on every budget
 (smoke | quick | standard | paper) and loads weights-only with
@@ -15,7 +16,7 @@ from __future__ import annotations
 
 from benchmarks.agents import register
 from benchmarks.errors import ConfigError
-from racing import training
+from racing import dagger, training
 from racing.config import RaceConfig
 from racing.heuristic import HeuristicDriver
 
@@ -61,3 +62,10 @@ for _agent in training.agents():
     register(
         _agent, training.make_policy, envs="racing/*", train=training.trainer(_agent), description=_describe(_agent)
     )
+register(
+    dagger.AGENT,
+    training.make_policy,
+    envs="racing/*",
+    train=dagger.trainer(),
+    description="the SAC actor (3 x 256) taught by DAgger from the heuristic; expert share 0.5^round (racing/dagger.py)",
+)

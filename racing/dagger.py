@@ -1,0 +1,477 @@
+"""DAgger from the scripted driver, top to bottom: config -> races -> rounds (drive, label, fit) -> selection -> files.
+
+The student is the published racing agents' actor: SB3 SAC's ``MlpPolicy`` (3 x 256
+ReLU, :mod:`racing.configs` ``sac.yaml``) behind frozen observation statistics, saved
+weights-only with :func:`benchmarks.learners.sb3.save_policy`, so it loads, evaluates
+and fine-tunes (``sac-dagger``) like any SAC model. The expert is
+:class:`racing.heuristic.HeuristicDriver`, which reads only the observation.
+
+Each round (Ross et al. 2011; Pan et al., RSS 2018, with an MPC expert):
+
+1. **drive**: ``num_races`` races of 5 cars on generated *training* tracks (a new track
+   at every race reset). At every step each car is driven by the expert with probability
+   ``beta``, else by the student (its deterministic action);
+2. **label**: the expert's action is recorded for every state visited, whoever drove;
+3. **fit**: the actor's deterministic action ``tanh(mu(obs))`` is regressed (mean squared
+   error) onto the labels of every round so far (the aggregated data set).
+
+``beta`` is 1 in round 0 (pure demonstrations: behaviour cloning) and
+``beta_decay ** round`` after, so the expert's share of control decays geometrically.
+The observation statistics are those of round 0's states, then frozen.
+
+After the last round, the snapshot of each of the last ``select_last`` rounds races
+``select_races`` protocol races (5 copies of the student) on generated training tracks
+(seed ``20000 + seed``; never a held-out track), and the best by
+:func:`racing.training.selection_score` becomes ``policy.*``.
+
+Files in the model directory:
+
+| file | what |
+|---|---|
+| ``config.yaml`` | agent, env, seed, budget, code version and the resolved :class:`DaggerConfig` |
+| ``policy.safetensors`` / ``.json`` | the selected student, weights-only (an SB3 SAC policy + observation statistics) |
+| ``training_curve.csv`` | one row per round: ``beta``, ``expert_share`` (measured), samples, data set size, fit loss, laps and resets per car-episode |
+| ``checkpoints/<round>/`` | the student after each round |
+| ``selection.json`` | every candidate's selection races and the one chosen |
+| ``timings.json`` | seconds per phase, agent steps/s |
+
+Run it with ``drivebench train racing/Procedural-v2 --agent dagger --seed 0 --budget general --out DIR``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from benchmarks.errors import ConfigError
+from benchmarks.progress import Progress, null_progress
+from racing.catalogue import ENV_IDS, PROCEDURAL_SHAPES, V1_ENV_IDS
+
+AGENT = "dagger"
+
+
+@dataclass(frozen=True)
+class DaggerConfig:
+    """DAgger's hyperparameters (one field per setting; budgets override some, :data:`BUDGETS`).
+
+    Attributes:
+        rounds: drive-label-fit rounds.
+        steps_per_round: agent steps driven (and labelled) per round, summed over cars.
+        num_races: races driven side by side (5 cars each).
+        beta_decay: the expert's share of control in round ``i >= 1`` is ``beta_decay ** i`` (round 0: 1).
+        gradient_steps: actor updates after each round, on minibatches of the aggregated data.
+        batch_size: minibatch size of an update.
+        learning_rate: Adam's step size.
+        net_arch: the actor's hidden layers (the published SAC agents': 3 x 256).
+        activation: their activation.
+        laps: laps of a training race (a race resets, on a new track, when a car finishes).
+        max_steps: control steps of a training race at most.
+        start_jitter: [m] grid-position jitter of the training races.
+        select_last: the snapshots of this many last rounds are the selection's candidates.
+        select_races: selection races per candidate (generated training tracks).
+        select_laps: laps of a selection race.
+        select_max_steps: control steps of a selection race at most.
+    """
+
+    rounds: int = 10
+    steps_per_round: int = 40_000
+    num_races: int = 4
+    beta_decay: float = 0.5
+    gradient_steps: int = 2_000
+    batch_size: int = 256
+    learning_rate: float = 1e-3
+    net_arch: tuple[int, ...] = (256, 256, 256)
+    activation: str = "relu"
+    laps: int = 2
+    max_steps: int = 4_000
+    start_jitter: float = 0.5
+    select_last: int = 4
+    select_races: int = 6
+    select_laps: int = 3
+    select_max_steps: int = 8_000
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("net_arch", "activation"):
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value) or value <= 0:
+                raise ConfigError(f"DaggerConfig.{f.name} must be a positive number, got {value!r}")
+        if not 0.0 < self.beta_decay < 1.0:
+            raise ConfigError(
+                f"DaggerConfig.beta_decay must be in (0, 1) so the expert's share decays, got {self.beta_decay!r}"
+            )
+        if self.select_last > self.rounds:
+            raise ConfigError(f"DaggerConfig.select_last ({self.select_last}) must be <= rounds ({self.rounds})")
+
+    def beta(self, round_: int) -> float:
+        """The expert's share of control in round ``round_`` (0-based): 1, then ``beta_decay ** round_``."""
+        return 1.0 if round_ == 0 else float(self.beta_decay**round_)
+
+
+BUDGETS: dict[str, dict[str, Any]] = {
+    "smoke": {
+        "rounds": 3,
+        "steps_per_round": 150,
+        "num_races": 1,
+        "gradient_steps": 20,
+        "batch_size": 32,
+        "net_arch": (32, 32, 32),
+        "laps": 1,
+        "max_steps": 200,
+        "select_last": 2,
+        "select_races": 1,
+        "select_laps": 1,
+        "select_max_steps": 100,
+    },
+    "quick": {"rounds": 6, "steps_per_round": 20_000, "gradient_steps": 1_500, "select_races": 3},
+    "general": {},
+}
+"""Overrides of :class:`DaggerConfig` per training budget; ``general`` is the generalisation
+tier (train on ``racing/Procedural-v2``), at the defaults: 400 k labelled agent steps, 20 k updates."""
+
+
+def load_config(budget: str) -> DaggerConfig:
+    """DAgger's config at ``budget``.
+
+    Raises:
+        ConfigError: a budget DAgger has no tier for (the message lists them).
+    """
+    if budget not in BUDGETS:
+        raise ConfigError(f"dagger has no {budget!r} budget; use one of {list(BUDGETS)}")
+    return replace(DaggerConfig(), **BUDGETS[budget])
+
+
+# ------------------------------------------------------------------ envs
+def trainable_envs() -> list[str]:
+    """The envs DAgger trains on: the procedural envs and every shipped track (observation v0 or v1)."""
+    return sorted({*PROCEDURAL_SHAPES, *ENV_IDS, *V1_ENV_IDS})
+
+
+def race_kwargs(env_id: str) -> dict[str, Any]:
+    """The :func:`racing.vec_env` keywords of ``env_id``'s training races (procedural: the training seeds).
+
+    Raises:
+        ConfigError: not an env DAgger trains on.
+    """
+    if env_id in PROCEDURAL_SHAPES:
+        return {"track_seeds": "train", "shapes": PROCEDURAL_SHAPES[env_id], "observation": "v1"}
+    if env_id in ENV_IDS:
+        return {"track": ENV_IDS[env_id]}
+    if env_id in V1_ENV_IDS:
+        return {"track": V1_ENV_IDS[env_id], "observation": "v1"}
+    raise ConfigError(f"dagger trains on {trainable_envs()}, got {env_id!r}")
+
+
+def selection_tracks(env_id: str, seed: int, races: int) -> list[Any]:
+    """One track per selection race: generated *training* tracks of the env's shape set, or the shipped track.
+
+    The seeds are drawn as :func:`racing.training.selection_tracks` draws them
+    (``SeedSequence((20000 + seed, 0x5E1))`` over the training range).
+    """
+    from racing.trackgen import TRAIN_TRACK_SEEDS, generate_track
+    from racing.training import SELECT_SEED_OFFSET
+
+    kwargs = race_kwargs(env_id)
+    if "track" in kwargs:
+        return [kwargs["track"]] * races
+    rng = np.random.default_rng(np.random.SeedSequence((SELECT_SEED_OFFSET + seed, 0x5E1)))
+    picks = rng.choice(len(TRAIN_TRACK_SEEDS), size=races, replace=False)
+    return [generate_track(int(TRAIN_TRACK_SEEDS[int(i)]), kwargs["shapes"]) for i in picks]
+
+
+def _expert(env_id: str) -> Any:
+    """The labeller: the heuristic for the env's track width (generated tracks: the generator's)."""
+    from racing.heuristic import HeuristicDriver
+    from racing.trackgen import TrackParams
+
+    kwargs = race_kwargs(env_id)
+    if "track" in kwargs:
+        return HeuristicDriver.for_track(kwargs["track"])
+    return HeuristicDriver(half_width=TrackParams().half_width)
+
+
+# ------------------------------------------------------------------ the student
+class Student:
+    """The SAC actor being taught, behind frozen observation statistics.
+
+    Attributes:
+        model: an SB3 ``SAC`` (replay buffer of 1: only its policy is used, and saved).
+        norm: the ``VecNormalize`` holding the observation statistics (not stepped).
+    """
+
+    def __init__(self, venv: Any, cfg: DaggerConfig, seed: int) -> None:
+        import torch
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        from benchmarks.learners.sb3 import make_model
+
+        self.policy_config = {"net_arch": list(cfg.net_arch), "activation": cfg.activation}
+        self.norm = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0, training=False)
+        self.model = make_model(
+            "SAC", self.norm, self.policy_config, buffer_size=1, learning_starts=0, seed=seed, device="cpu"
+        )
+        self.actor = self.model.policy.actor
+        self.optimizer = torch.optim.Adam(self.actor.parameters(), lr=cfg.learning_rate)
+
+    def fit_statistics(self, observations: np.ndarray) -> None:
+        """Set the observation statistics to those of ``observations`` (then they stay)."""
+        rms = self.norm.obs_rms
+        rms.mean = observations.mean(axis=0).astype(np.float64)
+        rms.var = observations.var(axis=0).astype(np.float64)
+        rms.count = float(len(observations))
+
+    def _mean_action(self, normalized: Any) -> Any:
+        actor = self.actor
+        return actor.mu(actor.latent_pi(actor.extract_features(normalized, actor.features_extractor))).tanh()
+
+    def act(self, observations: np.ndarray) -> np.ndarray:
+        """The deterministic action of each observation (N, 44): what the saved policy does."""
+        import torch
+
+        with torch.no_grad():
+            obs = torch.as_tensor(self.norm.normalize_obs(observations).astype(np.float32))
+            return self._mean_action(obs).numpy()
+
+    def fit(
+        self, observations: np.ndarray, labels: np.ndarray, steps: int, batch_size: int, rng: np.random.Generator
+    ) -> float:
+        """``steps`` Adam updates of the squared error to ``labels`` on random minibatches; the last 10 % mean loss."""
+        import torch
+
+        obs = torch.as_tensor(self.norm.normalize_obs(observations).astype(np.float32))
+        target = torch.as_tensor(np.clip(labels, -1.0, 1.0).astype(np.float32))
+        self.actor.train()
+        losses = []
+        for _ in range(steps):
+            idx = torch.as_tensor(rng.integers(len(obs), size=batch_size))
+            loss = torch.nn.functional.mse_loss(self._mean_action(obs[idx]), target[idx])
+            self.optimizer.zero_grad()
+            loss.backward()
+            self.optimizer.step()
+            losses.append(float(loss.detach()))
+        self.actor.eval()
+        tail = losses[-max(1, steps // 10) :]
+        return float(np.mean(tail))
+
+    def save(self, directory: Path, extra: dict[str, Any]) -> None:
+        """Weights-only, as every SAC racing model (:func:`benchmarks.learners.sb3.save_policy`)."""
+        from benchmarks.learners.sb3 import save_policy
+
+        save_policy(directory, self.model, self.policy_config, vec_normalize=self.norm, extra=extra)
+
+
+# ------------------------------------------------------------------ rounds
+def drive_round(
+    venv: Any, obs: np.ndarray, expert: Any, student: Student | None, beta: float, steps: int, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, float]]:
+    """Drive ``steps`` agent steps with the expert in control of each car-step with probability ``beta``.
+
+    Returns:
+        The last observations (the races go on), the visited observations, the
+        expert's labels of them, and the round's statistics: ``expert_share``
+        (measured), ``laps`` and ``resets`` per ended car-episode, ``episodes``.
+    """
+    n = venv.num_envs
+    seen, labels = [], []
+    expert_steps = laps = resets = episodes = 0
+    for _ in range(max(1, steps // n)):
+        label = expert.predict(obs)[0]
+        in_control = rng.uniform(size=n) < beta if student is not None else np.ones(n, dtype=bool)
+        action = label.copy()
+        if student is not None and not in_control.all():
+            action[~in_control] = student.act(obs[~in_control])
+        seen.append(obs)
+        labels.append(label)
+        expert_steps += int(in_control.sum())
+        obs, _, dones, infos = venv.step(action)
+        for k in np.flatnonzero(dones):
+            episodes += 1
+            laps += int(infos[k].get("laps", 0))
+            resets += int(infos[k].get("resets", 0))
+    total = len(seen) * n
+    stats = {
+        "expert_share": expert_steps / total,
+        "laps_per_episode": laps / max(episodes, 1),
+        "resets_per_episode": resets / max(episodes, 1),
+        "episodes": float(episodes),
+    }
+    return obs, np.concatenate(seen), np.concatenate(labels), stats
+
+
+def select(env_id: str, seed: int, out: Path, cfg: DaggerConfig, candidates: list[Path]) -> dict[str, Any]:
+    """Race every candidate snapshot on the selection tracks; copy the best over ``out/policy.*``."""
+    import shutil
+
+    from benchmarks.io import atomic_write_json
+    from racing import protocol
+    from racing.training import SELECT_SEED_OFFSET, make_policy, selection_score
+
+    tracks = selection_tracks(env_id, seed, cfg.select_races)
+    observation = race_kwargs(env_id).get("observation", "v0")
+    rows = []
+    for ck in candidates:
+        s = protocol.summarize(
+            protocol.evaluate_tracks(
+                make_policy(ck),
+                tracks,
+                laps=cfg.select_laps,
+                seed=SELECT_SEED_OFFSET + seed,
+                max_steps=cfg.select_max_steps,
+                observation=observation,
+            )
+        )
+        keys = ("races_not_finished", "border_collisions_per_lap", "race_time_s", "car_collisions", "dnf")
+        rows.append({"round": int(ck.name), "score": list(selection_score(s)), **{k: s[k] for k in keys}})
+    best = min(range(len(rows)), key=lambda i: tuple(rows[i]["score"]))
+    for f in ("policy.safetensors", "policy.json"):
+        shutil.copy2(candidates[best] / f, out / f)
+    doc = {
+        "eval_seed": SELECT_SEED_OFFSET + seed,
+        "races": cfg.select_races,
+        "laps": cfg.select_laps,
+        "max_steps": cfg.select_max_steps,
+        "selected_round": rows[best]["round"],
+        "candidates": rows,
+    }
+    atomic_write_json(out / "selection.json", doc)
+    return doc
+
+
+def train_agent(
+    agent: str,
+    env_id: str,
+    seed: int,
+    budget: str,
+    out_dir: str | Path,
+    progress: Progress | None = None,
+    *,
+    threads: int = 1,
+) -> dict[str, Any]:
+    """Train the ``dagger`` student on ``env_id`` at ``budget`` into ``out_dir`` (the module's table).
+
+    Args:
+        agent: ``"dagger"`` (the registry binds it).
+        env_id: one of :func:`trainable_envs` (``racing/Procedural-v2`` for the general tier).
+        seed: seeds the races, the expert's share draws, torch and the minibatches.
+        budget: a key of :data:`BUDGETS`.
+        out_dir: model directory.
+        progress: optional ``progress(done, total, phase)``.
+        threads: torch threads (1 when trainings share the cores).
+
+    Returns:
+        Timings and throughput (also written to ``timings.json``).
+    """
+    import torch
+    import yaml
+
+    import racing
+    from benchmarks.io import atomic_write_json, atomic_write_text, write_csv
+    from benchmarks.learners.modelio import code_version
+
+    if agent != AGENT:
+        raise ConfigError(f"racing.dagger trains {AGENT!r}, got {agent!r}")
+    kwargs = race_kwargs(env_id)
+    cfg = load_config(budget)
+    progress = progress or null_progress
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+
+    # --- seeding
+    torch.set_num_threads(threads)
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(np.random.SeedSequence((seed, 0xDA66E5)))
+
+    doc = {
+        "agent": agent,
+        "env_id": env_id,
+        "seed": seed,
+        "budget": budget,
+        "code_version": code_version(),
+        "config": {**asdict(cfg), "net_arch": list(cfg.net_arch)},
+    }
+    atomic_write_text(out / "config.yaml", yaml.safe_dump(doc, sort_keys=False))
+
+    # --- races: one env per race (the shared space draws basic tracks only), the expert, the student
+    venv = racing.vec_env(
+        num_races=cfg.num_races,
+        shared_space=False,
+        infos="at_ends",
+        laps=cfg.laps,
+        max_steps=cfg.max_steps,
+        start_jitter=cfg.start_jitter,
+        **kwargs,
+    )
+    venv.seed(seed)
+    obs = venv.reset()
+    expert = _expert(env_id)
+    student = Student(venv, cfg, seed)
+
+    # --- rounds
+    t_start = time.perf_counter()
+    drive_s = fit_s = 0.0
+    data_obs: list[np.ndarray] = []
+    data_act: list[np.ndarray] = []
+    rows = []
+    total = cfg.rounds * cfg.steps_per_round
+    for r in range(cfg.rounds):
+        beta = cfg.beta(r)
+        t0 = time.perf_counter()
+        obs, seen, labels, stats = drive_round(
+            venv, obs, expert, None if r == 0 else student, beta, cfg.steps_per_round, rng
+        )
+        drive_s += time.perf_counter() - t0
+        if r == 0:
+            student.fit_statistics(seen)
+        data_obs.append(seen.astype(np.float32))
+        data_act.append(labels.astype(np.float32))
+        t0 = time.perf_counter()
+        loss = student.fit(np.concatenate(data_obs), np.concatenate(data_act), cfg.gradient_steps, cfg.batch_size, rng)
+        fit_s += time.perf_counter() - t0
+        student.save(out / "checkpoints" / f"{r:03d}", {"agent": agent, "env_id": env_id, "round": r})
+        rows.append(
+            {
+                "round": r,
+                "beta": beta,
+                **stats,
+                "samples": len(seen),
+                "dataset": sum(len(d) for d in data_obs),
+                "fit_loss": loss,
+                "wall_time_s": time.perf_counter() - t_start,
+            }
+        )
+        write_csv(out / "training_curve.csv", rows)
+        progress((r + 1) * cfg.steps_per_round, total, "dagger")
+    venv.close()
+    student.save(out, {"agent": agent, "env_id": env_id, "budget": budget, "round": cfg.rounds - 1})
+    learn_s = time.perf_counter() - t_start
+
+    # --- selection
+    t0 = time.perf_counter()
+    candidates = [out / "checkpoints" / f"{r:03d}" for r in range(cfg.rounds - cfg.select_last, cfg.rounds)]
+    chosen = select(env_id, seed, out, cfg, candidates)
+    timings = {
+        "torch_threads": threads,
+        "learn_s": learn_s,
+        "drive_s": drive_s,
+        "fit_s": fit_s,
+        "timesteps": int(sum(r["samples"] for r in rows)),
+        "transitions_per_s": sum(r["samples"] for r in rows) / max(drive_s, 1e-9),
+        "gradient_steps": cfg.rounds * cfg.gradient_steps,
+        "select_s": time.perf_counter() - t0,
+        "selected_round": chosen["selected_round"],
+        "total_s": time.perf_counter() - t_start,
+    }
+    atomic_write_json(out / "timings.json", timings)
+    return timings
+
+
+def trainer(agent: str = AGENT) -> Any:
+    """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None)`` of ``dagger``."""
+    from benchmarks.agents import bound_trainer
+
+    return bound_trainer(train_agent, agent, "racing.dagger")
