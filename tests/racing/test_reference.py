@@ -98,6 +98,20 @@ def _parallel(track: str, seed: int, driver: str, **kwargs: Any) -> _Trace:
     return trace
 
 
+RACE_FIGURES = ("cars_finished", "all_finished", "race_overtakes", "border_per_lap", "car_per_lap", "gap_m")
+"""The episode metrics added after the recording (racing.metrics.race_metrics, 2026-12-21): they are checked to
+be there and then left out of the digest, so the recorded rollout still pins everything else."""
+
+
+def _recorded_info(info: dict[str, Any]) -> dict[str, Any]:
+    """``info`` as the recording's code returned it: the episode metrics without :data:`RACE_FIGURES`."""
+    if "episode_metrics" not in info:
+        return info
+    metrics = info["episode_metrics"]
+    assert set(RACE_FIGURES) <= set(metrics), sorted(metrics)
+    return {**info, "episode_metrics": {k: v for k, v in metrics.items() if k not in RACE_FIGURES}}
+
+
 def _gym_self_play() -> _Trace:
     import gymnasium as gym
 
@@ -113,7 +127,7 @@ def _gym_self_play() -> _Trace:
     done = False
     while not done:
         obs, reward, terminated, truncated, info = env.step(driver.predict(obs)[0])
-        trace.add(obs, np.array([reward]), terminated, truncated, info)
+        trace.add(obs, np.array([reward]), terminated, truncated, _recorded_info(info))
         done = terminated or truncated
     return trace
 
