@@ -54,8 +54,8 @@ def family_table(src: Sources) -> str:
     board, all_runs, costs = _board(src), src.csv(f"{STANDARD}/runs.csv"), _costs(src)
     lines = [
         "Each cell: the IQM over training seeds of the per-seed value, with the runner's stratified-bootstrap "
-        "95 % CI over seeds; with one seed the interval is that seed's value. Each seed is 200 evaluation "
-        "episodes (evaluation seed 10000 + seed, the same start states for every agent). Score in seconds: "
+        "95 % CI over seeds; with one seed the interval is that seed's value. Every agent of a seed is "
+        "evaluated on the same start states (the runner's evaluation seed of that seed). Score in seconds: "
         "`-time - lambda x collision` (higher is better), lambda = the scenario file's `collision_cost_s`; at "
         "lambda/2 and 2 lambda it is recomputed per seed from the mean time and collision rate. Mode shares: "
         "fraction of steps in each mode, for the agents that switch.",
