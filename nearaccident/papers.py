@@ -4,7 +4,7 @@ Two sources, both described in ``docs/provenance.md``:
 
 - the seed report (the near-accident report whose system ``hrl`` reimplements):
   :data:`REPORT_CLAIMS`, its success / collision / timeout rates, each with the agent of
-  ours that answers it;
+  ours that answers it, and :data:`REPORT_FIGURES`, its other figures about its system;
 - H-ReIL (Cao et al., RSS 2020, Fig. 3, CARLA, read off a figure, so approximate):
   :data:`HREIL_FIG3`, the collision rate and completion time of its five systems on its
   five scenarios, each scenario with the family env ID that rebuilds it, and
@@ -51,6 +51,31 @@ REPORT_CLAIMS: tuple[Claim, ...] = (
     ),
 )
 """The seed report's figures, in the order the results page shows them."""
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One more figure the seed report states about its system, beside which the results page puts ours."""
+
+    key: str
+    """A name for the figure, used by the report section that computes ours."""
+    what: str
+    """What the figure is."""
+    value: str
+    """The figure as the report states it."""
+    source: str
+    """Where the report states it."""
+
+
+REPORT_FIGURES: tuple[Figure, ...] = (
+    Figure("samples", "expert-data samples (CoIL's training set)", "33,450", "the report, sections 4.2-4.4"),
+    Figure("coil_mse", "CoIL's validation MSE (on the report's own labels)", "0.0063", "the report"),
+    Figure(
+        "timid_share", "share of steps in which the high level chose timid", "87.9 %", "the report, sections 4.2-4.4"
+    ),
+    Figure("pipeline_time", "time of one whole pipeline (data, CoIL, PPO, evaluation)", "about 15 min", "the report"),
+)
+"""The seed report's other figures about its system (docs/provenance.md, "Near-accident report's code")."""
 
 
 HREIL_SYSTEMS: tuple[str, ...] = ("Timid", "Aggressive", "Random", "IL", "H-ReIL")

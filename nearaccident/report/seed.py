@@ -29,7 +29,7 @@ from benchmarks.report import (
     table,
 )
 from nearaccident.analysis import HRL_TIME_RATIO_TARGET, counts, hrl_target, same_outcome_seeds, same_runs, time_ratios
-from nearaccident.papers import REPORT_CLAIMS
+from nearaccident.papers import REPORT_CLAIMS, REPORT_FIGURES
 
 NEAR = "nearaccident/Intersection-v0"
 
@@ -201,9 +201,8 @@ def nearaccident_findings(src: Sources) -> str:
 NEAR_MODELS = "docs/results/nearaccident/models/Intersection-v0"
 
 
-@section("nearaccident-expert-data")
-def nearaccident_expert_data(src: Sources) -> str:
-    """Per seed: the expert data and the CoIL fit of the published ``hrl`` models."""
+def _hrl_models(src: Sources) -> list[tuple[str, dict, list[dict[str, str]]]]:
+    """Per published ``hrl`` seed, in seed order: (seed, its ``expert_data.json``, its ``coil_loss.csv`` rows)."""
     import re
 
     models = sorted(
@@ -212,18 +211,49 @@ def nearaccident_expert_data(src: Sources) -> str:
     )
     if not models:
         raise ReportError(f"{NEAR_MODELS} has no hrl_s<seed> model directory")
-    body = []
+    out = []
     for model in models:
         rel = f"{NEAR_MODELS}/{model.name}"
         data = src.json(f"{rel}/expert_data.json")
         losses = src.csv(f"{rel}/coil_loss.csv")
         if not isinstance(data, dict) or not losses:
             raise ReportError(f"{rel}: expert_data.json must be an object and coil_loss.csv have rows")
+        out.append((model.name[5:], data, losses))
+    return out
+
+
+@section("nearaccident-report-figures")
+def nearaccident_report_figures(src: Sources) -> str:
+    """The seed report's other figures about its system beside ours, where the committed outputs give one."""
+    models = _hrl_models(src)
+    hrl = by_agent(runs(src, NEAR), "hrl")
+    best = [min(number(r["val_loss"]) for r in losses) for _, _, losses in models]
+    ours = {
+        "samples": f"{mean([d['samples'] for _, d, _ in models]):,.0f} (mean over the {len(models)} published seeds)",
+        "coil_mse": f"{mean(best):.3f} (best epoch, mean over seeds; our labels)",
+        "timid_share": f"{pct(mean(column(hrl, 'mode_share_timid')))} (`hrl`, mean over seeds)",
+        "pipeline_time": "not in the committed outputs (see Compute below)",
+    }
+    body = [[f.what, f.value, ours[f.key], f.source] for f in REPORT_FIGURES]
+    lines = [
+        *table(["figure", "the report", "ours", "where the report states it"], body),
+        "",
+        f"Source: `{NEAR_MODELS}/hrl_s*/` (`expert_data.json`, `coil_loss.csv`) and `{STANDARD}/runs.csv`; "
+        "the report's figures from `nearaccident/papers.py`.",
+    ]
+    return "\n".join(lines)
+
+
+@section("nearaccident-expert-data")
+def nearaccident_expert_data(src: Sources) -> str:
+    """Per seed: the expert data and the CoIL fit of the published ``hrl`` models."""
+    body = []
+    for seed, data, losses in _hrl_models(src):
         outcomes = data.get("rollout_outcomes", {})
         best = min(losses, key=lambda r: number(r["val_loss"]))
         body.append(
             [
-                model.name[5:],
+                seed,
                 str(data["episodes"]),
                 f"{data['episode_samples']:,}",
                 f"{data.get('synthetic_samples', 0):,}",

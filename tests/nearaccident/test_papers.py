@@ -36,3 +36,16 @@ def test_every_hreil_system_is_an_agent_of_every_family_scenario_in_the_standard
     for env in HREIL_FIG3:
         mine = {c.agent for c in cells if c.env_id == env}
         assert set(HREIL_AGENTS.values()) <= mine, (env, set(HREIL_AGENTS.values()) - mine)
+
+
+def test_the_report_figures_section_places_every_figure_of_the_report():
+    from pathlib import Path
+
+    from benchmarks.runner import report
+    from nearaccident.papers import REPORT_FIGURES
+
+    root = Path(__file__).resolve().parents[2]
+    text = report.compute(report.load_sections(), "nearaccident-report-figures", report.Sources(root))
+    assert len({f.key for f in REPORT_FIGURES}) == len(REPORT_FIGURES)
+    for f in REPORT_FIGURES:
+        assert f"| {f.what} | {f.value} | " in text, f.key
