@@ -274,3 +274,50 @@ def time_ratio(rows: Sequence[HReILRow], which: str) -> float:
     if by["Timid"] is None or by["Aggressive"] is None:
         return math.nan
     return by["Aggressive"][1] / by["Timid"][1]
+
+
+@dataclass(frozen=True)
+class HrlRecord:
+    """``hrl`` over the scenarios that have its cell: where each comparison holds (scenario lists, sorted)."""
+
+    scenarios: list[str]
+    """Every scenario with an ``hrl`` cell."""
+    beats: dict[str, list[str]]
+    """Per baseline of :data:`BASELINES`, and ``switch-rule``: the scenarios where ``hrl``'s score CI is above its."""
+    below: dict[str, list[str]]
+    """Per agent of :attr:`beats`: the scenarios where ``hrl``'s score CI is below its (the rest overlap)."""
+    collision_met: list[str]
+    """The scenarios where ``hrl``'s collision rate meets :func:`collision_target`."""
+    faster_than_timid: list[str]
+    """The scenarios where ``hrl``'s mean time is below timid's."""
+    largest_share: float
+    """``hrl``'s largest mode share on any scenario."""
+    every_step_lower: list[str]
+    """The scenarios where ``hrl-1``'s score IQM is below ``hrl``'s."""
+
+
+def hrl_record(board: Board) -> HrlRecord:
+    """Where ``hrl`` holds up against each comparison, over the family's scenarios (for the results' summary)."""
+    scenarios = [env for env in board.envs() if (env, "hrl") in board.metrics]
+    others = (*BASELINES, "switch-rule")
+    beats: dict[str, list[str]] = {b: [] for b in others}
+    below: dict[str, list[str]] = {b: [] for b in others}
+    collision_met, faster, lower, shares = [], [], [], []
+    for env in scenarios:
+        agents = board.of(env)
+        hrl = agents["hrl"]
+        for b in others:
+            if b in agents and hrl["score"].low > agents[b]["score"].high:
+                beats[b].append(env)
+            elif b in agents and hrl["score"].high < agents[b]["score"].low:
+                below[b].append(env)
+        target = collision_target(env)
+        if target is not None and hrl["collision_rate"].value <= target:
+            collision_met.append(env)
+        if "expert-timid" in agents and hrl["mean_time_s"].value < agents["expert-timid"]["mean_time_s"].value:
+            faster.append(env)
+        if "hrl-1" in agents and agents["hrl-1"]["score"].value < hrl["score"].value:
+            lower.append(env)
+        if "mode_share_timid" in hrl:
+            shares.append(max(hrl["mode_share_timid"].value, hrl["mode_share_aggressive"].value))
+    return HrlRecord(scenarios, beats, below, collision_met, faster, max(shares, default=math.nan), lower)

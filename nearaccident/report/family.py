@@ -166,6 +166,41 @@ def family_hreil(src: Sources) -> str:
     return "\n".join(lines)
 
 
+def _names(envs: list[str]) -> str:
+    return ", ".join(env.split("/")[1].removesuffix("-v0") for env in envs) or "none"
+
+
+@section("family-learned-summary")
+def family_learned_summary(src: Sources) -> str:
+    """Over the scenarios: where ``hrl`` beats each baseline, meets its collision target, is faster than timid."""
+    r = analysis.hrl_record(_board(src))
+    n = len(r.scenarios)
+
+    def against(agent: str) -> str:
+        beats, below = r.beats[agent], r.below[agent]
+        overlap = [e for e in r.scenarios if e not in beats and e not in below]
+        text = f"`{agent}`: above on {len(beats)} of {n}"
+        if overlap:
+            text += f", intervals overlapping on {_names(overlap)}"
+        if below:
+            text += f", below on {_names(below)}"
+        return text
+
+    lines = [
+        "- `hrl`'s score CI against each baseline's: " + "; ".join(against(b) for b in analysis.BASELINES) + ".",
+        f"- Against the hand-written rule: {against('switch-rule')}.",
+        f"- Collision rate within H-ReIL's on the scenario (HiddenIntent: its own target) on {len(r.collision_met)} "
+        f"of {n}: {_names(r.collision_met)}; not on {_names([e for e in r.scenarios if e not in r.collision_met])}.",
+        f"- Mean time below timid's on {len(r.faster_than_timid)} of {n}; largest mode share on any scenario "
+        f"{r.largest_share:.2f}.",
+        f"- `hrl-1` (a mode every step) has a lower score IQM than `hrl` on {len(r.every_step_lower)} of {n}: "
+        f"{_names(r.every_step_lower)}.",
+        "",
+        source_line(src, SOURCES),
+    ]
+    return "\n".join(lines)
+
+
 @section("family-learned-readme")
 def family_learned_readme(src: Sources) -> str:
     """README lead of the near-accident results: hrl on every measured scenario of the family."""

@@ -105,3 +105,19 @@ def test_hreil_rows_pair_each_system_with_our_agent():
     assert analysis.time_ratio(rows, "ours") == 0.5
     assert analysis.time_ratio(rows, "theirs") == pytest.approx(11.9 / 19.7)
     assert math.isnan(analysis.time_ratio(analysis.hreil_rows(ENV, {}), "ours"))
+
+
+def test_hrl_record_sorts_each_scenario_into_above_overlapping_or_below():
+    board = analysis.Board()
+    a, b = "nearaccident/HaltingCar-v0", "nearaccident/Merge-v0"
+    for env, hrl_score in ((a, -7.0), (b, -8.5)):
+        agents = scripted() | {"hrl": agent(hrl_score, collision=0.015, time_s=7.0, timid_share=0.3)}
+        agents["hrl-1"] = agent(hrl_score - 1)
+        board.metrics |= {(env, name): m for name, m in agents.items()}
+    r = analysis.hrl_record(board)
+    assert r.scenarios == [a, b]
+    assert r.beats["expert-timid"] == [a, b]
+    assert r.beats["switch-rule"] == [a] and r.below["switch-rule"] == [b]  # -7.0 and -8.5 (+- 0.1) vs -8.0
+    assert r.beats["ppo"] == [] and r.below["ppo"] == []  # no ppo cell: neither
+    assert r.collision_met == [a]  # 0.015 meets H-ReIL's 0.02 on Halting Car, not Merge's floor of 0.01
+    assert r.faster_than_timid == [a, b] and r.largest_share == 0.7 and r.every_step_lower == [a, b]
