@@ -31,6 +31,17 @@ def _missing() -> list[str]:
     return [f"{TRAINED_ON_LABEL[t]} on {RACED_ON_LABEL[r]}" for (t, r), env in protocol.CELLS.items() if env is None]
 
 
+def _not_raced(g: Mapping[tuple[str, str, str], object]) -> list[str]:
+    """The table's rows with an env whose cells the runner has not raced (yet)."""
+    return [
+        f"`{agent}` ({TRAINED_ON_LABEL[t]}) on {RACED_ON_LABEL[r]} (`{env}`)"
+        for (t, r), env in protocol.CELLS.items()
+        if env is not None
+        for agent in protocol.AGENTS
+        if (t, agent, r) not in g
+    ]
+
+
 @section("racing-generalisation")
 def racing_generalisation(src: Sources) -> str:
     """The generalisation table and issue 18's targets, from the protocol suite's cells."""
@@ -61,7 +72,8 @@ def racing_generalisation(src: Sources) -> str:
             "begins summed over the cars per car-lap completed, then the mean over the races. The race-time ratio is "
             "per race, over races with a finisher, against the heuristic on the same race (the same episode seed: the "
             "same track, grid and jitter; `racing.analysis.same_race_ratios`). Not raced by any env: "
-            f"{', '.join(_missing())}.",
+            f"{', '.join(_missing())}."
+            + (f" Not raced by the runner yet: {'; '.join(_not_raced(g))}." if _not_raced(g) else ""),
             "",
             "Targets for `sac` trained on procedural tracks:",
             "",

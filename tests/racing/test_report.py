@@ -102,4 +102,6 @@ def test_the_generalisation_table_divides_by_the_heuristic_on_the_same_race(repo
     assert f"| procedural, obs v1 | sac | held-out generated | 1 | 1.000 | 1.00 | 0.000 | 0.000 | {ratio:.3f} |" in text
     assert "| (scripted) | heuristic | oval | 1 | 1.000 | 1.00 | 0.000 | 0.000 | 1.000 |" in text
     assert "Not raced by any env: oval, obs v0 on held-out generated." in text
+    assert "Not raced by the runner yet: `ppo` (oval, obs v0) on oval (`racing/Oval-v0`);" in text
+    assert "`sac` (procedural" not in text.split("Not raced by the runner yet")[1]
     assert "| training and selection within 60 min on the 2-core machine | 50.0 min (per seed 50.0) | yes |" in text
