@@ -40,6 +40,7 @@ nav:
   - CSV schemas: csv-schemas.md
   - Statistics: statistics.md
   - Running on Ray: ray.md
+  - Performance: performance.md
   - Provenance: provenance.md
   - Results:
       - Standard leaderboard: results/standard.md

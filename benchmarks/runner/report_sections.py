@@ -9,8 +9,11 @@ helpers (:mod:`benchmarks.report`).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import textwrap
+from collections.abc import Mapping, Sequence
 
+from benchmarks.metrics import higher_is_better
+from benchmarks.plugins import metrics_for
 from benchmarks.report import (
     STANDARD,
     ReportError,
@@ -60,6 +63,74 @@ def leaderboard(src: Sources) -> str:
         lines += table(["agent", "runs", *metrics], body) + [""]
     lines.append(source_line(src, f"`{STANDARD}/leaderboard.csv`"))
     return "\n".join(lines)
+
+
+# --- one metric, agents x envs --------------------------------------------------------------------
+
+
+def _heads(envs: Sequence[str]) -> list[str]:
+    """Column heads: the env IDs without their suite prefix, and without ``-v0`` when every env is a v0."""
+    names = [e.split("/", 1)[-1] for e in envs]
+    return [n.removesuffix("-v0") for n in names] if all(n.endswith("-v0") for n in names) else names
+
+
+def _fmt_value(metric: str, value: float) -> str:
+    if math.isnan(value):
+        return "n/a"
+    return pct(value) if metric.endswith("_rate") else f"{value:.2f}"
+
+
+@section("matrix", argument=True)
+def matrix(src: Sources, argument: str) -> str:
+    """``<!-- report:matrix:METRIC@PREFIX -->``: the IQM of ``METRIC`` of every agent (rows) on every env of
+    ``PREFIX/*`` that has it (columns), from the standard ``leaderboard.csv``; one number per cell.
+
+    ``METRIC@PREFIX@ENV,ENV`` names the columns instead (in that order). ``METRIC+worst@...`` adds the
+    worst training seed's value from ``runs.csv`` in brackets: a safety figure's IQM trims the seed that
+    crashes. Each cell's CI and the runs behind it are in the leaderboard page, not in the cell.
+    """
+    parts = argument.split("@")
+    if len(parts) not in (2, 3) or not parts[0] or not parts[1]:
+        raise ReportError(
+            f"matrix needs METRIC@PREFIX or METRIC@PREFIX@ENV,ENV (e.g. score@nearaccident), got {argument!r}"
+        )
+    metric, prefix = parts[0], parts[1]
+    metric, worst = (metric.removesuffix("+worst"), True) if metric.endswith("+worst") else (metric, False)
+    rows = [r for r in leaderboard_rows(src) if r["metric"] == metric and r["env"].startswith(prefix + "/")]
+    rows = [r for r in rows if int(r["n_runs"] or 0) > 0]
+    if not rows:
+        raise ReportError(f"{STANDARD}/leaderboard.csv has no {metric!r} rows for envs {prefix}/*")
+    envs = list(dict.fromkeys(r["env"] for r in rows))
+    if len(parts) == 3:
+        wanted = [e if "/" in e else f"{prefix}/{e}" for e in parts[2].split(",")]
+        unknown = [e for e in wanted if e not in envs]
+        if unknown:
+            raise ReportError(f"matrix {argument!r}: no {metric!r} rows for {', '.join(unknown)}; known: {envs}")
+        envs = wanted
+    values = {(r["env"], r["agent"]): number(r["value"]) for r in rows}
+    agents = list(dict.fromkeys(r["agent"] for r in rows if r["env"] in envs))
+    higher = higher_is_better(metrics_for(envs[0]), metric)
+
+    def cell(env: str, agent: str) -> str:
+        if (env, agent) not in values:
+            return ""
+        text = _fmt_value(metric, values[(env, agent)])
+        if worst:
+            seeds = [
+                number(r.get(metric))
+                for r in src.csv(f"{STANDARD}/runs.csv")
+                if (r["env"], r["agent"], r["status"]) == (env, agent, "ok") and not math.isnan(number(r.get(metric)))
+            ]
+            if len(seeds) > 1:
+                text += f" ({_fmt_value(metric, min(seeds) if higher else max(seeds))})"
+        return text
+
+    body = [[a, *(cell(e, a) for e in envs)] for a in agents]
+    what = f"IQM of `{metric}` over training seeds" + (", the worst seed in brackets" if worst else "")
+    caption = f"{what}; 95 % CIs and the number of runs in `docs/results/standard.md`. " + source_line(
+        src, f"`{STANDARD}/leaderboard.csv`" + (" and `runs.csv`" if worst else "")
+    )
+    return "\n".join([*table(["agent", *_heads(envs)], body), "", *textwrap.wrap(caption, 100, break_on_hyphens=False)])
 
 
 # --- perf --------------------------------------------------------------------------------------------

@@ -174,3 +174,34 @@ def test_a_suites_report_module_registers_its_sections(repo, tmp_path, monkeypat
     finally:
         unregister_suite("mine")
         report._SECTIONS.pop("runs-of", None)
+
+
+def test_the_matrix_is_one_metric_agents_by_envs_with_the_worst_seed_on_request(repo):
+    from benchmarks.io import write_csv
+
+    runs = [
+        {"env": f"nearaccident/{e}", "agent": a, "seed": s, "status": "ok", "collision_rate": c}
+        for e, a, s, c in [
+            ("Merge-v0", "hrl", 0, 0.01),
+            ("Merge-v0", "hrl", 1, 0.20),
+            ("Merge-v0", "oracle", 0, 0.0),
+            ("HaltingCar-v0", "hrl", 0, 0.02),
+        ]
+    ]
+    write_csv(repo / STANDARD / "runs.csv", runs)
+    board = [
+        {"env": "nearaccident/Merge-v0", "agent": "hrl", "metric": "collision_rate", "value": 0.105, "n_runs": 2},
+        {"env": "nearaccident/Merge-v0", "agent": "oracle", "metric": "collision_rate", "value": 0.0, "n_runs": 1},
+        {"env": "nearaccident/HaltingCar-v0", "agent": "hrl", "metric": "collision_rate", "value": 0.02, "n_runs": 1},
+        {"env": "nearaccident/HaltingCar-v0", "agent": "hrl", "metric": "score", "value": -9.0, "n_runs": 1},
+    ]
+    write_csv(repo / STANDARD / "leaderboard.csv", board)
+    sections, src = report.load_sections(), report.Sources(repo)
+    text = report.compute(sections, "matrix:collision_rate+worst@nearaccident@Merge-v0,HaltingCar-v0", src)
+    assert "| agent | Merge | HaltingCar |" in text
+    assert "| hrl | 10.5 % (20.0 %) | 2.0 % |" in text  # one seed: no worst to show
+    assert "| oracle | 0.0 % |  |" in text
+    plain = report.compute(sections, "matrix:score@nearaccident", src)
+    assert "| hrl | -9.00 |" in plain and "oracle" not in plain
+    with pytest.raises(report.ReportError, match="METRIC@PREFIX"):
+        report.compute(sections, "matrix:score", src)
