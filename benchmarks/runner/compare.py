@@ -113,4 +113,3 @@ def write_comparison(path: str | Path, rows: Sequence[Mapping[str, Any]]) -> Pat
     from benchmarks.io import write_csv
 
     return write_csv(path, rows, COMPARE_COLUMNS)
-

@@ -177,4 +177,3 @@ def write_episodes(out: str | Path, records: Sequence[Mapping[str, Any]]) -> Pat
     from benchmarks.io import write_csv
 
     return write_csv(Path(out) / "episodes.csv", records)
-
