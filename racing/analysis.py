@@ -64,24 +64,9 @@ def same_race_ratios(episodes: Iterable[Row], env: str, agent: str, reference: s
     return out
 
 
-def seed_means(episodes: Iterable[Row], env: str, agent: str, column: str) -> dict[int, float]:
-    """Per training seed: the mean of ``column`` over its episodes (NaN cells left out; none left: NaN)."""
-    out = {}
-    for s, rs in by_seed(episodes, env, agent).items():
-        values = [v for v in (number(r.get(column)) for r in rs) if math.isfinite(v)]
-        out[s] = math.fsum(values) / len(values) if values else math.nan
-    return out
-
-
 def interval(values: Iterable[float]) -> tuple[float, float]:
     """Mean and 95 % Student-t half-width over the finite ``values`` (NaN half-width below two)."""
     return t_interval([v for v in values if math.isfinite(v)])
-
-
-def includes(values: Sequence[float], x: float) -> bool:
-    """Whether the 95 % t-interval of ``values`` includes ``x``."""
-    m, h = interval(values)
-    return m - h <= x <= m + h
 
 
 def never_finished(runs: Iterable[Row], env: str) -> list[str]:
@@ -115,12 +100,6 @@ def curve_phases(curve: Sequence[Row]) -> dict[str, float] | None:
 def first_lap(curve: Sequence[Row]) -> float:
     """Training steps of the first curve row whose car-episodes completed a lap on average; inf if none did."""
     return next((number(r["timesteps"]) for r in curve if number(r.get("mean_laps")) > 0), math.inf)
-
-
-GENERAL_COLUMNS = ("cars_finished", "all_finished", "border_per_lap", "car_per_lap", "time_ratio")
-"""Per training seed, the generalisation table's figures: the share of cars that finished, the share of
-races every car finished, border and car contacts per completed car-lap (mean over races), race time
-over the reference's on the same race."""
 
 
 def generalisation_table(

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from benchmarks.report import ReportError, Sources, by_agent, runs
-from racing.analysis import number
 
 OVAL = "racing/Oval-v0"
 RACING_MODELS = "docs/results/racing/models"
@@ -70,8 +69,3 @@ def models_source(src: Sources, files: str) -> str:
     """The source line of a block read from the published models' own files."""
     src.path(MODELS_README)
     return f"Source: `{RACING_MODELS}/*/{files}`, written by the training runs `{MODELS_README}` names."
-
-
-def value(row: Mapping[str, str], name: str) -> float:
-    """A run row's metric as a float (NaN if empty)."""
-    return number(row.get(name))
