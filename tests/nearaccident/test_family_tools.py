@@ -68,3 +68,9 @@ def test_the_score_collision_plot_has_one_panel_per_scenario_of_the_committed_ru
     envs = plots.score_plot(results, tmp_path / "p.png")
     assert envs == plots.board_of(results).envs() and len(envs) == 6
     assert (tmp_path / "p.png").stat().st_size > 10_000
+
+
+def test_choose_lambda_prints_one_line_per_scenario(capsys):
+    choose_lambda.main(["--episodes", "2", "--env", ENV])
+    (line,) = capsys.readouterr().out.splitlines()
+    assert line.startswith(f"{ENV}: timid ") and "-> collision_cost_s " in line

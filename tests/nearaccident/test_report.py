@@ -57,3 +57,21 @@ def test_seed_table_is_the_t_interval_of_runs_csv(repo):
     assert cells[5] == "200 (175/25/0)"  # pooled counts
     assert cells[6] == "75.0 / 25.0"  # worst seed
     assert cells[8].startswith("1.38 ± ")  # time / oracle per seed: 3/2 and 5/4
+
+
+def test_family_table_refuses_a_leaderboard_score_that_runs_csv_does_not_give(repo):
+    """The table recomputes each score at lambda from runs.csv; a leaderboard that disagrees is an error."""
+    from benchmarks.io import read_csv, write_csv
+    from benchmarks.report import ReportError
+
+    shutil.copytree(ROOT / "nearaccident/scenarios", repo / "nearaccident/scenarios")
+    sections, sources = report.load_sections(), report.Sources(repo)
+    text = report.compute(sections, "family-table", sources)
+    assert "#### nearaccident/HaltingCar-v0" in text and "| `hrl` | 5 x 200 |" in text
+    rows = read_csv(repo / STANDARD / "leaderboard.csv")
+    for r in rows:
+        if (r["env"], r["agent"], r["metric"]) == ("nearaccident/HaltingCar-v0", "oracle", "score"):
+            r["value"] = str(float(r["value"]) + 0.01)
+    write_csv(repo / STANDARD / "leaderboard.csv", rows)
+    with pytest.raises(ReportError, match="HaltingCar-v0 oracle"):
+        report.compute(sections, "family-table", report.Sources(repo))
