@@ -6,6 +6,7 @@
 - ``ppo-gail-bc-0.1``, ``ppo-gail-bc-0.5``: + BC for the first third of the budget.
 - ``sac-gail-bc-0.1``, ``sac-gail-bc-0.5``: the same on SAC (the paper could not run it).
 - ``dagger``: the SAC actor's network taught by DAgger from the heuristic (:mod:`racing.dagger`).
+- ``residual-sac``: SAC learning a bounded correction to the heuristic's action (:mod:`racing.residual`).
 
 Every learned agent trains with :func:`racing.training.trainer` on every budget
 (smoke | quick | standard | paper) and loads weights-only with
@@ -16,7 +17,7 @@ from __future__ import annotations
 
 from benchmarks.agents import register
 from benchmarks.errors import ConfigError
-from racing import dagger, training
+from racing import dagger, residual, training
 from racing.config import RaceConfig
 from racing.heuristic import HeuristicDriver
 
@@ -68,4 +69,11 @@ register(
     envs="racing/*",
     train=dagger.trainer(),
     description="the SAC actor (3 x 256) taught by DAgger from the heuristic; expert share 0.5^round (racing/dagger.py)",
+)
+register(
+    residual.AGENT,
+    residual.make_policy,
+    envs="racing/*",
+    train=residual.trainer(),
+    description="SAC learning a correction (at most 0.3) to the heuristic's action (racing/residual.py)",
 )
