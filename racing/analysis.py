@@ -178,3 +178,25 @@ def general_targets(
         )
     )
     return out
+
+
+def same_cells(
+    first: Sequence[Row], second: Sequence[Row], metrics: Sequence[str]
+) -> list[tuple[str, str, int, dict[str, tuple[float, float]]]]:
+    """The (env, agent, seed) rows both run tables hold, each with ``metric -> (first's, second's)``.
+
+    For two sweeps of the same cells (the same suite entry, seeds and models), e.g. on two machines.
+    """
+    b = {(r["env"], r["agent"], int(r["seed"])): r for r in second if r.get("status", "ok") == "ok"}
+    out = []
+    for r in first:
+        key = (r["env"], r["agent"], int(r["seed"]))
+        if r.get("status", "ok") == "ok" and key in b:
+            out.append((*key, {m: (number(r.get(m)), number(b[key].get(m))) for m in metrics}))
+    return out
+
+
+def identical(pair: tuple[float, float]) -> bool:
+    """Both values equal, NaN equal to NaN."""
+    x, y = pair
+    return x == y or (math.isnan(x) and math.isnan(y))

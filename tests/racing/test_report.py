@@ -105,3 +105,20 @@ def test_the_generalisation_table_divides_by_the_heuristic_on_the_same_race(repo
     assert "Not raced by the runner yet: `ppo` (oval, obs v0) on oval (`racing/Oval-v0`);" in text
     assert "`sac` (procedural" not in text.split("Not raced by the runner yet")[1]
     assert "| training and selection within 60 min on the 2-core machine | 50.0 min (per seed 50.0) | yes |" in text
+
+
+def test_the_same_cells_of_two_sweeps_are_compared_figure_for_figure(repo):
+    from benchmarks.io import write_csv
+
+    def row(agent, seed, time, border=0.0):
+        return {"env": "racing/Oval-v0", "agent": agent, "seed": seed, "episodes": 20, "status": "ok", "race_time_s": time, "border_collisions": border, "car_collisions": 0.0, "dnf_rate": 0.0}  # fmt: skip
+
+    write_csv(
+        repo / STANDARD / "runs.csv", [row("heuristic", 0, 134.0), row("sac", 0, 116.5, 0.68), row("ppo", 0, 120.0)]
+    )
+    _protocol_outputs(repo, [row("heuristic", 0, 134.0), row("sac", 0, 116.0, 0.76), {**row("ppo", 0, 1.0), "status": "failed"}], [])  # fmt: skip
+    text = report.compute(report.load_sections(), "racing-same-cells", report.Sources(repo))
+    assert "| `racing/Oval-v0` | heuristic | 0 | 134.000 | 134.000 | +0.000 | 0.00 / 0.00 | 0.00 / 0.00 | yes |" in text
+    assert "| `racing/Oval-v0` | sac | 0 | 116.500 | 116.000 | -0.500 | 0.68 / 0.76 | 0.00 / 0.00 | no |" in text
+    assert "| ppo |" not in text  # a failed cell is not a row
+    assert "the scripted rows 1 of 1, the learned rows 0 of 1" in text
