@@ -9,26 +9,21 @@ with a cell on each scenario, scripted and learned.
 from __future__ import annotations
 
 import math
-from pathlib import Path
-
-import yaml
 
 from benchmarks.report import STANDARD, ReportError, Sources, section, source_line, table
 from nearaccident.family import analysis
 from nearaccident.family.analysis import Board, Check, Estimate
 from nearaccident.papers import HREIL_FIG3
 
-SCENARIOS = "nearaccident/scenarios"
 SOURCES = f"`{STANDARD}/leaderboard.csv` and `runs.csv`"
 
 
-def _costs(src: Sources) -> dict[str, float]:
-    """Family env ID -> ``collision_cost_s`` [s], from the scenario files, in file order."""
-    out = {}
-    for path in sorted(Path(src.path(SCENARIOS)).glob("*.yaml")):
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-        out[data["id"]] = float(data["config"]["collision_cost_s"])
-    return out
+def _costs() -> dict[str, float]:
+    """Family env ID -> ``collision_cost_s`` [s] (the scenario file's), in registration order."""
+    from nearaccident.family import FAMILY_ENV_IDS
+    from nearaccident.family.config import env_config
+
+    return {env: float(env_config(env)["collision_cost_s"]) for env in FAMILY_ENV_IDS}
 
 
 def _board(src: Sources) -> Board:
@@ -51,7 +46,7 @@ def _check(c: Check) -> str:
 @section("family-table")
 def family_table(src: Sources) -> str:
     """Per scenario, every agent: success, collision, time, score at lambda/2, lambda and 2 lambda, mode shares."""
-    board, all_runs, costs = _board(src), src.csv(f"{STANDARD}/runs.csv"), _costs(src)
+    board, all_runs, costs = _board(src), src.csv(f"{STANDARD}/runs.csv"), _costs()
     lines = [
         "Each cell: the IQM over training seeds of the per-seed value, with the runner's stratified-bootstrap "
         "95 % CI over seeds; with one seed the interval is that seed's value. Every agent of a seed is "
@@ -111,7 +106,7 @@ def family_scripted_checks(src: Sources) -> str:
         "alone is best).",
         "",
     ]
-    for env in _costs(src):
+    for env in _costs():
         lines += [f"**{env}**", "", *map(_check, analysis.scripted_checks(board.of(env))), ""]
     lines.append(source_line(src, SOURCES))
     return "\n".join(lines)
@@ -128,7 +123,7 @@ def family_learned_checks(src: Sources) -> str:
         f"{analysis.MAX_SHARE}); then the every-step `hrl-1` and the price of not knowing the hidden state.",
         "",
     ]
-    for env in _costs(src):
+    for env in _costs():
         lines += [f"**{env}**", "", *map(_check, analysis.learned_checks(env, board.of(env))), ""]
     lines.append(source_line(src, SOURCES))
     return "\n".join(lines)
@@ -206,7 +201,7 @@ def family_learned_readme(src: Sources) -> str:
     """README lead of the near-accident results: hrl on every measured scenario of the family."""
     board = _board(src)
     out = []
-    costs = _costs(src)
+    costs = _costs()
     for env in costs:
         agents = board.of(env)
         if "hrl" not in agents:

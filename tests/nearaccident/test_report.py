@@ -64,7 +64,6 @@ def test_family_table_refuses_a_leaderboard_score_that_runs_csv_does_not_give(re
     from benchmarks.io import read_csv, write_csv
     from benchmarks.report import ReportError
 
-    shutil.copytree(ROOT / "nearaccident/scenarios", repo / "nearaccident/scenarios")
     sections, sources = report.load_sections(), report.Sources(repo)
     text = report.compute(sections, "family-table", sources)
     assert "#### nearaccident/HaltingCar-v0" in text and "| `hrl` | 5 x 200 |" in text
