@@ -12,7 +12,7 @@ For every seed of the range, this
 3. races the ``heuristic`` on it with the paper's protocol settings: 5 cars, 5 laps,
    0.5 m start jitter, race seed = track seed.
 
-It writes one row per track to docs/results/racing/tracks/validation.csv and the
+It writes one row per track to docs/results/racing/tracks/validation.json and the
 summary (printed too) to docs/results/racing/tracks/validation.md. Run it niced in
 the background; it takes about 10 minutes for 200 tracks on a loaded 2-core machine.
 """
@@ -20,7 +20,6 @@ the background; it takes about 10 minutes for 200 tracks on a loaded 2-core mach
 from __future__ import annotations
 
 import argparse
-import csv
 import statistics
 import sys
 import time
@@ -28,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.io import atomic_write_json
 from racing.heuristic import HeuristicDriver
 from racing.protocol import run_race
 from racing.trackgen import generate_track
@@ -136,10 +136,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(" ".join(f"{k}={row[k]}" for k in COLUMNS), flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / "validation.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
+    atomic_write_json(args.out / "validation.json", {"columns": list(COLUMNS), "rows": rows})
     summary = _summary(rows, args.seeds)
     (args.out / "validation.md").write_text(summary)
     print(summary)
@@ -162,7 +159,7 @@ def _summary(rows: list[dict], seeds: list[int]) -> str:
         f"# Generated tracks {seeds[0]}-{seeds[1] - 1}: validation",
         "",
         f"Made by `nice -n 10 python -m racing.trackgen_validate --seeds {seeds[0]} {seeds[1]}` "
-        "(per-track rows: validation.csv). The heuristic races 5 cars for 5 laps on each track "
+        "(per-track rows: validation.json). The heuristic races 5 cars for 5 laps on each track "
         "(start jitter 0.5 m, race seed = track seed).",
         "",
         "| measure | value |",

@@ -34,7 +34,7 @@ from racing.trackgen import (
 from racing.trackgen_env import ProceduralRacingEnv
 
 SEEDS = [0, 7, 19, 123, 4242]
-VALIDATION = "docs/results/racing/tracks/validation.csv"
+VALIDATION = "docs/results/racing/tracks/validation.json"
 
 
 @pytest.fixture(scope="module", params=SEEDS)
@@ -267,9 +267,9 @@ def test_parameter_tables_state_the_defaults():
 
 
 def test_committed_validation_shows_every_car_finishing_on_200_tracks():
-    import csv
+    import json
 
-    rows = list(csv.DictReader((Path(__file__).resolve().parents[2] / VALIDATION).open()))
+    rows = json.loads((Path(__file__).resolve().parents[2] / VALIDATION).read_text())["rows"]
     assert [int(r["seed"]) for r in rows] == list(range(200))
     assert all(float(r["cars_finished"]) == 5 and float(r["laps"]) == 5 for r in rows)
     assert all(int(r["border_crossings"]) == 0 for r in rows)
@@ -427,3 +427,15 @@ def test_heuristic_finishes_every_car_on_200_full_validation_tracks():
         if row["cars_finished"] != 5 or row["resets"] != 0:
             failed.append((seed, row["cars_finished"], row["resets"]))
     assert failed == []
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="racing/shared_space.py draws later tracks with generate_track(seed, **track_params), dropping shapes; "
+    "the learners of racing/dagger.py and racing/residual.py pass shared_space=False until it is fixed",
+)
+def test_the_shared_space_races_the_full_shape_set():
+    venv = racing.vec_env(num_races=2, track_seeds="train", shapes="full", laps=1, max_steps=50)
+    venv.seed(0)
+    venv.reset()
+    assert all("Shapes: full" in race.track.description for race in venv.shared.races)
