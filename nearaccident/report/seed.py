@@ -149,7 +149,8 @@ def nearaccident_vs_report(src: Sources) -> str:
             ]
         )
     lines = [
-        "The report's figures are its own claims (one run of 100 episodes; see `docs/provenance.md`); ours are "
+        "The report's figures are its own claims (each with its source in `nearaccident/papers.py`, see "
+        "`docs/provenance.md`); ours are "
         "means over seeds of the standard run, with pooled episode counts.",
         "",
         *table(
