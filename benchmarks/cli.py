@@ -104,8 +104,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
         report_cells=suite.cells(seeds=args.seeds, episodes=args.episodes, check_models=False),
         publish=args.publish,
     )
-    text = (Path(args.out) / "leaderboard.md").read_text(encoding="utf-8")
-    print(text)
+    from benchmarks.runner.leaderboard import terminal_summary
+
+    print(terminal_summary(result.leaderboard))
+    print(f"the full leaderboard, every metric with its CI: {args.out}/leaderboard.md")
     print(f"{len(result.ok)} cells run, {len(result.skipped)} already done, {len(result.failed)} failed")
     print(
         f"wrote {args.out}/episodes.csv, runs.csv, leaderboard.csv, leaderboard.md, timing.csv, manifest.json, plots/"

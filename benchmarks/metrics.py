@@ -58,20 +58,24 @@ class MetricSpec:
         metrics: the fixed metrics, in display order.
         prefixes: episode columns starting with these are averaged under their own
             name (higher is better is unknown for them: treated as informative only).
-        headline: metric names that get a bar chart.
+        headline: metric names that get a plot.
+        key: the env's one figure in ``drivebench run``'s terminal summary, in order of
+            preference: the first with a value on that env is shown (default: the headline's,
+            then every metric, in order).
     """
 
     metrics: tuple[Metric, ...]
     prefixes: tuple[str, ...] = ()
     headline: tuple[str, ...] = field(default=())
+    key: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
         names = [m.name for m in self.metrics]
-        unknown = [h for h in self.headline if h not in names]
+        unknown = [h for h in (*self.headline, *self.key) if h not in names]
         if unknown:
             raise ConfigError(
-                f"headline metric(s) {', '.join(map(repr, unknown))} are not among the spec's "
-                f"metrics ({', '.join(names)}); add them to metrics or drop them from headline"
+                f"headline or key metric(s) {', '.join(map(repr, unknown))} are not among the spec's "
+                f"metrics ({', '.join(names)}); add them to metrics or drop them from headline and key"
             )
 
     def metric(self, name: str) -> Metric | None:

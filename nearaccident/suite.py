@@ -20,6 +20,7 @@ METRICS = MetricSpec(
     ),
     prefixes=("mode_share_",),  # the hierarchical agents' share of each mode
     headline=("success_rate", "collision_rate", "mean_time_s", "score"),
+    key=("score", "success_rate"),  # the family's score; the seed scenario has none
 )
 
 SUITE = Suite(

@@ -26,6 +26,7 @@ METRICS = MetricSpec(
         Metric("gap_m", "mean", "gap_m", True, "m"),
     ),
     headline=("border_collisions", "car_collisions", "race_time_s", "dnf_rate"),
+    key=("race_time_s",),
 )
 
 SUITE = Suite(

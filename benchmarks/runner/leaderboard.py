@@ -143,6 +143,52 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(parts)
 
 
+def key_metric(env: str, rows: Sequence[Mapping[str, Any]]) -> str | None:
+    """The metric ``drivebench run`` shows for ``env``: the first of its suite's ``key`` (then headline, then
+    every metric) that some agent has a value of; ``None`` if the env has no value at all."""
+    from benchmarks.plugins import metrics_for
+
+    spec = metrics_for(env)
+    preferred = [*spec.key, *spec.headline, *(m.name for m in spec.metrics)] if spec is not None else []
+    present = [str(r["metric"]) for r in rows if r["env"] == env and int(r["n_runs"]) > 0]
+    for metric in [*preferred, *present]:
+        if metric in present and not all(math.isnan(_float(r["value"])) for r in rows if r["metric"] == metric):
+            return metric
+    return None
+
+
+def terminal_summary(rows: Sequence[Mapping[str, Any]], width: int = 120) -> str:
+    """``drivebench run``'s summary: per env, its key metric's IQM and 95 % CI per agent, best first.
+
+    Every line fits ``width`` columns; the full leaderboard is ``leaderboard.md``.
+    """
+    from benchmarks.metrics import higher_is_better
+    from benchmarks.plugins import metrics_for
+
+    out: list[str] = []
+    for env in dict.fromkeys(str(r["env"]) for r in rows):
+        metric = key_metric(env, rows)
+        if metric is None:
+            continue
+        mine = [r for r in rows if r["env"] == env and r["metric"] == metric and int(r["n_runs"]) > 0]
+        higher = higher_is_better(metrics_for(env), metric)
+        spec = metrics_for(env)
+        unit = (spec.metric(metric).unit if spec is not None and spec.metric(metric) is not None else "") or ""
+        direction = {True: "higher is better", False: "lower is better"}.get(higher, "")
+        head = f"{env}: {metric}" + (f" [{unit}]" if unit and unit != "count" else "")
+        out.append((head + f", IQM [95 % CI] over runs{'; ' + direction if direction else ''}")[:width])
+        sign = -1.0 if higher else 1.0
+        ranked = sorted(mine, key=lambda r: math.inf if math.isnan(_float(r["value"])) else sign * _float(r["value"]))
+        name_w = min(max(len(str(r["agent"])) for r in ranked), 40)
+        for r in ranked:
+            v, lo, hi = _float(r["value"]), _float(r["ci_low"]), _float(r["ci_high"])
+            ci = "" if math.isnan(lo) else f"[{_fmt(lo, metric)}, {_fmt(hi, metric)}]"
+            runs = f"{r['n_runs']} run" + ("s" if int(r["n_runs"]) != 1 else "")
+            out.append(f"  {str(r['agent'])[:name_w]:<{name_w}}  {_fmt(v, metric):>10}  {ci:<24}  {runs}"[:width])
+        out.append("")
+    return "\n".join(out)
+
+
 def write_outputs(out: str | Path, cells: Sequence[Cell]) -> dict[str, Any]:
     """Rebuild ``episodes.csv``, ``runs.csv``, ``timing.csv``, ``leaderboard.csv`` and ``leaderboard.md``.
 

@@ -17,7 +17,10 @@ def test_run_smoke_suite_from_the_cli(tmp_path, capsys):
     out = tmp_path / "smoke"
     assert main(["run", "--suite", "smoke", "--out", str(out), "--workers", "2", "--quiet"]) == 0
     printed = capsys.readouterr().out
-    assert "| expert-normal |" in printed and "| heuristic |" in printed and "IQM" in printed
+    assert "  expert-normal " in printed and "  heuristic " in printed and "IQM [95 % CI]" in printed
+    summary = printed[: printed.index("the full leaderboard")]  # what follows names tmp paths
+    assert max(map(len, summary.splitlines())) <= 120
+    assert "| expert-normal |" in (out / "leaderboard.md").read_text()
     runs = read_csv(out / "runs.csv")
     assert runs and all(r["status"] == "ok" for r in runs)
     manifest = json.loads((out / "manifest.json").read_text())
@@ -160,3 +163,38 @@ def test_run_with_envs_is_not_refused_for_another_envs_missing_model(tmp_path, c
     assert "1 cells run" in capsys.readouterr().out
     assert main(args) == 2  # the whole suite is still refused, naming the missing model
     assert "HiddenIntent-v0 ppo_s0" in capsys.readouterr().err
+
+
+def test_the_terminal_summary_is_each_envs_key_metric_best_first_within_120_columns():
+    from benchmarks.runner.leaderboard import terminal_summary
+
+    def row(env, agent, metric, value, n=5):
+        return {
+            "env": env,
+            "agent": agent,
+            "metric": metric,
+            "value": value,
+            "ci_low": value - 1,
+            "ci_high": value + 1,
+            "n_runs": n,
+        }
+
+    long_name = "an-agent-with-a-name-much-longer-than-anyone-would-type-" * 3
+    rows = [
+        row("nearaccident/Merge-v0", "hrl", "score", -6.5),
+        row("nearaccident/Merge-v0", long_name, "score", -9.0),
+        row("nearaccident/Merge-v0", "oracle", "score", -4.1),
+        row("nearaccident/Merge-v0", "oracle", "success_rate", 1.0),
+        row("nearaccident/Intersection-v0", "hrl", "score", float("nan"), 0),
+        row("nearaccident/Intersection-v0", "hrl", "success_rate", 0.9),
+        row("racing/Oval-v0", "sac", "race_time_s", 117.5, 3),
+        row("racing/Oval-v0", "heuristic", "race_time_s", 134.3, 3),
+    ]
+    text = terminal_summary(rows)
+    lines = text.splitlines()
+    assert max(map(len, lines)) <= 120
+    merge = lines.index(next(x for x in lines if x.startswith("nearaccident/Merge-v0: score")))
+    assert [x.split()[0] for x in lines[merge + 1 : merge + 4]] == ["oracle", "hrl", long_name[:40]]  # higher first
+    assert any(x.startswith("nearaccident/Intersection-v0: success_rate") for x in lines)  # no score there
+    oval = lines.index(next(x for x in lines if x.startswith("racing/Oval-v0: race_time_s")))
+    assert lines[oval + 1].split()[0] == "sac"  # lower is better
