@@ -6,12 +6,13 @@ before the scripted agents and data generation were changed to read the env's co
 ``test_reference.py`` recomputes every entry with the current code: the seed
 scenario's behaviour must not change.
 
-The smoke models' weights are recorded per torch CPU kernel level
-(``torch.backends.cpu.get_cpu_capability()``): the imitation nets' float arithmetic
-differs in the last bits between an AVX-512 machine (where 922e15d recorded them) and an
-AVX2 one (recorded 2026-12-17 on an AMD EPYC, from the same code: the expert data and the
-scripted episodes are identical on both). On a kernel level with no record the tests check
-that two trainings give the same weights.
+The smoke models' weights are recorded once per kind of machine seen: the imitation nets'
+float arithmetic differs in the last bits between the Intel Xeon where 922e15d recorded them
+(torch CPU capability AVX512, the record's ``AVX512`` key) and the AMD EPYC machines (the
+``AVX2`` key, recorded 2026-12-17 on one whose torch reported AVX2; on 2026-12-21 an AMD EPYC
+whose torch reports AVX512 gave the same weights, so the difference follows the vendor's
+kernels, not the capability torch reports). The expert data and the scripted episodes are
+identical on all of them. A trained model must therefore equal one of the recorded variants.
 """
 
 from __future__ import annotations
@@ -91,10 +92,10 @@ def cpu_capability() -> str:
     return str(torch.backends.cpu.get_cpu_capability())
 
 
-def recorded_smoke_hashes(records: dict[str, Any], agent: str) -> dict[str, str] | None:
-    """The recorded smoke weights of ``agent`` for this machine's kernel level, or ``None`` if none was recorded."""
-    by_level = records["smoke_models"]["sha256_by_torch_cpu_capability"]
-    return by_level.get(cpu_capability(), {}).get(agent)
+def recorded_smoke_variants(records: dict[str, Any], agent: str) -> list[dict[str, str]]:
+    """Every recorded variant of ``agent``'s smoke weights, one per kind of machine seen (see the module docstring)."""
+    by_machine = records["smoke_models"]["sha256_by_torch_cpu_capability"]
+    return [hashes[agent] for hashes in by_machine.values() if agent in hashes]
 
 
 def record() -> dict[str, Any]:

@@ -23,7 +23,5 @@ def test_expert_data_is_bit_identical():
 def test_smoke_models_are_bit_identical(agent):
     """Trained from scratch, without the artefact cache (test_cache.py covers the cached path)."""
     hashes = reference.smoke_model_hashes(agent, cache_dir=False)
-    recorded = reference.recorded_smoke_hashes(RECORDED, agent)
-    if recorded is None:  # a kernel level with no record: at least, training is deterministic here
-        recorded = reference.smoke_model_hashes(agent, cache_dir=False)
-    assert hashes == recorded
+    variants = reference.recorded_smoke_variants(RECORDED, agent)
+    assert len(variants) == 2 and hashes in variants, "the weights equal neither recorded machine's"
