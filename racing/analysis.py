@@ -69,15 +69,6 @@ def interval(values: Iterable[float]) -> tuple[float, float]:
     return t_interval([v for v in values if math.isfinite(v)])
 
 
-def never_finished(runs: Iterable[Row], env: str) -> list[str]:
-    """The agents of ``env`` no car of which finished a race on any seed (``dnf_rate`` 1 on every run)."""
-    agents: dict[str, list[float]] = {}
-    for r in runs:
-        if r["env"] == env:
-            agents.setdefault(r["agent"], []).append(number(r["dnf_rate"]))
-    return [a for a, v in agents.items() if v and all(x == 1.0 for x in v)]
-
-
 def curve_phases(curve: Sequence[Row]) -> dict[str, float] | None:
     """A training curve's mean return and laps early (first third of its steps) and late (last fifth).
 

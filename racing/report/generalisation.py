@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 
 from benchmarks.report import Sources, pm, section, table
@@ -82,29 +81,3 @@ def racing_generalisation(src: Sources) -> str:
             _source(src),
         ]
     )
-
-
-def _finished(cols: Mapping[str, Mapping[int, float]], raced: str) -> str:
-    ratio = list(cols["time_ratio"].values())
-    time = f", race time {pm(ratio, 2)}× the heuristic's" if any(math.isfinite(x) for x in ratio) else ""
-    return f"{RACED_ON_LABEL[raced]} tracks {pm(list(cols['cars_finished'].values()), 2)} of cars finish{time}"
-
-
-@section("racing-generalisation-readme")
-def racing_generalisation_readme(src: Sources) -> str:
-    """The README's generalisation findings: cars finished and race time on unseen tracks, and the targets met."""
-    g = _table(src)
-    parts = []
-    for trained in ("oval-v0", "procedural-v1"):
-        cells = [_finished(g[(trained, "sac", raced)], raced) for raced in ("heldout", "circuit") if (trained, "sac", raced) in g]  # fmt: skip  # noqa: E501
-        if cells:
-            parts.append(f"- `sac` trained on the {TRAINED_ON_LABEL[trained]}: " + "; ".join(cells) + ".")
-    targets = general_targets(g, _minutes(src, "sac"), lambda v, d: pm(v, d))
-    met = [t for t, _, ok in targets if ok]
-    missed = "; ".join(f"{t} ({v})" for t, v, ok in targets if not ok)
-    parts.append(
-        f"- Issue 18's targets for procedural `sac`: {len(met)} of {len(targets)} met"
-        + (f"; missed: {missed}" if missed else "")
-        + ". Table: `docs/results/racing.md`, generalisation."
-    )
-    return "\n".join([*parts, "", _source(src)])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 
 from benchmarks.report import (
@@ -11,15 +10,13 @@ from benchmarks.report import (
     agents_of,
     by_agent,
     column,
-    iqm,
-    per_seed,
     pm,
     runs,
     section,
     source_line,
     table,
 )
-from racing.analysis import interval, never_finished, seed_ratios
+from racing.analysis import interval, seed_ratios
 from racing.papers import PAPER_SAC_PPO_RATIO, PAPER_TABLE_I
 from racing.report.common import OVAL, PROTOCOL, protocol_runs, protocol_source
 
@@ -93,38 +90,6 @@ def racing_ratio(src: Sources) -> str:
             "`sac` seed t's mean race time over `ppo` seed t's.",
             "",
             source_line(src, f"`{STANDARD}/runs.csv`"),
-        ]
-    )
-
-
-def _nan_last(x: float) -> float:
-    return math.inf if math.isnan(x) else x
-
-
-@section("racing-readme")
-def racing_readme(src: Sources) -> str:
-    """The README's racing findings: leaderboard figures (IQM) and the SAC/PPO ratio."""
-    rows = runs(src, OVAL)
-
-    def v(agent: str, metric: str) -> float:
-        return iqm(src, OVAL, agent, metric)
-
-    ratios = list(sac_ppo_ratios(src).values())
-    never = never_finished(rows, OVAL)
-    fastest = min(agents_of(rows), key=lambda a: _nan_last(v(a, "race_time_s")))
-    return "\n".join(
-        [
-            f"- `sac` and `ppo` both race: {v('sac', 'race_time_s'):.2f} s and {v('ppo', 'race_time_s'):.2f} s per "
-            f"5-lap race, against {v('heuristic', 'race_time_s'):.2f} s for the scripted `heuristic` (leaderboard "
-            f"IQMs). The SAC/PPO race-time ratio is {pm(ratios, 3)} (mean over seeds ± 95 % t half-width; per seed "
-            f"{per_seed(ratios)}; paper {PAPER_SAC_PPO_RATIO:.3f}).",
-            f"- Border collisions per car per race: `sac` {v('sac', 'border_collisions'):.2f}, `ppo` "
-            f"{v('ppo', 'border_collisions'):.2f}; car collisions {v('sac', 'car_collisions'):.2f} and "
-            f"{v('ppo', 'car_collisions'):.2f}.",
-            f"- Fastest model (lowest race-time IQM): `{fastest}`. "
-            f"No car finished a race on any seed: {', '.join(f'`{a}`' for a in never)}.",
-            "",
-            source_line(src, f"`{STANDARD}/leaderboard.csv` and `runs.csv`"),
         ]
     )
 

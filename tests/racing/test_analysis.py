@@ -39,17 +39,6 @@ def test_seed_ratios_pair_the_same_training_seed():
     assert PAPER_SAC_PPO_RATIO == pytest.approx(65.2 / 72.0)
 
 
-def test_never_finished_needs_every_run_at_full_dnf():
-    runs = [
-        {"env": "e", "agent": "a", "dnf_rate": "1.0"},
-        {"env": "e", "agent": "a", "dnf_rate": "1.0"},
-        {"env": "e", "agent": "b", "dnf_rate": "1.0"},
-        {"env": "e", "agent": "b", "dnf_rate": "0.2"},
-        {"env": "f", "agent": "c", "dnf_rate": "1.0"},
-    ]
-    assert analysis.never_finished(runs, "e") == ["a"]
-
-
 def test_curve_phases_split_at_a_third_and_four_fifths_of_the_steps():
     curve = [{"timesteps": str(t), "mean_return": str(t / 10), "mean_laps": str(t / 100)} for t in range(10, 101, 10)]
     curve.append({"timesteps": "105", "mean_return": "", "mean_laps": "9"})  # no return: not a row of the curve
