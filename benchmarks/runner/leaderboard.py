@@ -17,7 +17,11 @@ from benchmarks.runner.cells import Cell, read_cell
 from benchmarks.stats import iqm, stratified_bootstrap_ci
 
 RUN_COLUMNS = ("env", "agent", "seed", "budget", "episodes", "eval_seed", "status", "error")
-LEADERBOARD_COLUMNS = ("env", "agent", "metric", "value", "ci_low", "ci_high", "n_runs")
+LEADERBOARD_COLUMNS = ("env", "agent", "metric", "value", "ci_low", "ci_high", "n_runs", "worst")
+"""``worst``: the worst run's value (the lowest if higher is better, else the highest; empty if the
+metric has no direction). An IQM trims the tails, so a safety figure needs the seed that crashes."""
+TABLE_COLUMNS = 6
+"""Metrics per table of ``leaderboard.md``: wider tables scroll sideways in a browser."""
 TIMING_COLUMNS = ("env", "agent", "seed", "train_s", "eval_s")
 BOOTSTRAP_SEED = 0
 
@@ -76,6 +80,9 @@ def leaderboard(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     Runs whose value of a metric is NaN (e.g. no lap finished) are left out of that
     metric; ``n_runs`` counts the runs used.
     """
+    from benchmarks.metrics import higher_is_better
+    from benchmarks.plugins import metrics_for
+
     groups: dict[tuple[str, str], list[Mapping[str, Any]]] = {}
     for row in runs:
         if row.get("status") == "ok":
@@ -91,14 +98,30 @@ def leaderboard(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
             if not values:
                 rows.append(
                     dict(
-                        env=env, agent=agent, metric=metric, value=math.nan, ci_low=math.nan, ci_high=math.nan, n_runs=0
+                        env=env,
+                        agent=agent,
+                        metric=metric,
+                        value=math.nan,
+                        ci_low=math.nan,
+                        ci_high=math.nan,
+                        n_runs=0,
+                        worst=math.nan,
                     )
                 )
                 continue
             low, high = stratified_bootstrap_ci(values, iqm, seed=BOOTSTRAP_SEED)
+            direction = higher_is_better(metrics_for(env), metric)
+            worst = math.nan if direction is None else (min(values) if direction else max(values))
             rows.append(
                 dict(
-                    env=env, agent=agent, metric=metric, value=iqm(values), ci_low=low, ci_high=high, n_runs=len(values)
+                    env=env,
+                    agent=agent,
+                    metric=metric,
+                    value=iqm(values),
+                    ci_low=low,
+                    ci_high=high,
+                    n_runs=len(values),
+                    worst=worst,
                 )
             )
     return rows
@@ -112,34 +135,58 @@ def _fmt(value: float, metric: str) -> str:
     return f"{value:.2f}"
 
 
+def _is_safety(metric: str, env: str) -> bool:
+    """A rate where lower is better (collisions, timeouts, cars not finishing): its worst seed is shown."""
+    from benchmarks.metrics import higher_is_better
+    from benchmarks.plugins import metrics_for
+
+    return metric.endswith("_rate") and higher_is_better(metrics_for(env), metric) is False
+
+
 def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
-    """The leaderboard as Markdown: one table per env, ``value [ci_low, ci_high]`` per cell."""
+    """The leaderboard as Markdown, per env: the IQMs (one number per cell), their 95 % CIs, and the worst
+    seed of the safety rates, each in tables of at most :data:`TABLE_COLUMNS` metrics; mode shares apart."""
     envs: dict[str, dict[str, dict[str, Mapping[str, Any]]]] = {}
     for r in rows:
         envs.setdefault(str(r["env"]), {}).setdefault(str(r["agent"]), {})[str(r["metric"])] = r
     parts: list[str] = []
+
+    def tables(title: str, by_agent: dict, metrics: list[str], cell: Any, runs: bool = False) -> None:
+        for start in range(0, len(metrics), TABLE_COLUMNS):
+            chunk = metrics[start : start + TABLE_COLUMNS]
+            parts.append(f"{title}\n")
+            parts.append("| agent |" + (" runs |" if runs else "") + "".join(f" {m} |" for m in chunk))
+            parts.append("|---|" + ("---|" if runs else "") + "---|" * len(chunk))
+            for agent, per in by_agent.items():
+                n = f" {max(int(r['n_runs']) for r in per.values())} |" if runs else ""
+                parts.append(f"| {agent} |{n}" + "".join(f" {cell(per.get(m), m)} |" for m in chunk))
+            parts.append("")
+
+    def iqm_cell(r: Mapping[str, Any] | None, metric: str) -> str:
+        return "" if r is None else _fmt(_float(r["value"]), metric)
+
+    def ci_cell(r: Mapping[str, Any] | None, metric: str) -> str:
+        if r is None or math.isnan(_float(r["ci_low"])):
+            return ""
+        return f"{_fmt(_float(r['ci_low']), metric)} – {_fmt(_float(r['ci_high']), metric)}"
+
+    def worst_cell(r: Mapping[str, Any] | None, metric: str) -> str:
+        return "" if r is None or math.isnan(_float(r.get("worst"))) else _fmt(_float(r["worst"]), metric)
+
     for env, by_agent in envs.items():
         metrics: dict[str, None] = {}
         for per in by_agent.values():  # a metric no run of the env has (n_runs 0 everywhere) is no column
             metrics.update(dict.fromkeys(m for m, r in per.items() if int(r["n_runs"]) > 0))
+        fixed = [m for m in metrics if not m.startswith("mode_share_")]
+        shares = [m for m in metrics if m.startswith("mode_share_")]
         parts.append(f"### {env}\n")
-        parts.append("IQM over runs (seeds) [stratified-bootstrap 95 % CI]; `runs`: successful runs of the agent\n")
-        parts.append("| agent | runs | " + " | ".join(metrics) + " |")
-        parts.append("|---|---|" + "---|" * len(metrics))
-        for agent, per in by_agent.items():
-            cells = []
-            for metric in metrics:
-                r = per.get(metric)
-                if r is None:
-                    cells.append("")
-                    continue
-                v, lo, hi = (_float(r["value"]), _float(r["ci_low"]), _float(r["ci_high"]))
-                cells.append(
-                    _fmt(v, metric) if math.isnan(lo) else f"{_fmt(v, metric)} [{_fmt(lo, metric)}, {_fmt(hi, metric)}]"
-                )
-            runs = max(int(r["n_runs"]) for r in per.values())
-            parts.append(f"| {agent} | {runs} | " + " | ".join(cells) + " |")
-        parts.append("")
+        tables("IQM over runs (seeds); `runs`: successful runs of the agent", by_agent, fixed, iqm_cell, runs=True)
+        tables("Stratified-bootstrap 95 % CI of each IQM", by_agent, fixed, ci_cell)
+        safety = [m for m in fixed if _is_safety(m, env)]
+        if safety:
+            tables("The worst run (seed) of each safety rate: the IQM trims it", by_agent, safety, worst_cell)
+        if shares:
+            tables("Share of each mode (hierarchical agents), IQM over runs", by_agent, shares, iqm_cell)
     return "\n".join(parts)
 
 

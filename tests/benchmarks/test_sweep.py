@@ -52,10 +52,12 @@ def test_outputs_have_the_documented_schema(two_sweeps):
     assert [(r["agent"], r["seed"]) for r in runs] == [(c.agent, str(c.seed)) for c in cells]
     assert {"success_rate", "collision_rate", "timeout_rate", "mean_time_s", "mean_return"} <= set(runs[0])
     board = read_csv(a / "leaderboard.csv")
-    assert list(board[0]) == ["env", "agent", "metric", "value", "ci_low", "ci_high", "n_runs"]
+    assert list(board[0]) == ["env", "agent", "metric", "value", "ci_low", "ci_high", "n_runs", "worst"]
+    hrl = [r for r in board if r["metric"] == "success_rate" and r["agent"] == "test-search"]
+    assert float(hrl[0]["worst"]) == min(float(r["success_rate"]) for r in runs if r["agent"] == "test-search")
     assert {"mode_share_fast", "mode_share_slow"} <= {r["metric"] for r in board if r["agent"] == "test-search"}
     md = (a / "leaderboard.md").read_text()
-    assert "| test-search |" in md and "[" in md
+    assert "| test-search |" in md and " – " in md and "worst run" in md
 
 
 def test_learned_cell_keeps_its_model_and_plots_are_drawn(two_sweeps):
