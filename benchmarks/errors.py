@@ -20,6 +20,17 @@ class ConfigError(DrivebenchError, ValueError):
     """A config key does not exist, or its value has the wrong type or range."""
 
 
+class DataFileError(ConfigError):
+    """A data file (a track, a scenario, a suite) cannot be read, or one of its fields holds a bad value.
+
+    The message names the file, the field, the value received and what was expected.
+    """
+
+
+class UsageError(ConfigError):
+    """A command-line flag has a malformed or out-of-range value; the message names the flag."""
+
+
 class UnknownAgentError(DrivebenchError, KeyError):
     """No agent of that name is registered for that environment."""
 
@@ -47,6 +58,16 @@ class ModelFileError(DrivebenchError, ValueError):
 
 class MissingExtraError(DrivebenchError, ImportError):
     """An optional dependency is not installed; the message names the extra."""
+
+
+def brief(value: object, limit: int = 80) -> str:
+    """``repr(value)`` on one line, cut to about ``limit`` characters, for error messages.
+
+    A message quotes the value received; a whole centreline or a YAML block would bury
+    the rest of the line.
+    """
+    text = " ".join(repr(value).split())
+    return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 
 def missing_extra(package: str, extra: str) -> MissingExtraError:

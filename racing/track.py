@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from benchmarks.errors import ConfigError
+from benchmarks.errors import ConfigError, DataFileError, brief
 from racing.catalogue import TRACKS, TRACKS_DIR
 
 CENTRELINE_DECIMALS = 4
@@ -362,15 +362,193 @@ def load_track(name_or_path: str | Path | Track) -> Track:
     """Load a shipped track by name (e.g. ``"oval"``) or a JSON file by path; a :class:`Track` is returned as is.
 
     Raises:
-        ConfigError: unknown track name, or a track file with unknown keys.
+        ConfigError: unknown track name; :class:`benchmarks.errors.DataFileError` (a
+            ``ConfigError``) for a missing or unreadable file or a bad field
+            (:func:`check_track_data`).
     """
     if isinstance(name_or_path, Track):
         return name_or_path
-    data = json.loads(track_file(name_or_path).read_text())
+    path = track_file(name_or_path)
+    if not path.is_file():
+        raise DataFileError(
+            f"track file {str(path)!r} does not exist; pass a shipped track's name ({', '.join(TRACKS)}) "
+            "or the path of a track .json file (python -m racing.trackgen writes one)"
+        )
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise DataFileError(f"track file {path} is not valid JSON ({exc}); fix the file or regenerate it") from exc
+    check_track_data(data, f"track file {path}")
+    return build_track(data)
+
+
+_REQUIRED_TRACK_KEYS = sorted(_TRACK_KEYS - {"description", "recipe"})
+_PIT_KEYS = {"from_s", "to_s", "ramp", "width", "slots", "first_slot_s", "slot_spacing"}
+_GRID_KEYS = {"slots", "first_s", "spacing", "lateral"}
+_BUILDING_KEYS = {"centre", "size", "angle"}
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _segments_cross(pts: np.ndarray) -> tuple[int, int] | None:
+    """The first pair of edges of the closed polyline ``pts`` that cross properly, if any.
+
+    Edge ``i`` runs from point ``i`` to point ``i + 1`` (the last one back to point 0).
+    Edges sharing a point (neighbours) never count: their shared end lies on both.
+    """
+    a, d = pts, np.roll(pts, -1, axis=0) - pts
+    # side[i, j]: the sign of point j relative to edge i's line (0 on it)
+    side_a = np.sign(d[:, None, 0] * (a[None, :, 1] - a[:, None, 1]) - d[:, None, 1] * (a[None, :, 0] - a[:, None, 0]))
+    side_b = np.roll(side_a, -1, axis=1)  # point j + 1 is edge j's end
+    straddles = side_a * side_b < 0  # edge j's ends lie on both sides of edge i's line
+    i, j = np.nonzero(np.triu(straddles & straddles.T, k=1))
+    return (int(i[0]), int(j[0])) if len(i) else None
+
+
+def check_track_data(data: Any, where: str = "track data") -> None:
+    """Refuse track data (a parsed track file) that :func:`build_track` would choke on or race wrongly.
+
+    Checks every key's presence and type, finiteness (no NaN or inf), signs (widths,
+    margins, spacings and references > 0 or >= 0), the centreline's shape (at least 3
+    points, no zero-length edge, counter-clockwise, not crossing itself) and the
+    sub-objects ``pit``, ``grid`` and ``buildings``.
+
+    Args:
+        data: the parsed JSON.
+        where: how the message names the data, e.g. ``"track file racing/tracks/oval.json"``.
+
+    Raises:
+        DataFileError: one line naming ``where``, the field, the value, what was expected and the fix.
+    """
+
+    def bad(field: str, value: Any, expected: str, fix: str = "fix the file") -> DataFileError:
+        return DataFileError(f"{where}: {field} = {brief(value)}; expected {expected}; {fix}")
+
+    if not isinstance(data, dict):
+        raise bad("the top level", data, "a JSON object with keys " + ", ".join(_REQUIRED_TRACK_KEYS))
     unknown = sorted(set(data) - _TRACK_KEYS)
     if unknown:
-        raise ConfigError(f"unknown track key(s) {unknown}; allowed keys: {sorted(_TRACK_KEYS)}")
-    return build_track(data)
+        raise DataFileError(
+            f"{where}: unknown track key(s) {unknown}; allowed keys: {sorted(_TRACK_KEYS)}; remove or rename them"
+        )
+    missing = [k for k in _REQUIRED_TRACK_KEYS if k not in data]
+    if missing:
+        raise DataFileError(
+            f"{where}: missing key(s) {missing}; a track file needs {_REQUIRED_TRACK_KEYS} "
+            "(see racing/tracks/oval.json); add them"
+        )
+    if not isinstance(data["name"], str) or not data["name"]:
+        raise bad("name", data["name"], "a non-empty string")
+    if not isinstance(data.get("description", ""), str):
+        raise bad("description", data["description"], "a string")
+    if "recipe" in data and not (
+        isinstance(data["recipe"], list) and all(isinstance(c, list) and c for c in data["recipe"])
+    ):
+        raise bad("recipe", data["recipe"], 'a list of turtle commands such as ["S", 40] or ["A", 45, 180]')
+
+    pts = data["centreline"]
+    points_fix = "give the loop's points in order (or rebuild them: python -m racing.track --rebuild PATH)"
+    if not isinstance(pts, list) or len(pts) < 3:
+        size = f"{len(pts)} point(s)" if isinstance(pts, list) else type(pts).__name__
+        raise bad("centreline", pts, f"a closed loop of at least 3 [x, y] points [m], got {size}", points_fix)
+    for k, p in enumerate(pts):
+        if not (isinstance(p, list) and len(p) == 2 and all(map(_number, p))):
+            raise bad(f"centreline[{k}]", p, "an [x, y] pair of finite numbers [m]", points_fix)
+    xy = np.asarray(pts, dtype=np.float64)
+    seg_len = np.linalg.norm(np.roll(xy, -1, axis=0) - xy, axis=1)
+    if (seg_len < 1e-9).any():
+        k = int(np.argmax(seg_len < 1e-9))
+        raise bad(
+            f"centreline[{k}]",
+            pts[k],
+            f"a point distinct from the next one (centreline[{(k + 1) % len(pts)}] is the same)",
+            "remove the duplicate (the loop closes by itself: do not repeat the first point at the end)",
+        )
+    area = 0.5 * float(np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1]))
+    if area <= 0:
+        raise bad(
+            "centreline",
+            pts,
+            f"a counter-clockwise loop enclosing an area, got signed area {area:.3g} m^2",
+            "reverse the points' order" if area < 0 else points_fix,
+        )
+    crossing = _segments_cross(xy)
+    if crossing is not None:
+        i, j = crossing
+        raise bad(
+            "centreline",
+            pts,
+            f"a simple loop, but edge {i}-{(i + 1) % len(pts)} crosses edge {j}-{(j + 1) % len(pts)}",
+            points_fix,
+        )
+
+    hw = data["half_width"]
+    if isinstance(hw, list):
+        if len(hw) != len(pts) or not all(_number(w) and w > 0 for w in hw):
+            raise bad("half_width", hw, f"a number > 0 [m] or a list of {len(pts)} numbers > 0, one per point")
+    elif not (_number(hw) and hw > 0):
+        raise bad("half_width", hw, "a finite number > 0 [m] (half the asphalt's width)")
+    for key in ("outer_margin", "inner_margin"):
+        if not (_number(data[key]) and data[key] >= 0):
+            raise bad(key, data[key], "a finite number >= 0 [m]")
+    for key in ("lap_time_ref", "speed_ref"):
+        if not (_number(data[key]) and data[key] > 0):
+            raise bad(key, data[key], f"a finite number > 0 [{'s' if key == 'lap_time_ref' else 'm/s'}]")
+    n_cp = data["checkpoints"]
+    if not (isinstance(n_cp, int) and not isinstance(n_cp, bool) and n_cp >= 2):
+        raise bad("checkpoints", n_cp, "an integer >= 2 (the start line is checkpoint 0)")
+
+    borders = data["inner_border"]
+    if not isinstance(borders, list):
+        raise bad("inner_border", borders, "a list of [from_s, to_s] arc-length ranges [m]")
+    for k, r in enumerate(borders):
+        if not (isinstance(r, list) and len(r) == 2 and all(map(_number, r)) and r[0] <= r[1]):
+            raise bad(f"inner_border[{k}]", r, "a [from_s, to_s] pair of finite numbers with from_s <= to_s [m]")
+
+    def sub(key: str, allowed: set[str], required: set[str]) -> dict[str, Any]:
+        value = data[key]
+        if not isinstance(value, dict):
+            raise bad(key, value, f"an object with keys {sorted(required)}")
+        extra = sorted(set(value) - allowed)
+        if extra:
+            raise bad(key, value, f"only the keys {sorted(allowed)}, got unknown {extra}", "remove or rename them")
+        absent = sorted(required - set(value))
+        if absent:
+            raise bad(key, value, f"the keys {sorted(required)}, missing {absent}", "add them")
+        return value
+
+    def numbers(key: str, obj: dict[str, Any], positive: tuple[str, ...], finite: tuple[str, ...]) -> None:
+        for k in positive:
+            if k in obj and not (_number(obj[k]) and obj[k] > 0):
+                raise bad(f"{key}.{k}", obj[k], "a finite number > 0 [m]")
+        for k in finite:
+            if not _number(obj[k]):
+                raise bad(f"{key}.{k}", obj[k], "a finite number [m]")
+        if not (isinstance(obj["slots"], int) and not isinstance(obj["slots"], bool) and obj["slots"] >= 1):
+            raise bad(f"{key}.slots", obj["slots"], "an integer >= 1 (one per car)")
+
+    pit = sub("pit", _PIT_KEYS, _PIT_KEYS - {"ramp"})
+    numbers("pit", pit, ("width", "ramp", "slot_spacing"), ("from_s", "to_s", "first_slot_s"))
+    if not pit["from_s"] < pit["to_s"]:
+        raise bad("pit", pit, f"from_s < to_s (arc lengths [m]), got {pit['from_s']} >= {pit['to_s']}")
+    grid = sub("grid", _GRID_KEYS, _GRID_KEYS)
+    numbers("grid", grid, ("spacing",), ("first_s", "lateral"))
+
+    buildings = data["buildings"]
+    if not isinstance(buildings, list):
+        raise bad("buildings", buildings, 'a list of {"centre": [x, y], "size": [length, width], "angle": deg}')
+    for k, b in enumerate(buildings):
+        field = f"buildings[{k}]"
+        if not (isinstance(b, dict) and {"centre", "size"} <= set(b) <= _BUILDING_KEYS):
+            raise bad(field, b, 'an object {"centre": [x, y], "size": [length, width]} with an optional "angle" [deg]')
+        if not (isinstance(b["centre"], list) and len(b["centre"]) == 2 and all(map(_number, b["centre"]))):
+            raise bad(f"{field}.centre", b["centre"], "an [x, y] pair of finite numbers [m]")
+        if not (isinstance(b["size"], list) and len(b["size"]) == 2 and all(_number(v) and v > 0 for v in b["size"])):
+            raise bad(f"{field}.size", b["size"], "a [length, width] pair of finite numbers > 0 [m]")
+        if not _number(b.get("angle", 0.0)):
+            raise bad(f"{field}.angle", b["angle"], "a finite number [deg]")
 
 
 def build_track(data: dict[str, Any]) -> Track:
