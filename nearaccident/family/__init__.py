@@ -30,16 +30,25 @@ def register_scenarios(directory: Path = SCENARIO_DIR) -> tuple[str, ...]:
     """Register every scenario file of ``directory`` with Gymnasium; return the env IDs, in file order.
 
     Raises:
-        benchmarks.errors.ConfigError: a file has no ``id``.
+        benchmarks.errors.DataFileError: a file is not YAML, has no ``id``, or has another file's ``id``.
     """
-    ids = []
+    from benchmarks.errors import DataFileError
+
+    ids: list[str] = []
     for path in scenario_files(directory):
-        data = yaml.safe_load(path.read_text()) or {}
+        try:
+            data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+        except (UnicodeDecodeError, yaml.YAMLError) as exc:
+            problem = " ".join(str(exc).split())
+            raise DataFileError(f"scenario file {path} is not valid YAML ({problem}); fix the file") from exc
         env_id = data.get("id") if isinstance(data, dict) else None
         if not isinstance(env_id, str):
-            from benchmarks.errors import ConfigError
-
-            raise ConfigError(f"scenario file {path} has no 'id: namespace/Name-v0' line; every scenario needs one")
+            raise DataFileError(f"scenario file {path} has no 'id: namespace/Name-v0' line; every scenario needs one")
+        if env_id in ids:
+            raise DataFileError(
+                f"scenario file {path}: id {env_id!r} is already the id of another file in {directory}; "
+                "give each scenario its own id"
+            )
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=ENTRY_POINT, kwargs={"scenario": str(path)})
         ids.append(env_id)

@@ -14,14 +14,16 @@ every file's ``id``). Units are SI throughout.
 
 from __future__ import annotations
 
+import difflib
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from benchmarks.errors import ConfigError
+from benchmarks.errors import ConfigError, DataFileError, brief
 from nearaccident.env import RENDER_DEFAULTS
 from nearaccident.family import SCENARIO_DIR
 from nearaccident.family.behaviours import BEHAVIOURS
@@ -110,6 +112,19 @@ _POSITIVE_KEYS = (
 )
 _SPECIAL_KEYS = ("ado_behaviours", "occluders")
 _FILE_KEYS = ("id", "description", "config")
+_ENV_ID = re.compile(r"^[A-Za-z0-9_]+/[A-Za-z0-9_]+-v[0-9]+$")
+# highway-env's rendering keys: which type each must have
+_RENDER_TYPES: dict[str, tuple[type, ...]] = {
+    "screen_width": (int,),
+    "screen_height": (int,),
+    "scaling": (int, float),
+    "show_trajectories": (bool,),
+    "render_agent": (bool,),
+    "offscreen_rendering": (bool, type(None)),
+    "manual_control": (bool,),
+    "real_time_rendering": (bool,),
+    "neighbour_vehicles_connected_lanes": (bool,),
+}
 
 
 def allowed_keys() -> dict[str, Any]:
@@ -120,9 +135,13 @@ def allowed_keys() -> dict[str, Any]:
 def check_keys(config: dict[str, Any], where: str) -> None:
     """Raise :class:`ConfigError` naming any key of ``config`` that does not exist."""
     allowed = allowed_keys()
-    unknown = sorted(set(config) - set(allowed))
+    unknown = sorted(set(config) - set(allowed), key=str)
     if unknown:
-        raise ConfigError(f"unknown config key(s) {unknown} for {where}. Allowed keys: {sorted(allowed)}")
+        near = {k: difflib.get_close_matches(str(k), list(allowed), n=1) for k in unknown}
+        hint = "; ".join(f"did you mean {m[0]!r} for {k!r}?" for k, m in near.items() if m)
+        raise ConfigError(
+            f"unknown config key(s) {unknown} for {where}. {hint + ' ' if hint else ''}Allowed keys: {sorted(allowed)}"
+        )
 
 
 def _finite(value: Any) -> bool:
@@ -132,16 +151,21 @@ def _finite(value: Any) -> bool:
 def validate(cfg: dict[str, Any]) -> None:
     """Type and range checks of a complete config; raise :class:`ConfigError` naming the key."""
     for key in _STRING_KEYS:
-        if cfg[key] not in APPROACHES:
+        if not isinstance(cfg[key], str) or cfg[key] not in APPROACHES:
             raise ConfigError(f"config {key}={cfg[key]!r} is not an approach; use one of {sorted(APPROACHES)}")
-    if cfg["ego_turn"] not in TURNS:
+    if not isinstance(cfg["ego_turn"], str) or cfg["ego_turn"] not in TURNS:
         raise ConfigError(f"config ego_turn={cfg['ego_turn']!r} is not a turn; use one of {list(TURNS)}")
     for key in _RANGE_KEYS:
         value = cfg[key]
         if not (
             isinstance(value, list | tuple) and len(value) == 2 and all(map(_finite, value)) and value[0] <= value[1]
         ):
-            raise ConfigError(f"config {key}={value!r} must be a (low, high) pair of finite numbers with low <= high")
+            raise ConfigError(
+                f"config {key}={brief(value)} must be a (low, high) pair of finite numbers with low <= high"
+            )
+    for key, what in (("ado_halt_wait_s", "a wait [s]"), ("ado_start_gap", "a gap ahead of the ego [m]")):
+        if cfg[key][0] < 0:
+            raise ConfigError(f"config {key}={brief(cfg[key])} must start at >= 0: it is {what}")
     for key in _BOOL_KEYS:
         if not isinstance(cfg[key], bool):
             raise ConfigError(f"config {key}={cfg[key]!r} must be true or false")
@@ -164,6 +188,17 @@ def validate(cfg: dict[str, Any]) -> None:
             f"config ego_speed_range={cfg['ego_speed_range']!r} must start at >= 0 (no reversing) and "
             f"ado_speed_range={cfg['ado_speed_range']!r} at > 0"
         )
+    for key, types in _RENDER_TYPES.items():
+        value = cfg.get(key)
+        if key not in cfg or (isinstance(value, bool) and bool not in types) or not isinstance(value, types):
+            names = " or ".join("null" if t is type(None) else t.__name__ for t in types)
+            raise ConfigError(f"config {key}={brief(value)} must be of type {names} (a highway-env rendering key)")
+    for key in ("screen_width", "screen_height", "scaling"):
+        if not (_finite(cfg[key]) and cfg[key] > 0):
+            raise ConfigError(f"config {key}={brief(cfg[key])} must be > 0")
+    position = cfg.get("centering_position")
+    if not (isinstance(position, list | tuple) and len(position) == 2 and all(map(_finite, position))):
+        raise ConfigError(f"config centering_position={brief(position)} must be an [x, y] pair of finite numbers")
     behaviours = cfg["ado_behaviours"]
     if not isinstance(behaviours, dict) or not behaviours:
         raise ConfigError(f"config ado_behaviours={behaviours!r} must be a mapping behaviour -> probability")
@@ -211,23 +246,63 @@ def load_scenario(path: str | Path) -> Scenario:
     """Read and check one scenario file.
 
     Raises:
-        ConfigError: missing file, unknown top-level or config key, or a bad value.
+        DataFileError: (a :class:`ConfigError`) missing or unparsable file, unknown
+            top-level or config key, or a bad value; one line naming the file and the key.
+    """
+    path = Path(path)
+    where = f"scenario file {path}"
+    data = read_scenario_file(path)
+    unknown = sorted(set(data) - set(_FILE_KEYS), key=str)
+    if unknown:
+        raise DataFileError(
+            f"{where}: unknown top-level key(s) {unknown}; allowed: {list(_FILE_KEYS)} (env settings go under config:)"
+        )
+    env_id = data.get("id")
+    if not isinstance(env_id, str) or not _ENV_ID.match(env_id):
+        raise DataFileError(
+            f"{where}: id = {brief(env_id)}; expected a Gymnasium env ID 'namespace/Name-v0', "
+            "e.g. 'nearaccident/Merge-v0'; set the file's id: line"
+        )
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise DataFileError(f"{where}: description = {brief(description)}; expected one line of text")
+    config = data.get("config") or {}
+    if not isinstance(config, dict):
+        raise DataFileError(
+            f"{where}: config = {brief(config)}; expected a mapping of config keys (e.g. ego_turn: left)"
+        )
+    try:
+        check_keys(config, where)
+        validate({**allowed_keys(), **config})
+    except DataFileError:
+        raise
+    except ConfigError as exc:
+        raise DataFileError(f"{where}: {exc}") from exc
+    return Scenario(env_id, description, dict(config), path)
+
+
+def read_scenario_file(path: str | Path) -> dict[str, Any]:
+    """The parsed mapping of scenario file ``path``, unchecked beyond that.
+
+    Raises:
+        DataFileError: the file is missing, is not YAML, or does not hold a mapping.
     """
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"scenario file {str(path)!r} does not exist; scenarios live in {SCENARIO_DIR}")
-    data = yaml.safe_load(path.read_text()) or {}
+        raise DataFileError(f"scenario file {str(path)!r} does not exist; scenarios live in {SCENARIO_DIR}")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, yaml.YAMLError) as exc:
+        problem = " ".join(str(exc).split())
+        raise DataFileError(f"scenario file {path} is not valid YAML ({problem}); fix the file") from exc
+    if data is None:
+        data = {}
     if not isinstance(data, dict):
-        raise ConfigError(f"scenario file {path} must hold a mapping with keys {list(_FILE_KEYS)}")
-    unknown = sorted(set(data) - set(_FILE_KEYS))
-    if unknown or "id" not in data:
-        raise ConfigError(
-            f"scenario file {path}: unknown key(s) {unknown} or no 'id'. Allowed top-level keys: {list(_FILE_KEYS)}"
+        raise DataFileError(
+            f"scenario file {path} holds {brief(data)}; expected a mapping with keys {list(_FILE_KEYS)} "
+            "(see nearaccident/scenarios/merge.yaml)"
         )
-    config = dict(data.get("config") or {})
-    check_keys(config, f"scenario file {path}")
-    validate({**allowed_keys(), **config})
-    return Scenario(str(data["id"]), str(data.get("description", "")), config, path)
+    return data
 
 
 def env_config(env_id: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:

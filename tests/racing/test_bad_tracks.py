@@ -19,6 +19,7 @@ from racing.trackgen import track_data
 OVAL = json.loads(track_file("oval").read_text())
 POINTS = np.asarray(OVAL["centreline"])
 SETTINGS = settings(max_examples=40, deadline=None)
+PER_KIND = settings(max_examples=10, deadline=None)
 
 NON_FINITE = st.sampled_from([math.nan, math.inf, -math.inf])
 NOT_A_NUMBER = st.one_of(st.text(max_size=3), st.none(), st.booleans(), st.lists(st.integers(), max_size=2))
@@ -36,34 +37,32 @@ def _strictly_convex_at(i: int) -> bool:
 CONVEX = [i for i in range(1, len(POINTS) - 2) if _strictly_convex_at(i)]
 
 
+KINDS = [
+    "short",
+    "point",
+    "point_type",
+    "duplicate",
+    "reversed",
+    "crossing",
+    "centreline_type",
+    "half_width",
+    "margin",
+    "reference",
+    "checkpoints",
+    "missing",
+    "unknown",
+    "pit",
+    "grid",
+    "building",
+    "inner_border",
+    "top",
+]
+
+
 @st.composite
-def corrupted(draw):
-    """``(data, field)``: the oval's data with one corruption, and the field the error must name."""
+def corrupted(draw, kind):
+    """``(data, field)``: the oval's data with one corruption of kind ``kind``, and the field the error must name."""
     data = copy.deepcopy(OVAL)
-    kind = draw(
-        st.sampled_from(
-            [
-                "short",
-                "point",
-                "point_type",
-                "duplicate",
-                "reversed",
-                "crossing",
-                "centreline_type",
-                "half_width",
-                "margin",
-                "reference",
-                "checkpoints",
-                "missing",
-                "unknown",
-                "pit",
-                "grid",
-                "building",
-                "inner_border",
-                "top",
-            ]
-        )
-    )
     pts = data["centreline"]
     if kind == "short":
         data["centreline"] = pts[: draw(st.integers(0, 2))]
@@ -153,19 +152,20 @@ def _assert_one_line_naming(exc: BaseException, where: str, field: str) -> None:
     assert field in message, (field, message)
 
 
-@SETTINGS
-@given(corrupted())
-def test_a_corrupted_track_is_refused_naming_the_field(case):
-    data, field = case
+@pytest.mark.parametrize("kind", KINDS)
+@PER_KIND
+@given(data=st.data())
+def test_a_corrupted_track_is_refused_naming_the_field(kind, data):
+    data, field = data.draw(corrupted(kind))
     with pytest.raises(DataFileError) as info:
         check_track_data(data, "track file bad.json")
     _assert_one_line_naming(info.value, "track file bad.json", field)
 
 
 @SETTINGS
-@given(corrupted())
-def test_loading_a_corrupted_track_file_names_the_file(case):
-    data, field = case
+@given(data=st.data())
+def test_loading_a_corrupted_track_file_names_the_file(data):
+    data, field = data.draw(corrupted(data.draw(st.sampled_from(KINDS))))
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bad.json"
         path.write_text(json.dumps(data))  # NaN and inf are written as the NaN / Infinity literals json reads back
