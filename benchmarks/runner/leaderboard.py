@@ -20,8 +20,10 @@ RUN_COLUMNS = ("env", "agent", "seed", "budget", "episodes", "eval_seed", "statu
 LEADERBOARD_COLUMNS = ("env", "agent", "metric", "value", "ci_low", "ci_high", "n_runs", "worst")
 """``worst``: the worst run's value (the lowest if higher is better, else the highest; empty if the
 metric has no direction). An IQM trims the tails, so a safety figure needs the seed that crashes."""
-TABLE_COLUMNS = 6
-"""Metrics per table of ``leaderboard.md``: wider tables scroll sideways in a browser."""
+TABLE_COLUMNS = 5
+"""Metrics per table of ``leaderboard.md``: wider tables scroll sideways in a browser (1280 px)."""
+CI_COLUMNS = 4
+"""Metrics per table of CIs, whose cells are twice as wide."""
 TIMING_COLUMNS = ("env", "agent", "seed", "train_s", "eval_s")
 BOOTSTRAP_SEED = 0
 
@@ -151,9 +153,10 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
         envs.setdefault(str(r["env"]), {}).setdefault(str(r["agent"]), {})[str(r["metric"])] = r
     parts: list[str] = []
 
-    def tables(title: str, by_agent: dict, metrics: list[str], cell: Any, runs: bool = False) -> None:
-        for start in range(0, len(metrics), TABLE_COLUMNS):
-            chunk = metrics[start : start + TABLE_COLUMNS]
+    def tables(title: str, by_agent: dict, metrics: list[str], cell: Any, runs: bool = False, width: int = 0) -> None:
+        width = width or TABLE_COLUMNS
+        for start in range(0, len(metrics), width):
+            chunk = metrics[start : start + width]
             parts.append(f"{title}\n")
             parts.append("| agent |" + (" runs |" if runs else "") + "".join(f" {m} |" for m in chunk))
             parts.append("|---|" + ("---|" if runs else "") + "---|" * len(chunk))
@@ -181,7 +184,7 @@ def markdown(rows: Sequence[Mapping[str, Any]]) -> str:
         shares = [m for m in metrics if m.startswith("mode_share_")]
         parts.append(f"### {env}\n")
         tables("IQM over runs (seeds); `runs`: successful runs of the agent", by_agent, fixed, iqm_cell, runs=True)
-        tables("Stratified-bootstrap 95 % CI of each IQM", by_agent, fixed, ci_cell)
+        tables("Stratified-bootstrap 95 % CI of each IQM", by_agent, fixed, ci_cell, width=CI_COLUMNS)
         safety = [m for m in fixed if _is_safety(m, env)]
         if safety:
             tables("The worst run (seed) of each safety rate: the IQM trims it", by_agent, safety, worst_cell)
