@@ -52,9 +52,39 @@ def section(name: str, *, argument: bool = False) -> Callable[[Section], Section
 class Sources:
     """The committed outputs sections read, relative to the repository root ``root``; each file is read once."""
 
-    def __init__(self, root: str | Path) -> None:
+    def __init__(self, root: str | Path, write: bool = False) -> None:
         self.root = Path(root)
+        self.write = write
         self._cache: dict[str, object] = {}
+
+    def figure(self, relative: str, data: object, draw: Callable[[str], bytes]) -> str:
+        """A generated figure at ``relative``: ``draw(description)`` gives its PNG, whose text chunk holds ``data``.
+
+        ``drivebench report`` redraws it when its data changed; ``--check`` compares the data the
+        committed PNG carries with what the outputs give now (never pixels), and names a stale one.
+        Returns ``relative``.
+        """
+        import json
+
+        from benchmarks.io import atomic_write_bytes
+
+        description = json.dumps(data, sort_keys=True, allow_nan=True)
+        path = self.root / relative
+        current = None
+        if path.is_file():
+            from PIL import Image
+
+            with Image.open(path) as image:
+                current = image.text.get("Description") if hasattr(image, "text") else None
+        if current == description:
+            return relative
+        if not self.write:
+            raise ReportError(
+                f"{relative} is {'missing' if current is None else 'stale'}: the committed outputs give other data; "
+                "run `drivebench report` to redraw it"
+            )
+        atomic_write_bytes(path, draw(description))
+        return relative
 
     def path(self, relative: str) -> Path:
         """``root / relative``; a missing file is a :class:`ReportError` naming it."""

@@ -147,7 +147,27 @@ def _learning_curves(plt: Any, plots: Path, env_id: str, cells: Sequence[Cell], 
     return [_save(plt, fig, plots / f"{_slug(env_id)}__learning_curves.png")]
 
 
+def interval_panel(ax: Any, rows: Sequence[Mapping[str, Any]], metric: str, higher: bool | None, title: str) -> None:
+    """One interval plot (rliable style): each agent's IQM as a point with its 95 % CI as a bar, best at the top."""
+    sel = [r for r in rows if r["metric"] == metric and not math.isnan(float(r["value"]))]
+    sign = -1.0 if higher is False else 1.0  # best first: highest, or lowest where lower is better
+    sel = sorted(sel, key=lambda r: sign * float(r["value"]))
+    y = np.arange(len(sel))
+    values = np.array([float(r["value"]) for r in sel])
+    low = np.array([float(r["ci_low"]) for r in sel])
+    high = np.array([float(r["ci_high"]) for r in sel])
+    low, high = np.where(np.isnan(low), values, low), np.where(np.isnan(high), values, high)
+    ax.errorbar(values, y, xerr=np.vstack([values - low, high - values]), fmt="o", color="#4C72B0", capsize=3)
+    ax.set_yticks(y, [str(r["agent"]) for r in sel], fontsize=8)
+    ax.set_title(title, fontsize=9)
+    ax.grid(axis="x", alpha=0.3)
+    ax.tick_params(axis="x", labelsize=8)
+
+
 def _bars(plt: Any, plots: Path, env_id: str, rows: Sequence[Mapping[str, Any]]) -> list[Path]:
+    """Each headline metric as an interval plot (point and CI per agent, sorted), not bars from zero."""
+    from benchmarks.metrics import higher_is_better
+
     spec = metrics_for(env_id)
     metrics = list(spec.headline) if spec is not None else ["mean_return"]
     written = []
@@ -155,18 +175,37 @@ def _bars(plt: Any, plots: Path, env_id: str, rows: Sequence[Mapping[str, Any]])
         sel = [r for r in rows if r["metric"] == metric and not math.isnan(float(r["value"]))]
         if not sel:
             continue
-        agents = [str(r["agent"]) for r in sel]
-        values = np.array([float(r["value"]) for r in sel])
-        low = np.array([float(r["ci_low"]) for r in sel])
-        high = np.array([float(r["ci_high"]) for r in sel])
-        fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * len(agents) + 2), 4))
-        ax.bar(agents, values, yerr=np.vstack([values - low, high - values]), capsize=4, color="#4C72B0")
-        ax.set_ylabel(metric)
-        ax.set_title(f"{env_id}: {metric} (IQM, 95 % CI)")
-        ax.tick_params(axis="x", rotation=30)
-        ax.grid(axis="y", alpha=0.3)
+        fig, ax = plt.subplots(figsize=(6, 0.32 * len(sel) + 1.2))
+        interval_panel(ax, sel, metric, higher_is_better(spec, metric), f"{env_id}: {metric} (IQM, 95 % CI)")
+        ax.set_xlabel(metric)
         written.append(_save(plt, fig, plots / f"{_slug(env_id)}__{metric}.png"))
     return written
+
+
+def interval_grid(rows: Sequence[Mapping[str, Any]], envs: Sequence[str], metric: str, description: str) -> bytes:
+    """A grid of interval plots of ``metric``, one panel per env: the PNG's bytes, ``description`` in its text chunk."""
+    import io
+
+    from benchmarks.metrics import higher_is_better
+
+    plt = _pyplot()
+    columns = min(3, len(envs))
+    lines = math.ceil(len(envs) / columns)
+    agents = max(len({r["agent"] for r in rows if r["env"] == e and r["metric"] == metric}) for e in envs)
+    fig, axes = plt.subplots(lines, columns, figsize=(4.2 * columns, (0.3 * agents + 1.0) * lines), squeeze=False)
+    for ax, env in zip(axes.flat, envs, strict=False):
+        env_rows = [r for r in rows if r["env"] == env]
+        interval_panel(ax, env_rows, metric, higher_is_better(metrics_for(env), metric), env.split("/", 1)[-1])
+    for ax in list(axes.flat)[len(envs) :]:
+        ax.set_visible(False)
+    fig.suptitle(
+        f"{metric}: IQM over training seeds and its stratified-bootstrap 95 % CI, best at the top", fontsize=10
+    )
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100, metadata={"Software": None, "Description": description})
+    plt.close(fig)
+    return buffer.getvalue()
 
 
 def _mode_usage(plt: Any, plots: Path, env_id: str, rows: Sequence[Mapping[str, Any]]) -> list[Path]:

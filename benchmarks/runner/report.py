@@ -190,7 +190,7 @@ def run(root: str | Path, check: bool) -> list[Problem]:
 
     root = Path(root)
     registry = load_sections()
-    sources = Sources(root)
+    sources = Sources(root, write=not check)
     computed: dict[str, str | ReportError] = {}
     problems: list[Problem] = []
     rewrites: dict[Path, str] = {}

@@ -133,6 +133,44 @@ def matrix(src: Sources, argument: str) -> str:
     return "\n".join([*table(["agent", *_heads(envs)], body), "", *textwrap.wrap(caption, 100, break_on_hyphens=False)])
 
 
+@section("intervals", argument=True)
+def intervals(src: Sources, argument: str) -> str:
+    """``<!-- report:intervals:METRIC@PREFIX -->``: a grid of interval plots (IQM and 95 % CI per agent, sorted),
+    one panel per env of ``PREFIX/*`` with ``METRIC``, drawn from the standard ``leaderboard.csv`` into
+    ``plots/intervals-PREFIX-METRIC.png``, and the Markdown image of it (linked from a page in docs/results/)."""
+    metric, _, prefix = argument.partition("@")
+    if not metric or not prefix:
+        raise ReportError(f"intervals needs METRIC@PREFIX (e.g. score@nearaccident), got {argument!r}")
+    keep = ("env", "agent", "value", "ci_low", "ci_high")
+    rows = [
+        {k: r[k] for k in keep} | {"metric": metric}
+        for r in leaderboard_rows(src)
+        if r["metric"] == metric and r["env"].startswith(prefix + "/") and int(r["n_runs"] or 0) > 0
+    ]
+    if not rows:
+        raise ReportError(f"{STANDARD}/leaderboard.csv has no {metric!r} rows for envs {prefix}/*")
+    envs = list(dict.fromkeys(r["env"] for r in rows))
+    rel = f"{STANDARD}/plots/intervals-{prefix}-{metric}.png"
+
+    def draw(description: str) -> bytes:
+        from benchmarks.runner.plots import interval_grid
+
+        return interval_grid(rows, envs, metric, description)
+
+    src.figure(rel, rows, draw)
+    lines = [
+        f"![{metric} of every agent on every {prefix} env: IQM and 95 % CI]({rel.removeprefix('docs/results/')})",
+        "",
+        *textwrap.wrap(
+            "IQM over training seeds with its stratified-bootstrap 95 % CI, best at the top of each panel. "
+            + source_line(src, f"`{STANDARD}/leaderboard.csv`"),
+            100,
+            break_on_hyphens=False,
+        ),
+    ]
+    return "\n".join(lines)
+
+
 # --- perf --------------------------------------------------------------------------------------------
 
 

@@ -205,3 +205,28 @@ def test_the_matrix_is_one_metric_agents_by_envs_with_the_worst_seed_on_request(
     assert "| hrl | -9.00 |" in plain and "oracle" not in plain
     with pytest.raises(report.ReportError, match="METRIC@PREFIX"):
         report.compute(sections, "matrix:score", src)
+
+
+def test_an_interval_figure_is_drawn_by_report_and_check_names_it_when_its_data_change(repo):
+    import csv
+
+    page = repo / "docs" / "results" / "page.md"
+    page.parent.mkdir(parents=True, exist_ok=True)
+    page.write_text("<!-- report:intervals:score@nearaccident -->\n<!-- /report:intervals:score@nearaccident -->\n")
+    assert main(["--root", str(repo)]) == 0
+    png = repo / STANDARD / "plots" / "intervals-nearaccident-score.png"
+    assert (
+        png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        and "](standard/plots/intervals-nearaccident-score.png)" in page.read_text()
+    )
+    assert run(repo, check=True) == []
+    board = repo / STANDARD / "leaderboard.csv"
+    rows = list(csv.DictReader(board.open()))
+    hrl = next(r for r in rows if r["metric"] == "score" and r["agent"] == "hrl" and int(r["n_runs"]) > 0)
+    hrl["value"] = str(float(hrl["value"]) - 1.0)
+    with board.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    problems = [p for p in run(repo, check=True) if "intervals-nearaccident-score.png" in p.message]
+    assert problems and "stale" in problems[0].message
