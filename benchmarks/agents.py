@@ -30,7 +30,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from benchmarks import plugins
-from benchmarks.errors import UnknownAgentError
+from benchmarks.errors import ModelFileError, UnknownAgentError
 from benchmarks.scripted import RandomAgent
 
 ENTRY_POINT_GROUP = "drivebench.agents"
@@ -252,13 +252,30 @@ def make(
         model_dir: directory written by the agent's trainer; required for learned agents.
         seed: seed for any randomness inside the agent.
         action_space: the env's action space, for agents that need it (``random``).
+
+    Raises:
+        UnknownAgentError: no agent ``name`` serves ``env_id``.
+        ModelFileError: a learned agent without ``model_dir``, or one that is not a
+            directory or is empty (its factory refuses a directory without its model files).
     """
     spec = get(name, env_id)
+    train_it = f"`drivebench train {env_id} --agent {name} --out DIR`"
     if spec.trainable and model_dir is None:
-        raise ValueError(
-            f"agent {name!r} is learned and needs a trained model: pass model_dir "
-            f"(CLI: --model DIR), made by `drivebench train {env_id} --agent {name} --out DIR`"
+        raise ModelFileError(
+            f"agent {name!r} is learned and needs a trained model: pass model_dir (CLI: --model DIR), made by {train_it}"
         )
+    if spec.trainable:
+        directory = Path(model_dir)
+        if not directory.is_dir():
+            what = "is a file, not a directory" if directory.exists() else "does not exist"
+            raise ModelFileError(
+                f"model directory {str(directory)!r} of agent {name!r} {what}; pass the DIR of {train_it}"
+            )
+        if not any(directory.iterdir()):
+            raise ModelFileError(
+                f"model directory {str(directory)!r} of agent {name!r} is empty: it holds no model; "
+                f"train one into it with {train_it}"
+            )
     offered: dict[str, Any] = {
         "env_id": env_id,
         "model_dir": Path(model_dir) if model_dir is not None else None,

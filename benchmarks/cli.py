@@ -9,11 +9,39 @@ import argparse
 import json
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any, NoReturn
 
 from benchmarks.agents import BUDGETS
-from benchmarks.errors import DrivebenchError
+from benchmarks.errors import ConfigError, DrivebenchError, UsageError, brief
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors take one line (and exit 2, as argparse's do)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _int_at_least(minimum: int, what: str) -> Callable[[str], int]:
+    """An argparse ``type``: an integer >= ``minimum``, refused in one line naming ``what`` otherwise."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"expected {what}, an integer >= {minimum}; got {text!r}")
+        return value
+
+    parse.__name__ = what
+    return parse
+
+
+_COUNT = _int_at_least(1, "a count")
+_SEED = _int_at_least(0, "a seed")
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
@@ -32,16 +60,36 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
-def _parse_config(text: str | None) -> dict:
+def _json_object(text: str | None, flag: str, example: str) -> dict[str, Any]:
+    """The JSON object a flag's value holds; :class:`UsageError` naming ``flag`` if it holds anything else."""
     if not text:
         return {}
     try:
         value = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise SystemExit(f"--config must be a JSON object, e.g. '{{\"max_steps\": 100}}'; got {text!r}: {exc}") from exc
+        raise UsageError(f"{flag} must be a JSON object, e.g. {example!r}; got {brief(text)} ({exc})") from exc
     if not isinstance(value, dict):
-        raise SystemExit(f"--config must be a JSON object; got {text!r}")
+        raise UsageError(
+            f"{flag} must be a JSON object, e.g. {example!r}; got {brief(text)}, a JSON {type(value).__name__}"
+        )
     return value
+
+
+def _env_kwargs(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
+    """``gymnasium.make``'s keyword arguments from ``--config`` and ``--env-kwargs``, checked; and the flags given."""
+    from benchmarks.runner.suites import check_env_kwargs
+
+    config = _json_object(args.config, "--config", '{"max_steps": 100}')
+    extra = _json_object(args.env_kwargs, "--env-kwargs", '{"laps": 1}')
+    if config and "config" in extra:
+        raise UsageError("--config and the 'config' key of --env-kwargs both set the env config; give it once")
+    if "config" in extra and not isinstance(extra["config"], dict):
+        raise UsageError(f"--env-kwargs: 'config' must be a JSON object of env settings, got {brief(extra['config'])}")
+    if config:
+        check_env_kwargs(args.env_id, {"config": config}, "--config")
+    check_env_kwargs(args.env_id, extra, "--env-kwargs")
+    flags = " and ".join(flag for flag, given in (("--config", config), ("--env-kwargs", extra)) if given)
+    return ({"config": config} if config else {}) | extra, flags
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
@@ -50,10 +98,14 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     from benchmarks.runner.leaderboard import write_episodes
     from benchmarks.summary import format_summary
 
-    config = _parse_config(args.config)
-    env_kwargs = {"config": config} if config else {}
-    env_kwargs.update(_parse_config(args.env_kwargs))
-    probe = envs.make(args.env_id, **env_kwargs)
+    env_kwargs, flags = _env_kwargs(args)
+    agents.get(args.agent, args.env_id)  # an unknown agent is refused before the env is built
+    try:
+        probe = envs.make(args.env_id, **env_kwargs)
+    except ConfigError as exc:  # a bad value in the flags' settings: say which flags
+        if flags:
+            raise type(exc)(f"{flags}: {exc}") from exc
+        raise
     action_space = probe.action_space
     outcomes = getattr(probe.unwrapped, "OUTCOMES", None)
     probe.close()
@@ -88,9 +140,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     limit_threads()  # before anything imports torch
     from benchmarks.runner import load_suite, run_sweep
+    from benchmarks.runner.suites import check_env_kwargs
 
     suite = load_suite(args.suite)
     cells = suite.cells(envs=args.envs, agents=args.agents, seeds=args.seeds, episodes=args.episodes)
+    for env_id, env_kwargs in {c.env_id: c.env_kwargs for c in cells}.items():
+        check_env_kwargs(env_id, env_kwargs, f"suite {suite.name!r}, env {env_id!r}: env_kwargs")
     result = run_sweep(
         cells,
         args.out,
@@ -223,7 +278,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
-    parser = argparse.ArgumentParser(prog="drivebench", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="drivebench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("list", help="list env IDs and agent names")
@@ -232,8 +287,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("eval", help="evaluate an agent and print a summary")
     p.add_argument("env_id")
     p.add_argument("--agent", required=True)
-    p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--episodes", type=_COUNT, default=100)
+    p.add_argument("--seed", type=_SEED, default=0)
     p.add_argument("--model", type=Path, default=None, help="model directory written by `drivebench train`")
     p.add_argument("--config", default=None, help="env config overrides as a JSON object")
     p.add_argument(
@@ -241,8 +296,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", type=Path, default=None, help="directory for episodes.csv")
     p.add_argument("--video", type=Path, default=None, metavar="PATH", help="record episodes to a .gif or .mp4")
-    p.add_argument("--video-episodes", type=int, default=1, help="episodes to record with --video (default 1)")
-    p.add_argument("--video-stride", type=int, default=1, help="keep every N-th frame (smaller files)")
+    p.add_argument("--video-episodes", type=_COUNT, default=1, help="episodes to record with --video (default 1)")
+    p.add_argument("--video-stride", type=_COUNT, default=1, help="keep every N-th frame (smaller files)")
     p.set_defaults(func=_cmd_eval)
 
     p = sub.add_parser("run", help="run a benchmark suite: train, evaluate, leaderboard")
@@ -251,10 +306,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--agents", nargs="+", default=None, metavar="NAME", help="only (or also: any registered) these agents"
     )
-    p.add_argument("--seeds", type=int, default=None, metavar="N", help="seeds 0..N-1 instead of the suite's")
-    p.add_argument("--episodes", type=int, default=None, metavar="N", help="evaluation episodes per cell")
+    p.add_argument("--seeds", type=_COUNT, default=None, metavar="N", help="seeds 0..N-1 instead of the suite's")
+    p.add_argument("--episodes", type=_COUNT, default=None, metavar="N", help="evaluation episodes per cell")
     p.add_argument(
-        "--workers", type=int, default=os.cpu_count() or 1, metavar="N", help="parallel cells (default: CPU count)"
+        "--workers", type=_COUNT, default=os.cpu_count() or 1, metavar="N", help="parallel cells (default: CPU count)"
     )
     p.add_argument(
         "--backend", choices=("local", "ray"), default="local", help="local process pool, or Ray (honours RAY_ADDRESS)"
@@ -286,7 +341,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("train", help="train a learned agent into a model directory")
     p.add_argument("env_id")
     p.add_argument("--agent", required=True)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=_SEED, default=0)
     p.add_argument("--budget", choices=BUDGETS, default="standard")
     p.add_argument("--out", type=Path, required=True)
     p.set_defaults(func=_cmd_train)
@@ -318,8 +373,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.argv = list(argv)
     try:
         return int(args.func(args))
-    except DrivebenchError as exc:
-        print(f"drivebench: error: {exc}", file=sys.stderr)
+    except DrivebenchError as exc:  # bad input: one line, no traceback
+        print(f"drivebench: error: {' '.join(str(exc).splitlines())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("\ndrivebench: interrupted; finished cells are kept, rerun the same command to resume", file=sys.stderr)

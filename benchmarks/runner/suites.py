@@ -35,7 +35,7 @@ from typing import Any
 import yaml
 
 from benchmarks.agents import BUDGETS
-from benchmarks.errors import ConfigError
+from benchmarks.errors import ConfigError, DataFileError, UnknownAgentError, UnknownEnvError, brief
 from benchmarks.runner.cells import Cell
 
 _SUITE_KEYS = {"description", "budget", "seeds", "episodes", "envs", "train"}
@@ -152,9 +152,86 @@ class Suite:
                 )
         if not out:
             raise ConfigError(f"suite {self.name!r} with these filters has no cells")
+        check_registered(self.name, out)
         if check_models:
             _check_no_training(self.name, entries, out)
         return out
+
+
+def check_registered(suite: str, cells: Sequence[Cell]) -> None:
+    """Refuse cells whose env ID or agent is not registered, before any of them runs.
+
+    Raises:
+        UnknownEnvError: an env ID no suite registers.
+        UnknownAgentError: an agent not registered for its env.
+    """
+    from benchmarks import agents as registry
+    from benchmarks import envs
+
+    seen: set[tuple[str, str]] = set()
+    for cell in cells:
+        if (cell.env_id, cell.agent) in seen:
+            continue
+        seen.add((cell.env_id, cell.agent))
+        if not _env_registered(cell.env_id):
+            raise UnknownEnvError(
+                f"suite {suite!r} names env {cell.env_id!r}, which is not registered. "
+                f"Known envs: {', '.join(envs.env_ids())}; fix the env ID in the suite"
+            )
+        try:
+            registry.get(cell.agent, cell.env_id)
+        except UnknownAgentError as exc:
+            raise UnknownAgentError(f"suite {suite!r}: {exc}") from exc
+
+
+def _env_registered(env_id: str) -> bool:
+    import gymnasium as gym
+
+    from benchmarks import envs
+
+    envs.ensure_registered(env_id)
+    return env_id in gym.registry
+
+
+def check_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any], where: str) -> None:
+    """Refuse keyword arguments of ``gymnasium.make(env_id, ...)`` that its env does not take, naming ``where``.
+
+    An env whose constructor takes ``**kwargs`` checks them itself (when it is made).
+
+    Args:
+        env_id: a registered env ID.
+        env_kwargs: the keyword arguments.
+        where: what the message names, e.g. ``"--env-kwargs"`` or ``"suite 'quick', env 'racing/Oval-v1'"``.
+
+    Raises:
+        UnknownEnvError: ``env_id`` is not registered.
+        ConfigError: a key the env's constructor and ``gymnasium.make`` do not take.
+    """
+    import inspect
+
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    from benchmarks import envs
+
+    if not _env_registered(env_id):
+        raise UnknownEnvError(f"unknown env {env_id!r}. Known drivebench envs: {', '.join(envs.env_ids())}")
+    spec = gym.registry[env_id]
+    creator = load_env_creator(spec.entry_point) if isinstance(spec.entry_point, str) else spec.entry_point
+    try:
+        params = inspect.signature(creator).parameters
+    except (TypeError, ValueError):
+        return
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        return
+    make_params = set(inspect.signature(gym.make).parameters) - {"id", "kwargs"}
+    allowed = sorted((set(params) | make_params) - {"self"})
+    unknown = sorted(set(env_kwargs) - set(allowed), key=str)
+    if unknown:
+        raise ConfigError(
+            f"{where}: {env_id} takes no keyword argument(s) {unknown}; it takes {allowed}"
+            + ("; its env settings go in 'config'" if "config" in allowed else "")
+        )
 
 
 def _check_no_training(suite: str, entries: Sequence[EnvEntry], cells: Sequence[Cell]) -> None:
@@ -188,8 +265,13 @@ def suite_names() -> list[str]:
 def suite_path(name: str) -> Path:
     """Path of a built-in suite by name, or of a YAML file given by path."""
     candidate = Path(name)
-    if candidate.suffix in (".yaml", ".yml") and candidate.exists():
-        return candidate
+    if candidate.suffix in (".yaml", ".yml"):
+        if candidate.is_file():
+            return candidate
+        raise DataFileError(
+            f"suite file {name!r} does not exist; pass a built-in suite ({', '.join(suite_names())}) "
+            "or the path of a suite .yaml file"
+        )
     path = Path(str(resources.files("benchmarks") / "suites" / f"{name}.yaml"))
     if not path.exists():
         raise ConfigError(
@@ -199,10 +281,22 @@ def suite_path(name: str) -> Path:
 
 
 def load_suite(name: str) -> Suite:
-    """Load a built-in suite by name (``smoke``, ``quick``...) or a suite YAML by path."""
+    """Load a built-in suite by name (``smoke``, ``quick``...) or a suite YAML by path.
+
+    Raises:
+        ConfigError: an unknown suite name; :class:`benchmarks.errors.DataFileError` for
+            a file that is not YAML or holds a bad field (the message names the file).
+    """
     path = suite_path(name)
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    return parse_suite(data, name=path.stem)
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, yaml.YAMLError) as exc:
+        problem = " ".join(str(exc).split())
+        raise DataFileError(f"suite file {path} is not valid YAML ({problem}); fix the file") from exc
+    try:
+        return parse_suite(data, name=path.stem)
+    except ConfigError as exc:
+        raise DataFileError(f"suite file {path}: {exc}") from exc
 
 
 def _seeds(value: Any, where: str) -> tuple[int, ...]:
@@ -213,32 +307,34 @@ def _seeds(value: Any, where: str) -> tuple[int, ...]:
             raise ConfigError(f"{where}: seeds must be >= 1, got {value!r}")
         return tuple(range(value))
     if isinstance(value, list) and value and all(isinstance(s, int) and not isinstance(s, bool) for s in value):
+        if min(value) < 0:
+            raise ConfigError(f"{where}: seeds must be >= 0 (numpy seeds), got {value!r}; drop the negative ones")
         if len(set(value)) != len(value):
             raise ConfigError(f"{where}: seeds has duplicates: {value!r}")
         return tuple(value)
-    raise ConfigError(f"{where}: seeds must be a count or a non-empty list of ints, got {value!r}")
+    raise ConfigError(f"{where}: seeds must be a count or a non-empty list of ints, got {brief(value)}")
 
 
 def _budget(value: Any, where: str) -> str:
     if value not in BUDGETS:
-        raise ConfigError(f"{where}: budget must be one of {', '.join(BUDGETS)}, got {value!r}")
+        raise ConfigError(f"{where}: budget must be one of {', '.join(BUDGETS)}, got {brief(value)}")
     return str(value)
 
 
 def _episodes(value: Any, where: str) -> int:
     if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-        raise ConfigError(f"{where}: episodes must be an int >= 1, got {value!r}")
+        raise ConfigError(f"{where}: episodes must be an int >= 1, got {brief(value)}")
     return value
 
 
 def _flag(value: Any, where: str) -> bool:
     if not isinstance(value, bool):
-        raise ConfigError(f"{where} must be true or false, got {value!r}")
+        raise ConfigError(f"{where} must be true or false, got {brief(value)}")
     return value
 
 
 def _check_keys(data: Mapping[str, Any], allowed: Iterable[str], where: str) -> None:
-    unknown = sorted(set(data) - set(allowed))
+    unknown = sorted(set(data) - set(allowed), key=str)
     if unknown:
         raise ConfigError(
             f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; allowed keys: {', '.join(sorted(allowed))}"
@@ -253,11 +349,15 @@ def parse_suite(data: Any, name: str = "custom") -> Suite:
             names the key and what is allowed.
     """
     if not isinstance(data, Mapping):
-        raise ConfigError(f"suite {name!r} must be a mapping, got {type(data).__name__}")
+        raise ConfigError(
+            f"suite {name!r} must be a mapping with keys budget, seeds, episodes, envs; got {type(data).__name__}"
+        )
     _check_keys(data, _SUITE_KEYS, f"suite {name!r}")
     for key in ("budget", "seeds", "episodes", "envs"):
         if key not in data:
             raise ConfigError(f"suite {name!r} is missing the key {key!r}")
+    if not isinstance(data.get("description", ""), str):
+        raise ConfigError(f"suite {name!r}: description must be a string, got {brief(data['description'])}")
     budget = _budget(data["budget"], f"suite {name!r}")
     train = _flag(data.get("train", True), f"suite {name!r}: train")
     seeds = _seeds(data["seeds"], f"suite {name!r}")
@@ -267,6 +367,8 @@ def parse_suite(data: Any, name: str = "custom") -> Suite:
     entries = []
     for env_id, env_data in data["envs"].items():
         where = f"suite {name!r}, env {env_id!r}"
+        if not isinstance(env_id, str):
+            raise ConfigError(f"{where}: an env ID is a string such as 'nearaccident/Merge-v0'; see `drivebench list`")
         if not isinstance(env_data, Mapping):
             raise ConfigError(f"{where}: settings must be a mapping with at least 'agents'")
         _check_keys(env_data, _ENV_KEYS, where)
@@ -275,23 +377,23 @@ def parse_suite(data: Any, name: str = "custom") -> Suite:
             raise ConfigError(f"{where}: agents must be a non-empty list of names")
         agent_entries = []
         for raw in raw_agents:
-            if isinstance(raw, str):
+            if isinstance(raw, str) and raw:
                 agent_entries.append(AgentEntry(raw))
-            elif isinstance(raw, Mapping) and "name" in raw:
+            elif isinstance(raw, Mapping) and isinstance(raw.get("name"), str) and raw["name"]:
                 _check_keys(raw, _AGENT_KEYS, f"{where}, agent {raw.get('name')!r}")
                 agent_budget = _budget(raw["budget"], where) if "budget" in raw else None
                 agent_entries.append(AgentEntry(str(raw["name"]), agent_budget))
             else:
-                raise ConfigError(f"{where}: an agent must be a name or {{name: ..., budget: ...}}, got {raw!r}")
+                raise ConfigError(f"{where}: an agent must be a name or {{name: ..., budget: ...}}, got {brief(raw)}")
         names = [a.name for a in agent_entries]
         if len(set(names)) != len(names):
             raise ConfigError(f"{where}: duplicate agents in {names!r}")
         env_kwargs = env_data.get("env_kwargs", {}) or {}
         if not isinstance(env_kwargs, Mapping):
-            raise ConfigError(f"{where}: env_kwargs must be a mapping, got {env_kwargs!r}")
+            raise ConfigError(f"{where}: env_kwargs must be a mapping, got {brief(env_kwargs)}")
         models = env_data.get("models")
         if models is not None and not isinstance(models, str):
-            raise ConfigError(f"{where}: models must be a directory path, got {models!r}")
+            raise ConfigError(f"{where}: models must be a directory path, got {brief(models)}")
         if models is not None:
             models = str(Path(models).resolve())  # relative to where the run starts, as --out is
         entries.append(
