@@ -34,8 +34,10 @@ envs:
   nearaccident/HiddenIntent-v0:
     # The scenario family (docs/nearaccident-family.md), 5 seeds x 200 episodes: its scripted
     # agents and the learned ones of docs/results/family-learned.md (CoIL, BC, hrl, hrl-1, flat
-    # ppo), trained at the standard budget (nearaccident/family/learned.py), as the family suite
-    # nearaccident/suites/family.yaml trains them; the committed rows are merged from its sweeps.
+    # ppo), trained at the standard budget (nearaccident/family/learned.py). hrl, bc and coil-*
+    # are published per scenario (models:), so they are evaluated, not retrained; hrl-1 and ppo
+    # are not published yet (a rerun trains them).
+    models: docs/results/nearaccident/models/HiddenIntent-v0   # hrl, bc, coil-*: published (drivebench run --publish)
     seeds: 5
     episodes: 200
     agents: &family_agents
@@ -52,26 +54,31 @@ envs:
       - hrl-1
   nearaccident/CrossTraffic-v0:
     # The scenario family: as HiddenIntent-v0.
+    models: docs/results/nearaccident/models/CrossTraffic-v0   # hrl, bc, coil-*: published (drivebench run --publish)
     seeds: 5
     episodes: 200
     agents: *family_agents
   nearaccident/HaltingCar-v0:
     # The scenario family: as HiddenIntent-v0.
+    models: docs/results/nearaccident/models/HaltingCar-v0   # hrl, bc, coil-*: published (drivebench run --publish)
     seeds: 5
     episodes: 200
     agents: *family_agents
   nearaccident/WrongDirection-v0:
     # The scenario family: as HiddenIntent-v0.
+    models: docs/results/nearaccident/models/WrongDirection-v0   # hrl, bc, coil-*: published (drivebench run --publish)
     seeds: 5
     episodes: 200
     agents: *family_agents
   nearaccident/UnprotectedTurn-v0:
     # The scenario family: as HiddenIntent-v0.
+    models: docs/results/nearaccident/models/UnprotectedTurn-v0   # hrl, bc, coil-*: published (drivebench run --publish)
     seeds: 5
     episodes: 200
     agents: *family_agents
   nearaccident/Merge-v0:
     # The scenario family: as HiddenIntent-v0.
+    models: docs/results/nearaccident/models/Merge-v0   # hrl, bc, coil-*: published (drivebench run --publish)
     seeds: 5
     episodes: 200
     agents: *family_agents
@@ -80,7 +87,7 @@ envs:
     # 5 laps per seed, every car driven by the agent under test (opponents: self).
     seeds: 3
     env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5}   # the protocol's jitter
-    # Published models (racing.experiments --publish) are evaluated instead of retrained;
+    # Published models (drivebench publish) are evaluated instead of retrained;
     # an agent without one there is trained at the standard budget (~6-20 min per seed).
     models: docs/results/racing/models
     agents:
@@ -111,7 +118,7 @@ envs:
     # Generalisation (docs/results/racing.md, "Racers that generalise"): the circuit is never
     # trained on. The protocol (every car driven by the agent under test, 5 laps, 0.5 m jitter);
     # sac and ppo are the published models trained on racing/Procedural-v1 at the general
-    # budget (python -m racing.generalisation --train ...), evaluated, never retrained here.
+    # budget (docs/results/racing/models-general/README.md), evaluated, never retrained here.
     seeds: 3
     env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5}
     models: docs/results/racing/models-general
