@@ -217,7 +217,7 @@ def _train(cell: Cell, spec: Any, model_dir: Path, event: CellEvent | None, out:
         "out_dir": model_dir,
         "progress": progress,
     }
-    needs = tuple(getattr(spec, "needs", ()))
+    needs = spec.needs_for(cell.env_id, cell.budget)
     if needs:
         offered["inputs"] = inputs_of(cell, needs, out)
     spec.train(**accepted_kwargs(spec.train, offered))
@@ -271,7 +271,9 @@ def run_cell(cell: Cell, out: str | Path, event: CellEvent | None = None) -> Cel
         source = cell.model_source
         if spec.trainable and source is not None:
             model_dir = partial / "model"
-            shutil.copytree(source, model_dir)  # a published model: evaluated, not retrained
+            from benchmarks.runner.publish import copy_model
+
+            copy_model(source, model_dir)  # a published model: evaluated, not retrained
             model_source = str(source)
         elif spec.trainable:
             model_dir = partial / "model"

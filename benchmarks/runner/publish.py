@@ -133,6 +133,17 @@ def publish_model(model_dir: str | Path, models: str | Path, name: str, provenan
     return Published(name, dest, size, tuple(sorted(shared.values())))
 
 
+def copy_model(source: str | Path, dest: str | Path) -> None:
+    """Copy a published model directory to ``dest`` as a self-contained one: its shared weights come along
+    from the models directory's store (the runner evaluates a cell's own copy)."""
+    source, dest = Path(source), Path(dest)
+    shutil.copytree(source, dest)
+    provenance = source / PROVENANCE
+    if provenance.is_file():
+        for name, blob in (json.loads(provenance.read_text(encoding="utf-8")).get("shared") or {}).items():
+            shutil.copy2(source.parent / blob, dest / name)
+
+
 def _sweep_provenance(run_dir: Path) -> dict:
     """The sweep's last invocation (command, commit, date) from its ``manifest.json``."""
     manifest_path = run_dir / "manifest.json"

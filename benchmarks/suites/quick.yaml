@@ -39,65 +39,89 @@ envs:
       - hrl-scratch
       - ppo
   nearaccident/HiddenIntent-v0:
-    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
-    seeds: [0]
-    episodes: 20
+    # The scenario family: its scripted agents and the published hrl and bc (the strongest
+    # learned baseline), seeds 0-4, on the first 10 of each seed's standard episodes.
+    seeds: [0, 1, 2, 3, 4]
+    episodes: 10
+    models: docs/results/nearaccident/models/HiddenIntent-v0
     agents:
       - expert-timid
       - expert-aggressive
       - expert-switch
       - switch-rule
       - oracle
+      - hrl
+      - bc
   nearaccident/CrossTraffic-v0:
-    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
-    seeds: [0]
-    episodes: 20
+    # The scenario family: its scripted agents and the published hrl and bc (the strongest
+    # learned baseline), seeds 0-4, on the first 10 of each seed's standard episodes.
+    seeds: [0, 1, 2, 3, 4]
+    episodes: 10
+    models: docs/results/nearaccident/models/CrossTraffic-v0
     agents:
       - expert-timid
       - expert-aggressive
       - expert-switch
       - switch-rule
       - oracle
+      - hrl
+      - bc
   nearaccident/HaltingCar-v0:
-    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
-    seeds: [0]
-    episodes: 20
+    # The scenario family: its scripted agents and the published hrl and bc (the strongest
+    # learned baseline), seeds 0-4, on the first 10 of each seed's standard episodes.
+    seeds: [0, 1, 2, 3, 4]
+    episodes: 10
+    models: docs/results/nearaccident/models/HaltingCar-v0
     agents:
       - expert-timid
       - expert-aggressive
       - expert-switch
       - switch-rule
       - oracle
+      - hrl
+      - bc
   nearaccident/WrongDirection-v0:
-    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
-    seeds: [0]
-    episodes: 20
+    # The scenario family: its scripted agents and the published hrl and bc (the strongest
+    # learned baseline), seeds 0-4, on the first 10 of each seed's standard episodes.
+    seeds: [0, 1, 2, 3, 4]
+    episodes: 10
+    models: docs/results/nearaccident/models/WrongDirection-v0
     agents:
       - expert-timid
       - expert-aggressive
       - expert-switch
       - switch-rule
       - oracle
+      - hrl
+      - bc
   nearaccident/UnprotectedTurn-v0:
-    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
-    seeds: [0]
-    episodes: 20
+    # The scenario family: its scripted agents and the published hrl and bc (the strongest
+    # learned baseline), seeds 0-4, on the first 10 of each seed's standard episodes.
+    seeds: [0, 1, 2, 3, 4]
+    episodes: 10
+    models: docs/results/nearaccident/models/UnprotectedTurn-v0
     agents:
       - expert-timid
       - expert-aggressive
       - expert-switch
       - switch-rule
       - oracle
+      - hrl
+      - bc
   nearaccident/Merge-v0:
-    # The scenario family: its scripted agents, seed 0 (no learned family model is published yet).
-    seeds: [0]
-    episodes: 20
+    # The scenario family: its scripted agents and the published hrl and bc (the strongest
+    # learned baseline), seeds 0-4, on the first 10 of each seed's standard episodes.
+    seeds: [0, 1, 2, 3, 4]
+    episodes: 10
+    models: docs/results/nearaccident/models/Merge-v0
     agents:
       - expert-timid
       - expert-aggressive
       - expert-switch
       - switch-rule
       - oracle
+      - hrl
+      - bc
   racing/Oval-v0:
     # Every published racing model (docs/results/racing/models: 10 agents x seeds 0-2), one
     # one-lap self-play race each (race 0 of the standard protocol's seed: same start jitter),
@@ -128,7 +152,7 @@ envs:
     agents:
       - heuristic
   racing/Oval-v1:
-    # observation v1: no learned model for it is published yet (issue 18); the heuristic
+    # observation v1: only the heuristic here (the procedural models race Circuit-v1 and Procedural-v1); the heuristic
     # reads none of the values v1 changes, so its row equals its Oval-v0 row.
     seeds: [0]
     episodes: 1
@@ -143,6 +167,13 @@ envs:
       - heuristic
   racing/Procedural-v1:
     # three held-out generated tracks (one per episode), 5 laps each
+    seeds: [0]
+    episodes: 3
+    env_kwargs: {start_jitter: 0.5, track_seeds: heldout}
+    agents:
+      - heuristic
+  racing/Procedural-v2:
+    # the full-shape generator: three held-out tracks (one per episode), 5 laps each
     seeds: [0]
     episodes: 3
     env_kwargs: {start_jitter: 0.5, track_seeds: heldout}

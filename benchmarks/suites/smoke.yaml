@@ -86,3 +86,9 @@ envs:
     env_kwargs: {laps: 1, max_steps: 1200, track_seeds: heldout}
     agents:
       - heuristic
+  racing/Procedural-v2:
+    # the full-shape generator (hairpins to 180 deg, chicanes): a held-out track per episode
+    episodes: 1
+    env_kwargs: {laps: 1, max_steps: 1200, track_seeds: heldout}
+    agents:
+      - heuristic

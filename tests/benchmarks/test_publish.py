@@ -95,3 +95,14 @@ def test_the_cli_verb_publishes_and_exits_2_on_a_bad_run_dir(run, tmp_path, caps
     assert "published" in capsys.readouterr().out
     assert main(["publish", str(tmp_path / "nothing"), "--agents", "hrl", "--to", str(tmp_path / "m")]) == 2
     assert "no cells/" in capsys.readouterr().err
+
+
+def test_the_runners_copy_of_a_published_model_brings_its_shared_weights(run, tmp_path):
+    from benchmarks.runner.publish import copy_model
+
+    publish(run, ["hrl"], tmp_path / "models")
+    copy_model(tmp_path / "models" / "hrl_s0", tmp_path / "cell" / "model")
+    assert (tmp_path / "cell" / "model" / "coil.safetensors").is_file()
+    np.testing.assert_array_equal(
+        load_model(tmp_path / "cell" / "model", "coil").tensors["w"].numpy(), np.arange(20_000)
+    )
