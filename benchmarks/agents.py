@@ -93,7 +93,8 @@ class AgentSpec:
         needs: agents whose trained model the trainer reads (e.g. GAIL's demonstrations
             come from ``sac``): the runner trains the same env's and seed's cell of each
             first (or takes its published model) and passes their model directories to
-            the trainer as ``inputs={name: path}``.
+            the trainer as ``inputs={name: path}``. A tuple, or ``needs(env_id, budget)``
+            returning one where it depends on the budget (:meth:`needs_for`).
     """
 
     name: str
@@ -101,7 +102,11 @@ class AgentSpec:
     envs: str = "*"
     train: Trainer | None = None
     description: str = ""
-    needs: tuple[str, ...] = ()
+    needs: tuple[str, ...] | Callable[[str, str], tuple[str, ...]] = ()
+
+    def needs_for(self, env_id: str, budget: str) -> tuple[str, ...]:
+        """The agents whose models this agent's training on ``env_id`` at ``budget`` reads."""
+        return tuple(self.needs(env_id, budget) if callable(self.needs) else self.needs)
 
     @property
     def trainable(self) -> bool:
@@ -125,7 +130,7 @@ def register(
     train: Trainer | None = None,
     description: str = "",
     overwrite: bool = False,
-    needs: tuple[str, ...] = (),
+    needs: tuple[str, ...] | Callable[[str, str], tuple[str, ...]] = (),
 ) -> AgentSpec:
     """Register an agent under ``name`` for the env IDs matching ``envs``.
 
@@ -156,7 +161,14 @@ def register(
         description = doc.splitlines()[0] if doc else ""
     if needs and train is None:
         raise ValueError(f"agent {name!r} needs {needs!r} but has no trainer: only training reads other models")
-    spec = AgentSpec(name=name, factory=factory, envs=envs, train=train, description=description, needs=tuple(needs))
+    spec = AgentSpec(
+        name=name,
+        factory=factory,
+        envs=envs,
+        train=train,
+        description=description,
+        needs=needs if callable(needs) else tuple(needs),
+    )
     specs = _REGISTRY.setdefault(name, [])
     for i, old in enumerate(specs):
         if old.envs != envs:

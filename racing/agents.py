@@ -61,7 +61,12 @@ def _describe(agent: str) -> str:
 register("heuristic", _heuristic, envs="racing/*")
 for _agent in training.agents():
     register(
-        _agent, training.make_policy, envs="racing/*", train=training.trainer(_agent), description=_describe(_agent)
+        _agent,
+        training.make_policy,
+        envs="racing/*",
+        train=training.trainer(_agent),
+        description=_describe(_agent),
+        needs=training.needs(_agent),
     )
 register(
     dagger.AGENT,

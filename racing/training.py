@@ -48,7 +48,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.agents import BUDGETS, bound_trainer
+from benchmarks.agents import BUDGETS
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
 from racing.catalogue import ENV_IDS, PROCEDURAL_ENV_ID, V1_ENV_IDS
@@ -227,7 +227,10 @@ def _check_imitation(cfg: dict[str, Any], where: str) -> None:
         raise ConfigError(
             f"{where}: GAIL and BC need demos: {{steps: N, expert: docs/results/racing/models/sac_s{{seed}} | heuristic}}"
         )
-    if cfg["demos"] and (not isinstance(cfg["demos"]["expert"], str) or cfg["demos"]["expert"] == "auto"):
+    if cfg["demos"] and isinstance(cfg["demos"]["expert"], str) and cfg["demos"]["expert"].startswith(AGENT_EXPERT):
+        if not cfg["demos"]["expert"][len(AGENT_EXPERT) :]:
+            raise ConfigError(f"{where}: demos.expert 'agent:' must name the agent, e.g. 'agent:sac'")
+    elif cfg["demos"] and (not isinstance(cfg["demos"]["expert"], str) or cfg["demos"]["expert"] == "auto"):
         raise ConfigError(
             f"{where}: demos.expert must name its source: a model directory such as "
             f"'docs/results/racing/models/sac_s{{seed}}', or 'heuristic'; got {cfg['demos']['expert']!r}"
@@ -703,9 +706,46 @@ def finish_selection(out_dir: str | Path) -> dict[str, Any]:
     return timings
 
 
+AGENT_EXPERT = "agent:"
+"""``demos.expert: agent:NAME``: the demonstrations come from the same env's and seed's ``NAME`` model,
+which the runner trains first (or takes from the published models) and passes as an input."""
+
+
+def needs(agent: str) -> Callable[[str, str], tuple[str, ...]]:
+    """``needs(env_id, budget)`` of ``agent``: the agent its demonstrations come from at that budget, if any."""
+
+    def of(env_id: str, budget: str) -> tuple[str, ...]:
+        cfg = load_config(agent, budget)
+        expert = (cfg.get("demos") or {}).get("expert", "")
+        return (expert[len(AGENT_EXPERT) :],) if isinstance(expert, str) and expert.startswith(AGENT_EXPERT) else ()
+
+    return of
+
+
 def trainer(agent: str) -> Callable[..., dict[str, Any]]:
-    """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None)`` of ``agent``."""
-    return bound_trainer(train_agent, agent, "racing.training")
+    """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None, inputs=None)`` of ``agent``.
+
+    ``inputs`` (from the runner) holds the model of the agent its demonstrations come from (:func:`needs`).
+    """
+
+    def train(
+        env_id: str, seed: int, budget: str, out_dir: str | Path, progress: Any = None, inputs: Any = None
+    ) -> dict[str, Any]:
+        (expert,) = needs(agent)(env_id, budget) or (None,)
+        demo_model = None
+        if expert is not None:
+            if not inputs or expert not in inputs:
+                raise ConfigError(
+                    f"{agent} records its demonstrations from the same seed's {expert} model: train it with "
+                    f"`drivebench run` (which trains {expert} first or takes its published model), or call "
+                    f"train_agent(..., demo_model=DIR)"
+                )
+            demo_model = inputs[expert]
+        return train_agent(agent, env_id, seed, budget, out_dir, progress, demo_model=demo_model)
+
+    train.__name__ = "train_" + agent.replace("-", "_").replace(".", "_")
+    train.__doc__ = f"Train ``{agent}`` (see :mod:`racing.training`)."
+    return train
 
 
 def model_env(model_dir: str | Path) -> str | None:

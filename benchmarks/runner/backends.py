@@ -144,11 +144,12 @@ def _inputs_archive(cell: Cell, spec: Any, out: str | Path) -> bytes:
     """
     from benchmarks.runner.cells import DONE, inputs_of, provider
 
-    if not spec.needs:
+    needs = spec.needs_for(cell.env_id, cell.budget)
+    if not needs or cell.model_source is not None:
         return b""
     buffer = io.BytesIO()
     with tarfile.open(fileobj=buffer, mode="w") as tar:
-        for agent, path in inputs_of(cell, spec.needs, out).items():
+        for agent, path in inputs_of(cell, needs, out).items():
             cell_id = provider(cell, agent).id
             tar.add(path, arcname=f"{cell_id}/model")
             info = tarfile.TarInfo(f"{cell_id}/{DONE}")

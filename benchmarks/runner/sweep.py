@@ -199,7 +199,10 @@ def dependencies(todo: Sequence[Cell], out: str | Path) -> dict[str, list[str]]:
     ids = {c.id for c in todo}
     waits: dict[str, list[str]] = {}
     for cell in todo:
-        needs = agents.get(cell.agent, cell.env_id).needs
+        spec = agents.get(cell.agent, cell.env_id)
+        if not spec.trainable or cell.model_source is not None:
+            continue  # evaluated only: it trains from nothing
+        needs = spec.needs_for(cell.env_id, cell.budget)
         pending = [provider(cell, n) for n in needs]
         later = [p.id for p in pending if p.id in ids and p.model_source is None]
         rest = tuple(p.agent for p in pending if p.id not in later)

@@ -7,7 +7,7 @@ inherit: ppo
 defaults:
   gail: {strength: 0.1, hidden: [128, 128], learning_rate: 3.0e-4, batch_size: 256, update_every: 50, updates_per_round: 1,
          gradient_penalty: 10.0, penalty: sigmoid-one-centred, use_actions: false, reward: softplus}
-  demos: {steps: 100000, expert: "docs/results/racing/models/sac_s{seed}"}   # the published sac of the same seed
+  demos: {steps: 100000, expert: "agent:sac"}   # the same seed's sac: trained first by the runner, or its published model
 budgets:
   smoke:
     gail: {batch_size: 32, update_every: 5}

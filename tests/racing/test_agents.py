@@ -233,7 +233,8 @@ def test_discriminator_of_the_production_config_separates_held_out_demos_from_an
     """Issue 20: the published runs' discriminator stayed at chance (logits +0.06 vs -0.07)."""
     cfg = training.load_config("ppo-gail-0.1", "standard")
     assert cfg["gail"]["penalty"] == "sigmoid-one-centred" and cfg["gail"]["gradient_penalty"] == 10.0
-    d = demos.record(ENV, 3000, seed=0, model_dir=demos.expert_source(cfg["demos"]["expert"], 0))
+    assert cfg["demos"]["expert"] == "agent:sac"  # the same seed's sac: the published one here
+    d = demos.record(ENV, 3000, seed=0, model_dir=demos.expert_source("docs/results/racing/models/sac_s{seed}", 0))
     cfg["num_races"] = 1  # 5 slots: fewer untrained-policy samples per step; the gail config is production
     run = training.build(cfg, ENV, 0, d)
     obs = run.norm.reset()
@@ -351,10 +352,11 @@ def test_demonstration_source_is_named_by_the_config(tmp_path, monkeypatch):
     assert (
         published == demos.PROJECT_ROOT / "docs/results/racing/models/sac_s2" and (published / "policy.json").is_file()
     )
-    assert (
-        training.load_config("sac-gail-bc-0.5", "standard")["demos"]["expert"]
-        == "docs/results/racing/models/sac_s{seed}"
-    )
+    assert training.load_config("sac-gail-bc-0.5", "standard")["demos"]["expert"] == "agent:sac"
+    assert training.needs("sac-gail-bc-0.5")("racing/Oval-v0", "standard") == ("sac",)
+    assert training.needs("sac-gail-bc-0.5")("racing/Oval-v0", "smoke") == ()  # smoke records the heuristic
+    with pytest.raises(training.ConfigError, match="trains sac first"):
+        training.trainer("sac-gail-0.1")("racing/Oval-v0", 0, "standard", tmp_path / "m")
     with pytest.raises(training.ConfigError, match="no model at .*sac_s7.*set demos.expert to 'heuristic'"):
         demos.expert_source("docs/results/racing/models/sac_s{seed}", 7)
     doc = yaml.safe_load((training.CONFIG_DIR / "sac-gail-0.1.yaml").read_text())
