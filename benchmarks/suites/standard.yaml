@@ -142,3 +142,12 @@ envs:
       - random
       - sac
       - ppo
+  racing/Procedural-v2:
+    # the full-shape generator (hairpins to 180 deg, chicanes, docs/envs/racing-procedural-v2.md):
+    # held-out tracks, a new one per race, as racing/Procedural-v1; not run into the standard
+    # leaderboard yet
+    seeds: 3
+    env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, track_seeds: heldout}
+    agents:
+      - heuristic
+      - random
