@@ -4,12 +4,8 @@ docs_dir: docs
 strict: true
 hooks:
   - docs/hooks/envspec.py
-# results/racing/summary.md is racing.experiments' own table (the older protocol pipeline);
-# docs/results/racing.md generates its figures from the standard run instead.
 exclude_docs: |
   hooks/
-  report/
-  results/racing/summary.md
 markdown_extensions:
   - tables
   - toc:

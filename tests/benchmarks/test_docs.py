@@ -68,20 +68,29 @@ def test_mkdocs_build_strict(tmp_path):
     assert "Observation Space" in page and "envspec" not in page
 
 
-def test_readme_adding_an_agent_snippet_runs(tmp_path):
+def test_readme_use_it_snippets_run(tmp_path):
+    """The front page's examples: the env and race snippet, and the agent added with one register call."""
     text = (ROOT / "README.md").read_text()
-    section = text.split("## Adding an agent", 1)[1]
-    (block,) = python_blocks_in(section.split("\n## ", 1)[0])
+    section = text.split("## Use it", 1)[1]
+    make_envs, add_agent = python_blocks_in(section.split("\n## ", 1)[0])
+    exec(compile(make_envs, "README.md", "exec"), {"__name__": "readme_envs"})
     namespace: dict = {"__name__": "readme_example"}
     from benchmarks.agents import _REGISTRY
     from benchmarks.runner import load_suite, run_sweep
 
     try:
-        exec(compile(block, "README.md", "exec"), namespace)
-        result = run_sweep(load_suite("smoke").cells(agents=["cautious"]), tmp_path, display=False, plots=False)
+        exec(compile(add_agent, "README.md", "exec"), namespace)
+        cells = load_suite("smoke").cells(agents=["brake"], envs=["nearaccident/HiddenIntent-v0"])
+        result = run_sweep(cells, tmp_path, display=False, plots=False)
     finally:
-        _REGISTRY.pop("cautious", None)
+        _REGISTRY.pop("brake", None)
     assert result.exit_code == 0 and result.leaderboard
+
+
+def test_readme_is_a_front_page():
+    lines = (ROOT / "README.md").read_text().splitlines()
+    assert len(lines) <= 150 and max(map(len, lines)) <= 200
+    assert "make run" in "\n".join(lines) and "make test" in "\n".join(lines)
 
 
 def python_blocks_in(text: str) -> list[str]:
