@@ -51,8 +51,8 @@ def evaluate(
         on_step: called with the env after every step (used to record video).
         torch_threads: torch's intra-op thread count while evaluating, restored after;
             ``None`` leaves it alone. One thread is the default because a policy's
-            small per-step forward passes only lose to thread hand-offs (measured by the
-            issue that asked for it: one self-play race of the published ``sac`` took 149 s
+            small per-step forward passes only lose to thread hand-offs (measured on
+            2026-12-17: one self-play race of the published ``sac`` took 149 s
             with torch's default threads on a loaded 2-core machine, 13 s with one).
 
     Returns:

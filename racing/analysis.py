@@ -127,7 +127,7 @@ def general_targets(
     minutes: Sequence[float],
     fmt: Any,
 ) -> list[tuple[str, str, bool]]:
-    """Issue 18's targets for ``sac`` trained on procedural tracks: (target, measured, met).
+    """The generalisation targets for ``sac`` trained on procedural tracks: (target, measured, met).
 
     ``minutes``: each seed's training and selection time; ``fmt(values)`` formats a mean ± half-width.
     """

@@ -298,7 +298,7 @@ def _race_stepper_on(env: Any, steps: int, seed: int) -> int:
 
 
 def measure(args: argparse.Namespace) -> PerfResult:
-    """Agent-steps/s of each variant, interleaved, and the ratios the issue's targets name."""
+    """Agent-steps/s of each variant, interleaved, and the ratios of their targets."""
     import pymunk
 
     import racing
@@ -412,7 +412,7 @@ def measure(args: argparse.Namespace) -> PerfResult:
         "floor_pymunk": "floor of the naive racer: physics step, state read and one query per ray only",
     }
     ratios = [
-        ("race_over_naive", "single race / naive racer (issue 19's target: 15)", "race_numba", "race_pymunk"),
+        ("race_over_naive", "single race / naive racer (target: 15)", "race_numba", "race_pymunk"),
         ("chipmunk_over_race", "Chipmunk alone / single race (target: at most 2)", "chipmunk", "race_numba"),
         ("vec8_over_race", "vec_env(num_races=8) / single race, per agent-step (target: 2)", "vec8", "race_numba"),
         (

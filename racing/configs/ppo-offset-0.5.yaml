@@ -1,4 +1,4 @@
-# PPO + a constant bonus of 0.33 per live car-step, no discriminator: the control for ppo-gail-0.5 (issue 20).
+# PPO + a constant bonus of 0.33 per live car-step, no discriminator: the control for ppo-gail-0.5.
 # The old GAIL's discriminator stayed at chance and paid a nearly constant bonus: mean_gail_reward 0.660
 # over every row of the published ppo-gail-0.5 runs' training_curve.csv (3 seeds), times the strength 0.5.
 # This separates "imitation hurts" from "a constant offset hurts" (with norm_reward: false it shifts

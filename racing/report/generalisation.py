@@ -43,7 +43,7 @@ def _not_raced(g: Mapping[tuple[str, str, str], object]) -> list[str]:
 
 @section("racing-generalisation")
 def racing_generalisation(src: Sources) -> str:
-    """The generalisation table and issue 18's targets, from the protocol suite's cells."""
+    """The generalisation table and its targets, from the protocol suite's cells."""
     g = _table(src)
     body = []
     for (trained, agent, raced), cols in g.items():

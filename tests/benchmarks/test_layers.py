@@ -96,6 +96,6 @@ def test_no_cycle_between_the_registry_and_the_scripted_agents():
 
 def test_the_parallel_env_file_stays_a_thin_adapter():
     # racing/env.py holds the ParallelEnv only: config, actions, observation, race bookkeeping,
-    # rewards and infos live in their own modules (issue 15 asked for under 400 lines).
+    # rewards and infos live in their own modules (under 400 lines).
     lines = (ROOT / "racing" / "env.py").read_text(encoding="utf-8").splitlines()
     assert len(lines) < 400, f"racing/env.py has {len(lines)} lines; move what is not the ParallelEnv out"

@@ -230,7 +230,7 @@ def test_sac_buffer_stores_extrinsic_rewards_and_relabels_with_the_current_discr
 
 
 def test_discriminator_of_the_production_config_separates_held_out_demos_from_an_untrained_policy():
-    """Issue 20: the published runs' discriminator stayed at chance (logits +0.06 vs -0.07)."""
+    """The first published runs' discriminator stayed at chance (logits +0.06 vs -0.07)."""
     cfg = training.load_config("ppo-gail-0.1", "standard")
     assert cfg["gail"]["penalty"] == "sigmoid-one-centred" and cfg["gail"]["gradient_penalty"] == 10.0
     assert cfg["demos"]["expert"] == "agent:sac"  # the same seed's sac: the published one here

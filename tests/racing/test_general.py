@@ -1,4 +1,4 @@
-"""Training for generalisation (issue 18, section 3): the trainer takes the v1 and procedural env IDs, the
+"""Training for generalisation: the trainer takes the v1 and procedural env IDs, the
 ``general`` tier exists only where a config defines it, checkpoint selection races generated *training*
 tracks, and a model refuses to drive an env of another observation version."""
 
