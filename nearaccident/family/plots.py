@@ -72,7 +72,7 @@ def trace(model_dir: Path, env_id: str, eval_seed: int, episode: int, png: Path)
     ax1.set_title(f"{env_id} hrl seed 0, eval episode {episode}: {info['outcome']}, ado {info['ado_behaviour']}")
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png, dpi=80)
+    fig.savefig(png, dpi=90)
     plt.close(fig)
     return {"steps": len(modes), "changes": len(changes), "outcome": info["outcome"], "ado": info["ado_behaviour"]}
 
@@ -90,8 +90,12 @@ def score_plot(results: Path, png: Path) -> list[str]:
 
     board = board_of(results).metrics
     envs = sorted({e for e, _ in board})
-    fig, axes = plt.subplots(1, len(envs), figsize=(5.2 * len(envs), 4.4), squeeze=False)
-    for ax, env in zip(axes[0], envs, strict=True):
+    columns = min(3, len(envs))  # a grid, read at the size it is shown: not one strip of six
+    lines = -(-len(envs) // columns)
+    fig, axes = plt.subplots(lines, columns, figsize=(6.0 * columns, 5.0 * lines), squeeze=False)
+    for ax in list(axes.flat)[len(envs) :]:
+        ax.set_visible(False)
+    for ax, env in zip(axes.flat, envs, strict=False):
         for agent in (a for a in AGENT_ORDER if (env, a) in board):
             m = board[(env, agent)]
             (c, c_lo, c_hi, _), (v, v_lo, v_hi, n) = m["collision_rate"], m["score"]
@@ -105,11 +109,12 @@ def score_plot(results: Path, png: Path) -> list[str]:
                 color="C3" if agent.startswith("hrl") else ("C0" if learned else "0.45"),
                 capsize=3,
             )
-            ax.annotate(f"{agent} ({n})", (c, v), textcoords="offset points", xytext=(5, 4), fontsize=7)
+            ax.annotate(f"{agent} ({n})", (c, v), textcoords="offset points", xytext=(5, 4), fontsize=8)
         ax.set_title(env.split("/")[1], fontsize=10)
         ax.set_xlabel("collision rate")
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("score [s] (higher is better)")
+    for row in axes:
+        row[0].set_ylabel("score [s] (higher is better)")
     fig.suptitle("Score against collision rate (IQM over seeds, 95 % CI; runs in brackets; squares: scripted)")
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
