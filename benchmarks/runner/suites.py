@@ -388,7 +388,8 @@ def parse_suite(data: Any, name: str = "custom") -> Suite:
         names = [a.name for a in agent_entries]
         if len(set(names)) != len(names):
             raise ConfigError(f"{where}: duplicate agents in {names!r}")
-        env_kwargs = env_data.get("env_kwargs", {}) or {}
+        env_kwargs = env_data.get("env_kwargs", {})
+        env_kwargs = {} if env_kwargs is None else env_kwargs
         if not isinstance(env_kwargs, Mapping):
             raise ConfigError(f"{where}: env_kwargs must be a mapping, got {brief(env_kwargs)}")
         models = env_data.get("models")

@@ -230,7 +230,9 @@ def test_json_flags_are_refused_in_their_own_words(flag, value):
 
     err = io.StringIO()
     with contextlib.redirect_stderr(err):
-        assert main(["eval", ENV, "--agent", "coast", "--episodes", "1", flag, value]) == 2
+        assert (
+            main(["eval", ENV, "--agent", "coast", "--episodes", "1", f"{flag}={value}"]) == 2
+        )  # a value may start with -
     line = err.getvalue().strip()
     _one_line(line)
     other = "--env-kwargs" if flag == "--config" else "--config"

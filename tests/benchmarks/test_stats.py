@@ -121,7 +121,7 @@ def test_racing_metrics_count_dnf_as_a_rate():
         },
     ]
     m = run_metrics(records, metrics_for("racing/Oval-v0"))
-    assert m == {
+    expected = {
         "border_collisions": 3.0,
         "car_collisions": 0.5,
         "race_time_s": 80.0,
@@ -129,6 +129,9 @@ def test_racing_metrics_count_dnf_as_a_rate():
         "dnf_rate": 0.5,
         "mean_return": 0.5,
     }
+    assert {k: m[k] for k in expected} == expected
+    # the race's own figures (cars finished, contacts per lap, ...) are NaN where the rows lack them
+    assert all(math.isnan(v) for k, v in m.items() if k not in expected)
 
 
 def test_training_curve_reader_accepts_mean_return_or_per_episode_return(tmp_path):
