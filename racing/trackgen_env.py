@@ -175,7 +175,7 @@ class ProceduralGymEnv(RacingGymEnv):
 
     - v1: initial release (observation v1; there is no v0 of this env).
     - v2: the generator's full shape set (``shapes="full"``): hairpins up to 180 degrees at
-      16-20 m, back-to-back hairpins, chicanes and long straights into a hairpin (issue 34).
+      16-20 m, back-to-back hairpins, chicanes and long straights into a hairpin.
 
     Example:
         >>> import gymnasium as gym, racing
