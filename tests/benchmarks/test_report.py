@@ -1,7 +1,6 @@
 """drivebench report: generated blocks, --check naming FILE:LINE, and the committed repo passing it."""
 
 import json
-import shutil
 from pathlib import Path
 
 import pytest
@@ -19,20 +18,6 @@ def test_the_committed_repository_passes_check(capsys):
     assert problems == [], "\n".join(map(str, problems)) + "\nrun `drivebench report` and commit the pages"
     blocks = sum(len(report.parse(p.read_text().split("\n"), p)[0]) for p in report.pages(ROOT))
     assert blocks >= 10  # the README's leaderboard and the results pages are generated
-
-
-@pytest.fixture
-def repo(tmp_path):
-    """A minimal repository: the committed standard outputs and a README with a leaderboard block."""
-    (tmp_path / STANDARD).mkdir(parents=True)
-    for name in ("leaderboard.csv", "runs.csv", "manifest.json"):
-        shutil.copy(ROOT / STANDARD / name, tmp_path / STANDARD / name)
-    (tmp_path / "docs").mkdir(exist_ok=True)
-    (tmp_path / "README.md").write_text(
-        "# title\n\ntext\n\n<!-- report:leaderboard -->\n<!-- /report:leaderboard -->\n\nend\n"
-    )
-    assert main(["--root", str(tmp_path)]) == 0
-    return tmp_path
 
 
 def test_generate_then_check_passes_and_the_block_states_its_command(repo, capsys):

@@ -2,30 +2,12 @@
 
 import json
 import math
-import shutil
 from pathlib import Path
 
-import pytest
-
 from benchmarks.runner import report
-from benchmarks.runner.report import main
 
 ROOT = Path(__file__).resolve().parents[2]
 STANDARD = "docs/results/standard"
-
-
-@pytest.fixture
-def repo(tmp_path):
-    """A minimal repository: the committed standard outputs and a README with a leaderboard block."""
-    (tmp_path / STANDARD).mkdir(parents=True)
-    for name in ("leaderboard.csv", "runs.csv", "manifest.json"):
-        shutil.copy(ROOT / STANDARD / name, tmp_path / STANDARD / name)
-    (tmp_path / "docs").mkdir(exist_ok=True)
-    (tmp_path / "README.md").write_text(
-        "# title\n\ntext\n\n<!-- report:leaderboard -->\n<!-- /report:leaderboard -->\n\nend\n"
-    )
-    assert main(["--root", str(tmp_path)]) == 0
-    return tmp_path
 
 
 def test_sac_ppo_ratio_is_per_seed_race_time_over_the_same_seed(repo):
