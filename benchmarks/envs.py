@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import gymnasium as gym
@@ -31,4 +32,10 @@ def make(env_id: str, **kwargs: Any) -> gym.Env:
     ensure_registered(env_id)
     if env_id not in gym.registry:
         raise UnknownEnvError(f"unknown env {env_id!r}. Known drivebench envs: {', '.join(env_ids())}")
-    return gym.make(env_id, **kwargs)
+    with warnings.catch_warnings():
+        # A v0 kept beside its v1 is a benchmark of its own (the paper's observation), not an outdated
+        # version: gymnasium's "is out of date" notice, once per cell, would only clutter a sweep's log.
+        warnings.filterwarnings(
+            "ignore", message=".*is out of date. You should consider upgrading", category=DeprecationWarning
+        )
+        return gym.make(env_id, **kwargs)
