@@ -6,6 +6,9 @@
 # quick`, back to back from one clean clone (2 workers, the default; load average 1.6-3, a niced
 # racing training running beside them): quick-train 546 s wall (979 s user CPU); quick, this file
 # as committed, 61 s wall (95 s user CPU), 150 cells, 0.11x quick-train (the target: at most 0.25x).
+# With the family's published hrl and bc (2026-12-21, a fresh clone, after its `make test`):
+# `/usr/bin/time make run` 146 s wall (143 s user CPU), 331 cells, a DAgger training beside it;
+# set-up from nothing adds about 2 min.
 # `train: false`: a learned (agent, seed) whose model is missing from its `models` directory is
 # refused before anything runs (it would otherwise be trained at the standard budget).
 # Add an agent: one line under its env's `agents`.
