@@ -46,4 +46,4 @@ nav:
       - Racing: results/racing.md
       - "Racing history: the defective GAIL and BC": results/racing-imitation-v1.md
       - Racing reproducibility: results/racing-reproducibility.md
-      - Racing speed profile: racing-perf-profile.md
+      - Racing speed profile: results/racing-perf-profile.md

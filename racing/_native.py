@@ -6,7 +6,7 @@ batched getter), the tyre kernel, the batched write (the setter) and ``cpSpaceSt
 Those are the same native calls, with the same arguments and in the same order, that
 :class:`racing.batch.BodyBatch` and ``pymunk.Space.step`` make from Python, so the
 physics is bit for bit the same; what goes is the Python work between them (about 8 us
-a substep for a 5-car race, profiled: docs/racing-perf-profile.md).
+a substep for a 5-car race, profiled: docs/results/racing-perf-profile.md).
 
 The functions are reached through their addresses in pymunk's cffi module
 (:data:`SPACE_STEP`, :data:`SPACE_EACH_BODY`), passed to the compiled code as integers
