@@ -47,3 +47,4 @@ nav:
       - "Racing history: the defective GAIL and BC": results/racing-imitation-v1.md
       - Racing reproducibility: results/racing-reproducibility.md
       - Racing speed profile: results/racing-perf-profile.md
+      - History of the methods: results/history.md
