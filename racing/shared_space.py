@@ -80,6 +80,7 @@ class SharedRace(RaceAttributes):
         self.procedural = hasattr(template, "track_seeds")
         if self.procedural:
             self.track_seeds, self.track_params = template.track_seeds, template.track_params
+            self.shapes = template.shapes
             self.fixed_track_seed, self.track_seed = template.fixed_track_seed, template.track_seed
         self._spaces = (template.observation_space("car_0"), template.action_space("car_0"))
         self.track: Track = template.track
@@ -170,7 +171,7 @@ class SharedRaces:
                 return race.track
         from racing.trackgen import generate_track
 
-        return checked_track(generate_track(seed, **self.races[0].track_params), self.n)
+        return checked_track(generate_track(seed, self.races[0].shapes, **self.races[0].track_params), self.n)
 
     def _tracks_changed(self) -> None:
         """The arrays that depend on the races' tracks: wall segments, lengths, whether they all share one."""

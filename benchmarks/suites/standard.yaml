@@ -144,10 +144,11 @@ envs:
       - ppo
   racing/Procedural-v2:
     # the full-shape generator (hairpins to 180 deg, chicanes, docs/envs/racing-procedural-v2.md):
-    # held-out tracks, a new one per race, as racing/Procedural-v1; not run into the standard
-    # leaderboard yet
+    # the 100 held-out tracks (heldout-100), 5 laps, every car the agent's; not run into the
+    # standard leaderboard yet (dagger and residual-sac are not published yet)
     seeds: 3
-    env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, track_seeds: heldout}
+    episodes: 100
+    env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, track_seeds: heldout-100}
     agents:
       - heuristic
       - random

@@ -429,11 +429,6 @@ def test_heuristic_finishes_every_car_on_200_full_validation_tracks():
     assert failed == []
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="racing/shared_space.py draws later tracks with generate_track(seed, **track_params), dropping shapes; "
-    "the learners of racing/dagger.py and racing/residual.py pass shared_space=False until it is fixed",
-)
 def test_the_shared_space_races_the_full_shape_set():
     venv = racing.vec_env(num_races=2, track_seeds="train", shapes="full", laps=1, max_steps=50)
     venv.seed(0)
