@@ -93,6 +93,10 @@ def _env_kwargs(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
+    if args.video and Path(args.video).suffix.lower() not in (".gif", ".mp4"):  # before any episode runs
+        from benchmarks.errors import UsageError
+
+        raise UsageError(f"--video must end in .gif or .mp4, got {str(args.video)!r}; e.g. --video episode.gif")
     from benchmarks import agents, envs
     from benchmarks.evaluation import evaluate, summarize
     from benchmarks.runner.leaderboard import write_episodes

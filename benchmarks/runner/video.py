@@ -44,7 +44,9 @@ def record(
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".gif", ".mp4"):
-        raise ValueError(f"--video must end in .gif or .mp4, got {str(path)!r}")
+        from benchmarks.errors import UsageError
+
+        raise UsageError(f"--video must end in .gif or .mp4, got {str(path)!r}; e.g. --video episode.gif")
     if suffix == ".mp4":
         try:
             import imageio_ffmpeg  # noqa: F401

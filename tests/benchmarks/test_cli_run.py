@@ -111,9 +111,11 @@ def read_csv_from_stdout(text):
     return line.split("(")[1].split()[0]
 
 
-def test_video_needs_gif_or_mp4(tmp_path):
-    with pytest.raises(ValueError, match=".gif or .mp4"):
-        main(["eval", ENV, "--agent", "coast", "--episodes", "1", "--video", str(tmp_path / "x.avi")])
+def test_video_needs_gif_or_mp4(tmp_path, capsys):
+    assert main(["eval", ENV, "--agent", "coast", "--episodes", "1", "--video", str(tmp_path / "x.avi")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("drivebench: error: --video must end in .gif or .mp4") and "\n" not in err
+    assert not (tmp_path / "x.avi").exists()
 
 
 def test_run_with_unknown_agent_names_it(tmp_path, capsys):

@@ -128,3 +128,27 @@ def test_provenance_has_its_sections_and_a_nav_entry():
 def test_run_artefacts_stay_out_of_the_docs_site():
     """Logs and JSONL of exploratory runs are kept under results-artefacts/, not published as docs."""
     assert not [p for p in DOCS.rglob("*") if p.suffix in (".log", ".jsonl")]
+
+
+def test_no_issue_numbers_in_the_package_or_the_user_docs():
+    """Users have no issues: code, configs, printed labels and user docs never cite one (docs/results/ may).
+    Issues of other projects (HighwayEnv #384, ...) are named with their project."""
+    import subprocess
+
+    tracked = subprocess.run(
+        ["git", "ls-files", "benchmarks", "nearaccident", "racing", "docs", "README.md"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    ours = re.compile(r"\bissues? #?\d+", re.I)
+    theirs = re.compile(r"(highwayenv|highway-env|gymnasium|pymunk|carlo)[^.]{0,40}\bissues? #?\d+|#\d+", re.I)
+    found = []
+    for rel in tracked:
+        if rel.startswith("docs/results/") or not rel.endswith((".py", ".md", ".yaml", ".json")):
+            continue
+        for n, line in enumerate((ROOT / rel).read_text(encoding="utf-8").splitlines(), 1):
+            if ours.search(line) and not theirs.search(line):
+                found.append(f"{rel}:{n}: {line.strip()[:80]}")
+    assert found == [], "\n".join(found)
