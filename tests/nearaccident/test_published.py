@@ -68,3 +68,33 @@ def test_each_network_is_stored_once():
         if blob is not None:
             per_seed[name.rsplit("_s", 1)[1]].add(blob)
     assert all(len(b) == 1 for b in per_seed.values())  # one CoIL net per seed
+
+
+FAMILY_MODELS = sorted(
+    p
+    for p in (ROOT / "docs" / "results" / "nearaccident" / "models").iterdir()
+    if p.is_dir() and p.name != "Intersection-v0"
+)
+
+
+@pytest.mark.parametrize("env_dir", FAMILY_MODELS, ids=lambda p: p.name)
+def test_every_published_family_model_loads_from_its_store_and_acts(env_dir):
+    """Each scenario's published models: under 1 MB with their share of blobs/, weights-only, and they drive."""
+    import gymnasium as gym
+
+    env_id = f"nearaccident/{env_dir.name}"
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=0)
+    names = sorted(p.name for p in env_dir.iterdir() if p.is_dir() and p.name != "blobs" and not p.name.startswith("."))
+    assert {n.rsplit("_s", 1)[0] for n in names} >= {"hrl", "bc", "coil-timid", "coil-aggressive"}
+    for name in names:
+        d = env_dir / name
+        shared = json.loads((d / "provenance.json").read_text())["shared"].values()
+        assert (
+            sum(f.stat().st_size for f in d.iterdir()) + sum((env_dir / b).stat().st_size for b in shared) < 1_000_000
+        )
+        agent_name, seed = name.rsplit("_s", 1)
+        agent = agents.make(agent_name, env_id, model_dir=d, seed=int(seed))
+        action, _ = agent.predict(obs)
+        assert env.action_space.contains(np.asarray(action, dtype=np.float32).reshape(env.action_space.shape))
+    env.close()
