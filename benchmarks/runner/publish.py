@@ -14,8 +14,11 @@ the content-addressed store ``MODELS_DIR/blobs/<sha256>.safetensors``
 verifies against the SHA-256 its metadata records. ``provenance.json`` records the cell,
 the sweep's command, commit and date, and every file's SHA-256.
 
-Each published model is written to a temporary directory and renamed into place, and a
-model over :data:`MAX_BYTES` (its files plus its share of the store) is refused.
+An SB3 policy saved with its critics (``kind: sb3-policy`` without ``inference_only``) is
+published as its inference-only export (:func:`benchmarks.learners.sb3.export_inference`:
+the actor, no critics or value heads; it acts identically). Each published model is written
+to a temporary directory and renamed into place, and a model over :data:`MAX_BYTES` (its
+files plus its share of the store) is refused.
 """
 
 from __future__ import annotations
@@ -86,6 +89,42 @@ def _shared_weights(model_dir: Path) -> dict[str, str]:
     return out
 
 
+def _full_sb3_policies(model_dir: Path) -> list[str]:
+    """The names (``<name>.json``) of the SB3 policies in ``model_dir`` saved with critics an export can drop."""
+    from benchmarks.learners.sb3 import INFERENCE_PREFIXES, KIND
+
+    names = []
+    for meta_path in sorted(model_dir.glob("*.json")):
+        try:
+            meta = json.loads(meta_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(meta, dict) and meta.get("format") == "drivebench-model" and meta.get("kind") == KIND:
+            config = meta.get("config") or {}
+            if config.get("algo") in INFERENCE_PREFIXES and not config.get("inference_only"):
+                names.append(meta_path.stem)
+    return names
+
+
+def _inference_copy(model_dir: Path, staging: Path) -> Path:
+    """``model_dir`` with each full SB3 policy replaced by its inference-only export, in ``staging``
+    (``model_dir`` itself when it holds none)."""
+    from benchmarks.learners.sb3 import export_inference
+
+    full = _full_sb3_policies(model_dir)
+    if not full:
+        return model_dir
+    staging.mkdir(parents=True)
+    for f in model_dir.iterdir():
+        if f.is_file() and not _left_out(f.name) and f.name != PROVENANCE:
+            shutil.copy2(f, staging / f.name)
+    for name in full:
+        for suffix in (".json", ".safetensors"):
+            (staging / f"{name}{suffix}").unlink(missing_ok=True)
+        export_inference(model_dir, staging, name)
+    return staging
+
+
 def publish_model(model_dir: str | Path, models: str | Path, name: str, provenance: dict) -> Published:
     """Publish one trained model directory as ``models/name/`` (replacing it), sharing large weights by digest.
 
@@ -93,12 +132,20 @@ def publish_model(model_dir: str | Path, models: str | Path, name: str, provenan
         ConfigError: ``model_dir`` is not a directory, a weights file fails its checksum, or the
             published model would exceed :data:`MAX_BYTES`.
     """
+    import tempfile
+
+    model_dir = Path(model_dir)
+    if not model_dir.is_dir():
+        raise ConfigError(f"{model_dir} is not a model directory; pass a finished cell's model/")
+    with tempfile.TemporaryDirectory(prefix="drivebench-publish-") as tmp:
+        return _publish_model(_inference_copy(model_dir, Path(tmp) / "model"), models, name, provenance)
+
+
+def _publish_model(model_dir: Path, models: str | Path, name: str, provenance: dict) -> Published:
     from benchmarks.io import atomic_write_bytes, atomic_write_json
     from benchmarks.learners.modelio import blob_path
 
-    model_dir, models = Path(model_dir), Path(models)
-    if not model_dir.is_dir():
-        raise ConfigError(f"{model_dir} is not a model directory; pass a finished cell's model/")
+    models = Path(models)
     shared = _shared_weights(model_dir)
     files = sorted(f for f in model_dir.iterdir() if f.is_file() and not _left_out(f.name) and f.name != PROVENANCE)
     size = sum(f.stat().st_size for f in files)

@@ -129,6 +129,8 @@ envs:
       - random
       - sac
       - ppo
+      - dagger
+      - residual-sac
   racing/Procedural-v1:
     # held-out generated tracks, a new one per race (docs/envs/racing-procedural-v1.md); the
     # same protocol and models as racing/Circuit-v1
@@ -144,11 +146,18 @@ envs:
       - ppo
   racing/Procedural-v2:
     # the full-shape generator (hairpins to 180 deg, chicanes, docs/envs/racing-procedural-v2.md):
-    # the 100 held-out tracks (heldout-100), 5 laps, every car the agent's; not run into the
-    # standard leaderboard yet (dagger and residual-sac are not published yet)
+    # the 100 held-out tracks (heldout-100), 5 laps, every car the agent's. dagger and
+    # residual-sac are trained here (on the generator's training seeds, never on a held-out
+    # track) at the general budget and published into models-general (drivebench run
+    # --publish); sac is the one trained on racing/Procedural-v1, evaluated, never retrained.
     seeds: 3
     episodes: 100
     env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, track_seeds: heldout-100}
+    models: docs/results/racing/models-general
+    budget: general
     agents:
       - heuristic
       - random
+      - sac
+      - dagger
+      - residual-sac
