@@ -26,9 +26,25 @@ def _version(package: str) -> str | None:
         return None
 
 
+ROOT = Path(__file__).resolve().parents[2]
+"""The drivebench checkout (paths inside it are recorded relative to it)."""
+
+
+def portable(path: str | Path) -> str:
+    """``path`` as a manifest records it: relative to the checkout (``runs/x``, ``.venv/bin/python3``) when it lies
+    inside it, so a committed manifest names no user's home directory; otherwise as given."""
+    path = Path(path)
+    if path.is_absolute():
+        try:
+            return path.relative_to(ROOT).as_posix()
+        except ValueError:
+            return str(path)
+    return path.as_posix()
+
+
 def git_commit() -> dict[str, Any]:
     """The git commit of the drivebench source tree, and whether it had local changes."""
-    root = Path(__file__).resolve().parents[2]
+    root = ROOT
     try:
         commit = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10, check=True
@@ -57,5 +73,5 @@ def provenance(command: list[str]) -> dict[str, Any]:
             "platform": platform.platform(),
             "processor": platform.machine(),
         },
-        "executable": sys.executable,
+        "executable": portable(sys.executable),
     }

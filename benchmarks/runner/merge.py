@@ -130,7 +130,7 @@ def merge(
                 **mf.provenance(list(command) if command is not None else list(sys.argv)),
                 "at": mf.now(),
                 "sources": [
-                    {"path": str(p), "rows": len(t), "rows_kept": k}
+                    {"path": mf.portable(p.absolute()), "rows": len(t), "rows_kept": k}
                     for p, t, k in zip(paths, tables, taken, strict=True)
                 ],
                 **({"envs": list(envs)} if envs is not None else {}),

@@ -81,3 +81,36 @@ def test_the_tree_holds_no_notebook():
     assert not [p for p in tracked if p.startswith(("scripts/", "results-artefacts/"))]
     assert not [p for p in tracked if p.startswith("docs/") and p.endswith(".py") and not p.startswith("docs/hooks/")]
     assert not [p for p in tracked if "/runs/" in p or p.startswith("runs/")]
+
+
+def _strings(value):
+    if isinstance(value, dict):
+        for v in value.values():
+            yield from _strings(v)
+    elif isinstance(value, list):
+        for v in value:
+            yield from _strings(v)
+    elif isinstance(value, str):
+        yield value
+
+
+def test_committed_manifests_name_no_machine_path():
+    """A published manifest records the checkout's paths relative to it, never a developer's absolute path."""
+    import json
+
+    tracked = subprocess.run(
+        ["git", "ls-files", "*manifest.json"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert tracked, "no committed manifest.json found"
+    for name in tracked:
+        absolute = [s for s in _strings(json.loads((ROOT / name).read_text(encoding="utf-8"))) if s.startswith("/")]
+        assert not absolute, f"{name} records absolute paths {sorted(set(absolute))[:3]}"
+
+
+def test_manifest_paths_are_relative_to_the_checkout(tmp_path):
+    from benchmarks.runner import manifest
+
+    assert manifest.portable(manifest.ROOT / "runs" / "x") == "runs/x"
+    assert manifest.portable("runs/x") == "runs/x"
+    assert manifest.portable(tmp_path) == str(tmp_path)  # outside the checkout: kept as given
+    assert not manifest.provenance(["drivebench"])["executable"].startswith(str(manifest.ROOT))
