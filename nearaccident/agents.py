@@ -66,9 +66,23 @@ def expert_factory(mode: str) -> Any:
     return make
 
 
+SWITCH_INTERVAL_S = 0.5
+"""H-ReIL's mode interval [s]: ``hrl`` and ``expert-switch`` pick a mode this often on every near-accident env."""
+
+
+def mode_interval_steps(env_id: str) -> int:
+    """Env steps per :data:`SWITCH_INTERVAL_S` at ``env_id``'s policy frequency (5 in the seed scenario)."""
+    return max(1, round(SWITCH_INTERVAL_S * scenario_config(env_id)["policy_frequency"]))
+
+
 def expert_switch(env_id: str, seed: int = 0) -> ExpertSwitch:
-    """``expert-switch`` for ``env_id``'s config."""
-    return ExpertSwitch(seed=seed, config=scenario_config(env_id))
+    """``expert-switch`` for ``env_id``'s config: a random mode every 0.5 s."""
+    return ExpertSwitch(seed=seed, interval=mode_interval_steps(env_id), config=scenario_config(env_id))
+
+
+def expert_switch_1(env_id: str, seed: int = 0) -> ExpertSwitch:
+    """``expert-switch-1`` for ``env_id``'s config: a random mode every step (the seed report's Random)."""
+    return ExpertSwitch(seed=seed, interval=1, config=scenario_config(env_id))
 
 
 def oracle(env_id: str) -> Oracle:
@@ -79,7 +93,8 @@ def oracle(env_id: str) -> Oracle:
 register("coast", coast, envs=ENVS)
 register("full-throttle", full_throttle, envs=ENVS)
 
-# Scripted: the TTC experts (margins 4 / 2 / 0.5 s), H-ReIL's Random baseline, the oracle.
+# Scripted: the TTC experts (margins 4 / 2 / 0.5 s), H-ReIL's Random baseline (every 0.5 s, and
+# every step), the oracle.
 for _mode in ("timid", "normal", "aggressive"):
     register(
         f"expert-{_mode}",
@@ -91,7 +106,13 @@ register(
     "expert-switch",
     expert_switch,
     envs=ENVS,
-    description="TTC experts, a uniformly random mode every step (H-ReIL Random)",
+    description="TTC experts, a uniformly random mode every 0.5 s (H-ReIL Random)",
+)
+register(
+    "expert-switch-1",
+    expert_switch_1,
+    envs=ENVS,
+    description="expert-switch with a random mode every step (0.1 s, the seed report's interval)",
 )
 register(
     "oracle",
@@ -109,21 +130,21 @@ register(
     training.make_hrl,
     envs=ENVS,
     train=training.trainer("hrl"),
-    description="Seed system: PPO picks a mode every step (0.1 s), frozen CoIL drives",
+    description="H-ReIL: PPO picks a mode every 0.5 s (5 steps), frozen CoIL drives",
 )
 register(
-    "hrl-5",
+    "hrl-1",
     training.make_hrl,
     envs=ENVS,
-    train=training.trainer("hrl-5"),
-    description="hrl with H-ReIL's decision interval: a mode every 5 steps (0.5 s)",
+    train=training.trainer("hrl-1"),
+    description="hrl with a mode every step (0.1 s): the seed report's system",
 )
 register(
     "hrl-scratch",
     training.make_hrl,
     envs=ENVS,
     train=training.trainer("hrl-scratch"),
-    description="hrl whose low level is learned by RL without demonstrations, same total budget",
+    description="hrl-1 whose low level is learned by RL without demonstrations, same total budget",
 )
 register("ppo", training.make_ppo, envs=ENVS, train=training.trainer("ppo"))
 

@@ -1,7 +1,7 @@
 """A content-addressed cache of training artefacts that several learned agents share.
 
-The ``coil-*``, ``bc``, ``hrl`` and ``hrl-5`` recipes of one seed collect the same
-expert data, and ``coil-*``, ``hrl`` and ``hrl-5`` train the same CoIL net on it
+The ``coil-*``, ``bc``, ``hrl`` and ``hrl-1`` recipes of one seed collect the same
+expert data, and ``coil-*``, ``hrl`` and ``hrl-1`` train the same CoIL net on it
 (:mod:`nearaccident.training`). Each artefact is built once and kept under a key:
 
 - the key is the sha256 of a canonical JSON document naming everything the artefact

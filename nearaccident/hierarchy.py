@@ -2,10 +2,10 @@
 
 - :class:`ModeSelectionEnv` turns the near-accident env into a ``Discrete(len(modes))``
   mode choice: action ``k`` runs the low-level policy in mode ``modes[k]`` for ``interval``
-  env steps (1 = the seed's every 0.1 s; 5 = H-ReIL's 0.5 s) and returns the summed
+  env steps (5 = H-ReIL's 0.5 s, ``hrl``; 1 = every 0.1 s step, ``hrl-1``) and returns the summed
   reward. The low level is any ``policy(obs, mode_index) -> throttle``. ``modes`` are
   the seed's three (:data:`nearaccident.experts.MODES`) unless given (the family has two).
-- :class:`HRLAgent` is the trained system (``hrl``, ``hrl-5``, ``hrl-scratch``): an SB3
+- :class:`HRLAgent` is the trained system (``hrl``, ``hrl-1``, ``hrl-scratch``): an SB3
   policy over modes plus its low level, with mode-usage shares per episode.
 - :class:`ModeConditionedEnv` is the low level's training env for ``hrl-scratch``
   (no demonstrations): observation + one-hot mode, throttle action, and a reward that

@@ -40,7 +40,7 @@ class Claim:
 
 
 REPORT_CLAIMS: tuple[Claim, ...] = (
-    Claim("full system", "94 / 0 / 6, 6.42 s", "hrl", "the report, section 4.2 (100 evaluation episodes)"),
+    Claim("full system", "94 / 0 / 6, 6.42 s", "hrl-1", "the report, section 4.2 (100 evaluation episodes)"),
     Claim("without hierarchical structure", "68 / 22 / –", "ppo", "the report, section 4.4"),
     Claim("without expert pre-training", "45 / – / –", "hrl-scratch", "the report, section 4.4"),
     Claim(

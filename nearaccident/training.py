@@ -15,15 +15,17 @@ and writes into ``out_dir``:
 
 Budgets (``smoke`` takes seconds, for tests; ``standard`` is the seed report's):
 
-| budget | expert episodes | CoIL max epochs | PPO episodes (hrl) | flat ppo episodes |
+| budget | expert episodes | CoIL max epochs | PPO episodes (hrl, hrl-1) | flat ppo episodes |
 |---|---|---|---|---|
 | smoke | 12 | 2 | 8 | 20 |
 | quick | 150 | 8 | 200 | 350 |
 | standard | 600 | 15 | 500 | 1100 |
 | paper | 600 | 15 | 2000 | 2600 |
 
-Flat ``ppo`` gets the hierarchy's whole interaction budget (expert episodes + PPO
-episodes), and ``hrl-scratch`` spends the expert episodes on RL for its low level.
+``hrl`` picks a mode every 5 steps (0.5 s, H-ReIL's interval) and ``hrl-1`` every step
+(0.1 s, the seed report's system), as on every near-accident env. Flat ``ppo`` gets the
+hierarchy's whole interaction budget (expert episodes + PPO episodes), and ``hrl-scratch``
+(``hrl-1`` with an RL low level) spends the expert episodes on RL for its low level.
 
 The family's scenarios (:mod:`nearaccident.family`) have their own budgets and
 recipes in :mod:`nearaccident.family.learned`, built from this module's stages
@@ -31,7 +33,7 @@ recipes in :mod:`nearaccident.family.learned`, built from this module's stages
 
 Shared artefacts are built once: the expert data of one (env config, seed, budget) and
 the CoIL (or BC) net trained on it come from a content-addressed cache
-(:mod:`nearaccident.cache`), so the ``coil-*``, ``bc``, ``hrl`` and ``hrl-5`` runs of a
+(:mod:`nearaccident.cache`), so the ``coil-*``, ``bc``, ``hrl`` and ``hrl-1`` runs of a
 seed collect the data once and train CoIL once. A cached artefact is the one the
 recipe would compute (same bytes of every weight; tests/nearaccident/test_cache.py).
 ``timings.json`` says ``built`` or ``reused`` per cached stage.
@@ -131,6 +133,8 @@ class Recipe:
 _DATA_EPISODES = {"smoke": 12, "quick": 150, "standard": 600, "paper": 600}
 _COIL_EPOCHS = {"smoke": 2, "quick": 8, "standard": 15, "paper": 15}
 _PPO_EPISODES = {"smoke": 8, "quick": 200, "standard": 500, "paper": 2000}
+HRL_INTERVAL = 5
+"""``hrl``'s env steps per mode decision: H-ReIL's 0.5 s at the seed's 10 Hz (``hrl-1``: every step)."""
 
 
 def recipe(agent: str, budget: str) -> Recipe:
@@ -147,8 +151,8 @@ def recipe(agent: str, budget: str) -> Recipe:
     data = DataConfig(episodes=_DATA_EPISODES[budget])
     coil = CoILConfig(max_epochs=_COIL_EPOCHS[budget])
     ppo = PPOConfig(episodes=_PPO_EPISODES[budget])
-    if agent in ("hrl", "hrl-5"):
-        return Recipe(agent, data, coil, ppo, interval=5 if agent == "hrl-5" else 1)
+    if agent in ("hrl", "hrl-1"):
+        return Recipe(agent, data, coil, ppo, interval=HRL_INTERVAL if agent == "hrl" else 1)
     if agent == "bc" or agent.startswith("coil-"):
         return Recipe(agent, data, coil, replace(ppo, episodes=0))
     if agent == "ppo":
@@ -416,7 +420,7 @@ def train_agent(
     """Run ``agent``'s whole recipe at ``budget`` into ``out_dir``.
 
     Args:
-        agent: "hrl", "hrl-5", "hrl-scratch", "ppo", "bc" or "coil-<mode>".
+        agent: "hrl", "hrl-1", "hrl-scratch", "ppo", "bc" or "coil-<mode>".
         env_id: the near-accident env ID.
         seed: the run seed (data, CoIL and PPO streams are derived from it).
         budget: smoke | quick | standard | paper.
@@ -451,7 +455,7 @@ def train_agent(
         stage_data_and_coil(env_id, seed, r, out, progress, timings, cache, n_modes=1, name="bc")
     elif agent.startswith("coil-"):
         stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
-    elif agent in ("hrl", "hrl-5"):
+    elif agent in ("hrl", "hrl-1"):
         net = stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
         t0 = time.perf_counter()
         env = ModeSelectionEnv(_make_env(env_id), net.numpy_policy(), r.interval)

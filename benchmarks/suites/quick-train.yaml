@@ -21,13 +21,14 @@ envs:
       - expert-normal
       - expert-aggressive
       - expert-switch
+      - expert-switch-1
       - oracle
       - bc
       - coil-timid
       - coil-normal
       - coil-aggressive
       - hrl
-      - hrl-5
+      - hrl-1
       - hrl-scratch
       - ppo
   racing/Oval-v0:

@@ -122,10 +122,10 @@ def nearaccident_targets(src: Sources) -> str:
         f"bound on the collision rate {pct(got.collision_bound)}). Time ratio to the oracle per seed: "
         f"{per_seed(got.ratios)} (mean ± 95 % t half-width {pm(got.ratios)}; target {HRL_TIME_RATIO_TARGET}).",
     ]
-    hrl5 = by_agent(rows, "hrl-5")
+    hrl1 = by_agent(rows, "hrl-1")
     lines.append(
-        "- `hrl-5` (H-ReIL's 0.5 s interval) gives "
-        + ("the same numbers on every seed." if same_runs(hrl, hrl5) else "different numbers: see the table.")
+        "- `hrl-1` (a mode every step, the seed report's system) gives "
+        + ("the same numbers on every seed." if same_runs(hrl, hrl1) else "different numbers: see the table.")
     )
     lines += ["", source_line(src, f"`{STANDARD}/runs.csv`")]
     return "\n".join(lines)
@@ -180,9 +180,10 @@ def nearaccident_findings(src: Sources) -> str:
     scratch, ft = by_agent(rows, "hrl-scratch"), by_agent(rows, "full-throttle")
     same_outcomes = same_outcome_seeds(scratch, ft)
     oracle = counts(by_agent(rows, "oracle"))
-    claimed_time = next(c.time for c in REPORT_CLAIMS if c.agent == "hrl")
+    claimed_time = next(c.time for c in REPORT_CLAIMS if c.agent == "hrl-1")
     lines = [
-        f"- Mean times (means over seeds): `hrl` {m('hrl', 'mean_time_s'):.2f} s, `expert-normal` "
+        f"- Mean times (means over seeds): `hrl` {m('hrl', 'mean_time_s'):.2f} s, `hrl-1` (the report's system) "
+        f"{m('hrl-1', 'mean_time_s'):.2f} s, `expert-normal` "
         f"{m('expert-normal', 'mean_time_s'):.2f} s, `oracle` {m('oracle', 'mean_time_s'):.2f} s; the report "
         f"claims {claimed_time} for its system.",
         f"- `ppo` ({pct(m('ppo', 'success_rate'))} success, {pct(m('ppo', 'collision_rate'))} collisions) "
@@ -227,12 +228,12 @@ def _hrl_models(src: Sources) -> list[tuple[str, dict, list[dict[str, str]]]]:
 def nearaccident_report_figures(src: Sources) -> str:
     """The seed report's other figures about its system beside ours, where the committed outputs give one."""
     models = _hrl_models(src)
-    hrl = by_agent(runs(src, NEAR), "hrl")
+    hrl1 = by_agent(runs(src, NEAR), "hrl-1")  # the report's system: a mode every step
     best = [min(number(r["val_loss"]) for r in losses) for _, _, losses in models]
     ours = {
         "samples": f"{mean([d['samples'] for _, d, _ in models]):,.0f} (mean over the {len(models)} published seeds)",
         "coil_mse": f"{mean(best):.3f} (best epoch, mean over seeds; our labels)",
-        "timid_share": f"{pct(mean(column(hrl, 'mode_share_timid')))} (`hrl`, mean over seeds)",
+        "timid_share": f"{pct(mean(column(hrl1, 'mode_share_timid')))} (`hrl-1`, mean over seeds)",
         "pipeline_time": "not in the committed outputs (see Compute below)",
     }
     body = [[f.what, f.value, ours[f.key], f.source] for f in REPORT_FIGURES]

@@ -13,6 +13,11 @@ float arithmetic differs in the last bits between the Intel Xeon where 922e15d r
 whose torch reports AVX512 gave the same weights, so the difference follows the vendor's
 kernels, not the capability torch reports). The expert data and the scripted episodes are
 identical on all of them. A trained model must therefore equal one of the recorded variants.
+
+The record names agents as they are called since each name has one meaning on every
+near-accident env: the per-step random switch recorded as ``expert-switch`` and the per-step
+hierarchy recorded as ``hrl`` at 922e15d are ``expert-switch-1`` and ``hrl-1`` (same code, same
+interval); ``expert-switch`` and ``hrl`` now pick a mode every 0.5 s.
 """
 
 from __future__ import annotations
@@ -27,11 +32,11 @@ from typing import Any
 import numpy as np
 
 ENV = "nearaccident/Intersection-v0"
-SCRIPTED = ("coast", "full-throttle", "expert-timid", "expert-normal", "expert-aggressive", "expert-switch", "oracle")
+SCRIPTED = ("coast", "full-throttle", "expert-timid", "expert-normal", "expert-aggressive", "expert-switch-1", "oracle")
 EVAL_SEED = 10000  # the standard suite's evaluation seed of cell seed 0
 EPISODES = 25
 DATA = {"seed": 3, "episodes": 6, "synthetic_states": 300}
-SMOKE = {"seed": 1, "budget": "smoke", "agents": ("coil-timid", "bc", "hrl")}
+SMOKE = {"seed": 1, "budget": "smoke", "agents": ("coil-timid", "bc", "hrl-1")}
 
 
 def scripted_records(name: str) -> list[dict[str, Any]]:

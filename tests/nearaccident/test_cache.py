@@ -26,10 +26,10 @@ def _entries(root, kind):
 
 
 def test_cells_of_one_seed_share_data_and_coil_and_stay_bit_identical(tmp_path):
-    """coil-timid builds the data and CoIL, hrl reuses both, bc reuses the data: weights as recorded before the cache."""
+    """coil-timid builds the data and CoIL, hrl-1 reuses both, bc reuses the data: weights as recorded before the cache."""
     root = tmp_path / "cache"
     timings = {}
-    for agent in ("coil-timid", "hrl", "bc"):
+    for agent in ("coil-timid", "hrl-1", "bc"):
         out = tmp_path / agent
         timings[agent] = train_agent(agent, reference.ENV, RECORDED["seed"], RECORDED["budget"], out, cache_dir=root)
         assert reference.model_hashes(out) in reference.recorded_smoke_variants(RECORDS, agent), agent
@@ -39,8 +39,8 @@ def test_cells_of_one_seed_share_data_and_coil_and_stay_bit_identical(tmp_path):
     assert len(_entries(root, "bc")) == 1
     assert timings["coil-timid"]["expert_data_cache"].startswith("built")
     assert timings["coil-timid"]["coil_cache"].startswith("built")
-    assert timings["hrl"]["expert_data_cache"].startswith("reused")
-    assert timings["hrl"]["coil_cache"].startswith("reused")
+    assert timings["hrl-1"]["expert_data_cache"].startswith("reused")
+    assert timings["hrl-1"]["coil_cache"].startswith("reused")
     assert timings["bc"]["expert_data_cache"].startswith("reused")
     assert timings["bc"]["bc_cache"].startswith("built")
     # Another seed is another artefact.

@@ -3,7 +3,7 @@
 Before they did, on these configs (60 episodes, ``benchmarks.evaluate`` seed 7, the
 agents built by the registry): the oracle collided in 2 (``FASTER_ADO``), 2
 (``SLOW_CAR``) and 11 (``SHIFTED``) episodes, ``expert-normal`` in 2 and 33,
-``expert-aggressive`` in 27 and ``expert-switch`` in 13 (``SHIFTED``); and with
+``expert-aggressive`` in 27 and the per-step random switch (``expert-switch-1``) in 13 (``SHIFTED``); and with
 ``throttle_accel=3.0`` alone the oracle collided in 4 of 200 (seed 5).
 """
 
@@ -19,7 +19,7 @@ from nearaccident.oracle import Oracle
 from nearaccident.scenario import conflict_half_width
 
 ENV = "nearaccident/Intersection-v0"
-SCRIPTED = ("oracle", "expert-timid", "expert-normal", "expert-aggressive", "expert-switch")
+SCRIPTED = ("oracle", "expert-timid", "expert-normal", "expert-aggressive", "expert-switch", "expert-switch-1")
 CONFIGS = {
     # weaker car, faster start, faster ados that may start closer or further
     "FASTER_ADO": {

@@ -90,3 +90,17 @@ def test_expert_switch_changes_modes_and_reports_shares():
         shares = [r[f"mode_share_{m}"] for m in MODES]
         assert sum(shares) == pytest.approx(1.0)
         assert max(shares) < 0.9  # one mode per step, drawn uniformly
+
+
+def test_each_switching_name_has_one_interval_on_the_seed_scenario():
+    """``expert-switch`` and ``hrl`` pick a mode every 0.5 s (5 steps), ``expert-switch-1`` and ``hrl-1`` every step."""
+    from benchmarks import agents
+    from nearaccident import training
+
+    assert agents.make("expert-switch", ENV, seed=0).interval == 5
+    assert agents.make("expert-switch-1", ENV, seed=0).interval == 1
+    assert training.recipe("hrl", "smoke").interval == 5
+    assert training.recipe("hrl-1", "smoke").interval == 1
+    assert training.recipe("hrl-scratch", "smoke").interval == 1
+    assert "hrl-5" not in agents.available(ENV)
+    assert {"hrl", "hrl-1", "expert-switch", "expert-switch-1"} <= set(agents.available(ENV))

@@ -22,12 +22,14 @@ def test_every_family_scenario_has_every_learned_agent():
         for name in learned.AGENTS:
             spec = agents.get(name, env_id)
             assert spec.trainable, (name, env_id)
-    # The seed scenario keeps its own (hrl every step, hrl-5), and has no hrl-1.
-    assert agents.get("hrl", "nearaccident/Intersection-v0").train is not agents.get("hrl", FAMILY_ENV_IDS[0]).train
+    # The seed scenario has its own trainers of the same names (hrl every 0.5 s, hrl-1 every step), and no hrl-5.
+    for name in ("hrl", "hrl-1"):
+        seed_spec = agents.get(name, "nearaccident/Intersection-v0")
+        assert seed_spec.trainable and seed_spec.train is not agents.get(name, FAMILY_ENV_IDS[0]).train
     from benchmarks.errors import UnknownAgentError
 
     with pytest.raises(UnknownAgentError):
-        agents.get("hrl-1", "nearaccident/Intersection-v0")
+        agents.get("hrl-5", "nearaccident/Intersection-v0")
 
 
 def test_recipes_follow_the_module_table():

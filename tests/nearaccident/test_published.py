@@ -38,7 +38,7 @@ def test_published_model_is_small_and_loads(name):
     assert np.asarray(action).shape == (1,)
 
 
-@pytest.mark.parametrize("name", [n for n in ("hrl_s0", "ppo_s0") if n in PUBLISHED])
+@pytest.mark.parametrize("name", [n for n in ("hrl_s0", "hrl-1_s0", "ppo_s0") if n in PUBLISHED])
 def test_published_model_replays_its_committed_row(name):
     agent_name, seed = name.rsplit("_s", 1)
     row = _committed_row(agent_name, int(seed))
@@ -52,11 +52,11 @@ def test_published_model_replays_its_committed_row(name):
 
 
 def test_hrl_seed_0_is_published():
-    assert "hrl_s0" in PUBLISHED
+    assert {"hrl_s0", "hrl-1_s0"} <= set(PUBLISHED)
 
 
 def test_each_network_is_stored_once():
-    """The CoIL net of a seed serves coil-*, hrl and hrl-5: one copy in blobs/, none in the model directories."""
+    """The CoIL net of a seed serves coil-*, hrl and hrl-1: one copy in blobs/, none in the model directories."""
     blobs = sorted((MODELS / "blobs").iterdir())
     assert len({b.read_bytes() for b in blobs}) == len(blobs)
     assert not list(MODELS.glob("*/coil.safetensors")) and not list(MODELS.glob("*/bc.safetensors"))

@@ -36,6 +36,6 @@ recipe:
     - 64
     - 64
     activation: tanh
-  interval: 1
+  interval: 5
   low_level_ppo: null
   margin_penalty: 0.5
