@@ -144,12 +144,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     limit_threads()  # before anything imports torch
     from benchmarks.runner import load_suite, run_sweep
-    from benchmarks.runner.suites import check_env_kwargs
 
     suite = load_suite(args.suite)
     cells = suite.cells(envs=args.envs, agents=args.agents, seeds=args.seeds, episodes=args.episodes)
-    for env_id, env_kwargs in {c.env_id: c.env_kwargs for c in cells}.items():
-        check_env_kwargs(env_id, env_kwargs, f"suite {suite.name!r}, env {env_id!r}: env_kwargs")
     result = run_sweep(
         cells,
         args.out,

@@ -100,8 +100,9 @@ class Suite:
                 cells that are only reported, never run (``run_sweep``'s ``report_cells``).
 
         Raises:
-            ConfigError: a requested env or agent is in no cell, or an env with
-                ``train: false`` has a learned agent whose model is not in its ``models``.
+            ConfigError: a requested env or agent is in no cell, an env's ``env_kwargs`` has a key
+                its constructor does not take, or an env with ``train: false`` has a learned
+                agent whose model is not in its ``models``.
         """
         from benchmarks import agents as registry
 
@@ -153,6 +154,8 @@ class Suite:
         if not out:
             raise ConfigError(f"suite {self.name!r} with these filters has no cells")
         check_registered(self.name, out)
+        for env_id, env_kwargs in {c.env_id: c.env_kwargs for c in out}.items():
+            check_env_kwargs(env_id, env_kwargs, f"suite {self.name!r}, env {env_id!r}: env_kwargs")
         if check_models:
             _check_no_training(self.name, entries, out)
         return out

@@ -218,7 +218,7 @@ def test_a_finished_cell_defined_differently_is_refused_not_reported(tmp_path):
                 "budget": "smoke",
                 "seeds": 1,
                 "episodes": 2,
-                "envs": {ENV: {"agents": ["coast"], "env_kwargs": {"noise": 0.1}}},
+                "envs": {ENV: {"agents": ["coast"], "env_kwargs": {"config": {"max_steps": 80}}}},
             }
         ),
     ):
@@ -226,3 +226,17 @@ def test_a_finished_cell_defined_differently_is_refused_not_reported(tmp_path):
             run_sweep(changed.cells(), tmp_path, workers=1, display=False)
     episodes = read_csv(tmp_path / "episodes.csv")
     assert len(episodes) == 2  # the finished cell's results are untouched
+
+
+def test_a_suite_env_kwargs_key_its_env_does_not_take_is_refused_by_the_suite():
+    """Checked where the cells are made, so every caller of Suite.cells (CLI, Python, Ray) gets it."""
+    from benchmarks.errors import ConfigError
+
+    data = {
+        "budget": "smoke",
+        "seeds": 1,
+        "episodes": 1,
+        "envs": {ENV: {"agents": ["coast"], "env_kwargs": {"noise": 0.1}}},
+    }
+    with pytest.raises(ConfigError, match=r"env 'nearaccident/Intersection-v0'.*no keyword argument\(s\) \['noise'\]"):
+        parse_suite(data).cells()
