@@ -6,6 +6,7 @@
 - ``ppo-gail-bc-0.1``, ``ppo-gail-bc-0.5``: + BC for the first third of the budget.
 - ``sac-gail-bc-0.1``, ``sac-gail-bc-0.5``: the same on SAC (the paper could not run it).
 - ``dagger``: the SAC actor's network taught by DAgger from the heuristic (:mod:`racing.dagger`).
+- ``dagger-plr``: the same, its training tracks drawn by prioritised level replay (``curriculum: plr``).
 - ``residual-sac``: SAC learning a bounded correction to the heuristic's action (:mod:`racing.residual`).
 
 Every learned agent trains with :func:`racing.training.trainer` on every budget
@@ -74,6 +75,14 @@ register(
     envs="racing/*",
     train=dagger.trainer(),
     description="the SAC actor (3 x 256) taught by DAgger from the heuristic; expert share 0.5^round (racing/dagger.py)",
+)
+register(
+    "dagger-plr",
+    training.make_policy,
+    envs="racing/*",
+    train=dagger.trainer("dagger-plr"),
+    description="dagger whose training races replay the tracks it leaves cars unfinished on (prioritised level "
+    "replay; racing/dagger.py)",
 )
 register(
     residual.AGENT,

@@ -19,6 +19,15 @@ Each round (Ross et al. 2011; Pan et al., RSS 2018, with an MPC expert):
 ``beta_decay ** round`` after, so the expert's share of control decays geometrically.
 The observation statistics are those of round 0's states, then frozen.
 
+**Curriculum** (:attr:`DaggerConfig.curriculum`). ``dagger`` draws each race's next
+training track uniformly from the training seeds. ``dagger-plr`` (:data:`VARIANTS`)
+uses prioritised level replay (Jiang et al., ICML 2021; :class:`LevelSampler`): its
+races park finished cars until every car has finished or ``max_steps`` is reached
+(``on_finish="park"``, :class:`ParkedRaces`), each ended race scores its track by the
+share of cars left unfinished, and a race restarts, with probability ``replay_prob``,
+on a buffer track drawn by score rank (and staleness), else on a new training track.
+Only live cars' steps are labelled and count towards ``steps_per_round``.
+
 After the last round, the snapshot of each of the last ``select_last`` rounds races
 ``select_races`` protocol races (5 copies of the student) on generated training tracks
 (seed ``20000 + seed``; never a held-out track), and the best by
@@ -30,7 +39,7 @@ Files in the model directory:
 |---|---|
 | ``config.yaml`` | agent, env, seed, budget, code version and the resolved :class:`DaggerConfig` |
 | ``policy.safetensors`` / ``.json`` | the selected student, weights-only (an SB3 SAC policy + observation statistics) |
-| ``training_curve.csv`` | one row per round: ``beta``, ``expert_share`` (measured), samples, data set size, fit loss, laps and resets per car-episode |
+| ``training_curve.csv`` | one row per round: ``beta``, ``expert_share`` (measured), samples, data set size, fit loss, laps and resets per car-episode; with PLR also the races ended, their ``unfinished`` share of cars, and the buffer (``buffer``, ``buffer_mean_score``, ``buffer_failed_share``, ``replay_share``) |
 | ``checkpoints/<round>/`` | the student after each round |
 | ``selection.json`` | every candidate's selection races and the one chosen |
 | ``timings.json`` | seconds per phase, agent steps/s |
@@ -52,6 +61,13 @@ from benchmarks.progress import Progress, null_progress
 from racing.catalogue import ENV_IDS, PROCEDURAL_SHAPES, V1_ENV_IDS
 
 AGENT = "dagger"
+CURRICULA: tuple[str, ...] = ("uniform", "plr")
+"""How DAgger's training races pick their tracks (:attr:`DaggerConfig.curriculum`)."""
+VARIANTS: dict[str, dict[str, Any]] = {
+    "dagger": {},
+    "dagger-plr": {"curriculum": "plr", "on_finish": "park"},
+}
+"""The registered DAgger agents: overrides of :class:`DaggerConfig` on top of the budget's."""
 
 
 @dataclass(frozen=True)
@@ -75,6 +91,18 @@ class DaggerConfig:
         select_races: selection races per candidate (generated training tracks).
         select_laps: laps of a selection race.
         select_max_steps: control steps of a selection race at most.
+        curriculum: how a training race picks its next track: ``"uniform"`` (a training
+            seed drawn uniformly, by the race's own generator) or ``"plr"`` (prioritised
+            level replay, :class:`LevelSampler`; needs ``on_finish="park"``).
+        on_finish: ``"reset_race"`` (a race restarts when its first car finishes) or
+            ``"park"`` (a finished car waits until every car of its race has finished or
+            ``max_steps`` is reached, so every car's outcome is known: the PLR score's need).
+        replay_prob: PLR: the chance that a race replays a track of the buffer (once it
+            holds one) instead of a new training track.
+        buffer_size: PLR: tracks kept with their scores; a full buffer drops its lowest score
+            for a new track that scores higher.
+        temperature: PLR: the rank prioritisation's temperature, ``P ~ (1 / rank) ** (1 / temperature)``.
+        staleness: PLR: the staleness distribution's share of the replay distribution.
     """
 
     rounds: int = 10
@@ -93,11 +121,30 @@ class DaggerConfig:
     select_races: int = 6
     select_laps: int = 3
     select_max_steps: int = 8_000
+    curriculum: str = "uniform"
+    on_finish: str = "reset_race"
+    replay_prob: float = 0.5
+    buffer_size: int = 32
+    temperature: float = 0.3
+    staleness: float = 0.3
 
     def __post_init__(self) -> None:
+        if self.curriculum not in CURRICULA:
+            raise ConfigError(f"DaggerConfig.curriculum must be one of {list(CURRICULA)}, got {self.curriculum!r}")
+        if self.on_finish not in ("reset_race", "park"):
+            raise ConfigError(f"DaggerConfig.on_finish must be 'reset_race' or 'park', got {self.on_finish!r}")
+        if self.curriculum == "plr" and self.on_finish != "park":
+            raise ConfigError(
+                f"DaggerConfig.curriculum='plr' scores a track by the share of cars left unfinished, which needs "
+                f"on_finish='park', got on_finish={self.on_finish!r}"
+            )
+        for name in ("replay_prob", "staleness"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= 1.0:
+                raise ConfigError(f"DaggerConfig.{name} must be in [0, 1], got {value!r}")
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("net_arch", "activation"):
+            if f.name in ("net_arch", "activation", "curriculum", "on_finish", "replay_prob", "staleness"):
                 continue
             if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value) or value <= 0:
                 raise ConfigError(f"DaggerConfig.{f.name} must be a positive number, got {value!r}")
@@ -105,6 +152,8 @@ class DaggerConfig:
             raise ConfigError(
                 f"DaggerConfig.beta_decay must be in (0, 1) so the expert's share decays, got {self.beta_decay!r}"
             )
+        if isinstance(self.buffer_size, bool) or not isinstance(self.buffer_size, int):
+            raise ConfigError(f"DaggerConfig.buffer_size must be a positive integer, got {self.buffer_size!r}")
         if self.select_last > self.rounds:
             raise ConfigError(f"DaggerConfig.select_last ({self.select_last}) must be <= rounds ({self.rounds})")
 
@@ -135,15 +184,17 @@ BUDGETS: dict[str, dict[str, Any]] = {
 tier (train on ``racing/Procedural-v2``), at the defaults: 400 k labelled agent steps, 20 k updates."""
 
 
-def load_config(budget: str) -> DaggerConfig:
-    """DAgger's config at ``budget``.
+def load_config(budget: str, agent: str = AGENT) -> DaggerConfig:
+    """``agent``'s config at ``budget`` (a key of :data:`VARIANTS`; ``dagger-plr``: the curriculum).
 
     Raises:
-        ConfigError: a budget DAgger has no tier for (the message lists them).
+        ConfigError: a budget DAgger has no tier for, or not a DAgger agent (the message lists them).
     """
     if budget not in BUDGETS:
         raise ConfigError(f"dagger has no {budget!r} budget; use one of {list(BUDGETS)}")
-    return replace(DaggerConfig(), **BUDGETS[budget])
+    if agent not in VARIANTS:
+        raise ConfigError(f"racing.dagger trains {list(VARIANTS)}, got {agent!r}")
+    return replace(DaggerConfig(), **BUDGETS[budget], **VARIANTS[agent])
 
 
 # ------------------------------------------------------------------ envs
@@ -193,6 +244,124 @@ def _expert(env_id: str) -> Any:
     if "track" in kwargs:
         return HeuristicDriver.for_track(kwargs["track"])
     return HeuristicDriver(half_width=TrackParams().half_width)
+
+
+# ------------------------------------------------------------------ the curriculum
+class LevelSampler:
+    """Prioritised level replay over training track seeds (Jiang et al., ICML 2021), as :class:`DaggerConfig` sets it.
+
+    The buffer holds up to ``buffer_size`` tracks, each with its latest score (the share
+    of cars left unfinished on it) and the draw count at which it was last drawn. A draw
+    replays a buffer track with probability ``replay_prob`` (when the buffer is not
+    empty), else it is a new track drawn uniformly from ``seeds``. A replayed track is
+    drawn from ``(1 - staleness) * P_score + staleness * P_stale``: ``P_score ~ (1 /
+    rank) ** (1 / temperature)``, rank 1 the highest score (tied scores share the best
+    rank), and ``P_stale ~ draws since the track was last drawn``.
+
+    Args:
+        seeds: the training track seeds (:data:`racing.trackgen.TRAIN_TRACK_SEEDS`).
+        cfg: the PLR fields of :class:`DaggerConfig`.
+        rng: its own generator (the races' and the fit's draws stay as without it).
+    """
+
+    def __init__(self, seeds: range, cfg: DaggerConfig, rng: np.random.Generator) -> None:
+        self.seeds, self.cfg, self.rng = seeds, cfg, rng
+        self.scores: dict[int, float] = {}
+        self.last_drawn: dict[int, int] = {}
+        self.draws = self.replays = 0
+
+    def replay_distribution(self) -> dict[int, float]:
+        """Each buffer track's probability of being the replayed one (empty buffer: empty)."""
+        if not self.scores:
+            return {}
+        seeds = list(self.scores)
+        scores = np.array([self.scores[k] for k in seeds])
+        rank = 1 + np.array([(scores > v).sum() for v in scores])
+        by_score = (1.0 / rank) ** (1.0 / self.cfg.temperature)
+        by_score /= by_score.sum()
+        stale = np.array([self.draws - self.last_drawn[k] for k in seeds], dtype=float)
+        by_stale = stale / stale.sum() if stale.sum() > 0 else np.full(len(seeds), 1.0 / len(seeds))
+        p = (1.0 - self.cfg.staleness) * by_score + self.cfg.staleness * by_stale
+        return dict(zip(seeds, (p / p.sum()).tolist(), strict=True))
+
+    def sample(self) -> int:
+        """The next race's track seed (a replay or a new training track)."""
+        self.draws += 1
+        if self.scores and self.rng.uniform() < self.cfg.replay_prob:
+            p = self.replay_distribution()
+            seed = int(list(p)[int(self.rng.choice(len(p), p=list(p.values())))])
+            self.replays += 1
+        else:
+            seed = int(self.seeds[int(self.rng.integers(len(self.seeds)))])
+        if seed in self.scores:
+            self.last_drawn[seed] = self.draws
+        return seed
+
+    def update(self, seed: int, score: float) -> None:
+        """Record a finished race's score on track ``seed`` (its latest replaces an earlier one)."""
+        if seed not in self.scores and len(self.scores) >= self.cfg.buffer_size:
+            lowest = min(self.scores, key=lambda k: (self.scores[k], self.last_drawn[k]))
+            if self.scores[lowest] >= score:
+                return
+            del self.scores[lowest], self.last_drawn[lowest]
+        self.scores[seed] = float(score)
+        self.last_drawn.setdefault(seed, self.draws)
+
+    def stats(self) -> dict[str, float]:
+        """The buffer's size, mean score and share of tracks with a car left unfinished, and the draws' replay share."""
+        scores = list(self.scores.values())
+        return {
+            "buffer": float(len(scores)),
+            "buffer_mean_score": float(np.mean(scores)) if scores else 0.0,
+            "buffer_failed_share": float(np.mean([v > 0 for v in scores])) if scores else 0.0,
+            "replay_share": self.replays / max(self.draws, 1),
+        }
+
+
+class ParkedRaces:
+    """The bookkeeping of ``on_finish="park"`` races: which slots drive, and each race's score when it ends.
+
+    A slot is live from its race's start until it is done (finished or cut at
+    ``max_steps``); a race ends when all of its cars are done, and restarts (on the
+    sampler's next track, with PLR). Its score is the share of its cars that did not finish.
+
+    Args:
+        venv: the :class:`racing.sb3_vec_env.RacingVecEnv` (``on_finish="park"``, one env per race).
+        sampler: the curriculum's :class:`LevelSampler`, set as every race's ``track_sampler``; or None.
+    """
+
+    def __init__(self, venv: Any, sampler: LevelSampler | None = None) -> None:
+        if venv.on_finish != "park" or venv.shared is not None:
+            raise ConfigError("ParkedRaces needs a RacingVecEnv with on_finish='park' and shared_space=False")
+        self.venv, self.sampler, self.cars = venv, sampler, venv.cars
+        if sampler is not None:
+            for race in venv.races:
+                race.track_sampler = sampler.sample
+        self.live = np.ones(venv.num_envs, dtype=bool)
+        self.finished = np.zeros(venv.num_envs, dtype=bool)
+        self.track: list[int] = []
+        self.ended: list[tuple[int, float]] = []
+
+    def started(self) -> None:
+        """Every race has just been reset (``venv.reset()``)."""
+        self.live[:] = True
+        self.finished[:] = False
+        self.track = [int(race.track_seed) for race in self.venv.races]
+
+    def step(self, dones: np.ndarray, infos: list[dict[str, Any]]) -> None:
+        """After a ``venv.step``: park the done slots; score, and restart the bookkeeping of, every race that ended."""
+        for k in np.flatnonzero(dones & self.live):
+            self.live[k] = False
+            self.finished[k] = not infos[k].get("TimeLimit.truncated", False)
+        for r in range(len(self.venv.races)):
+            cars = slice(r * self.cars, (r + 1) * self.cars)
+            if not self.live[cars].any():
+                score = 1.0 - float(self.finished[cars].mean())
+                self.ended.append((self.track[r], score))
+                if self.sampler is not None:
+                    self.sampler.update(self.track[r], score)
+                self.live[cars], self.finished[cars] = True, False
+                self.track[r] = int(self.venv.races[r].track_seed)
 
 
 # ------------------------------------------------------------------ the student
@@ -267,39 +436,68 @@ class Student:
 
 # ------------------------------------------------------------------ rounds
 def drive_round(
-    venv: Any, obs: np.ndarray, expert: Any, student: Student | None, beta: float, steps: int, rng: np.random.Generator
+    venv: Any,
+    obs: np.ndarray,
+    expert: Any,
+    student: Student | None,
+    beta: float,
+    steps: int,
+    rng: np.random.Generator,
+    parked: ParkedRaces | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, float]]:
     """Drive ``steps`` agent steps with the expert in control of each car-step with probability ``beta``.
+
+    Args:
+        parked: with ``on_finish="park"`` races, their bookkeeping: only live slots'
+            steps are recorded (and counted towards ``steps``), and the races that end
+            are scored. None (``reset_race``): every slot drives at every step.
 
     Returns:
         The last observations (the races go on), the visited observations, the
         expert's labels of them, and the round's statistics: ``expert_share``
-        (measured), ``laps`` and ``resets`` per ended car-episode, ``episodes``.
+        (measured), ``laps`` and ``resets`` per ended car-episode, ``episodes``
+        (and with ``parked``: ``races`` ended and their ``unfinished`` share of cars).
     """
     n = venv.num_envs
     seen, labels = [], []
-    expert_steps = laps = resets = episodes = 0
-    for _ in range(max(1, steps // n)):
+    expert_steps = laps = resets = episodes = recorded = 0
+    if parked is not None:
+        parked.ended.clear()
+    iterations, i = max(1, steps // n), 0
+    while i < iterations if parked is None else recorded < steps:
+        i += 1
         label = expert.predict(obs)[0]
         in_control = rng.uniform(size=n) < beta if student is not None else np.ones(n, dtype=bool)
         action = label.copy()
         if student is not None and not in_control.all():
             action[~in_control] = student.act(obs[~in_control])
-        seen.append(obs)
-        labels.append(label)
-        expert_steps += int(in_control.sum())
+        if parked is None:
+            seen.append(obs)
+            labels.append(label)
+            expert_steps += int(in_control.sum())
+            recorded += n
+        else:
+            live = parked.live.copy()
+            seen.append(obs[live])
+            labels.append(label[live])
+            expert_steps += int((in_control & live).sum())
+            recorded += int(live.sum())
         obs, _, dones, infos = venv.step(action)
         for k in np.flatnonzero(dones):
             episodes += 1
             laps += int(infos[k].get("laps", 0))
             resets += int(infos[k].get("resets", 0))
-    total = len(seen) * n
+        if parked is not None:
+            parked.step(dones, infos)
     stats = {
-        "expert_share": expert_steps / total,
+        "expert_share": expert_steps / max(recorded, 1),
         "laps_per_episode": laps / max(episodes, 1),
         "resets_per_episode": resets / max(episodes, 1),
         "episodes": float(episodes),
     }
+    if parked is not None:
+        stats["races"] = float(len(parked.ended))
+        stats["unfinished"] = float(np.mean([v for _, v in parked.ended])) if parked.ended else 0.0
     return obs, np.concatenate(seen), np.concatenate(labels), stats
 
 
@@ -352,10 +550,10 @@ def train_agent(
     *,
     threads: int = 1,
 ) -> dict[str, Any]:
-    """Train the ``dagger`` student on ``env_id`` at ``budget`` into ``out_dir`` (the module's table).
+    """Train the ``dagger`` (or ``dagger-plr``) student on ``env_id`` at ``budget`` into ``out_dir`` (the module's table).
 
     Args:
-        agent: ``"dagger"`` (the registry binds it).
+        agent: a key of :data:`VARIANTS` (the registry binds it): ``"dagger"`` or ``"dagger-plr"``.
         env_id: one of :func:`trainable_envs` (``racing/Procedural-v2`` for the general tier).
         seed: seeds the races, the expert's share draws, torch and the minibatches.
         budget: a key of :data:`BUDGETS`.
@@ -373,10 +571,13 @@ def train_agent(
     from benchmarks.io import atomic_write_json, atomic_write_text, write_csv
     from benchmarks.learners.modelio import code_version
 
-    if agent != AGENT:
-        raise ConfigError(f"racing.dagger trains {AGENT!r}, got {agent!r}")
     kwargs = race_kwargs(env_id)
-    cfg = load_config(budget)
+    cfg = load_config(budget, agent)
+    if cfg.curriculum == "plr" and "track_seeds" not in kwargs:
+        raise ConfigError(
+            f"{agent} (curriculum 'plr') replays generated training tracks; {env_id} races one shipped track: "
+            f"train it on {sorted(PROCEDURAL_SHAPES)}"
+        )
     progress = progress or null_progress
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -404,10 +605,19 @@ def train_agent(
         laps=cfg.laps,
         max_steps=cfg.max_steps,
         start_jitter=cfg.start_jitter,
+        **({} if cfg.on_finish == "reset_race" else {"on_finish": cfg.on_finish}),
         **kwargs,
     )
+    sampler = None
+    if cfg.curriculum == "plr":
+        sampler = LevelSampler(
+            venv.races[0].track_seeds, cfg, np.random.default_rng(np.random.SeedSequence((seed, 0x91A)))
+        )
+    parked = ParkedRaces(venv, sampler) if cfg.on_finish == "park" else None
     venv.seed(seed)
     obs = venv.reset()
+    if parked is not None:
+        parked.started()
     expert = _expert(env_id)
     student = Student(venv, cfg, seed)
 
@@ -422,7 +632,7 @@ def train_agent(
         beta = cfg.beta(r)
         t0 = time.perf_counter()
         obs, seen, labels, stats = drive_round(
-            venv, obs, expert, None if r == 0 else student, beta, cfg.steps_per_round, rng
+            venv, obs, expert, None if r == 0 else student, beta, cfg.steps_per_round, rng, parked
         )
         drive_s += time.perf_counter() - t0
         if r == 0:
@@ -438,6 +648,7 @@ def train_agent(
                 "round": r,
                 "beta": beta,
                 **stats,
+                **(sampler.stats() if sampler is not None else {}),
                 "samples": len(seen),
                 "dataset": sum(len(d) for d in data_obs),
                 "fit_loss": loss,
@@ -471,7 +682,7 @@ def train_agent(
 
 
 def trainer(agent: str = AGENT) -> Any:
-    """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None)`` of ``dagger``."""
+    """The registry trainer ``train(env_id, seed, budget, out_dir, progress=None)`` of ``agent`` (a :data:`VARIANTS` key)."""
     from benchmarks.agents import bound_trainer
 
     return bound_trainer(train_agent, agent, "racing.dagger")

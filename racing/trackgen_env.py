@@ -15,6 +15,7 @@ The track seeds are split once, in :mod:`racing.trackgen`: training draws from
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -62,7 +63,16 @@ class ProceduralRacingEnv(RacingEnv):
         shapes: the generator's shape set, ``"basic"`` (default) or ``"full"``.
         **kwargs: :class:`racing.config.RaceConfig` keywords except ``track``;
             ``observation`` defaults to ``"v1"``.
+
+    Attributes:
+        track_sampler: ``None`` (default: ``reset`` draws the track seed from ``np_random``),
+            or a callable returning the next track seed, which must be one of ``track_seeds``
+            (a curriculum's level sampler, :class:`racing.dagger.LevelSampler`). A fixed
+            ``track_seed`` or ``options["track_seed"]`` still wins. One env per race only:
+            the shared space (:mod:`racing.shared_space`) draws its own.
     """
+
+    track_sampler: Callable[[], int] | None = None
 
     def __init__(
         self,
@@ -102,7 +112,7 @@ class ProceduralRacingEnv(RacingEnv):
         self.set_track(generate_track(seed, self.shapes, **self.track_params))
 
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
-        """Draw a track (``options["track_seed"]`` or ``track_seed`` fixes it), then start a race on it.
+        """Draw a track (``options["track_seed"]`` or ``track_seed`` fixes it, else ``track_sampler``), then race on it.
 
         The track seed comes from ``self.np_random`` (seeded by ``seed``), before the
         grid order: the same seed gives the same track and the same start.
@@ -112,6 +122,8 @@ class ProceduralRacingEnv(RacingEnv):
         options = dict(options or {})
         chosen = options.pop("track_seed", None)
         chosen = self.fixed_track_seed if chosen is None else self._check_seed(chosen)
+        if chosen is None and self.track_sampler is not None:
+            chosen = self._check_seed(self.track_sampler())
         if chosen is None:
             chosen = self.track_seeds[int(self.np_random.integers(len(self.track_seeds)))]
         self._use_track(int(chosen))
