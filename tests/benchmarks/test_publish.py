@@ -106,3 +106,25 @@ def test_the_runners_copy_of_a_published_model_brings_its_shared_weights(run, tm
     np.testing.assert_array_equal(
         load_model(tmp_path / "cell" / "model", "coil").tensors["w"].numpy(), np.arange(20_000)
     )
+
+
+def test_an_sb3_policy_with_critics_is_published_as_its_inference_copy(tmp_path):
+    """A SAC policy saved with its critics (a racing dagger / residual-sac cell) publishes without them and acts the same."""
+    import gymnasium as gym
+
+    from benchmarks.learners.sb3 import load_policy, make_model, save_policy
+    from benchmarks.runner.publish import publish_model
+
+    env = gym.make("Pendulum-v1")
+    config = {"net_arch": [16, 16], "activation": "relu"}
+    model = make_model("SAC", env, config, seed=0, learning_starts=0)
+    save_policy(tmp_path / "cell", model, config)
+    assert any(k.startswith("policy.critic") for k in load_model(tmp_path / "cell", "policy").tensors)
+    published = publish_model(tmp_path / "cell", tmp_path / "models", "sac_s0", {"agent": "sac"})
+    kept = load_model(published.path, "policy")
+    assert kept.config["inference_only"] is True
+    assert not any(k.startswith("policy.critic") for k in kept.tensors)
+    obs = np.stack([env.observation_space.sample() for _ in range(8)])
+    full, small = load_policy(tmp_path / "cell"), load_policy(published.path)
+    assert np.array_equal(full.predict(obs, deterministic=True)[0], small.predict(obs, deterministic=True)[0])
+    assert (tmp_path / "cell" / "policy.json").is_file()  # the cell itself is left as it was
