@@ -94,19 +94,26 @@ def first_lap(curve: Sequence[Row]) -> float:
 
 
 def generalisation_table(
-    runs: Sequence[Row], episodes: Sequence[Row], cells: Mapping[tuple[str, str], str | None], agents: Sequence[str]
+    runs: Sequence[Row],
+    episodes: Sequence[Row],
+    cells: Mapping[tuple[str, str], str | None],
+    agents: Sequence[str] | Mapping[str, Sequence[str]],
 ) -> dict[tuple[str, str, str], dict[str, dict[int, float]]]:
     """The generalisation table: (trained on, agent, raced on) -> column -> seed -> value.
 
     ``cells`` maps (trained on, raced on) to its env (:data:`racing.generalisation.CELLS`);
-    a cell whose env has no runs of ``agent`` is left out. The reference (heuristic) row of
+    ``agents`` are every model set's agents, or each set's (:data:`racing.generalisation.AGENTS`).
+    A cell whose env has no runs of an agent is left out. The reference (heuristic) row of
     each raced-on track set is under trained-on ``"heuristic"``, from the procedural envs.
     """
     from racing.generalisation import REFERENCE
 
+    def of(trained: str) -> Sequence[str]:
+        return agents.get(trained, ()) if isinstance(agents, Mapping) else agents
+
     out: dict[tuple[str, str, str], dict[str, dict[int, float]]] = {}
     keys = [(REFERENCE, REFERENCE, raced, env) for (t, raced), env in cells.items() if t == "procedural-v1" and env]
-    keys += [(t, a, raced, env) for (t, raced), env in cells.items() if env for a in agents]
+    keys += [(t, a, raced, env) for (t, raced), env in cells.items() if env for a in of(t)]
     for trained, agent, raced, env in keys:
         seeds = by_seed(runs, env, agent)
         if not seeds:
@@ -168,6 +175,48 @@ def general_targets(
             bool(minutes) and max(minutes) <= 60,
         )
     )
+    return out
+
+
+RACER_TARGETS: dict[str, float] = {"cars_finished": 0.97, "border_per_lap": 0.3, "time_ratio": 0.95, "minutes": 45.0}
+"""The targets of the learners of the scripted driver: at least 97 % of cars finish, at most 0.3 border
+contacts per car-lap and a race time of at most 0.95 x the heuristic's on the same races, on the 100
+held-out full-shape tracks and on the circuit; training and selection within 45 min per seed."""
+
+
+def racer_targets(
+    table: Mapping[tuple[str, str, str], Mapping[str, Mapping[int, float]]],
+    agents: Sequence[str],
+    minutes: Mapping[str, Sequence[float]],
+    fmt: Any,
+    trained: str = "procedural-v2",
+) -> list[tuple[str, str, str, bool]]:
+    """:data:`RACER_TARGETS` judged for each of ``agents`` trained on ``trained``: (agent, target, measured, met).
+
+    ``minutes``: agent -> each seed's training and selection time; ``fmt(values, digits)``
+    formats a mean ± half-width. An agent with no row yet gets one "not raced yet" line.
+    """
+    goal = RACER_TARGETS
+    out = []
+    for agent in agents:
+        if not any(k[:2] == (trained, agent) for k in table):
+            out.append((agent, "every target", "not raced yet", False))
+            continue
+        for raced, label in (("heldout-100", "100 held-out full-shape tracks"), ("circuit", "circuit")):
+            cols = table.get((trained, agent, raced))
+            if cols is None:
+                out.append((agent, f"the {label} targets", "not raced yet", False))
+                continue
+            cars, border, ratio = (list(cols[c].values()) for c in ("cars_finished", "border_per_lap", "time_ratio"))
+            out.append((agent, f"at least {goal['cars_finished']:.0%} of cars finish ({label})", fmt(cars, 3),
+                        interval(cars)[0] >= goal["cars_finished"]))  # fmt: skip
+            out.append((agent, f"at most {goal['border_per_lap']} border contacts per lap ({label})", fmt(border, 3),
+                        interval(border)[0] <= goal["border_per_lap"]))  # fmt: skip
+            out.append((agent, f"race time at most {goal['time_ratio']} x the heuristic's ({label})", fmt(ratio, 3),
+                        interval(ratio)[0] <= goal["time_ratio"]))  # fmt: skip
+        m = list(minutes.get(agent, ()))
+        out.append((agent, f"training and selection within {goal['minutes']:.0f} min per seed",
+                    f"{fmt(m, 1)} min" if m else "no timings published", bool(m) and max(m) <= goal["minutes"]))  # fmt: skip
     return out
 
 

@@ -50,7 +50,7 @@ Run it with ``drivebench train racing/Procedural-v2 --agent dagger --seed 0 --bu
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -58,7 +58,9 @@ import numpy as np
 
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
-from racing.catalogue import ENV_IDS, PROCEDURAL_SHAPES, V1_ENV_IDS
+from racing.catalogue import PROCEDURAL_SHAPES
+from racing.learners import expert as _expert
+from racing.learners import race_kwargs, start_run, training_races, write_config
 
 AGENT = "dagger"
 CURRICULA: tuple[str, ...] = ("uniform", "plr")
@@ -198,26 +200,6 @@ def load_config(budget: str, agent: str = AGENT) -> DaggerConfig:
 
 
 # ------------------------------------------------------------------ envs
-def trainable_envs() -> list[str]:
-    """The envs DAgger trains on: the procedural envs and every shipped track (observation v0 or v1)."""
-    return sorted({*PROCEDURAL_SHAPES, *ENV_IDS, *V1_ENV_IDS})
-
-
-def race_kwargs(env_id: str) -> dict[str, Any]:
-    """The :func:`racing.vec_env` keywords of ``env_id``'s training races (procedural: the training seeds).
-
-    Raises:
-        ConfigError: not an env DAgger trains on.
-    """
-    if env_id in PROCEDURAL_SHAPES:
-        return {"track_seeds": "train", "shapes": PROCEDURAL_SHAPES[env_id], "observation": "v1"}
-    if env_id in ENV_IDS:
-        return {"track": ENV_IDS[env_id]}
-    if env_id in V1_ENV_IDS:
-        return {"track": V1_ENV_IDS[env_id], "observation": "v1"}
-    raise ConfigError(f"dagger trains on {trainable_envs()}, got {env_id!r}")
-
-
 def selection_tracks(env_id: str, seed: int, races: int) -> list[Any]:
     """One track per selection race: generated *training* tracks of the env's shape set, or the shipped track.
 
@@ -233,17 +215,6 @@ def selection_tracks(env_id: str, seed: int, races: int) -> list[Any]:
     rng = np.random.default_rng(np.random.SeedSequence((SELECT_SEED_OFFSET + seed, 0x5E1)))
     picks = rng.choice(len(TRAIN_TRACK_SEEDS), size=races, replace=False)
     return [generate_track(int(TRAIN_TRACK_SEEDS[int(i)]), kwargs["shapes"]) for i in picks]
-
-
-def _expert(env_id: str) -> Any:
-    """The labeller: the heuristic for the env's track width (generated tracks: the generator's)."""
-    from racing.heuristic import HeuristicDriver
-    from racing.trackgen import TrackParams
-
-    kwargs = race_kwargs(env_id)
-    if "track" in kwargs:
-        return HeuristicDriver.for_track(kwargs["track"])
-    return HeuristicDriver(half_width=TrackParams().half_width)
 
 
 # ------------------------------------------------------------------ the curriculum
@@ -554,7 +525,7 @@ def train_agent(
 
     Args:
         agent: a key of :data:`VARIANTS` (the registry binds it): ``"dagger"`` or ``"dagger-plr"``.
-        env_id: one of :func:`trainable_envs` (``racing/Procedural-v2`` for the general tier).
+        env_id: one of :func:`racing.learners.trainable_envs` (``racing/Procedural-v2`` for the general tier).
         seed: seeds the races, the expert's share draws, torch and the minibatches.
         budget: a key of :data:`BUDGETS`.
         out_dir: model directory.
@@ -564,12 +535,7 @@ def train_agent(
     Returns:
         Timings and throughput (also written to ``timings.json``).
     """
-    import torch
-    import yaml
-
-    import racing
-    from benchmarks.io import atomic_write_json, atomic_write_text, write_csv
-    from benchmarks.learners.modelio import code_version
+    from benchmarks.io import atomic_write_json, write_csv
 
     kwargs = race_kwargs(env_id)
     cfg = load_config(budget, agent)
@@ -579,34 +545,21 @@ def train_agent(
             f"train it on {sorted(PROCEDURAL_SHAPES)}"
         )
     progress = progress or null_progress
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
 
-    # --- seeding
-    torch.set_num_threads(threads)
-    torch.manual_seed(seed)
+    # --- seeding, config.yaml
+    out = start_run(out_dir, seed, threads)
     rng = np.random.default_rng(np.random.SeedSequence((seed, 0xDA66E5)))
+    write_config(out, agent, env_id, seed, budget, cfg)
 
-    doc = {
-        "agent": agent,
-        "env_id": env_id,
-        "seed": seed,
-        "budget": budget,
-        "code_version": code_version(),
-        "config": {**asdict(cfg), "net_arch": list(cfg.net_arch)},
-    }
-    atomic_write_text(out / "config.yaml", yaml.safe_dump(doc, sort_keys=False))
-
-    # --- races: one env per race (the shared space draws basic tracks only), the expert, the student
-    venv = racing.vec_env(
-        num_races=cfg.num_races,
-        shared_space=False,
-        infos="at_ends",
+    # --- races (one env per race), the curriculum, the expert, the student
+    venv = training_races(
+        env_id,
+        cfg.num_races,
+        seed,
         laps=cfg.laps,
         max_steps=cfg.max_steps,
         start_jitter=cfg.start_jitter,
-        **({} if cfg.on_finish == "reset_race" else {"on_finish": cfg.on_finish}),
-        **kwargs,
+        on_finish=cfg.on_finish,
     )
     sampler = None
     if cfg.curriculum == "plr":
@@ -614,7 +567,6 @@ def train_agent(
             venv.races[0].track_seeds, cfg, np.random.default_rng(np.random.SeedSequence((seed, 0x91A)))
         )
     parked = ParkedRaces(venv, sampler) if cfg.on_finish == "park" else None
-    venv.seed(seed)
     obs = venv.reset()
     if parked is not None:
         parked.started()

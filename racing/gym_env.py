@@ -60,7 +60,9 @@ class RacingGymEnv(gym.Env):
     ``position`` (car 0's finishing position) and the race's own figures over the same
     cars (:func:`racing.metrics.race_metrics`): ``cars_finished``, ``all_finished``,
     ``race_overtakes``, ``border_per_lap``, ``car_per_lap`` and ``gap_m`` (the mean
-    along-track gap to the nearest other racing car, over steps and racing cars).
+    along-track gap to the nearest other racing car, over steps and racing cars). On a
+    generated track (``racing/Procedural-v1``, ``-v2``) it also holds ``track_seed``, the
+    track's seed (``reset(options={"track_seed": n})`` races that track again).
 
     ## Arguments
 
@@ -211,6 +213,8 @@ class RacingGymEnv(gym.Env):
             metrics = {**episode_metrics(self.race, cars), **race_metrics(self.race, cars, self._gap)}
             state = self.race.race_state
             metrics["position"] = float(state.finish_rank[0]) if state.finished[0] else float("nan")
+            if getattr(self.race, "track_seeds", None) is not None:  # a generated track: the seed that replays it
+                metrics["track_seed"] = int(self.race.track_seed)
             info["episode_metrics"] = metrics
         return obs["car_0"], rewards["car_0"], terminated, truncated, info
 

@@ -24,7 +24,7 @@ and ``{"residual_scale": ...}`` in its ``extra``, ``checkpoints/``, ``timings.js
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -172,7 +172,7 @@ def train_agent(
 
     Args:
         agent: ``"residual-sac"``.
-        env_id: a procedural env or shipped track (:func:`racing.dagger.trainable_envs`).
+        env_id: a procedural env or shipped track (:func:`racing.learners.trainable_envs`).
         seed: seeds the races, torch and SB3.
         budget: a key of :data:`BUDGETS`.
         out_dir: model directory.
@@ -182,36 +182,28 @@ def train_agent(
     Returns:
         Timings (also written to ``timings.json``).
     """
-    import torch
-    import yaml
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    import racing
-    from benchmarks.io import atomic_write_json, atomic_write_text
-    from benchmarks.learners.modelio import code_version
+    from benchmarks.io import atomic_write_json
     from benchmarks.learners.sb3 import make_model, save_policy
     from racing import training
-    from racing.dagger import _expert, race_kwargs
+    from racing.learners import expert, race_kwargs, start_run, training_races, write_config
 
     if agent != AGENT:
         raise ConfigError(f"racing.residual trains {AGENT!r}, got {agent!r}")
-    kwargs = race_kwargs(env_id)
+    race_kwargs(env_id)  # refuses an env it does not train on, before anything is written
     cfg = load_config(budget)
     sac = training.load_config("sac", "smoke" if budget == "smoke" else "standard")
     progress = progress or null_progress
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
 
     # --- seeding
-    torch.set_num_threads(threads)
-    torch.manual_seed(seed)
+    out = start_run(out_dir, seed, threads)
 
-    # --- races (one env per race: the shared space draws basic tracks only), the residual, SAC
+    # --- races (one env per race), the residual, SAC
     env = {**sac["env"], "laps": cfg.laps, "max_steps": cfg.max_steps}
-    venv: Any = racing.vec_env(num_races=cfg.num_races, shared_space=False, infos="at_ends", **env, **kwargs)
-    venv.seed(seed)
-    venv = residual_actions(VecMonitor(venv), _expert(env_id), cfg.scale)
+    venv: Any = training_races(env_id, cfg.num_races, seed, **env)
+    venv = residual_actions(VecMonitor(venv), expert(env_id), cfg.scale)
     norm = VecNormalize(venv, gamma=float(sac["hyperparams"]["gamma"]), **sac["normalize"])
     sac["hyperparams"]["learning_starts"] = cfg.learning_starts
     sac["total_timesteps"] = cfg.total_timesteps
@@ -219,17 +211,8 @@ def train_agent(
     algo_kwargs = training.algo_kwargs(sac, norm.num_envs, seed)
     model = make_model("SAC", norm, policy_config, **algo_kwargs)
     extra = {"agent": agent, "env_id": env_id, "residual_scale": cfg.scale}
-    doc = {
-        "agent": agent,
-        "env_id": env_id,
-        "seed": seed,
-        "budget": budget,
-        "code_version": code_version(),
-        "config": {**asdict(cfg), "net_arch": list(cfg.net_arch)},
-        "sac": sac,
-        "sb3_kwargs": {k: (v if not callable(v) else "linear") for k, v in algo_kwargs.items()},
-    }
-    atomic_write_text(out / "config.yaml", yaml.safe_dump(doc, sort_keys=False))
+    sb3_kwargs = {k: (v if not callable(v) else "linear") for k, v in algo_kwargs.items()}
+    write_config(out, agent, env_id, seed, budget, cfg, sac=sac, sb3_kwargs=sb3_kwargs)
 
     class Snapshots(BaseCallback):
         def __init__(self) -> None:

@@ -108,9 +108,9 @@ TRAIN_TRACK_SEEDS = range(1_000, 1_000_000)
 GENERALISATION_TRACK_SEEDS = range(0, 20)
 """The 20 held-out tracks of the generalisation table (:mod:`racing.generalisation`), one race each."""
 LARGE_HELDOUT_TRACK_SEEDS = range(0, 100)
-"""The 100 held-out tracks the learned racers' finishing targets are measured on, one race each
-(a subset of :data:`HELDOUT_TRACK_SEEDS`, so disjoint from :data:`TRAIN_TRACK_SEEDS`);
-``track_seeds="heldout-100"`` of the procedural envs."""
+"""The 100 held-out tracks the learned racers' finishing targets are measured on, each race on one drawn
+by its reset seed, with replacement (a subset of :data:`HELDOUT_TRACK_SEEDS`, so disjoint from
+:data:`TRAIN_TRACK_SEEDS`); ``track_seeds="heldout-100"`` of the procedural envs."""
 
 
 def check_shapes(shapes: str) -> str:

@@ -1,4 +1,4 @@
-"""Validate the track generator: ``python -m racing.trackgen_validate [--seeds 0 200]``.
+"""Validate the track generator: ``python -m racing.trackgen_validate [--seeds 0 200] [--shapes basic|full]``.
 
 For every seed of the range, this
 
@@ -12,9 +12,12 @@ For every seed of the range, this
 3. races the ``heuristic`` on it with the paper's protocol settings: 5 cars, 5 laps,
    0.5 m start jitter, race seed = track seed.
 
+``--shapes`` is the generator's shape set (:data:`racing.trackgen.SHAPES`): ``basic``
+(the default, ``racing/Procedural-v1``'s tracks) or ``full`` (``racing/Procedural-v2``'s).
 It writes one row per track to docs/results/racing/tracks/validation.json and the
-summary (printed too) to docs/results/racing/tracks/validation.md. Run it niced in
-the background; it takes about 10 minutes for 200 tracks on a loaded 2-core machine.
+summary (printed too) to docs/results/racing/tracks/validation.md (``--shapes full``:
+validation-full.json and validation-full.md). Run it niced in the background; it takes
+about 10 minutes for 200 tracks on a loaded 2-core machine.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ import numpy as np
 from benchmarks.io import atomic_write_json
 from racing.heuristic import HeuristicDriver
 from racing.protocol import run_race
-from racing.trackgen import generate_track
+from racing.trackgen import SHAPES, generate_track
 
 OUT = Path("docs/results/racing/tracks")
 """The default ``--out``, relative to the working directory (the repository root)."""
@@ -110,6 +113,7 @@ def min_radius(track, window: float = 3.0, step: float = 0.5) -> float:  # noqa:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs=2, default=[0, 200], metavar=("FIRST", "STOP"))
+    parser.add_argument("--shapes", choices=SHAPES, default="basic", help="the generator's shape set")
     parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args(argv)
     generate_track(0)  # warm-up: the numba kernels compile (or load from their cache)
@@ -118,14 +122,14 @@ def main(argv: list[str] | None = None) -> int:
         wall, cpu = [], []
         for _ in range(3):
             t0, c0 = time.perf_counter(), time.process_time()
-            track = generate_track(seed)
+            track = generate_track(seed, args.shapes)
             wall.append(time.perf_counter() - t0)
             cpu.append(time.process_time() - c0)
         race = run_race(HeuristicDriver.for_track(track), track, seed=seed, laps=5)
         row = {
             "seed": seed,
             "length_m": round(track.length, 1),
-            "corners": sum(1 for c in _recipe_of(track) if c[0] == "A"),
+            "corners": sum(1 for c in _recipe_of(track, args.shapes) if c[0] == "A"),
             "min_radius_m": round(min_radius(track), 2),
             "buildings": len(track.buildings),
             "gen_ms": round(1000 * statistics.median(wall), 2),
@@ -136,30 +140,32 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(" ".join(f"{k}={row[k]}" for k in COLUMNS), flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(args.out / "validation.json", {"columns": list(COLUMNS), "rows": rows})
-    summary = _summary(rows, args.seeds)
-    (args.out / "validation.md").write_text(summary)
+    name = "validation" if args.shapes == "basic" else f"validation-{args.shapes}"
+    atomic_write_json(args.out / f"{name}.json", {"columns": list(COLUMNS), "rows": rows})
+    summary = _summary(rows, args.seeds, args.shapes)
+    (args.out / f"{name}.md").write_text(summary)
     print(summary)
     ok = all(r["cars_finished"] == 5 and r["border_crossings"] == 0 for r in rows)
     return 0 if ok else 1
 
 
-def _recipe_of(track):  # noqa: ANN001, ANN202
+def _recipe_of(track, shapes: str = "basic"):  # noqa: ANN001, ANN202
     from racing.trackgen import track_data
 
-    return track_data(int(track.name.split("-")[1]))["recipe"]
+    return track_data(int(track.name.split("-")[1]), shapes)["recipe"]
 
 
-def _summary(rows: list[dict], seeds: list[int]) -> str:
+def _summary(rows: list[dict], seeds: list[int], shapes: str = "basic") -> str:
     gen = np.array([r["gen_ms"] for r in rows])
     cpu = np.array([r["gen_cpu_ms"] for r in rows])
     length = np.array([r["length_m"] for r in rows])
     all_finish = sum(r["cars_finished"] == 5 for r in rows)
     lines = [
-        f"# Generated tracks {seeds[0]}-{seeds[1] - 1}: validation",
+        f"# Generated tracks {seeds[0]}-{seeds[1] - 1}{'' if shapes == 'basic' else f' (shapes={shapes})'}: validation",
         "",
-        f"Made by `nice -n 10 python -m racing.trackgen_validate --seeds {seeds[0]} {seeds[1]}` "
-        "(per-track rows: validation.json). The heuristic races 5 cars for 5 laps on each track "
+        f"Made by `nice -n 10 python -m racing.trackgen_validate --seeds {seeds[0]} {seeds[1]}"
+        f"{'' if shapes == 'basic' else f' --shapes {shapes}'}` (per-track rows: "
+        f"{'validation' if shapes == 'basic' else f'validation-{shapes}'}.json). The heuristic races 5 cars for 5 laps on each track "
         "(start jitter 0.5 m, race seed = track seed).",
         "",
         "| measure | value |",

@@ -2,7 +2,8 @@
 # (dagger-plr: replays the training tracks where the student left cars unfinished; racing/dagger.py,
 # docs/racing.md "The curriculum"). One training seed each, trained on racing/Procedural-v2's
 # training seeds at the general budget, raced with the protocol (every car the model's, 5 laps,
-# 0.5 m start jitter) on the 100 held-out tracks, one race per track.
+# 0.5 m start jitter) on the 100 held-out tracks: 100 races, each on a track drawn from them by
+# its episode seed (with replacement: 67 distinct tracks for seed 0).
 # dagger_s0 is the standard suite's model (published into models-general by its run); dagger-plr_s0
 # is trained and published by:
 #   drivebench run --suite racing/suites/curriculum.yaml --agents dagger-plr --workers 1 --publish --out runs/curriculum

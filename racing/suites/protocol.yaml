@@ -39,7 +39,8 @@ envs:
       - ppo
   racing/Procedural-v1:
     # Generalisation: a new held-out generated track per race (racing.generalisation.RACED_ON);
-    # the same cells as the standard suite's.
+    # the same cells as the standard suite's. dagger and residual-sac are the models trained on
+    # racing/Procedural-v2 (published into models-general by the standard suite's run).
     env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, track_seeds: heldout}
     models: docs/results/racing/models-general
     budget: general
@@ -48,6 +49,8 @@ envs:
       - heuristic
       - sac
       - ppo
+      - dagger
+      - residual-sac
   racing/Oval-v1:
     # Generalisation: the oval, never seen by the models trained on generated tracks.
     env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5}
@@ -58,6 +61,8 @@ envs:
       - heuristic
       - sac
       - ppo
+      - dagger
+      - residual-sac
   racing/Circuit-v1:
     # Generalisation: the circuit, never trained on; the same cells as the standard suite's.
     env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5}
@@ -68,3 +73,21 @@ envs:
       - heuristic
       - sac
       - ppo
+      - dagger
+      - residual-sac
+  racing/Procedural-v2:
+    # Generalisation: the 100 held-out tracks of the full shape set (hairpins to 180 deg, chicanes),
+    # 100 races per seed, each on one of them drawn by its episode seed, with replacement (62-67
+    # distinct tracks; track_seeds: heldout-100; the same cells as the standard suite's). sac is the
+    # model trained on racing/Procedural-v1; dagger and residual-sac were trained here, on the
+    # training seeds. dagger-plr (one seed) is raced by racing/suites/curriculum.yaml.
+    env_kwargs: {opponents: self, laps: 5, start_jitter: 0.5, track_seeds: heldout-100}
+    models: docs/results/racing/models-general
+    budget: general
+    episodes: 100
+    train: false
+    agents:
+      - heuristic
+      - sac
+      - dagger
+      - residual-sac

@@ -69,7 +69,7 @@ def test_the_generalisation_table_reads_each_cells_env_and_the_targets_judge_it(
     table = analysis.generalisation_table(runs, episodes, cells, ("sac", "ppo"))
     assert ("oval-v0", "sac", "heldout") not in table and ("procedural-v1", "ppo", "oval") not in table
     assert ("heuristic", "heuristic", "circuit") in table  # once, from the env of the procedural models
-    assert sum(k[0] == "heuristic" for k in table) == 3
+    assert sum(k[0] == "heuristic" for k in table) == 4  # held-out, 100 held-out full-shape, oval, circuit
     held = table[("procedural-v1", "sac", "heldout")]
     assert held["cars_finished"] == {0: pytest.approx(0.98), 1: pytest.approx(0.98)}
     assert held["time_ratio"] == {0: pytest.approx(0.95), 1: pytest.approx(0.95)}

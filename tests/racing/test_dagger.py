@@ -10,7 +10,9 @@ import pytest
 import racing
 from benchmarks import agents
 from benchmarks.errors import ConfigError
-from racing.dagger import DaggerConfig, Student, _expert, drive_round, load_config, race_kwargs, trainable_envs
+from racing.dagger import DaggerConfig, Student, drive_round, load_config
+from racing.learners import expert as _expert
+from racing.learners import race_kwargs, trainable_envs
 
 V2 = "racing/Procedural-v2"
 

@@ -9,7 +9,8 @@ from stable_baselines3.common.vec_env import VecMonitor
 import racing
 from benchmarks import agents
 from benchmarks.errors import ConfigError, ModelFileError
-from racing.dagger import _expert, race_kwargs
+from racing.learners import expert as _expert
+from racing.learners import race_kwargs
 from racing.residual import ResidualConfig, ResidualPolicy, load_config, residual_actions
 
 V2 = "racing/Procedural-v2"

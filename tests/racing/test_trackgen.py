@@ -243,6 +243,20 @@ def test_procedural_gym_id():
     assert math.isfinite(float(obs.sum()))
 
 
+def test_an_episode_on_a_generated_track_records_the_track_seed_that_replays_it():
+    from benchmarks.evaluation import evaluate
+    from racing.heuristic import HeuristicDriver
+
+    driver = HeuristicDriver()
+    rows = evaluate("racing/Procedural-v2", driver, 3, 10000, env_kwargs={"track_seeds": "heldout-100", "max_steps": 5})
+    env = gym.make("racing/Procedural-v2", track_seeds="heldout-100", max_steps=5)
+    for row in rows:
+        assert row["track_seed"] == env.reset(seed=row["episode_seed"])[1]["track_seed"]  # the same race again
+    assert len({r["track_seed"] for r in rows}) > 1
+    (oval,) = evaluate("racing/Oval-v1", driver, 1, 10000, env_kwargs={"max_steps": 5})
+    assert "track_seed" not in oval  # a shipped track has no seed
+
+
 def _defaults_in(text):
     """``{parameter: default}`` read off a parameter table (rows ``| a, b | 1, 2 | ... |``)."""
     out = {}

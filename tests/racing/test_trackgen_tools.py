@@ -24,3 +24,19 @@ def test_the_gallery_draws_the_tracks_it_is_asked_for(tmp_path):
     out = tmp_path / "gallery.png"
     trackgen_gallery.main(["--seeds", "0", "1", "--out", str(out)])
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_validation_races_the_full_shape_set_into_its_own_files(tmp_path, capsys):
+    import json
+
+    import pytest
+
+    assert trackgen_validate.main(["--seeds", "3", "4", "--shapes", "full", "--out", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["validation-full.json", "validation-full.md"]
+    (row,) = json.loads((tmp_path / "validation-full.json").read_text())["rows"]
+    assert row["length_m"] == round(generate_track(3, "full").length, 1) != round(generate_track(3).length, 1)
+    assert row["cars_finished"] == 5 and row["border_crossings"] == 0
+    assert "--seeds 3 4 --shapes full" in (tmp_path / "validation-full.md").read_text()
+    with pytest.raises(SystemExit):
+        trackgen_validate.main(["--shapes", "round"])
+    assert "invalid choice: 'round'" in capsys.readouterr().err
