@@ -1,7 +1,7 @@
 """Registers the near-accident agents with :mod:`benchmarks.agents`.
 
-Registration lines only (the family's, per family env ID, in :mod:`nearaccident.family.agents`
-and :mod:`nearaccident.family.learned`): the agents live in :mod:`nearaccident.experts`,
+Registration lines only (the family's scripted and learned agents, per family env ID, in
+:mod:`nearaccident.family.agents`): the agents live in :mod:`nearaccident.experts`,
 :mod:`nearaccident.oracle`, :mod:`nearaccident.coil`, :mod:`nearaccident.hierarchy`,
 and their recipes in :mod:`nearaccident.training`. See docs/nearaccident-agents.md.
 
@@ -148,5 +148,4 @@ register(
 )
 register("ppo", training.make_ppo, envs=ENVS, train=training.trainer("ppo"))
 
-import nearaccident.family.agents  # noqa: E402, F401  (the family's scripted agents, per family env ID)
-import nearaccident.family.learned  # noqa: E402, F401  (the family's learned agents, per family env ID)
+import nearaccident.family.agents  # noqa: E402, F401  (the family's agents, per family env ID)

@@ -84,16 +84,71 @@ def library_versions(*names: str) -> dict[str, str]:
 
 def key_of(document: Mapping[str, Any]) -> str:
     """sha256 of ``document`` as canonical JSON (sorted keys, no spaces)."""
-    text = json.dumps(document, sort_keys=True, separators=(",", ":"), default=_plain)
+    text = json.dumps(document, sort_keys=True, separators=(",", ":"), default=plain)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, tuple | set | frozenset):
-        return list(value)
+def plain(value: Any) -> Any:
+    """``value`` as plain JSON data: dicts (string keys), lists, strings, numbers, booleans, ``None``.
+
+    Tuples and sets become lists, paths strings and numpy scalars Python numbers.
+
+    Raises:
+        TypeError: anything else (cache key documents and metadata hold plain data only).
+    """
+    if isinstance(value, Mapping):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | set | frozenset):
+        return [plain(v) for v in value]
     if isinstance(value, Path):
         return str(value)
+    if value is None or isinstance(value, str | int | float | bool):
+        return value
+    if hasattr(value, "item") and type(value).__module__ == "numpy" and getattr(value, "ndim", None) == 0:
+        return value.item()
     raise TypeError(f"cache key documents hold plain data only; got {type(value).__name__}: {value!r}")
+
+
+def code_closure(*names: str) -> list[Any]:
+    """The modules ``names`` and every ``nearaccident`` module they import at module level, transitively.
+
+    What a cache key hashes as the code that computes an artefact (:func:`source_digest`):
+    the modules that simulate a scenario and label its data, not the whole package.
+    Imports inside functions are not followed (they are rendering, tools or lazy
+    dispatch, not the simulation).
+    """
+    import ast
+    import importlib
+
+    seen: dict[str, Any] = {}
+    todo = list(names)
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        module = importlib.import_module(name)
+        seen[name] = module
+        tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
+        for node in tree.body:
+            if isinstance(node, ast.Import):
+                todo += [a.name for a in node.names if a.name.split(".")[0] == "nearaccident"]
+            elif (
+                isinstance(node, ast.ImportFrom)
+                and node.level == 0
+                and (node.module or "").split(".")[0] == "nearaccident"
+            ):
+                subs = [f"{node.module}.{a.name}" for a in node.names if _is_module(f"{node.module}.{a.name}")]
+                todo += subs or [node.module]
+    return [seen[n] for n in sorted(seen)]
+
+
+def _is_module(name: str) -> bool:
+    import importlib.util
+
+    try:
+        return importlib.util.find_spec(name) is not None
+    except ModuleNotFoundError:
+        return False
 
 
 @dataclass(frozen=True)
@@ -145,7 +200,7 @@ class ArtefactCache:
             tmp.mkdir()
             try:
                 build(tmp)
-                (tmp / KEY_FILE).write_text(json.dumps(full, indent=1, sort_keys=True, default=_plain) + "\n")
+                (tmp / KEY_FILE).write_text(json.dumps(full, indent=1, sort_keys=True, default=plain) + "\n")
                 (tmp / DONE).write_text("ok\n")
                 if final.exists():  # an unfinished entry left by a build that died before its marker
                     shutil.rmtree(final)

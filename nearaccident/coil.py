@@ -14,7 +14,7 @@ the mixed-mode labels with no mode input.
 
 The input size and the modes are the data's: the seed scenario's 4-value observation
 and its three modes (:data:`nearaccident.experts.MODES`), or the family's 35-value
-stacked frames and two modes (:mod:`nearaccident.family.learned`). The model file
+stacked frames and two modes (:mod:`nearaccident.training`). The model file
 names its modes; :func:`load` gives them back as ``net.modes``.
 """
 

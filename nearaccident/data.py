@@ -21,8 +21,10 @@ A dataset is two files side by side:
   rule, noise, code version, counts, outcome counts, and the train/validation
   episode lists.
 
-This module collects the seed scenario's (modes :data:`nearaccident.experts.MODES`);
-:mod:`nearaccident.family.learned_data` collects the family's in the same format.
+This module collects the seed scenario's (modes :data:`nearaccident.experts.MODES`) and
+the family's (modes :data:`nearaccident.family.experts.MODES`; ``obs`` is ``(N, 35)``,
+``actions_all`` ``(N, 2)``) in the same format, with one cache key document
+(:func:`data_key`).
 Episodes are balanced across modes (episode ``i`` is labelled with mode ``i % n_modes``).
 The executed throttle carries Gaussian noise, and with probability ``switch_prob`` per
 step the driving mode is redrawn (DART-style: labels stay the clean experts'), so the
@@ -32,7 +34,9 @@ rate is measured separately by :func:`expert_success`.
 
 from __future__ import annotations
 
+import hashlib
 import json
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -45,6 +49,7 @@ from benchmarks.errors import ModelFileError
 from benchmarks.io import atomic_write_bytes, atomic_write_json
 from benchmarks.learners.modelio import code_version
 from benchmarks.progress import Progress, null_progress
+from nearaccident.cache import plain
 from nearaccident.env import OUTCOMES
 from nearaccident.experts import MODES, expert_throttle
 
@@ -85,6 +90,23 @@ class DataConfig:
     synthetic_states: int = 20000
     val_fraction: float = 0.2
     rule: str = "ttc"
+
+
+@dataclass(frozen=True)
+class FamilyDataConfig:
+    """How a family scenario's demonstrations are collected (no synthetic states, one rule).
+
+    Attributes:
+        episodes: total episodes, balanced across the two modes.
+        action_noise: std of the Gaussian noise on the executed throttle (labels stay clean).
+        switch_prob: per-step probability that the driving mode is redrawn uniformly.
+        val_fraction: share of each mode's episodes held out for validation.
+    """
+
+    episodes: int = 300
+    action_noise: float = 0.2
+    switch_prob: float = 0.1
+    val_fraction: float = 0.2
 
 
 @dataclass
@@ -179,43 +201,61 @@ def roll_out_modes(
 def collect(
     env_id: str,
     seed: int,
-    config: DataConfig,
+    config: DataConfig | FamilyDataConfig,
     *,
     env_config: dict[str, Any] | None = None,
     progress: Progress | None = None,
 ) -> Dataset:
-    """Roll out the experts and record their demonstrations.
+    """Roll out the env's experts and record their demonstrations.
+
+    On the seed scenario the labels are :func:`nearaccident.experts.expert_throttle`'s
+    for its three modes, plus ``config.synthetic_states`` synthetic states; on a family
+    scenario they are :func:`nearaccident.family.experts.mode_throttle`'s for its two modes,
+    computed from the observation and the scenario's config alone, with no synthetic
+    states (its observation is five stacked, occlusion-dependent frames, which a uniform
+    draw over a box would not produce). The metadata name the modes.
 
     Args:
         env_id: a near-accident env ID.
         seed: seeds the episodes, the exploration noise and the split.
-        config: collection settings.
+        config: collection settings (:class:`DataConfig`; :class:`FamilyDataConfig` on the family).
         env_config: env config overrides.
         progress: optional ``progress(done, total, phase)``.
     """
     progress = progress or null_progress
     env = envs.make(env_id, **({"config": env_config} if env_config else {}))
-    constants = _constants(env)
     rng = np.random.default_rng(np.random.SeedSequence((seed, DATA_STREAM, NOISE_STREAM)))
+    family = _is_family(env)
     try:
-        rows, ep_mode, ep_outcome, ep_seed = roll_out_modes(
-            env,
-            seed,
-            rng,
-            config,
-            len(MODES),
-            lambda obs: [expert_throttle(obs, m, config.rule, constants) for m in range(len(MODES))],
-            progress,
-        )
-        scenario = {k: v for k, v in env.unwrapped.config.items() if k in _scenario_keys()}
+        if family:
+            from nearaccident.family.experts import MODES as modes
+            from nearaccident.family.experts import Scene, mode_throttle
+
+            scene = Scene(env.unwrapped.config)
+
+            def labels_of(obs: np.ndarray) -> list[float]:
+                return [mode_throttle(obs, m, scene) for m in modes]
+
+            scenario = plain(dict(env.unwrapped.config))
+        else:
+            modes = MODES
+            constants = _constants(env)
+
+            def labels_of(obs: np.ndarray) -> list[float]:
+                return [expert_throttle(obs, m, config.rule, constants) for m in range(len(MODES))]
+
+            scenario = {k: v for k, v in env.unwrapped.config.items() if k in _scenario_keys()}
+        rows, ep_mode, ep_outcome, ep_seed = roll_out_modes(env, seed, rng, config, len(modes), labels_of, progress)
+        obs_dim = env.observation_space.shape[0]
     finally:
         env.close()
-    _add_synthetic(rows, config, scenario, constants, rng)
+    if not family:
+        _add_synthetic(rows, config, scenario, constants, rng)
     arrays = {
-        "obs": np.asarray(rows["obs"], dtype=np.float32),
+        "obs": np.asarray(rows["obs"], dtype=np.float32).reshape(-1, obs_dim),
         "mode": np.asarray(rows["mode"], dtype=np.int8),
         "action": np.asarray(rows["action"], dtype=np.float32),
-        "actions_all": np.asarray(rows["actions_all"], dtype=np.float32),
+        "actions_all": np.asarray(rows["actions_all"], dtype=np.float32).reshape(-1, len(modes)),
         "executed": np.asarray(rows["executed"], dtype=np.float32),
         "behaviour_mode": np.asarray(rows["behaviour_mode"], dtype=np.int8),
         "episode": np.asarray(rows["episode"], dtype=np.int32),
@@ -224,8 +264,7 @@ def collect(
         "episode_outcome": np.asarray(ep_outcome, dtype=np.int8),
         "episode_seed": np.asarray(ep_seed, dtype=np.uint64),
     }
-    train, val = split_episodes(config.episodes, config.val_fraction, seed)
-    outcomes = {o: int(np.sum(arrays["episode_outcome"] == k)) for k, o in enumerate(OUTCOMES)}
+    train, val = split_episodes(config.episodes, config.val_fraction, seed, n_modes=len(modes))
     meta = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -233,17 +272,60 @@ def collect(
         "env_config": scenario,
         "seed": seed,
         "data_config": asdict(config),
-        "modes": list(MODES),
+        "modes": list(modes),
         "code_version": code_version(),
         "samples": int(arrays["obs"].shape[0]),
         "episode_samples": int(np.sum(arrays["episode"] >= 0)),
         "synthetic_samples": int(np.sum(arrays["episode"] < 0)),
-        "samples_per_mode": {m: int(np.sum(arrays["mode"] == k)) for k, m in enumerate(MODES)},
+        "samples_per_mode": {m: int(np.sum(arrays["mode"] == k)) for k, m in enumerate(modes)},
         "episodes": config.episodes,
-        "rollout_outcomes": outcomes,
+        "rollout_outcomes": {o: int(np.sum(arrays["episode_outcome"] == k)) for k, o in enumerate(OUTCOMES)},
         "split": {"by": "episode", "train_episodes": train, "val_episodes": val},
     }
     return Dataset(arrays, meta)
+
+
+def _is_family(env: Any) -> bool:
+    from nearaccident.family.env import FamilyEnv
+
+    return isinstance(env.unwrapped, FamilyEnv)
+
+
+def data_key(env_id: str, seed: int, config: DataConfig | FamilyDataConfig) -> dict[str, Any]:
+    """What a dataset of ``env_id`` depends on: the cache key document of :mod:`nearaccident.cache`.
+
+    The env's full config (and, for a scenario file, that file's SHA-256), the seed, the
+    collection config, the sources of the modules that simulate and label the env (the
+    env class's module and what it imports from this package, the experts, this module:
+    :func:`nearaccident.cache.code_closure`) and the numeric libraries' versions.
+    """
+    import gymnasium as gym
+
+    from nearaccident.cache import code_closure, library_versions, source_digest
+
+    spec = gym.spec(env_id)
+    scenario_file = (spec.kwargs or {}).get("scenario")
+    if scenario_file is None:
+        from nearaccident import env
+
+        env_config = env.scenario_config(env_id)
+        roots = ["nearaccident.env", "nearaccident.experts"]
+    else:
+        from nearaccident.family import config as family_config
+
+        env_config = family_config.env_config(env_id)
+        roots = ["nearaccident.family.env", "nearaccident.family.experts"]
+    key = {
+        "env_id": env_id,
+        "env_config": plain(env_config),
+        "seed": seed,
+        "data": plain(asdict(config)),
+        "code": source_digest(*code_closure(*roots), sys.modules[__name__]),
+        "libraries": library_versions("numpy", "highway-env", "gymnasium"),
+    }
+    if scenario_file is not None:
+        key["scenario_file"] = hashlib.sha256(Path(scenario_file).read_bytes()).hexdigest()
+    return key
 
 
 def _add_synthetic(

@@ -1,18 +1,21 @@
-"""Our env against stock ``intersection-v0``, in the same process.
+"""Every near-accident env against stock ``intersection-v0``, in the same process.
 
-The baseline is highway-env's ``intersection-v0`` configured as close to ours as it
-goes: the same two cars (ego plus one challenger, no spawning), 10 Hz policy and
+The baseline is highway-env's ``intersection-v0`` configured as close to the seed scenario
+as it goes: the same two cars (ego plus one challenger, no spawning), 10 Hz policy and
 simulation, ``ContinuousAction`` (longitudinal) and a 2-vehicle ``Kinematics``
-observation. Every scenario of the family (:mod:`nearaccident.family.perf`) is
-timed beside them, each with its ratio to the same stock timing. All are made with
-``gymnasium.make`` and driven by the same seeded random throttles; each repeat times
-every env in turn (``drivebench perf nearaccident``; see :mod:`benchmarks.perf`).
+observation. Every near-accident env ID (:data:`nearaccident.ENV_IDS`, one workload list:
+the seed scenario as row ``ours``, each other scenario under its env ID) is timed beside
+it, each with its ratio to the same stock timing; a scenario's own costs (occlusion tests,
+noise, the 5-frame history) are all in its row. All are made with ``gymnasium.make`` and
+driven by the same seeded random throttles; each repeat times every env in turn
+(``drivebench perf nearaccident``; see :mod:`benchmarks.perf`).
 """
 
 from __future__ import annotations
 
 import argparse
 import warnings
+from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
@@ -20,6 +23,8 @@ import numpy as np
 from benchmarks.perf import PerfResult, Row, timed_repeats
 
 ENV_ID = "nearaccident/Intersection-v0"
+UNIT = "env-steps/s"
+RATIO = "ratio (median of the per-repeat ratios)"
 STOCK_CONFIG = {
     "initial_vehicle_count": 1,  # stock spawner: 0 random cars + the challenger
     "spawn_probability": 0.0,
@@ -54,35 +59,38 @@ def random_steps(env: gym.Env, steps: int, seed: int) -> int:
     return steps
 
 
+def row_name(env_id: str) -> str:
+    """The perf row of ``env_id``: ``ours`` for the seed scenario, the env ID for the others."""
+    return "ours" if env_id == ENV_ID else env_id
+
+
 def measure(args: argparse.Namespace) -> PerfResult:
-    """Steps/s of ours and of the stock configuration, interleaved, and their ratio."""
+    """Steps/s of every near-accident env and of the stock configuration, interleaved, and their ratios."""
     import highway_env  # noqa: F401  (registers intersection-v0)
 
-    import nearaccident  # noqa: F401
-    from nearaccident.family import perf as family_perf
+    from nearaccident import ENV_IDS
 
-    ours = gym.make(ENV_ID)
+    made = {env_id: gym.make(env_id) for env_id in ENV_IDS}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "intersection-v0 is out of date": v0 is the one measured
         stock = gym.make("intersection-v0", config=STOCK_CONFIG)
-    random_steps(ours, 50, 0), random_steps(stock, 50, 0)  # warm-up
-    rates = timed_repeats(
-        {
-            "ours": lambda: random_steps(ours, args.steps, 1),
-            "stock": lambda: random_steps(stock, max(args.steps // 5, 100), 1),
-            **family_perf.works(args.steps),
-        },
-        args.repeats,
-    )
-    ours.close(), stock.close()
-    unit = "env-steps/s"
-    family_rows, family_ratios = family_perf.family_rows(rates)
+    works: dict[str, Callable[[], int]] = {}
+    for env_id, env in made.items():
+        random_steps(env, 50, 0)  # warm-up
+        works[row_name(env_id)] = lambda e=env: random_steps(e, args.steps, 1)
+        if env_id == ENV_ID:
+            random_steps(stock, 50, 0)
+            works["stock"] = lambda: random_steps(stock, max(args.steps // 5, 100), 1)
+    rates = timed_repeats(works, args.repeats)
+    for env in (*made.values(), stock):
+        env.close()
+    rows, ratios = [], []
+    for env_id in ENV_IDS:
+        name = row_name(env_id)
+        rows.append(Row(name, env_id, UNIT, tuple(rates[name])))
+        ratios.append((f"{'ours' if name == 'ours' else env_id.split('/')[-1]}_over_stock", RATIO, name, "stock"))
+        if env_id == ENV_ID:
+            rows.append(Row("stock", "intersection-v0 (2 cars, 10 Hz, Kinematics)", UNIT, tuple(rates["stock"])))
     return PerfResult.build(
-        title=("near-accident env speed: env-steps/s, seeded random throttles",),
-        rows=(
-            Row("ours", ENV_ID, unit, tuple(rates["ours"])),
-            Row("stock", "intersection-v0 (2 cars, 10 Hz, Kinematics)", unit, tuple(rates["stock"])),
-            *family_rows,
-        ),
-        ratios=(("ours_over_stock", "ratio (median of the per-repeat ratios)", "ours", "stock"), *family_ratios),
+        title=("near-accident env speed: env-steps/s, seeded random throttles",), rows=tuple(rows), ratios=tuple(ratios)
     )

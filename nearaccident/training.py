@@ -1,7 +1,9 @@
-"""The near-accident training recipes, top to bottom: data -> CoIL -> PPO, per agent and budget.
+"""The near-accident training recipes, top to bottom: data -> CoIL -> PPO, per agent, scenario and budget.
 
-Every learned agent's trainer is ``train(env_id, seed, budget, out_dir, progress=None)``
-and writes into ``out_dir``:
+One recipe table (:data:`RECIPES`) serves every near-accident env ID: the seed scenario
+(``nearaccident/Intersection-v0``) and every scenario file of the family. Every learned
+agent's trainer is ``train(env_id, seed, budget, out_dir, progress=None)`` and writes
+into ``out_dir``:
 
 | file | what |
 |---|---|
@@ -11,32 +13,50 @@ and writes into ``out_dir``:
 | ``coil_loss.csv`` | CoIL train and validation loss per epoch |
 | ``policy.safetensors`` / ``.json`` | the SB3 PPO policy, weights-only (:mod:`benchmarks.learners.sb3`) |
 | ``training_curve.csv`` | one row per PPO training episode: return, ``mean_return`` (over the last 20 episodes), length, outcome, mode shares |
+| ``selection.csv`` | family PPO agents: the checkpoint-selection returns |
 | ``timings.json`` | seconds per phase |
 
-Budgets (``smoke`` takes seconds, for tests; ``standard`` is the seed report's):
+The agents (:data:`RECIPES`):
 
-| budget | expert episodes | CoIL max epochs | PPO episodes (hrl, hrl-1) | flat ppo episodes |
-|---|---|---|---|---|
-| smoke | 12 | 2 | 8 | 20 |
-| quick | 150 | 8 | 200 | 350 |
-| standard | 600 | 15 | 500 | 1100 |
-| paper | 600 | 15 | 2000 | 2600 |
+| agent | what | scenarios |
+|---|---|---|
+| ``coil-<mode>`` | the scenario's CoIL net (one branch per mode) held in one mode | all |
+| ``bc`` | H-ReIL's IL baseline: the same net with one branch, cloned on the mixed-mode labels, no mode input | all |
+| ``hrl`` | SB3 PPO picks the mode every 0.5 s (H-ReIL's interval: ``round(0.5 * policy_frequency)`` steps, 5 at 10 Hz), the frozen CoIL net drives | all |
+| ``hrl-1`` | ``hrl`` with a mode every step (0.1 s, the seed report's system) | all |
+| ``hrl-scratch`` | ``hrl-1`` whose low level is learned by RL without demonstrations | seed |
+| ``ppo`` | flat SB3 PPO on the throttle, with the hierarchy's whole budget (data + PPO episodes) | all |
 
-``hrl`` picks a mode every 5 steps (0.5 s, H-ReIL's interval) and ``hrl-1`` every step
-(0.1 s, the seed report's system), as on every near-accident env. Flat ``ppo`` gets the
-hierarchy's whole interaction budget (expert episodes + PPO episodes), and ``hrl-scratch``
-(``hrl-1`` with an RL low level) spends the expert episodes on RL for its low level.
+Budgets (:data:`BUDGET_TABLE`; ``smoke`` takes seconds, for tests; ``standard`` is the
+seed report's and the family's results'), per scenario kind:
 
-The family's scenarios (:mod:`nearaccident.family`) have their own budgets and
-recipes in :mod:`nearaccident.family.learned`, built from this module's stages
-(:func:`stage_data_and_coil`, :func:`train_ppo`).
+| kind | budget | expert episodes | CoIL max epochs | PPO episodes (hierarchies) | flat ppo episodes | selection episodes |
+|---|---|---|---|---|---|---|
+| seed | smoke | 12 | 2 | 8 | 20 | - |
+| seed | quick | 150 | 8 | 200 | 350 | - |
+| seed | standard | 600 | 15 | 500 | 1100 | - |
+| seed | paper | 600 | 15 | 2000 | 2600 | - |
+| family | smoke | 6 | 2 | 6 | 12 | 3 |
+| family | quick | 60 | 10 | 150 | 210 | 20 |
+| family | standard | 200 | 20 | 600 | 800 | 40 |
+| family | paper | 600 | 30 | 3000 | 3600 | 100 |
+
+``hrl-scratch`` spends the expert episodes on RL for its low level. On the family, PPO
+(:data:`FAMILY_PPO`) sees observations normalised by running statistics and keeps the
+checkpoint whose deterministic policy scores best on the selection episodes of the
+training seed (``selection.csv``; every 60 training episodes and at the end).
 
 Shared artefacts are built once: the expert data of one (env config, seed, budget) and
 the CoIL (or BC) net trained on it come from a content-addressed cache
-(:mod:`nearaccident.cache`), so the ``coil-*``, ``bc``, ``hrl`` and ``hrl-1`` runs of a
+(:mod:`nearaccident.cache`), so the ``coil-*``, ``bc`` and hierarchy runs of a
 seed collect the data once and train CoIL once. A cached artefact is the one the
 recipe would compute (same bytes of every weight; tests/nearaccident/test_cache.py).
 ``timings.json`` says ``built`` or ``reused`` per cached stage.
+
+Seeding: data episode ``i`` of run seed ``s`` resets with ``SeedSequence((s, 0xDA7A, i))``,
+PPO's env and torch with :func:`ppo_seed`, selection episodes with :func:`select_seed`; the
+runner evaluates cell seed ``s`` on ``SeedSequence((s + 10000, j))``
+(tests/nearaccident/test_family_learned.py checks that the sets are disjoint).
 """
 
 from __future__ import annotations
@@ -52,10 +72,10 @@ import numpy as np
 from benchmarks.agents import BUDGETS
 from benchmarks.errors import ConfigError
 from benchmarks.progress import Progress, null_progress
-from nearaccident.cache import ArtefactCache
+from nearaccident.cache import ArtefactCache, plain
 from nearaccident.cache import resolve as resolve_cache
 from nearaccident.coil import CoILConfig
-from nearaccident.data import DataConfig
+from nearaccident.data import DataConfig, FamilyDataConfig
 
 PPO_STREAM = 0x9090  # seed tag of PPO's env/torch seeding: SeedSequence((seed, PPO_STREAM, k))
 CURVE_WINDOW = 20  # training episodes averaged into the curve's mean_return
@@ -107,6 +127,19 @@ class PPOConfig:
         }
 
 
+FAMILY_PPO = PPOConfig(learning_rate=1e-3, ent_coef=0.01, n_steps=100, batch_size=50, n_epochs=20)
+"""The family's PPO (high level and flat): the seed's, with a larger step size, 20 passes
+per rollout, a small entropy bonus (two actions; rewards are seconds) and an update
+every 100 decisions. Chosen on run seed 99 (evaluation run seed 20099, never a reported
+one): with lr 3e-4, or with no entropy bonus, the high level ended all-aggressive."""
+
+HIGH_LEVEL_PERIOD_S = 0.5
+"""``hrl``'s decision period [s] (H-ReIL's), on every near-accident env: ``round(0.5 * policy_frequency)`` steps."""
+
+SELECT_STREAM = 0x5E1E
+"""Seed tag of the checkpoint-selection episodes: ``SeedSequence((seed, SELECT_STREAM, i))``."""
+
+
 @dataclass(frozen=True)
 class Recipe:
     """Everything one training run uses.
@@ -115,51 +148,160 @@ class Recipe:
         agent: registered agent name.
         data: expert data collection (unused by ``ppo``; RL episodes for ``hrl-scratch``'s low level).
         coil: CoIL / BC training.
-        ppo: the high-level (or flat) PPO.
+        ppo: the high-level (or flat) PPO (``episodes`` 0: none).
         interval: env steps per mode decision (hierarchies).
         low_level_ppo: ``hrl-scratch``: PPO of the RL low level (its ``episodes`` = ``data.episodes``).
         margin_penalty: ``hrl-scratch``: per-step penalty for breaking the mode's TTC margin.
+        normalize_obs: family: PPO sees observations normalised by running statistics (SB3's
+            ``VecNormalize``, stored with the policy): the braking cue is a 0.1-0.3
+            difference between frames of values scaled to about 1.
+        select_every: family PPO agents: training episodes between checkpoint selections.
+        select_episodes: family PPO agents: selection episodes per checkpoint (see :func:`_selection_callback`).
     """
 
     agent: str
-    data: DataConfig = field(default_factory=DataConfig)
+    data: DataConfig | FamilyDataConfig = field(default_factory=DataConfig)
     coil: CoILConfig = field(default_factory=CoILConfig)
     ppo: PPOConfig = field(default_factory=PPOConfig)
     interval: int = 1
     low_level_ppo: PPOConfig | None = None
     margin_penalty: float = 0.5
+    normalize_obs: bool = True
+    select_every: int = 60
+    select_episodes: int = 40
 
 
-_DATA_EPISODES = {"smoke": 12, "quick": 150, "standard": 600, "paper": 600}
-_COIL_EPOCHS = {"smoke": 2, "quick": 8, "standard": 15, "paper": 15}
-_PPO_EPISODES = {"smoke": 8, "quick": 200, "standard": 500, "paper": 2000}
-HRL_INTERVAL = 5
-"""``hrl``'s env steps per mode decision: H-ReIL's 0.5 s at the seed's 10 Hz (``hrl-1``: every step)."""
+@dataclass(frozen=True)
+class Kind:
+    """What a recipe takes from its scenario kind (the seed scenario, or a family scenario file).
+
+    Attributes:
+        name: ``"seed"`` or ``"family"``.
+        data: the demonstrations' config class.
+        ppo: the PPO hyperparameters (episodes set by the budget).
+        modes: the CoIL branches' mode names, stored in the model files (``None``: the seed's default).
+        n_modes: CoIL branches.
+        recipe_fields: the :class:`Recipe` fields this kind uses (what ``config.yaml`` records).
+    """
+
+    name: str
+    data: type
+    ppo: PPOConfig
+    modes: tuple[str, ...] | None
+    n_modes: int
+    recipe_fields: tuple[str, ...]
 
 
-def recipe(agent: str, budget: str) -> Recipe:
-    """The recipe of ``agent`` at ``budget`` (see the module table).
+_COMMON_FIELDS = ("agent", "data", "coil", "ppo", "interval")
+KINDS = {
+    "seed": Kind("seed", DataConfig, PPOConfig(), None, 3, (*_COMMON_FIELDS, "low_level_ppo", "margin_penalty")),
+    "family": Kind(
+        "family",
+        FamilyDataConfig,
+        FAMILY_PPO,
+        ("timid", "aggressive"),
+        2,
+        (*_COMMON_FIELDS, "normalize_obs", "select_every", "select_episodes"),
+    ),
+}
+
+BUDGET_TABLE: dict[str, dict[str, tuple[int, int, int, int]]] = {
+    # kind: {budget: (expert episodes, CoIL max epochs, PPO episodes, selection episodes)}
+    "seed": {
+        "smoke": (12, 2, 8, 0),
+        "quick": (150, 8, 200, 0),
+        "standard": (600, 15, 500, 0),
+        "paper": (600, 15, 2000, 0),
+    },
+    "family": {
+        "smoke": (6, 2, 6, 3),
+        "quick": (60, 10, 150, 20),
+        "standard": (200, 20, 600, 40),
+        "paper": (600, 30, 3000, 100),
+    },
+}
+"""The budgets of the module table, per scenario kind."""
+
+PERIOD = "period"
+"""An interval of :data:`HIGH_LEVEL_PERIOD_S` (in env steps of the scenario's policy frequency)."""
+
+RECIPES: dict[str, tuple[str, dict[str, int | str]]] = {
+    # agent: (what it trains, {scenario kind: env steps per mode decision})
+    "bc": ("bc", {"seed": 1, "family": 1}),
+    "coil-timid": ("coil", {"seed": 1, "family": 1}),
+    "coil-normal": ("coil", {"seed": 1}),
+    "coil-aggressive": ("coil", {"seed": 1, "family": 1}),
+    "hrl": ("hierarchy", {"seed": PERIOD, "family": PERIOD}),
+    "hrl-1": ("hierarchy", {"seed": 1, "family": 1}),
+    "hrl-scratch": ("scratch", {"seed": 1}),
+    "ppo": ("flat", {"seed": 1, "family": 1}),
+}
+"""The one recipe table: each learned agent's stages and, per scenario kind it serves, its interval."""
+
+
+def scenario_kind(env_id: str) -> Kind:
+    """The :class:`Kind` of ``env_id``: ``family`` for a scenario file's env ID, else ``seed``."""
+    import gymnasium as gym
+
+    import nearaccident  # noqa: F401  (registers the env IDs)
+
+    spec = gym.registry.get(env_id)
+    return KINDS["family" if spec is not None and (spec.kwargs or {}).get("scenario") else "seed"]
+
+
+def agents_for(kind: str) -> tuple[str, ...]:
+    """The learned agents of scenario kind ``kind``, in :data:`RECIPES` order."""
+    return tuple(a for a, (_, intervals) in RECIPES.items() if kind in intervals)
+
+
+def interval_steps(env_id: str) -> int:
+    """Env steps in :data:`HIGH_LEVEL_PERIOD_S` on ``env_id`` (5 at 10 Hz)."""
+    if scenario_kind(env_id).name == "family":
+        from nearaccident.family.config import env_config as config_of
+    else:
+        from nearaccident.env import scenario_config as config_of
+
+    frequency = config_of(env_id)["policy_frequency"]
+    return max(1, round(HIGH_LEVEL_PERIOD_S * frequency))
+
+
+def recipe(agent: str, budget: str, env_id: str = "nearaccident/Intersection-v0") -> Recipe:
+    """The recipe of ``agent`` at ``budget`` on ``env_id`` (see the module tables).
 
     Raises:
-        ConfigError: unknown budget or agent.
+        ConfigError: unknown budget, or an agent with no recipe for ``env_id``'s scenario kind.
     """
-    if budget not in _DATA_EPISODES:
+    kind = scenario_kind(env_id)
+    budgets = BUDGET_TABLE[kind.name]
+    if budget not in budgets:
         raise ConfigError(
-            f"unknown budget {budget!r} for near-accident agents; use one of {sorted(_DATA_EPISODES)} "
+            f"unknown budget {budget!r} for near-accident agents; use one of {sorted(budgets)} "
             f"({'general is the racing generalisation tier' if budget in BUDGETS else f'tiers: {BUDGETS}'})"
         )
-    data = DataConfig(episodes=_DATA_EPISODES[budget])
-    coil = CoILConfig(max_epochs=_COIL_EPOCHS[budget])
-    ppo = PPOConfig(episodes=_PPO_EPISODES[budget])
-    if agent in ("hrl", "hrl-1"):
-        return Recipe(agent, data, coil, ppo, interval=HRL_INTERVAL if agent == "hrl" else 1)
-    if agent == "bc" or agent.startswith("coil-"):
+    stage, intervals = RECIPES.get(agent, ("", {}))
+    if kind.name not in intervals:
+        raise ConfigError(
+            f"no training recipe for agent {agent!r} on {env_id}; its learned agents are {agents_for(kind.name)}"
+        )
+    data_episodes, epochs, ppo_episodes, select_episodes = budgets[budget]
+    data = kind.data(episodes=data_episodes)
+    coil = CoILConfig(max_epochs=epochs)
+    ppo = replace(kind.ppo, episodes=ppo_episodes)
+    interval = interval_steps(env_id) if intervals[kind.name] == PERIOD else int(intervals[kind.name])
+    select = {"select_episodes": select_episodes} if kind.name == "family" else {}
+    if stage == "hierarchy":
+        return Recipe(agent, data, coil, ppo, interval=interval, **select)
+    if stage in ("bc", "coil"):
         return Recipe(agent, data, coil, replace(ppo, episodes=0))
-    if agent == "ppo":
-        return Recipe(agent, replace(data, episodes=0), coil, replace(ppo, episodes=data.episodes + ppo.episodes))
-    if agent == "hrl-scratch":
-        return Recipe(agent, data, coil, ppo, interval=1, low_level_ppo=replace(ppo, episodes=data.episodes))
-    raise ConfigError(f"no training recipe for agent {agent!r}")
+    if stage == "flat":
+        total = data.episodes + ppo.episodes
+        return Recipe(agent, replace(data, episodes=0), coil, replace(ppo, episodes=total), **select)
+    return Recipe(agent, data, coil, ppo, interval=interval, low_level_ppo=replace(ppo, episodes=data.episodes))
+
+
+def select_seed(seed: int, i: int) -> int:
+    """Reset seed of checkpoint-selection episode ``i`` of a run seeded ``seed`` (never an evaluation episode's)."""
+    return int(np.random.SeedSequence((seed, SELECT_STREAM, i)).generate_state(1)[0])
 
 
 def run_name(env_id: str, agent: str, seed: int) -> str:
@@ -168,30 +310,24 @@ def run_name(env_id: str, agent: str, seed: int) -> str:
 
 
 # ------------------------------------------------------------------ helpers
-def write_config(out: Path, env_id: str, seed: int, budget: str, r: Any) -> None:
-    """Write ``config.yaml``: the run name, env, seed, budget, code version and the recipe ``r`` (a dataclass)."""
+def write_config(out: Path, env_id: str, seed: int, budget: str, r: Recipe) -> None:
+    """Write ``config.yaml``: the run name, env, seed, budget, code version and the recipe ``r``
+    (the fields its scenario kind uses, :attr:`Kind.recipe_fields`)."""
     import yaml
 
     from benchmarks.io import atomic_write_text
     from benchmarks.learners.modelio import code_version
 
+    fields = scenario_kind(env_id).recipe_fields
     doc = {
         "run": run_name(env_id, r.agent, seed),
         "env_id": env_id,
         "seed": seed,
         "budget": budget,
         "code_version": code_version(),
-        "recipe": _plain(asdict(r)),
+        "recipe": plain({k: v for k, v in asdict(r).items() if k in fields}),
     }
     atomic_write_text(out / "config.yaml", yaml.safe_dump(doc, sort_keys=False))
-
-
-def _plain(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {k: _plain(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_plain(v) for v in x]
-    return x
 
 
 def stage_data_and_coil(
@@ -203,27 +339,21 @@ def stage_data_and_coil(
     timings: dict,
     cache: ArtefactCache | None,
     *,
-    n_modes: int = 3,
+    n_modes: int | None = None,
     name: str = "coil",
-    collect: Callable[[], Any] | None = None,
-    data_key_doc: dict[str, Any] | None = None,
-    modes: tuple[str, ...] | None = None,
 ) -> Any:
-    """Expert data, then the CoIL (``n_modes`` branches) or BC net, into ``out``; each from ``cache`` when it has them.
-
-    ``collect()`` returns the dataset and ``data_key_doc`` is what it depends on (the
-    cache key document); both default to the seed scenario's (:mod:`nearaccident.data`).
-    ``modes`` names the branches in the model file (default: the seed's).
-    """
+    """Expert data (:func:`nearaccident.data.collect`), then the CoIL (``n_modes`` branches,
+    default: the scenario's modes) or BC net, into ``out``; each from ``cache`` when it has them."""
     import shutil
 
     from benchmarks.io import write_csv
     from nearaccident import coil, data
 
-    if collect is None:
+    kind = scenario_kind(env_id)
+    n_modes = kind.n_modes if n_modes is None else n_modes
 
-        def collect() -> Any:
-            return data.collect(env_id, seed, r.data, progress=progress)
+    def collect() -> Any:
+        return data.collect(env_id, seed, r.data, progress=progress)
 
     t0 = time.perf_counter()
     if cache is None:
@@ -231,11 +361,7 @@ def stage_data_and_coil(
         data.save(dataset, out)
         data_key = None
     else:
-        entry = cache.entry(
-            "expert_data",
-            _data_key(env_id, seed, r.data) if data_key_doc is None else data_key_doc,
-            lambda d: data.save(collect(), d),
-        )
+        entry = cache.entry("expert_data", data.data_key(env_id, seed, r.data), lambda d: data.save(collect(), d))
         for suffix in (".npz", ".json"):
             shutil.copy2(entry.path / f"expert_data{suffix}", out / f"expert_data{suffix}")
         dataset = data.load(entry.path)
@@ -244,17 +370,16 @@ def stage_data_and_coil(
     timings["expert_data_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     files = (f"{name}.safetensors", f"{name}.json", f"{name}_loss.csv")
-    if cache is None:
+
+    def build(d: Path) -> Any:
         net, history = coil.train(dataset, r.coil, seed, n_modes=n_modes, progress=progress)
-        coil.save(out, net, r.coil, name=name, modes=modes)
-        write_csv(out / f"{name}_loss.csv", history)
+        coil.save(d, net, r.coil, name=name, modes=kind.modes)
+        write_csv(d / f"{name}_loss.csv", history)
+        return net
+
+    if cache is None:
+        net = build(out)
     else:
-
-        def build(d: Path) -> None:
-            net, history = coil.train(dataset, r.coil, seed, n_modes=n_modes, progress=progress)
-            coil.save(d, net, r.coil, name=name, modes=modes)
-            write_csv(d / f"{name}_loss.csv", history)
-
         entry = cache.entry(name, _coil_key(data_key, r.coil, seed, n_modes), build)
         for f in files:
             shutil.copy2(entry.path / f, out / f)
@@ -264,21 +389,6 @@ def stage_data_and_coil(
     return net
 
 
-def _data_key(env_id: str, seed: int, cfg: DataConfig) -> dict[str, Any]:
-    """What the expert data depends on (:mod:`nearaccident.cache`)."""
-    from nearaccident import data, env, experts, scenario
-    from nearaccident.cache import library_versions, source_digest
-
-    return {
-        "env_id": env_id,
-        "env_config": _plain(env.scenario_config(env_id)),
-        "seed": seed,
-        "data": _plain(asdict(cfg)),
-        "code": source_digest(env, scenario, experts, data),
-        "libraries": library_versions("numpy", "highway-env", "gymnasium"),
-    }
-
-
 def _coil_key(data_key: str, cfg: CoILConfig, seed: int, n_modes: int) -> dict[str, Any]:
     """What a CoIL / BC net depends on: its data, config, seed, branches, code and libraries."""
     from nearaccident import coil
@@ -286,7 +396,7 @@ def _coil_key(data_key: str, cfg: CoILConfig, seed: int, n_modes: int) -> dict[s
 
     return {
         "expert_data": data_key,
-        "coil": _plain(asdict(cfg)),
+        "coil": plain(asdict(cfg)),
         "seed": seed,
         "n_modes": n_modes,
         "code": source_digest(coil),
@@ -406,6 +516,68 @@ def _make_env(env_id: str) -> Any:
     return envs.make(env_id)
 
 
+def _selection_callback(make_env: Callable[[], Any], seed: int, every: int, episodes: int) -> Any:
+    """An SB3 callback that keeps the best deterministic policy seen (the family's PPO agents).
+
+    Every ``every`` training episodes (at the end of a rollout) and at the end of
+    training, the current policy drives ``episodes`` selection episodes (reset seeds
+    :func:`select_seed`, drawn from the training seed, disjoint from evaluation's),
+    deterministically; the policy weights and observation statistics with the best mean
+    return are restored when training ends. PPO's deterministic policy swings between
+    updates (a 1,200-episode run on run seed 99 ended all-aggressive after passing a
+    good switcher), so the last update is not the run's result.
+    """
+    import copy
+
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Select(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.env = make_env()
+            self.best: tuple[float, Any, Any] | None = None
+            self.episodes_seen = self.last = 0
+            self.history: list[dict[str, float]] = []
+
+        def _on_step(self) -> bool:
+            self.episodes_seen += int(np.sum(self.locals["dones"]))
+            return True
+
+        def _on_rollout_end(self) -> None:
+            if self.episodes_seen - self.last >= every:
+                self._validate()
+
+        def _on_training_end(self) -> None:
+            self._validate()
+            _, state, rms = self.best
+            self.model.policy.load_state_dict(state)
+            vec = self.model.get_vec_normalize_env()
+            if vec is not None:
+                vec.obs_rms = rms
+            self.env.close()
+
+        def _validate(self) -> None:
+            self.last = self.episodes_seen
+            vec = self.model.get_vec_normalize_env()
+            total = 0.0
+            for i in range(episodes):
+                obs, _ = self.env.reset(seed=select_seed(seed, i))
+                done = False
+                while not done:
+                    x = vec.normalize_obs(obs) if vec is not None else obs
+                    action, _ = self.model.policy.predict(x, deterministic=True)
+                    obs, reward, terminated, truncated, _ = self.env.step(action)
+                    total += float(reward)
+                    done = terminated or truncated
+            mean = total / episodes
+            self.history.append({"training_episodes": self.episodes_seen, "selection_return": mean})
+            if self.best is None or mean > self.best[0]:
+                state = copy.deepcopy(self.model.policy.state_dict())
+                self.best = (mean, state, copy.deepcopy(vec.obs_rms) if vec is not None else None)
+
+    return Select()
+
+
 # ----------------------------------------------------------------- trainers
 def train_agent(
     agent: str,
@@ -417,11 +589,11 @@ def train_agent(
     *,
     cache_dir: str | Path | bool | None = None,
 ) -> dict[str, Any]:
-    """Run ``agent``'s whole recipe at ``budget`` into ``out_dir``.
+    """Run ``agent``'s whole recipe at ``budget`` on ``env_id`` into ``out_dir``.
 
     Args:
-        agent: "hrl", "hrl-1", "hrl-scratch", "ppo", "bc" or "coil-<mode>".
-        env_id: the near-accident env ID.
+        agent: an agent of :data:`RECIPES` that serves ``env_id``'s scenario kind.
+        env_id: a near-accident env ID.
         seed: the run seed (data, CoIL and PPO streams are derived from it).
         budget: smoke | quick | standard | paper.
         out_dir: model directory.
@@ -440,7 +612,9 @@ def train_agent(
     from nearaccident.hierarchy import ModeConditionedEnv, ModeSelectionEnv, rl_low_level
 
     progress = progress or null_progress
-    r = recipe(agent, budget)
+    r = recipe(agent, budget, env_id)
+    kind = scenario_kind(env_id)
+    stage = RECIPES[agent][0]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     # --- seeding: every stream below derives from `seed`
@@ -451,11 +625,33 @@ def train_agent(
     timings: dict[str, Any] = {}
     t_start = time.perf_counter()
 
-    if agent == "bc":
+    if stage == "bc":
         stage_data_and_coil(env_id, seed, r, out, progress, timings, cache, n_modes=1, name="bc")
-    elif agent.startswith("coil-"):
+    elif stage == "coil":
         stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
-    elif agent in ("hrl", "hrl-1"):
+    elif kind.name == "family":  # hierarchy or flat: PPO on normalised observations, checkpoint selection
+        if stage == "flat":
+            low = None
+            phase, extra, modes = "ppo (throttle)", {"agent": agent}, None
+        else:
+            low = stage_data_and_coil(env_id, seed, r, out, progress, timings, cache).numpy_policy()
+            phase, modes = "ppo (modes)", kind.modes
+            extra = {"interval": r.interval, "low_level": "coil", "agent": agent, "modes": list(kind.modes)}
+
+        def make_env() -> Any:
+            env = _make_env(env_id)
+            return env if low is None else ModeSelectionEnv(env, low, r.interval, kind.modes)
+
+        t0 = time.perf_counter()
+        select = _selection_callback(make_env, seed, r.select_every, r.select_episodes)
+        model, rows = train_ppo(
+            make_env(), r.ppo, seed, 0, progress, phase, modes, normalize_obs=r.normalize_obs, callbacks=[select]
+        )
+        save_policy(out, model, r.ppo.policy_config(), vec_normalize=model.get_vec_normalize_env(), extra=extra)
+        write_csv(out / "training_curve.csv", rows)
+        write_csv(out / "selection.csv", select.history)
+        timings["ppo_s"] = time.perf_counter() - t0
+    elif stage == "hierarchy":
         net = stage_data_and_coil(env_id, seed, r, out, progress, timings, cache)
         t0 = time.perf_counter()
         env = ModeSelectionEnv(_make_env(env_id), net.numpy_policy(), r.interval)
@@ -465,13 +661,13 @@ def train_agent(
         )
         write_csv(out / "training_curve.csv", rows)
         timings["ppo_s"] = time.perf_counter() - t0
-    elif agent == "ppo":
+    elif stage == "flat":
         t0 = time.perf_counter()
         model, rows = train_ppo(_make_env(env_id), r.ppo, seed, 0, progress, "ppo (throttle)")
         save_policy(out, model, r.ppo.policy_config(), extra={"agent": agent})
         write_csv(out / "training_curve.csv", rows)
         timings["ppo_s"] = time.perf_counter() - t0
-    elif agent == "hrl-scratch":
+    else:  # scratch
         t0 = time.perf_counter()
         low_env = ModeConditionedEnv(_make_env(env_id), r.margin_penalty)
         low_model, low_rows = train_ppo(low_env, r.low_level_ppo, seed, 1, progress, "ppo (low level, no demos)")
@@ -489,8 +685,6 @@ def train_agent(
         )
         write_csv(out / "training_curve.csv", rows)
         timings["ppo_s"] = time.perf_counter() - t0
-    else:
-        raise ConfigError(f"no training recipe for agent {agent!r}")
     timings["total_s"] = time.perf_counter() - t_start
     atomic_write_json(out / "timings.json", timings)
     return timings

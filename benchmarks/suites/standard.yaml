@@ -35,7 +35,7 @@ envs:
   nearaccident/HiddenIntent-v0:
     # The scenario family (docs/nearaccident-family.md), 5 seeds x 200 episodes: its scripted
     # agents and the learned ones of docs/results/family-learned.md (CoIL, BC, hrl, hrl-1, flat
-    # ppo), trained at the standard budget (nearaccident/family/learned.py). hrl, bc and coil-*
+    # ppo), trained at the standard budget (nearaccident/training.py). hrl, bc and coil-*
     # are published per scenario (models:), so they are evaluated, not retrained; hrl-1 and ppo
     # are not published yet (a rerun trains them).
     models: docs/results/nearaccident/models/HiddenIntent-v0   # hrl, bc, coil-*: published (drivebench run --publish)

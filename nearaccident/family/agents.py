@@ -1,4 +1,4 @@
-"""Registers the family's scripted agents with :mod:`benchmarks.agents`, per family env ID.
+"""Registers the family's scripted and learned agents with :mod:`benchmarks.agents`, per family env ID.
 
 Names are shared with the seed scenario's agents (``expert-timid``, ``oracle``, ...),
 which are registered for ``nearaccident/Intersection-v0`` only; the family's are
@@ -11,6 +11,7 @@ from __future__ import annotations
 from functools import partial
 
 from benchmarks.agents import register
+from nearaccident import training
 from nearaccident.family import FAMILY_ENV_IDS
 from nearaccident.family.experts import ModeExpert, RandomSwitch, SwitchRule
 from nearaccident.family.oracle import FamilyOracle
@@ -48,6 +49,22 @@ AGENTS = {
 }
 """Agent name -> (factory taking env_id, description)."""
 
+LEARNED = {
+    "coil-timid": (training.coil_factory("timid"), "family CoIL net (stacked frames) held in timid mode"),
+    "coil-aggressive": (
+        training.coil_factory("aggressive"),
+        "family CoIL net (stacked frames) held in aggressive mode",
+    ),
+    "bc": (training.make_bc, "H-ReIL IL: one net cloned on the mixed-mode family data, no mode input"),
+    "hrl": (training.make_hrl, "H-ReIL: PPO picks the mode every 0.5 s, the frozen family CoIL net drives"),
+    "hrl-1": (training.make_hrl, "hrl with the seed report's interval: a mode every step (0.1 s)"),
+    "ppo": (training.make_ppo, "flat PPO on the throttle, the hierarchy's whole budget"),
+}
+"""The family's learned agents (:data:`nearaccident.training.RECIPES`): name -> (factory taking model_dir, description)."""
+TRAINERS = {name: training.trainer(name) for name in LEARNED}
+
 for _env_id in FAMILY_ENV_IDS:
     for _name, (_factory, _description) in AGENTS.items():
         register(_name, _factory, envs=_env_id, description=_description)
+    for _name, (_factory, _description) in LEARNED.items():
+        register(_name, _factory, envs=_env_id, train=TRAINERS[_name], description=_description)

@@ -1,7 +1,7 @@
 # family: the seed report's and H-ReIL's learned agents on the near-accident scenario family
 # (docs/results/family-learned.md), beside the family's scripted agents.
 # 5 training seeds x 200 evaluation episodes per scenario, at the family's standard budget
-# (nearaccident/family/learned.py). Run it niced, in the background; rerunning resumes:
+# (nearaccident/training.py). Run it niced, in the background; rerunning resumes:
 #   DRIVEBENCH_CACHE_DIR=runs/family-learned/cache nice -n 10 drivebench run \
 #     --suite nearaccident/suites/family.yaml --out runs/family-learned --workers 2 --quiet
 # hrl-1 (a mode every step) runs last. The committed rows (every agent, 5 seeds, all six

@@ -117,3 +117,19 @@ def test_cache_root_from_the_environment(monkeypatch, tmp_path):
     monkeypatch.setenv(cache_mod.ENV_VAR, " ")
     with pytest.raises(ConfigError, match=cache_mod.ENV_VAR):
         resolve(None)
+
+
+def test_data_keys_hash_the_scenario_file_and_the_code_that_simulates_it():
+    from nearaccident import data
+
+    seed = data.data_key("nearaccident/Intersection-v0", 0, data.DataConfig())
+    family = data.data_key("nearaccident/HiddenIntent-v0", 0, data.FamilyDataConfig())
+    assert "nearaccident.env" in seed["code"] and "nearaccident.data" in seed["code"]
+    assert not [m for m in seed["code"] if m.startswith("nearaccident.family")]  # the family's code is not the seed's
+    assert {"nearaccident.family.env", "nearaccident.family.routes", "nearaccident.family.experts"} <= set(
+        family["code"]
+    )
+    assert not {"nearaccident.training", "nearaccident.coil", "nearaccident.cache"} & (
+        set(seed["code"]) | set(family["code"])
+    )
+    assert len(family["scenario_file"]) == 64 and "scenario_file" not in seed

@@ -9,23 +9,25 @@ from benchmarks.evaluation import episode_seed as eval_episode_seed
 from benchmarks.evaluation import evaluate
 from benchmarks.runner.cells import EVAL_SEED_OFFSET
 from nearaccident import FAMILY_ENV_IDS, coil, data
-from nearaccident.family import learned
+from nearaccident import training as learned
+from nearaccident.data import FamilyDataConfig, collect
 from nearaccident.family.experts import MODES
-from nearaccident.family.learned_data import FamilyDataConfig, collect
 from nearaccident.training import ppo_seed
+
+FAMILY_AGENTS = learned.agents_for("family")
 
 
 def test_every_family_scenario_has_every_learned_agent():
     import nearaccident.agents  # noqa: F401
 
     for env_id in FAMILY_ENV_IDS:
-        for name in learned.AGENTS:
+        for name in FAMILY_AGENTS:
             spec = agents.get(name, env_id)
             assert spec.trainable, (name, env_id)
-    # The seed scenario has its own trainers of the same names (hrl every 0.5 s, hrl-1 every step), and no hrl-5.
-    for name in ("hrl", "hrl-1"):
-        seed_spec = agents.get(name, "nearaccident/Intersection-v0")
-        assert seed_spec.trainable and seed_spec.train is not agents.get(name, FAMILY_ENV_IDS[0]).train
+    # The seed scenario has the same names from the same recipe table (hrl every 0.5 s, hrl-1 every step), and no hrl-5.
+    for name, interval in (("hrl", 5), ("hrl-1", 1)):
+        assert agents.get(name, "nearaccident/Intersection-v0").trainable
+        assert learned.recipe(name, "standard").interval == interval
     from benchmarks.errors import UnknownAgentError
 
     with pytest.raises(UnknownAgentError):
@@ -44,15 +46,17 @@ def test_recipes_follow_the_module_table():
         learned.recipe("hrl-5", "standard", env_id)
     with pytest.raises(ConfigError, match="budget"):
         learned.recipe("hrl", "huge", env_id)
-    with pytest.raises(ConfigError, match="family scenario"):
-        learned.train_agent("hrl", "nearaccident/Intersection-v0", 0, "smoke", "/nonexistent")
+    with pytest.raises(ConfigError, match="hrl-scratch"):
+        learned.recipe("hrl-scratch", "standard", env_id)
+    # One recipe table: where the seed's budget differs from the family's, it is a budget entry.
+    assert learned.recipe("hrl", "standard").data.episodes == 600 and hrl.data.episodes == 200
 
 
 @pytest.mark.parametrize("env_id", FAMILY_ENV_IDS)
 def test_tiny_pipeline_trains_saves_loads_and_replays_on_every_scenario(env_id, tmp_path):
     """Every learned agent trains at the smoke budget; a reloaded model gives the same records twice."""
     cache = tmp_path / "cache"
-    for name in learned.AGENTS:
+    for name in FAMILY_AGENTS:
         out = tmp_path / name
         timings = learned.train_agent(name, env_id, 0, "smoke", out, cache_dir=cache)
         assert timings["total_s"] >= 0
