@@ -312,10 +312,8 @@ class CoILAgent:
 
     def episode_metrics(self) -> dict[str, float]:
         """Mode shares (all in the held mode) for CoIL; nothing for BC."""
-        if self.net.n_modes == 1:
+        if self.net.n_modes == 1 or not self.net.modes:
             return {}
-        if self.net.modes == tuple(MODES):
-            counts = np.zeros(len(MODES))
-            counts[self.mode] = 1
-            return mode_shares(counts)
-        return {f"mode_share_{m}": float(i == self.mode) for i, m in enumerate(self.net.modes)}
+        counts = np.zeros(len(self.net.modes))
+        counts[self.mode] = 1
+        return mode_shares(counts, self.net.modes)

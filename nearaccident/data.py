@@ -229,12 +229,13 @@ def collect(
     try:
         if family:
             from nearaccident.family.experts import MODES as modes
-            from nearaccident.family.experts import Scene, mode_throttle
+            from nearaccident.family.experts import Scene, mode_throttle, view
 
             scene = Scene(env.unwrapped.config)
 
             def labels_of(obs: np.ndarray) -> list[float]:
-                return [mode_throttle(obs, m, scene) for m in modes]
+                w = view(obs, scene)  # decoded once for both modes
+                return [mode_throttle(w, m, scene) for m in modes]
 
             scenario = plain(dict(env.unwrapped.config))
         else:

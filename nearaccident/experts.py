@@ -52,6 +52,7 @@ keeps its own margin.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -249,24 +250,82 @@ def expert_throttle(obs: Any, mode: str | int, rule: str = "ttc", constants: Sce
         raise ConfigError(f"unknown expert rule {rule!r}; use one of {RULES}")
     r = c.conflict_half_width
     ado_in, ado_out = ado_window(ado_pos, va, c.crossing_pos, r)
-    if ado_out <= 0.0:  # 1. the ado has left the conflict zone
+    past = ego_pos - c.crossing_pos
+    u = ttc_law(
+        v,
+        (c.crossing_pos - r) - ego_pos,
+        -r - past,
+        r - past,
+        [] if ado_out <= 0.0 else [(ado_in, ado_out)],  # 1. the ado has left the conflict zone: none
+        go=go,
+        cruise=cruise,
+        margin=p.margin,
+        accel=c.throttle_accel,
+        max_speed=c.max_speed,
+        dt=c.dt,
+        stop_buffer=STOP_BUFFER,
+    )
+    return p.brake if u is None else u  # 5. yield
+
+
+def ttc_law(
+    v: float,
+    to_entry: float,
+    d_in: float,
+    d_out: float,
+    windows: Sequence[tuple[float, float]],
+    *,
+    go: float,
+    cruise: float,
+    margin: float,
+    accel: float,
+    max_speed: float,
+    dt: float,
+    stop_buffer: float,
+    committed: float = 1.0,
+) -> float | None:
+    """The one TTC mode law of every near-accident scenario, over a list of hazard windows.
+
+    Steps 1-4 of the module docstring: the seed scenario is the one-window case (the ado's
+    window until it has left the zone), a family scenario gives a window per predicted hazard
+    (:func:`nearaccident.family.experts.mode_throttle`). A window ``(w_in, w_out)`` clears if the
+    ego, driving a go profile, leaves the zone ``margin`` before ``w_in`` or enters it ``margin``
+    after ``w_out``.
+
+    Args:
+        v: the ego's speed [m/s].
+        to_entry: its distance to the zone entry [m] (the commitment and decision tests).
+        d_in, d_out: the distances its go profile covers to enter and to leave the zone
+            [m] (``d_out`` infinite: it never leaves, e.g. a wrong-way car's path).
+        windows: the hazards' zone windows [s]; none: go.
+        go: the mode's go throttle (tracking ``cruise``).
+        cruise, margin: the mode's cruise speed [m/s] and safe margin [s].
+        accel, max_speed, dt: throttle acceleration [m/s^2], top speed [m/s], policy step [s].
+        stop_buffer: [m] the decision point keeps the ego able to stop this far before the zone.
+        committed: the throttle once committed (past the entry, or unable to stop before it).
+
+    Returns:
+        The throttle, or ``None`` where the mode yields (5.: the caller's brake).
+    """
+    if not windows:
         return go
-    to_entry = (c.crossing_pos - r) - ego_pos
-    a_max = c.throttle_accel
-    if to_entry <= 0.0 or v * v / (2.0 * a_max) >= to_entry:  # 2. committed: clear the zone fast
-        return 1.0
-    v_next = min(v + a_max * c.dt, c.max_speed)
-    if to_entry - STOP_BUFFER <= 0.5 * (v + v_next) * c.dt + v_next * v_next / (2.0 * a_max):
+    if to_entry <= 0.0 or v * v / (2.0 * accel) >= to_entry:  # 2. committed
+        return committed
+    v_next = min(v + accel * dt, max_speed)
+
+    def clear(speed: float, m: float) -> bool:
+        t_in = travel_time(d_in, v, speed, accel)
+        t_out = travel_time(d_out, v, speed, accel) if d_out < math.inf else math.inf
+        return all(t_out + m <= w_in or t_in >= w_out + m for w_in, w_out in windows)
+
+    if to_entry - stop_buffer <= 0.5 * (v + v_next) * dt + v_next * v_next / (2.0 * accel):
         # 3. decision point: one more step of going and it could no longer stop. Every mode
         # decides alike here (full-throttle profile, COMMIT_MARGIN), so no mode switching
         # can bring the ego past this point without a margin.
-        t_in, t_out = ego_window(ego_pos, v, c.max_speed, a_max, c.crossing_pos, r)
-        safe = t_out + COMMIT_MARGIN <= ado_in or t_in >= ado_out + COMMIT_MARGIN
-        return 1.0 if safe else -1.0
-    t_in, t_out = ego_window(ego_pos, v, cruise, a_max, c.crossing_pos, r)
-    if t_out + p.margin <= ado_in or t_in >= ado_out + p.margin:  # 4. first / after, with margin
+        return 1.0 if clear(max_speed, COMMIT_MARGIN) else -1.0
+    if clear(cruise, margin):  # 4. first / after, with margin
         return go
-    return p.brake  # 5. yield
+    return None
 
 
 class TTCExpert:
@@ -303,17 +362,24 @@ class TTCExpert:
 
 
 class ModeSwitchingAgent:
-    """A throttle agent that picks one of the :data:`MODES` every ``interval`` steps.
+    """A throttle agent that picks one of ``modes`` every ``interval`` steps.
 
     Subclasses say how a mode is chosen (:meth:`choose_mode`) and driven
     (:meth:`throttle`); this class keeps the schedule and the per-episode mode counts,
-    reported as ``mode_share_<mode>`` by :meth:`episode_metrics`.
+    reported as ``mode_share_<mode>`` by :meth:`episode_metrics`. Every near-accident
+    switcher is one: the seed's (:class:`ExpertSwitch`, the hierarchies of
+    :mod:`nearaccident.hierarchy`) and the family's (:mod:`nearaccident.family.experts`).
+
+    Args:
+        interval: env steps per mode decision.
+        modes: the mode names, in index order (default: the seed's :data:`MODES`).
     """
 
-    def __init__(self, interval: int = 1) -> None:
+    def __init__(self, interval: int = 1, modes: tuple[str, ...] = MODES) -> None:
         if isinstance(interval, bool) or not isinstance(interval, int | np.integer) or interval < 1:
             raise ConfigError(f"interval must be a positive number of steps, got {interval!r}")
         self.interval = int(interval)
+        self.modes = tuple(modes)
         self.reset()
 
     def choose_mode(self, observation: Any, deterministic: bool) -> int:
@@ -328,7 +394,7 @@ class ModeSwitchingAgent:
         """Start an episode: forget the step count and mode counts."""
         self._t = 0
         self._mode = 0
-        self._counts = np.zeros(len(MODES), dtype=np.int64)
+        self._counts = np.zeros(len(self.modes), dtype=np.int64)
 
     def predict(
         self,
@@ -346,7 +412,7 @@ class ModeSwitchingAgent:
 
     def episode_metrics(self) -> dict[str, float]:
         """Share of env steps driven in each mode this episode (``mode_share_<mode>``)."""
-        return mode_shares(self._counts)
+        return mode_shares(self._counts, self.modes)
 
 
 class ExpertSwitch(ModeSwitchingAgent):
@@ -376,7 +442,7 @@ class ExpertSwitch(ModeSwitchingAgent):
         return expert_throttle(observation, mode, self.rule, self.constants)
 
 
-def mode_shares(counts: np.ndarray) -> dict[str, float]:
-    """``{"mode_share_<mode>": share}`` from per-mode step counts."""
+def mode_shares(counts: np.ndarray, modes: tuple[str, ...] = MODES) -> dict[str, float]:
+    """``{"mode_share_<mode>": share}`` from per-mode step counts of ``modes``."""
     total = max(int(np.sum(counts)), 1)
-    return {f"mode_share_{m}": float(counts[i]) / total for i, m in enumerate(MODES)}
+    return {f"mode_share_{m}": float(counts[i]) / total for i, m in enumerate(modes)}

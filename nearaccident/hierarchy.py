@@ -120,20 +120,8 @@ class HRLAgent(ModeSwitchingAgent):
     def __init__(
         self, mode_policy: Any, low_level: LowLevel, interval: int = 1, modes: tuple[str, ...] = MODES
     ) -> None:
-        self.mode_policy, self.low_level, self.modes = mode_policy, low_level, tuple(modes)
-        super().__init__(interval)
-
-    def reset(self) -> None:
-        """Start an episode: forget the step count and mode counts."""
-        super().reset()
-        self._counts = np.zeros(len(self.modes), dtype=np.int64)
-
-    def episode_metrics(self) -> dict[str, float]:
-        """Share of env steps driven in each mode this episode (``mode_share_<mode>``)."""
-        if self.modes == tuple(MODES):
-            return super().episode_metrics()
-        total = max(int(self._counts.sum()), 1)
-        return {f"mode_share_{m}": float(self._counts[i]) / total for i, m in enumerate(self.modes)}
+        self.mode_policy, self.low_level = mode_policy, low_level
+        super().__init__(interval, modes)
 
     def choose_mode(self, observation: Any, deterministic: bool) -> int:
         """The mode policy's choice."""

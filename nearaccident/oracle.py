@@ -28,12 +28,14 @@ re-made only if an observation departs from its prediction.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from nearaccident.env import POS_SCALE, SCENARIO_DEFAULTS, VEL_SCALE
+from nearaccident.env import SCENARIO_DEFAULTS
+from nearaccident.experts import unpack
 from nearaccident.scenario import CAR_HALF_EXTENT as HALF_EXTENT
 
 
@@ -148,29 +150,52 @@ def plan(
         steps_left: policy steps before the episode times out.
     """
     steps_left = max(int(steps_left), 1)
-    full = np.ones((1, steps_left))
-    success, collided, _ = rollout(full, ego_pos, ego_speed, ado_pos, ado_speed, cfg)
-    if success[0] and not collided[0]:
-        return Plan(full[0], int(success[0]), True)
     # The ado must pass first: how long until it has left the zone, in policy steps.
     r = HALF_EXTENT + cfg.safety_margin
     clear_s = max(0.0, (r + 1.0 - (cfg.crossing_pos - ado_pos)) / max(ado_speed, 1e-6))
     k_max = min(steps_left, int(np.ceil(clear_s / cfg.dt)) + 2)
-    levels = np.linspace(-1.0, 1.0, cfg.throttle_grid)[:-1]  # u = 1 is full throttle, done above
-    ks = np.arange(1, k_max + 1)
-    uu, kk = np.meshgrid(levels, ks, indexing="ij")
-    uu, kk = uu.ravel(), kk.ravel()
-    throttles = np.where(np.arange(steps_left)[None, :] < kk[:, None], uu[:, None], 1.0)
-    success, collided, _ = rollout(throttles, ego_pos, ego_speed, ado_pos, ado_speed, cfg)
+    throttles, steps, _ = search(
+        lambda u: rollout(u, ego_pos, ego_speed, ado_pos, ado_speed, cfg), steps_left, k_max, cfg.throttle_grid
+    )
+    return Plan(throttles, steps, steps is not None)
+
+
+def search(
+    simulate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]], steps: int, k_max: int, grid: int
+) -> tuple[np.ndarray, int | None, np.ndarray | None]:
+    """The one plan search of every near-accident oracle: the fastest collision-free candidate plan.
+
+    Candidates are full throttle, then "throttle ``u`` for ``k`` steps, then full throttle" for
+    ``u`` on ``grid`` levels over [-1, 1) and ``k`` in 1..``k_max``; among equally fast plans it
+    prefers the one that brakes least (largest ``u``, then shortest ``k``).
+
+    Args:
+        simulate: ``simulate(throttles (n, steps)) -> (success_step, collided, states (steps, n, ...))``,
+            the scenario's exact rollout with its collision test.
+        steps: policy steps left in the episode.
+        k_max: the longest first phase tried.
+        grid: throttle levels on [-1, 1] (the last, full throttle, is the first candidate).
+
+    Returns:
+        ``(throttles, success_step, states)``: the plan, its 1-based step of success and its
+        predicted states; when no candidate succeeds, full braking with ``None`` and ``None``.
+    """
+    full = np.ones((1, steps))
+    success, collided, states = simulate(full)
+    if success[0] and not collided[0]:
+        return full[0], int(success[0]), states[:, 0]
+    levels = np.linspace(-1.0, 1.0, grid)[:-1]  # u = 1 is full throttle, done above
+    uu, kk = (x.ravel() for x in np.meshgrid(levels, np.arange(1, k_max + 1), indexing="ij"))
+    throttles = np.where(np.arange(steps)[None, :] < kk[:, None], uu[:, None], 1.0)
+    success, collided, states = simulate(throttles)
     ok = (success > 0) & ~collided
     if not ok.any():
         # No candidate succeeds in time: brake fully and wait (never enter the zone if avoidable).
-        return Plan(np.full(steps_left, -1.0), None, False)
+        return np.full(steps, -1.0), None, None
     score = np.where(ok, success, np.iinfo(np.int64).max)
     best = np.flatnonzero(score == score.min())
-    # Among equally fast plans, prefer the one that brakes least (largest u, then shortest k).
     best = best[np.lexsort((kk[best], -uu[best]))][0]
-    return Plan(throttles[best], int(success[best]), True)
+    return throttles[best], int(success[best]), states[:, best]
 
 
 class Oracle:
@@ -211,9 +236,7 @@ class Oracle:
         deterministic: bool = True,
     ) -> tuple[np.ndarray, Any]:
         """Return the planned throttle for this step as a ``(1,)`` float32 array."""
-        o = np.asarray(observation, dtype=np.float64).reshape(-1)
-        ego_pos, ego_speed = o[0] * POS_SCALE, o[1] * VEL_SCALE
-        ado_pos, ado_speed = o[2] * POS_SCALE, o[3] * VEL_SCALE
+        ego_pos, ego_speed, ado_pos, ado_speed = unpack(observation)  # the seed's one observation decoding
         if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
             self.reset()
         if self._plan is None or self._i >= len(self._plan) or not self._on_track(ego_pos, ego_speed):

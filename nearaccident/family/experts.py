@@ -1,7 +1,7 @@
 """Scripted drivers of the near-accident family: two modes, their random and rule-based switchers.
 
-Both modes drive one time-to-collision law (the seed's ``"ttc"`` law of
-:mod:`nearaccident.experts`, generalised to a list of predicted hazard windows) and
+Both modes drive the seed's time-to-collision law over a list of predicted hazard
+windows (:func:`nearaccident.experts.ttc_law`, the one mode law of every scenario) and
 differ in what they *believe* about what they cannot see, as H-ReIL's modes do:
 
 - **timid** acts as if every hidden hazard were real. A visible ado will run at its
@@ -22,8 +22,10 @@ goes if every window clears with its own margin, and brakes fully otherwise, exc
 that behind a hidden road (phantom windows only) it creeps on at the speed from which
 half braking stops it ``ego_stop_buffer`` before the zone, until it sees the road.
 
-Neither mode reads hidden state: only the observation (:mod:`.observation`) and the
-scenario's config (:func:`nearaccident.family.config.env_config`).
+Neither mode reads hidden state: only the observation, decoded once per step into a
+:class:`View` (:func:`view`; the switchers and the expert data pass it on), and the
+scenario's config (:func:`nearaccident.family.config.env_config`). The switchers are
+:class:`nearaccident.experts.ModeSwitchingAgent` s, as the seed's.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.errors import ConfigError
-from nearaccident.experts import CONFLICT_HALF_WIDTH, travel_time
+from nearaccident.experts import COMMIT_MARGIN, CONFLICT_HALF_WIDTH, ModeSwitchingAgent, travel_time, ttc_law
 from nearaccident.family.config import env_config
 from nearaccident.family.observation import ADO_X, ADO_Y, EGO_D, EGO_V, VIS, ado_acceleration, ado_along, frames
 from nearaccident.family.occlusion import box_corners, boxes_visible, polygon_edges
@@ -45,7 +47,7 @@ from nearaccident.scenario import StraightPath
 MODES: tuple[str, ...] = ("timid", "aggressive")
 """The family's two driving modes, in index order (H-ReIL uses two)."""
 
-COMMIT_MARGIN = 0.25  # [s] at the decision point, every mode alike
+
 YIELD_BELIEF = 1.2  # aggressive believes an ado yields if it can stop braking <= 1.2 x ado_yield_decel
 BRAKING = -2.0  # [m/s^2]: an ado decelerating harder than this has shown it yields
 STOPPED = 0.5  # [m/s]: an ado slower than this before its line is waiting
@@ -148,45 +150,67 @@ def _window(
     return (lo - a) / v, (hi - a) / v
 
 
-def hazards(obs: Any, scene: Scene, believes_hazards: bool) -> tuple[list[tuple[float, float]], bool]:
-    """The zone windows a mode predicts from one observation, and whether they are all phantoms."""
+@dataclass(frozen=True)
+class View:
+    """One family observation, decoded once per step for a scene: what the modes, ``switch-rule`` and the
+    expert data read (:func:`view`).
+
+    Attributes:
+        frames: ``(history, 7)`` frames in SI units, newest first (:func:`.observation.frames`).
+        d, v: the ego's distance before the reference point [m] and its speed [m/s], newest frame.
+        visible: ``(history,)`` whether the ado was seen in each frame (1 or 0).
+        a, va: ``(history,)`` the ado's signed distance past the crossing centre [m] and speed [m/s] along its lane.
+        shift: ``(history,)`` its sideways shift from its lane centre [m].
+    """
+
+    frames: np.ndarray
+    d: float
+    v: float
+    visible: np.ndarray
+    a: np.ndarray
+    va: np.ndarray
+    shift: np.ndarray
+
+
+def view(obs: Any, scene: Scene) -> View:
+    """The :class:`View` of observation ``obs`` in ``scene`` (``obs`` itself if it is one)."""
+    if isinstance(obs, View):
+        return obs
     f = frames(obs)
+    a, va = ado_along(f, scene.ado_dir)
+    shift = f[:, ADO_X] * scene.ado_left[0] + f[:, ADO_Y] * scene.ado_left[1] - scene.lane_centre
+    return View(f, f[0, EGO_D], f[0, EGO_V], f[:, VIS], a, va, shift)
+
+
+def hazards(w: View, scene: Scene, believes_hazards: bool) -> tuple[list[tuple[float, float]], bool]:
+    """The zone windows a mode predicts from one observation, and whether they are all phantoms."""
     windows: list[tuple[float, float]] = []
-    if f[0, VIS] > 0.5:
-        a_hist, v_hist = ado_along(f, scene.ado_dir)
-        a, v = a_hist[0], max(v_hist[0], 0.0)
+    if w.visible[0] > 0.5:
+        a, v = w.a[0], max(w.va[0], 0.0)
         if a < scene.stop_at + 1.0 and v < STOPPED:
             return [], False  # waiting at its line
         if believes_hazards:
-            w = _window(a, v, scene.ado_zone)
+            window = _window(a, v, scene.ado_zone)
         else:
             to_stop = scene.stop_at - a
             can_yield = to_stop > 0 and v * v / (2 * to_stop) <= YIELD_BELIEF * scene.yield_decel
-            w = None if can_yield else _window(a, v, scene.ado_zone)
-        if w is not None:
-            windows.append(w)
+            window = None if can_yield else _window(a, v, scene.ado_zone)
+        if window is not None:
+            windows.append(window)
         return windows, False
     if believes_hazards:
-        a = scene.phantom(f[0, EGO_D])
+        a = scene.phantom(w.d)
         if a is not None:
             windows.append(_window(a, scene.ado_top_speed, scene.ado_zone))
     return windows, True
 
 
-def _along_lateral(f: np.ndarray, scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Each frame's ado ``a``, speed along its lane, and sideways shift from its lane centre [m]."""
-    a, v = ado_along(f, scene.ado_dir)
-    shift = f[:, ADO_X] * scene.ado_left[0] + f[:, ADO_Y] * scene.ado_left[1] - scene.lane_centre
-    return a, v, shift
-
-
-def swerving(f: np.ndarray, scene: Scene) -> bool:
+def swerving(w: View, scene: Scene) -> bool:
     """A visible wrong-way ado has started back into its lane (shift down by 1 m, newest two frames)."""
-    _, _, shift = _along_lateral(f[:2], scene)
-    return bool(f[0, VIS] > 0.5 and f[1, VIS] > 0.5 and shift.mean() < scene.lane_offset - 1.0)
+    return bool(w.visible[0] > 0.5 and w.visible[1] > 0.5 and w.shift[:2].mean() < scene.lane_offset - 1.0)
 
 
-def head_on_zone(obs: Any, scene: Scene, believes_hazards: bool) -> tuple[float, float] | None:
+def head_on_zone(w: View, scene: Scene, believes_hazards: bool) -> tuple[float, float] | None:
     """A wrong-way ado's blocked stretch of the ego's route: ``(z_lo, t_clear)``, or ``None`` if it is no hazard.
 
     Until the ado is out of the ego's lane (its shift below ``lane_offset - W - 0.3`` m, at
@@ -194,12 +218,10 @@ def head_on_zone(obs: Any, scene: Scene, believes_hazards: bool) -> tuple[float,
     reference point) = where the ado then is, less a car length. Timid believes the swerve
     starts at the latest point the config allows; aggressive that it starts now.
     """
-    f = frames(obs)
-    if f[0, VIS] < 0.5 or swerving(f, scene):
+    if w.visible[0] < 0.5 or swerving(w, scene):
         return None
-    a_hist, v_hist, _ = _along_lateral(f, scene)
-    a, v = a_hist[0], max(v_hist[0], 0.1)
-    e = -f[0, EGO_D]
+    a, v = w.a[0], max(w.va[0], 0.1)
+    e = -w.d
     if -a < e:  # it has passed the ego
         return None
     start = max(scene.latest_swerve, a) if believes_hazards else a
@@ -207,7 +229,7 @@ def head_on_zone(obs: Any, scene: Scene, believes_hazards: bool) -> tuple[float,
     return -a_clear - 5.0 - HEAD_ON_BUFFER, (a_clear - a) / v
 
 
-def follow_throttle(obs: Any, mode: str, scene: Scene) -> float:
+def follow_throttle(w: View, mode: str, scene: Scene) -> float:
     """Car following behind a lead ado (``lead`` scenarios): the speed from which the ego can still stop behind it.
 
     Timid believes the lead may brake at ``ado_halt_decel`` at any moment; aggressive
@@ -215,20 +237,18 @@ def follow_throttle(obs: Any, mode: str, scene: Scene) -> float:
     braking predicts its stop from the observed deceleration.
     """
     p = MODE_PARAMS[mode]
-    f = frames(obs)
-    d, v = f[0, EGO_D], f[0, EGO_V]
+    d, v = w.d, w.v
     a_max, dt = scene.accel, scene.dt
     cruise = min(p.cruise_speed, scene.max_speed)
     target = cruise
-    if f[0, VIS] > 0.5:
-        a_hist, v_hist = ado_along(f, scene.ado_dir)
-        a_l, v_l = a_hist[0], max(v_hist[0], 0.0)
+    if w.visible[0] > 0.5:
+        a_l, v_l = w.a[0], max(w.va[0], 0.0)
         gap = a_l - (-d) - 5.0 - (FOLLOW_BUFFER_TIMID if p.believes_hazards else FOLLOW_BUFFER)
         if p.believes_hazards:
             room = gap + v_l * v_l / (2.0 * scene.halt_decel)
         else:
             n = HISTORY_DT_FRAMES + 1
-            acc = ado_acceleration(v_hist[:n], f[:n, VIS], dt)
+            acc = ado_acceleration(w.va[:n], w.visible[:n], dt)
             if acc < BRAKING or v_l < STOPPED:
                 room = gap + v_l * v_l / (2.0 * max(-acc, 1.0))
             else:
@@ -242,41 +262,43 @@ def follow_throttle(obs: Any, mode: str, scene: Scene) -> float:
 
 
 def mode_throttle(obs: Any, mode: str, scene: Scene) -> float:
-    """The throttle in [-1, 1] of ``mode`` ("timid" or "aggressive") at ``obs``."""
+    """The throttle in [-1, 1] of ``mode`` ("timid" or "aggressive") at ``obs`` (an observation or its :class:`View`)."""
+    w = view(obs, scene)
     if scene.kind == "lead":
-        return follow_throttle(obs, mode, scene)
+        return follow_throttle(w, mode, scene)
     p = MODE_PARAMS[mode]
-    f = frames(obs)
-    d, v = f[0, EGO_D], f[0, EGO_V]
+    d, v = w.d, w.v
     a_max, dt = scene.accel, scene.dt
     cruise = min(p.cruise_speed, scene.max_speed)
     go = float(np.clip((cruise - v) / (a_max * dt), -1.0, 1.0))
     if scene.kind == "head_on":
-        zone = head_on_zone(obs, scene, p.believes_hazards)
+        zone = head_on_zone(w, scene, p.believes_hazards)
         if zone is None:
             return go
         z_lo, z_hi = zone[0], math.inf
         windows, phantom = [(-math.inf, zone[1])], False
     else:
-        windows, phantom = hazards(obs, scene, p.believes_hazards)
+        windows, phantom = hazards(w, scene, p.believes_hazards)
         z_lo, z_hi = scene.ego_zone
-    if not windows:
-        return go
     to_entry = d + z_lo
-    if to_entry <= 0.0 or v * v / (2.0 * a_max) >= to_entry:
+    u = ttc_law(
+        v,
+        to_entry,
+        to_entry,
+        d + z_hi,
+        windows,
+        go=go,
+        cruise=cruise,
+        margin=p.margin,
+        accel=a_max,
+        max_speed=scene.max_speed,
+        dt=dt,
+        stop_buffer=scene.stop_buffer,
         # committed: clear a crossing fast; in a wrong-way car's path there is nothing to clear, so brake.
-        return -1.0 if scene.kind == "head_on" else 1.0
-    v_next = min(v + a_max * dt, scene.max_speed)
-
-    def clear(speed: float, margin: float) -> bool:
-        t_in = travel_time(to_entry, v, speed, a_max)
-        t_out = travel_time(d + z_hi, v, speed, a_max) if z_hi < math.inf else math.inf
-        return all(t_out + margin <= w_in or t_in >= w_out + margin for w_in, w_out in windows)
-
-    if to_entry - scene.stop_buffer <= 0.5 * (v + v_next) * dt + v_next * v_next / (2.0 * a_max):
-        return 1.0 if clear(scene.max_speed, COMMIT_MARGIN) else -1.0  # decision point
-    if clear(cruise, p.margin):
-        return go
+        committed=-1.0 if scene.kind == "head_on" else 1.0,
+    )
+    if u is not None:
+        return u
     if phantom:
         # Nobody seen, but the road is hidden: creep on, able to stop at half braking.
         creep = math.sqrt(max(0.0, 2.0 * CREEP_DECEL * a_max * (to_entry - scene.stop_buffer)))
@@ -284,22 +306,21 @@ def mode_throttle(obs: Any, mode: str, scene: Scene) -> float:
     return -1.0
 
 
-class _FamilyAgent:
-    """Base of the family's scripted agents: the scene from the env's config, SB3-shaped ``predict``."""
+def _scene(env_id: str | None, config: dict[str, Any] | None) -> Scene:
+    if config is None:
+        if env_id is None:
+            raise ConfigError("a family agent needs env_id (a registered family scenario) or its config")
+        config = env_config(env_id)
+    return Scene(config)
 
-    def __init__(self, env_id: str | None = None, config: dict[str, Any] | None = None) -> None:
-        if config is None:
-            if env_id is None:
-                raise ConfigError("a family agent needs env_id (a registered family scenario) or its config")
-            config = env_config(env_id)
-        self.scene = Scene(config)
-        self.reset()
 
-    def reset(self) -> None:
-        """Start an episode."""
+class _Switcher(ModeSwitchingAgent):
+    """A family mode chosen every ``interval`` steps (:class:`nearaccident.experts.ModeSwitchingAgent`), driven
+    by :func:`mode_throttle`; ``predict`` also starts an episode at ``episode_start``."""
 
-    def throttle(self, observation: Any) -> float:
-        raise NotImplementedError
+    def __init__(self, env_id: str | None = None, config: dict[str, Any] | None = None, interval: int = 1) -> None:
+        self.scene = _scene(env_id, config)
+        super().__init__(interval, MODES)
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: np.ndarray | None = None, deterministic: bool = True
@@ -307,46 +328,30 @@ class _FamilyAgent:
         """Return the throttle as a ``(1,)`` float32 array."""
         if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
             self.reset()
-        return np.array([self.throttle(observation)], dtype=np.float32), state
+        return super().predict(view(observation, self.scene), state, episode_start, deterministic)
+
+    def throttle(self, observation: Any, mode: int) -> float:
+        """The throttle of family mode ``mode`` (an index of :data:`MODES`)."""
+        return mode_throttle(observation, MODES[mode], self.scene)
 
 
-class ModeExpert(_FamilyAgent):
+class ModeExpert:
     """One mode held for the whole episode (``expert-timid``, ``expert-aggressive``)."""
 
     def __init__(self, mode: str, env_id: str | None = None, config: dict[str, Any] | None = None) -> None:
         if mode not in MODES:
             raise ConfigError(f"unknown mode {mode!r}; use one of {MODES}")
         self.mode = mode
-        super().__init__(env_id, config)
-
-    def throttle(self, observation: Any) -> float:
-        return mode_throttle(observation, self.mode, self.scene)
-
-
-class _Switcher(_FamilyAgent):
-    """A mode chosen every ``interval`` steps; reports ``mode_share_<mode>``."""
-
-    interval = 1
+        self.scene = _scene(env_id, config)
 
     def reset(self) -> None:
-        self._t = 0
-        self._mode = 0
-        self._counts = np.zeros(len(MODES), dtype=np.int64)
+        """Start an episode (nothing to forget)."""
 
-    def choose(self, observation: Any) -> int:
-        raise NotImplementedError
-
-    def throttle(self, observation: Any) -> float:
-        if self._t % self.interval == 0:
-            self._mode = self.choose(observation)
-        self._t += 1
-        self._counts[self._mode] += 1
-        return mode_throttle(observation, MODES[self._mode], self.scene)
-
-    def episode_metrics(self) -> dict[str, float]:
-        """Share of steps driven in each mode this episode."""
-        total = max(int(self._counts.sum()), 1)
-        return {f"mode_share_{m}": float(self._counts[i]) / total for i, m in enumerate(MODES)}
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: np.ndarray | None = None, deterministic: bool = True
+    ) -> tuple[np.ndarray, Any]:
+        """Return the mode's throttle as a ``(1,)`` float32 array."""
+        return np.array([mode_throttle(observation, self.mode, self.scene)], dtype=np.float32), state
 
 
 class RandomSwitch(_Switcher):
@@ -354,10 +359,10 @@ class RandomSwitch(_Switcher):
 
     def __init__(self, env_id: str | None = None, config: dict[str, Any] | None = None, seed: int = 0) -> None:
         self.rng = np.random.default_rng(seed)
-        super().__init__(env_id, config)
-        self.interval = max(1, round(0.5 / self.scene.dt))
+        scene = _scene(env_id, config)
+        super().__init__(config=scene.config, interval=max(1, round(0.5 / scene.dt)))
 
-    def choose(self, observation: Any) -> int:
+    def choose_mode(self, observation: Any, deterministic: bool) -> int:
         return int(self.rng.integers(len(MODES)))
 
 
@@ -375,14 +380,14 @@ class SwitchRule(_Switcher):
 
     NEAR_S = 0.6  # [s]
 
-    def choose(self, observation: Any) -> int:
+    def choose_mode(self, observation: Any, deterministic: bool) -> int:
         scene = self.scene
+        w = view(observation, scene)
         if scene.kind == "lead":
-            return MODES.index("timid" if self._lead_near(observation) else "aggressive")
-        f = frames(observation)
-        d, v = f[0, EGO_D], f[0, EGO_V]
+            return MODES.index("timid" if self._lead_near(w) else "aggressive")
+        d, v = w.d, w.v
         if scene.kind == "head_on":
-            zone = head_on_zone(observation, scene, believes_hazards=True)
+            zone = head_on_zone(w, scene, believes_hazards=True)
             if zone is None:
                 return MODES.index("aggressive")
             z_lo, z_hi = zone[0], math.inf
@@ -394,24 +399,21 @@ class SwitchRule(_Switcher):
         if scene.kind == "head_on":
             return MODES.index("timid")  # an un-swerved wrong-way car, near
         w_lo, w_hi = scene.ado_zone
-        if f[0, VIS] > 0.5:
-            a_hist, v_hist = ado_along(f, scene.ado_dir)
+        if w.visible[0] > 0.5:
             n = HISTORY_DT_FRAMES + 1
-            acc = ado_acceleration(v_hist[:n], f[:n, VIS], scene.dt)
-            resolved = a_hist[0] > w_hi or v_hist[0] < STOPPED or acc < BRAKING
+            acc = ado_acceleration(w.va[:n], w.visible[:n], scene.dt)
+            resolved = w.a[0] > w_hi or w.va[0] < STOPPED or acc < BRAKING
         else:
             a = scene.phantom(d)
             t_out = travel_time(d + z_hi, v, scene.max_speed, scene.accel)
             resolved = a is None or t_out + COMMIT_MARGIN <= (w_lo - a) / scene.ado_top_speed
         return MODES.index("aggressive" if resolved else "timid")
 
-    def _lead_near(self, observation: Any) -> bool:
+    def _lead_near(self, w: View) -> bool:
         """A lead that could still halt ahead is within ``NEAR_LEAD_S`` of where it could start braking."""
-        f = frames(observation)
-        if f[0, VIS] < 0.5:
+        if w.visible[0] < 0.5:
             return False
-        a_hist, v_hist = ado_along(f, self.scene.ado_dir)
-        a, v = a_hist[0], max(v_hist[0], 0.0)
+        a, v = w.a[0], max(w.va[0], 0.0)
         lo, hi = self.scene.halt_range
         if a > hi + 1.0:
             return False  # past every point where it could halt

@@ -5,7 +5,7 @@ Its only extra input is :meth:`nearaccident.family.env.FamilyEnv.hidden_state` (
 ado's behaviour, parameters and exact state, and the ego's exact state), which
 :func:`benchmarks.evaluation.evaluate` hands it through the env's ``bind_agent``.
 The ado's future does not depend on the ego, so :func:`nearaccident.family.behaviours.simulate`
-predicts it exactly. The planner is the seed oracle's (:mod:`nearaccident.oracle`):
+predicts it exactly. The plan search is the seed oracle's (:func:`nearaccident.oracle.search`):
 candidate plans "throttle ``u`` for ``k`` steps, then full throttle", simulated with the
 env's substep kinematics; the fastest collision-free one wins. Planned once per
 episode, re-planned if the ego's state departs from the plan's prediction.
@@ -31,9 +31,10 @@ from benchmarks.errors import ConfigError
 from nearaccident.family import behaviours
 from nearaccident.family.config import env_config
 from nearaccident.family.routes import boxes_overlap, geometry
+from nearaccident.oracle import search
+from nearaccident.scenario import CAR_HALF_EXTENT as HALF_EXTENT
 from nearaccident.scenario import StraightPath
 
-HALF_EXTENT = (Vehicle.LENGTH + Vehicle.WIDTH) / 2.0  # 3.5 m
 SAFETY_MARGIN = 0.1  # [m]
 BOX_MARGIN = 0.25  # [m] on every side of both cars, in the rectangle test
 REACH = (
@@ -179,23 +180,10 @@ class FamilyOracle:
             ado = behaviours.simulate(hidden["ado"], a, va, h, steps * self.substeps, hidden.get("ado_clock", 0.0))
             if not self._seed_crossing:
                 poses = self.ado_poses(hidden["ado"], ado)
-        full = np.ones((1, steps))
-        success, collided, states = self.rollout(full, d, v, ado, poses)
-        if success[0] and not collided[0]:
-            return full[0], states[:, 0]
-        levels = np.linspace(-1.0, 1.0, THROTTLE_GRID)[:-1]
-        ks = np.arange(1, min(steps, 80) + 1)
-        uu, kk = (x.ravel() for x in np.meshgrid(levels, ks, indexing="ij"))
-        throttles = np.where(np.arange(steps)[None, :] < kk[:, None], uu[:, None], 1.0)
-        success, collided, states = self.rollout(throttles, d, v, ado, poses)
-        ok = (success > 0) & ~collided
-        if not ok.any():
-            plan = np.full((1, steps), -1.0)
-            return plan[0], self.rollout(plan, d, v, ado, poses)[2][:, 0]
-        score = np.where(ok, success, np.iinfo(np.int64).max)
-        best = np.flatnonzero(score == score.min())
-        best = best[np.lexsort((kk[best], -uu[best]))][0]
-        return throttles[best], states[:, best]
+        throttles, _, states = search(lambda u: self.rollout(u, d, v, ado, poses), steps, min(steps, 80), THROTTLE_GRID)
+        if states is None:  # nothing succeeds in time: brake fully and wait
+            states = self.rollout(throttles[None, :], d, v, ado, poses)[2][:, 0]
+        return throttles, states
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: np.ndarray | None = None, deterministic: bool = True
