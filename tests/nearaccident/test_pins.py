@@ -13,10 +13,21 @@ SCRIPTED = [(env, name) for env, agents in sorted(PINNED["scripted"].items()) fo
 MODELS = [(env, name) for env, agents in sorted(PINNED["models"].items()) for name in sorted(agents)]
 
 
+def _suite_agents(env_id):
+    """The scripted agents of ``env_id`` that the package registers (not those a test helper adds to the process)."""
+    from benchmarks import agents
+
+    def module(name):
+        factory = agents.get(name, env_id).factory
+        return getattr(factory, "func", factory).__module__  # a functools.partial names its function's
+
+    return {n for n in pins.scripted_agents(env_id) if module(n).startswith(("nearaccident", "benchmarks"))}
+
+
 def test_every_env_and_scripted_agent_is_pinned():
     assert set(PINNED["scripted"]) == set(pins.env_ids())
     for env_id in pins.env_ids():
-        assert set(PINNED["scripted"][env_id]) == set(pins.scripted_agents(env_id)), env_id
+        assert set(PINNED["scripted"][env_id]) == _suite_agents(env_id), env_id
         assert set(PINNED["models"].get(env_id, {})) == set(pins.published_models(env_id)), env_id
 
 
