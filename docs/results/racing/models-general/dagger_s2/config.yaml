@@ -1,0 +1,25 @@
+agent: dagger
+env_id: racing/Procedural-v2
+seed: 2
+budget: general
+code_version: drivebench 0.1.0+gf4c7b68
+config:
+  rounds: 10
+  steps_per_round: 40000
+  num_races: 4
+  beta_decay: 0.5
+  gradient_steps: 2000
+  batch_size: 256
+  learning_rate: 0.001
+  net_arch:
+  - 256
+  - 256
+  - 256
+  activation: relu
+  laps: 2
+  max_steps: 4000
+  start_jitter: 0.5
+  select_last: 4
+  select_races: 6
+  select_laps: 3
+  select_max_steps: 8000
