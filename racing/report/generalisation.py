@@ -10,7 +10,7 @@ from collections.abc import Mapping
 
 from benchmarks.report import Sources, pm, section, table
 from racing import generalisation as protocol
-from racing.analysis import general_targets, generalisation_table, racer_targets
+from racing.analysis import general_targets, generalisation_table, number, racer_targets
 from racing.report.common import GENERAL_MODELS, PROTOCOL, protocol_episodes, protocol_runs, protocol_source
 
 TRAINED_ON_LABEL = {
@@ -126,11 +126,13 @@ def racing_curriculum(src: Sources) -> str:
     for agent in protocol.CURRICULUM:
         cols = g.get(("curriculum", agent, "heldout-100"))
         if cols is None:
-            body.append([f"`{agent}`", "not raced yet", "", "", "", ""])
+            body.append([f"`{agent}`", "not raced yet", "", "", "", "", ""])
             continue
         seeds = ", ".join(str(s) for s in cols["cars_finished"])
-        body.append([f"`{agent}`", seeds, *(pm(list(cols[c].values()), 3) for c in ("cars_finished", "all_finished", "border_per_lap", "time_ratio"))])  # fmt: skip
-    head = ["agent", "seed", "cars finished", "races every car finished", "border contacts / lap", "race time / heuristic's"]  # fmt: skip
+        mine = [e for e in episodes if e["agent"] == agent and e["env"] == cells[("curriculum", "heldout-100")]]
+        failed = sum(number(e.get("dnf")) > 0 for e in mine)
+        body.append([f"`{agent}`", seeds, *(pm(list(cols[c].values()), 3) for c in ("cars_finished", "all_finished", "border_per_lap", "time_ratio")), f"{failed} of {len(mine)}"])  # fmt: skip
+    head = ["agent", "seed", "cars finished", "races every car finished", "border contacts / lap", "race time / heuristic's", "races with a car unfinished"]  # fmt: skip
     manifest = src.json(f"{CURRICULUM}/manifest.json")
     invocations = manifest.get("invocations", []) if isinstance(manifest, Mapping) else []
     commands = "; ".join(dict.fromkeys(f"`{' '.join(i['command'])}`" for i in invocations))

@@ -131,12 +131,12 @@ def test_the_curriculum_block_compares_uniform_and_plr_once_raced(repo):
     runs, episodes = [], []
     for agent, dnf, times in (("heuristic", 0.0, (100.0, 200.0)), ("dagger", 0.2, (90.0, 210.0)), ("dagger-plr", 0.1, (95.0, 190.0))):  # fmt: skip
         runs.append({"env": "racing/Procedural-v2", "agent": agent, "seed": 0, "episodes": 2, "status": "ok", "dnf_rate": dnf, "all_finished_rate": 0.5, "border_per_lap": 0.2, "car_per_lap": 0.0})  # fmt: skip
-        episodes += [{"env": "racing/Procedural-v2", "agent": agent, "seed": 0, "episode_seed": k, "race_time_s": t} for k, t in enumerate(times)]  # fmt: skip
+        episodes += [{"env": "racing/Procedural-v2", "agent": agent, "seed": 0, "episode_seed": k, "race_time_s": t, "dnf": dnf * 2 * k} for k, t in enumerate(times)]  # fmt: skip
     write_csv(out / "runs.csv", runs)
     write_csv(out / "episodes.csv", episodes)
     command = ["drivebench", "run", "--suite", "racing/suites/curriculum.yaml"]
     (out / "manifest.json").write_text(json.dumps({"invocations": [{"command": command}]}))
     text = report.compute(report.load_sections(), "racing-curriculum", report.Sources(repo))
-    assert "| `dagger` | 0 | 0.800 | 0.500 | 0.200 | 0.975 |" in text  # (0.9 + 1.05) / 2
-    assert "| `dagger-plr` | 0 | 0.900 | 0.500 | 0.200 | 0.950 |" in text
+    assert "| `dagger` | 0 | 0.800 | 0.500 | 0.200 | 0.975 | 1 of 2 |" in text  # (0.9 + 1.05) / 2
+    assert "| `dagger-plr` | 0 | 0.900 | 0.500 | 0.200 | 0.950 | 1 of 2 |" in text
     assert "written by `drivebench run --suite racing/suites/curriculum.yaml`" in text
