@@ -367,6 +367,9 @@ class NearAccidentEnv(IntersectionEnv):
             bind(dict(self.config))
 
     # ----------------------------------------------------------------- gym API
+    UPDATES_METADATA = True
+    """Whether :meth:`reset` calls highway-env's ``update_metadata`` (the seed env does, the family's does not)."""
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
@@ -375,14 +378,15 @@ class NearAccidentEnv(IntersectionEnv):
         if options and "config" in options:
             self.configure(options["config"])
             self.define_spaces()
-        self.update_metadata()
+        if self.UPDATES_METADATA:
+            self.update_metadata()
         self.time = self.steps = 0
         self._t = 0
         self._outcome = None
         self.done = False
         self._reset()
-        obs = self._observe()
-        info = self._make_info({"collision": 0.0, "success": 0.0, "progress": 0.0, "speed": 0.0})
+        obs = self._first_observation()
+        info = self._make_info(self._reward_terms())
         if self.render_mode == "human":
             self.render()
         return obs, info
@@ -406,9 +410,32 @@ class NearAccidentEnv(IntersectionEnv):
             self.steps += 1
             if self.vehicle.crashed:
                 break
+        terms, terminated, truncated = self._end_and_rewards()
+        obs = self._next_observation()
+        info = self._make_info(terms)
+        if self._outcome is not None:
+            info["episode_metrics"] = self._episode_metrics(info)
+        if self.render_mode == "human":
+            self.render()
+        return obs, float(sum(terms.values())), terminated, truncated, info
+
+    # Per-scenario hooks of reset() and step(): the seed scenario's observation and shaped reward.
+    def _reward_terms(self) -> dict[str, float]:
+        """The reward's terms, all zero."""
+        return {"collision": 0.0, "success": 0.0, "progress": 0.0, "speed": 0.0}
+
+    def _first_observation(self) -> np.ndarray:
+        return self._observe()
+
+    def _next_observation(self) -> np.ndarray:
+        return self._observe()
+
+    def _end_and_rewards(self) -> tuple[dict[str, float], bool, bool]:
+        """After a step: the reward terms, ``terminated``, ``truncated`` (and ``self._outcome`` set if it ended)."""
+        cfg = self.config
         ego_pos = self._frame.ego_pos(self.vehicle.position)
         terminated = truncated = False
-        terms = {"collision": 0.0, "success": 0.0, "progress": 0.0, "speed": 0.0}
+        terms = self._reward_terms()
         if self.vehicle.crashed:
             self._outcome, terminated = "collision", True
             terms["collision"] = float(cfg["collision_reward"])
@@ -420,13 +447,11 @@ class NearAccidentEnv(IntersectionEnv):
             terms["speed"] = float(cfg["speed_reward"] * (self.vehicle.speed - cfg["reference_speed"]))
             if self._t >= cfg["max_steps"]:
                 self._outcome, truncated = "timeout", True
-        obs = self._observe()
-        info = self._make_info(terms)
-        if self._outcome is not None:
-            info["episode_metrics"] = {"time_s": self._t * self.dt, "ego_pos": info["ego_pos"]}
-        if self.render_mode == "human":
-            self.render()
-        return obs, float(sum(terms.values())), terminated, truncated, info
+        return terms, terminated, truncated
+
+    def _episode_metrics(self, info: dict[str, Any]) -> dict[str, Any]:
+        """``info["episode_metrics"]`` of the last step."""
+        return {"time_s": self._t * self.dt, "ego_pos": info["ego_pos"]}
 
     def _check_action(self, action: Any) -> np.ndarray:
         try:
@@ -495,16 +520,29 @@ class NearAccidentEnv(IntersectionEnv):
             from highway_env.envs.common.graphics import EnvViewer
 
             self.viewer = EnvViewer(self)
-            centre = self._frame.crossing.copy()
+            centre = self._camera_centre().copy()
             self.viewer.window_position = lambda: centre  # fixed camera, not ego-following
             if self.render_mode == "rgb_array":
                 self.viewer.enabled = True
         self.viewer.display()
+        if self._draw_overlay(self.viewer.sim_surface) and not self.viewer.offscreen:
+            import pygame
+
+            self.viewer.screen.blit(self.viewer.sim_surface, (0, 0))
+            pygame.display.flip()
         if not self.viewer.offscreen:
             self.viewer.handle_events()
         if self.render_mode == "rgb_array":
             return self.viewer.get_image()
         return None
+
+    def _camera_centre(self) -> np.ndarray:
+        """Where the fixed camera looks: the crossing centre."""
+        return self._frame.crossing
+
+    def _draw_overlay(self, surface: Any) -> bool:
+        """Draw a scenario's extras on the viewer's ``surface`` after highway-env's scene; whether it drew any."""
+        return False
 
 
 def scenario_config(env_id: str | None = None, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:

@@ -7,7 +7,6 @@ from collections import deque
 from dataclasses import replace
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from highway_env.envs.common.action import ContinuousAction
@@ -354,43 +353,23 @@ class FamilyEnv(NearAccidentEnv):
             self.road.vehicles.append(self.ado)
 
     # ----------------------------------------------------------------- gym API
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Start an episode. ``options={"config": {...}}`` reconfigures first."""
-        gym.Env.reset(self, seed=seed)
-        if options and "config" in options:
-            self.configure(options["config"])
-            self.define_spaces()
-        self.time = self.steps = 0
-        self._t = 0
-        self._outcome = None
-        self.done = False
-        self._reset()
+    # Hooks of NearAccidentEnv.reset() and step(): stacked noisy frames, the time-and-collision score.
+    UPDATES_METADATA = False
+
+    def _reward_terms(self) -> dict[str, float]:
+        return {"time": 0.0, "collision": 0.0}
+
+    def _first_observation(self) -> np.ndarray:
         frame = self._frame_now()
         self._history = deque([frame] * self.config["history"], maxlen=self.config["history"])
-        if self.render_mode == "human":
-            self.render()
-        return self._stacked(), self._make_info({"time": 0.0, "collision": 0.0})
+        return self._stacked()
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """Apply one throttle for one policy step."""
-        if self._outcome is not None:
-            raise RuntimeError(
-                f"step() called after the episode ended with outcome {self._outcome!r}; call reset() first"
-            )
-        throttle = self._check_action(action)
+    def _next_observation(self) -> np.ndarray:
+        self._history.appendleft(self._frame_now())
+        return self._stacked()
+
+    def _end_and_rewards(self) -> tuple[dict[str, float], bool, bool]:
         cfg = self.config
-        self._t += 1
-        self.time += self.dt
-        self.action_type.act(throttle)
-        sim_dt = 1.0 / cfg["simulation_frequency"]
-        for _ in range(int(cfg["simulation_frequency"] // cfg["policy_frequency"])):
-            self.road.act()
-            self.road.step(sim_dt)
-            self.steps += 1
-            if self.vehicle.crashed:
-                break
         terms = {"time": -self.dt, "collision": 0.0}
         terminated = truncated = False
         if self.vehicle.crashed:
@@ -400,18 +379,16 @@ class FamilyEnv(NearAccidentEnv):
             self._outcome, terminated = "success", True
         elif self._t >= cfg["max_steps"]:
             self._outcome, truncated = "timeout", True
-        self._history.appendleft(self._frame_now())
-        info = self._make_info(terms)
-        if self._outcome is not None:
-            info["episode_metrics"] = {
-                "time_s": self._t * self.dt,
-                "score": -self._t * self.dt - float(cfg["collision_cost_s"]) * (self._outcome == "collision"),
-                "collision": float(self._outcome == "collision"),
-                "ado_behaviour": self.ado_params.behaviour,
-            }
-        if self.render_mode == "human":
-            self.render()
-        return self._stacked(), float(sum(terms.values())), terminated, truncated, info
+        return terms, terminated, truncated
+
+    def _episode_metrics(self, info: dict[str, Any]) -> dict[str, Any]:
+        cfg = self.config
+        return {
+            "time_s": self._t * self.dt,
+            "score": -self._t * self.dt - float(cfg["collision_cost_s"]) * (self._outcome == "collision"),
+            "collision": float(self._outcome == "collision"),
+            "ado_behaviour": self.ado_params.behaviour,
+        }
 
     # ------------------------------------------------------- observation, info
     def ego_distance(self) -> float:
@@ -486,23 +463,13 @@ class FamilyEnv(NearAccidentEnv):
             agent.bind_hidden_state(self.hidden_state)
 
     # --------------------------------------------------------------- rendering
-    def render(self) -> np.ndarray | None:
-        """highway-env's view, plus the occluders (grey) and a red outline on an ado the ego cannot see."""
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' to make()")
-            return None
+    def _camera_centre(self) -> np.ndarray:
+        return self._crossing
+
+    def _draw_overlay(self, surface: Any) -> bool:
+        """The occluders (grey) and a red outline on an ado the ego cannot see."""
         import pygame
 
-        if self.viewer is None:
-            from highway_env.envs.common.graphics import EnvViewer
-
-            self.viewer = EnvViewer(self)
-            centre = self._crossing.copy()
-            self.viewer.window_position = lambda: centre  # fixed camera on the crossing
-            if self.render_mode == "rgb_array":
-                self.viewer.enabled = True  # offscreen Surface: works with SDL_VIDEODRIVER=dummy
-        self.viewer.display()
-        surface = self.viewer.sim_surface
         for poly in self.config["occluders"]:
             pygame.draw.polygon(surface, OCCLUDER_COLOR, [surface.vec2pix(v) for v in poly])
         if self.ado is not None and not self._visible:
@@ -511,13 +478,7 @@ class FamilyEnv(NearAccidentEnv):
             pygame.draw.polygon(surface, UNSEEN_COLOR, pts, width=2)
             pygame.draw.line(surface, UNSEEN_COLOR, pts[0], pts[2], 2)
             pygame.draw.line(surface, UNSEEN_COLOR, pts[1], pts[3], 2)
-        if not self.viewer.offscreen:
-            self.viewer.screen.blit(surface, (0, 0))
-            pygame.display.flip()
-            self.viewer.handle_events()
-        if self.render_mode == "rgb_array":
-            return self.viewer.get_image()
-        return None
+        return True
 
 
 __all__ = ["FAMILY_DEFAULTS", "OUTCOMES", "FamilyEnv"]
