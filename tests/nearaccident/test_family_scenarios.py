@@ -39,11 +39,14 @@ def test_a_copy_of_the_file_alone_registers_a_working_env(env_id: str, tmp_path)
     copy_id = env_id.replace("-v0", "Copy-v0")
     (tmp_path / "copy.yaml").write_text(text.replace(f"id: {env_id}", f"id: {copy_id}"))
     assert family.register_scenarios(tmp_path) == (copy_id,)
-    env = gym.make(copy_id)
-    obs, _ = env.reset(seed=1)
-    obs2, *_ = env.step(np.array([0.5], dtype=np.float32))
-    assert obs.shape == obs2.shape == (35,)
-    assert env.unwrapped.config == {**gym.make(env_id).unwrapped.config}
+    try:
+        env = gym.make(copy_id)
+        obs, _ = env.reset(seed=1)
+        obs2, *_ = env.step(np.array([0.5], dtype=np.float32))
+        assert obs.shape == obs2.shape == (35,)
+        assert env.unwrapped.config == {**gym.make(env_id).unwrapped.config}
+    finally:  # the copy is this test's: later tests (e.g. every registered env has a docs page) must not see it
+        del gym.registry[copy_id]
 
 
 @pytest.mark.parametrize("env_id", NEW)
