@@ -167,11 +167,10 @@ def command_line(src: Sources) -> str:
         raise ReportError(f"{STANDARD}/manifest.json has no invocations; it is written by `drivebench run`")
     merges = manifest.get("merges") or []
     if merges:  # assembled by drivebench merge: name the merge, the sweeps are in the manifest
-        m = merges[-1]
-        sweeps = ", ".join(f"`{x['path']}`" for x in m["sources"])
+        m = merges[-1]  # its command names the sources, earliest first
         return (
             f"`{' '.join(m['command'])}` ({str(m.get('at', ''))[:10]}, commit "
-            f"`{str((m.get('git') or {}).get('commit', ''))[:7]}`: {sweeps}, later sweeps' rows replacing earlier ones; "
+            f"`{str((m.get('git') or {}).get('commit', ''))[:7]}`: later sources' rows replacing earlier ones; "
             f"the {len(invocations)} `drivebench run` invocations behind them are in `{STANDARD}/manifest.json`)"
         )
     last = invocations[-1]
