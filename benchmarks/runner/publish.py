@@ -66,16 +66,23 @@ def _left_out(name: str) -> bool:
     return any(fnmatch(name, pattern) for pattern in LEFT_OUT)
 
 
-def _shared_weights(model_dir: Path) -> dict[str, str]:
-    """``{weights file name: sha256}`` of the model files large enough for the store, verified against their JSON."""
-    out: dict[str, str] = {}
+def _model_metadata(model_dir: Path) -> list[tuple[Path, dict]]:
+    """``(path, metadata)`` of every drivebench model JSON in ``model_dir`` (other JSON files are skipped)."""
+    found = []
     for meta_path in sorted(model_dir.glob("*.json")):
         try:
             meta = json.loads(meta_path.read_text(encoding="utf-8"))
         except (OSError, ValueError):
             continue
-        if not isinstance(meta, dict) or meta.get("format") != "drivebench-model":
-            continue
+        if isinstance(meta, dict) and meta.get("format") == "drivebench-model":
+            found.append((meta_path, meta))
+    return found
+
+
+def _shared_weights(model_dir: Path) -> dict[str, str]:
+    """``{weights file name: sha256}`` of the model files large enough for the store, verified against their JSON."""
+    out: dict[str, str] = {}
+    for meta_path, meta in _model_metadata(model_dir):
         weights = model_dir / str(meta.get("weights", ""))
         if not weights.is_file() or weights.stat().st_size < SHARED_MIN_BYTES:
             continue
@@ -94,15 +101,10 @@ def _full_sb3_policies(model_dir: Path) -> list[str]:
     from benchmarks.learners.sb3 import INFERENCE_PREFIXES, KIND
 
     names = []
-    for meta_path in sorted(model_dir.glob("*.json")):
-        try:
-            meta = json.loads(meta_path.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            continue
-        if isinstance(meta, dict) and meta.get("format") == "drivebench-model" and meta.get("kind") == KIND:
-            config = meta.get("config") or {}
-            if config.get("algo") in INFERENCE_PREFIXES and not config.get("inference_only"):
-                names.append(meta_path.stem)
+    for meta_path, meta in _model_metadata(model_dir):
+        config = meta.get("config") or {}
+        if meta.get("kind") == KIND and config.get("algo") in INFERENCE_PREFIXES and not config.get("inference_only"):
+            names.append(meta_path.stem)
     return names
 
 
